@@ -1,0 +1,324 @@
+//! A COLLADA (`.dae`) reader for triangle geometry, as OMPL.app's problems use it.
+//!
+//! It reads `<triangles>`, `<polylist>` and `<polygons>` (lines and points are skipped), applies
+//! node transforms (`<matrix>`, `<translate>`, `<rotate>`, `<scale>`) down the visual scene,
+//! follows `<instance_node>` into `<library_nodes>`, and converts a `Z_UP` file into the Y-up
+//! frame assimp (and so OMPL.app) uses: `(x, y, z) -> (x, z, -y)`.
+
+use crate::error::{Error, Result};
+use crate::mesh::Mesh;
+use parry3d_f64::math::Vector;
+use roxmltree::{Document, Node};
+use std::collections::HashMap;
+use std::path::Path;
+
+/// A parsed COLLADA file.
+#[derive(Debug, Clone)]
+pub struct Collada {
+    /// All triangles of the scene in the file's converted frame.
+    pub mesh: Mesh,
+}
+
+type Mat4 = [[f64; 4]; 4];
+
+const IDENTITY: Mat4 = [[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]];
+
+fn mul(a: &Mat4, b: &Mat4) -> Mat4 {
+    let mut m = [[0.0; 4]; 4];
+    for (i, row) in m.iter_mut().enumerate() {
+        for (j, v) in row.iter_mut().enumerate() {
+            *v = (0..4).map(|k| a[i][k] * b[k][j]).sum();
+        }
+    }
+    m
+}
+
+fn apply(m: &Mat4, v: Vector) -> Vector {
+    let p = [v.x, v.y, v.z, 1.0];
+    let r: Vec<f64> = (0..3).map(|i| (0..4).map(|k| m[i][k] * p[k]).sum()).collect();
+    Vector::new(r[0], r[1], r[2])
+}
+
+fn floats(path: &Path, node: Node) -> Result<Vec<f64>> {
+    node.text()
+        .unwrap_or("")
+        .split_whitespace()
+        .map(|s| {
+            s.parse::<f64>().map_err(|_| {
+                Error::problem(path, format!("bad number '{s}' in <{}>", node.tag_name().name()))
+            })
+        })
+        .collect()
+}
+
+fn child<'a, 'i>(n: Node<'a, 'i>, name: &str) -> Option<Node<'a, 'i>> {
+    n.children().find(|c| c.tag_name().name() == name)
+}
+
+fn children<'a, 'i: 'a>(n: Node<'a, 'i>, name: &'a str) -> impl Iterator<Item = Node<'a, 'i>> + 'a {
+    n.children().filter(move |c| c.tag_name().name() == name)
+}
+
+/// Parses COLLADA text.
+pub fn parse(path: &Path, text: &str) -> Result<Collada> {
+    let doc = Document::parse(text).map_err(|e| Error::problem(path, format!("not valid XML: {e}")))?;
+    let root = doc.root_element();
+    if root.tag_name().name() != "COLLADA" {
+        return Err(Error::problem(path, "not a COLLADA file (root element is not <COLLADA>)"));
+    }
+    let by_id: HashMap<&str, Node> =
+        root.descendants().filter_map(|n| n.attribute("id").map(|id| (id, n))).collect();
+    let z_up = root
+        .descendants()
+        .find(|n| n.tag_name().name() == "up_axis")
+        .and_then(|n| n.text())
+        .map(|t| t.trim() == "Z_UP")
+        .unwrap_or(false);
+    let mut geoms: HashMap<String, Mesh> = HashMap::new();
+    for g in root.descendants().filter(|n| n.tag_name().name() == "geometry") {
+        if let (Some(id), Some(m)) = (g.attribute("id"), child(g, "mesh")) {
+            geoms.insert(id.to_string(), geometry(path, m, &by_id)?);
+        }
+    }
+    let mut mesh = Mesh::default();
+    let scene = root.descendants().find(|n| n.tag_name().name() == "visual_scene");
+    match scene {
+        Some(scene) => {
+            for n in children(scene, "node") {
+                walk(path, n, &IDENTITY, &geoms, &by_id, &mut mesh, 0)?;
+            }
+        }
+        None => {
+            let mut ids: Vec<&String> = geoms.keys().collect();
+            ids.sort();
+            for id in ids {
+                mesh.append(&geoms[id]);
+            }
+        }
+    }
+    if z_up {
+        for v in &mut mesh.vertices {
+            *v = Vector::new(v.x, v.z, -v.y);
+        }
+    }
+    Ok(Collada { mesh })
+}
+
+fn node_transform(path: &Path, n: Node) -> Result<Mat4> {
+    let mut m = IDENTITY;
+    for t in n.children().filter(|c| c.is_element()) {
+        let f = || floats(path, t);
+        let local = match t.tag_name().name() {
+            "matrix" => {
+                let v = f()?;
+                if v.len() != 16 {
+                    return Err(Error::problem(path, "<matrix> needs 16 numbers"));
+                }
+                let mut r = [[0.0; 4]; 4];
+                for i in 0..16 {
+                    r[i / 4][i % 4] = v[i];
+                }
+                r
+            }
+            "translate" => {
+                let v = f()?;
+                if v.len() != 3 {
+                    return Err(Error::problem(path, "<translate> needs 3 numbers"));
+                }
+                let mut r = IDENTITY;
+                (0..3).for_each(|i| r[i][3] = v[i]);
+                r
+            }
+            "scale" => {
+                let v = f()?;
+                if v.len() != 3 {
+                    return Err(Error::problem(path, "<scale> needs 3 numbers"));
+                }
+                let mut r = IDENTITY;
+                (0..3).for_each(|i| r[i][i] = v[i]);
+                r
+            }
+            "rotate" => {
+                let v = f()?;
+                if v.len() != 4 {
+                    return Err(Error::problem(path, "<rotate> needs 4 numbers"));
+                }
+                let axis = Vector::new(v[0], v[1], v[2]).normalize_or_zero();
+                let q = parry3d_f64::math::Rotation::from_axis_angle(axis, v[3].to_radians());
+                let mut r = IDENTITY;
+                for j in 0..3 {
+                    let mut e = Vector::ZERO;
+                    e[j] = 1.0;
+                    let c = q * e;
+                    (0..3).for_each(|i| r[i][j] = c[i]);
+                }
+                r
+            }
+            _ => continue,
+        };
+        m = mul(&m, &local);
+    }
+    Ok(m)
+}
+
+fn walk(
+    path: &Path,
+    n: Node,
+    parent: &Mat4,
+    geoms: &HashMap<String, Mesh>,
+    by_id: &HashMap<&str, Node>,
+    out: &mut Mesh,
+    depth: usize,
+) -> Result<()> {
+    if depth > 64 {
+        return Err(Error::problem(path, "node hierarchy deeper than 64 (a cycle of <instance_node>?)"));
+    }
+    let m = mul(parent, &node_transform(path, n)?);
+    for c in n.children().filter(|c| c.is_element()) {
+        let url = c.attribute("url").map(|u| u.trim_start_matches('#'));
+        match (c.tag_name().name(), url) {
+            ("instance_geometry", Some(u)) => {
+                let g = geoms
+                    .get(u)
+                    .ok_or_else(|| Error::problem(path, format!("instance_geometry names unknown geometry '{u}'")))?;
+                let mut t = g.clone();
+                t.vertices.iter_mut().for_each(|v| *v = apply(&m, *v));
+                out.append(&t);
+            }
+            ("instance_node", Some(u)) => {
+                let target = by_id
+                    .get(u)
+                    .ok_or_else(|| Error::problem(path, format!("instance_node names unknown node '{u}'")))?;
+                walk(path, *target, &m, geoms, by_id, out, depth + 1)?;
+            }
+            ("node", _) => walk(path, c, &m, geoms, by_id, out, depth + 1)?,
+            _ => {}
+        }
+    }
+    Ok(())
+}
+
+fn geometry(path: &Path, mesh: Node, by_id: &HashMap<&str, Node>) -> Result<Mesh> {
+    let resolve_positions = |src: &str| -> Result<Vec<Vector>> {
+        let mut node = by_id
+            .get(src.trim_start_matches('#'))
+            .copied()
+            .ok_or_else(|| Error::problem(path, format!("unknown source '{src}'")))?;
+        if node.tag_name().name() == "vertices" {
+            let input = children(node, "input")
+                .find(|i| i.attribute("semantic") == Some("POSITION"))
+                .ok_or_else(|| Error::problem(path, "<vertices> without a POSITION input"))?;
+            let s = input.attribute("source").unwrap_or("");
+            node = by_id
+                .get(s.trim_start_matches('#'))
+                .copied()
+                .ok_or_else(|| Error::problem(path, format!("unknown source '{s}'")))?;
+        }
+        let fa = child(node, "float_array").ok_or_else(|| Error::problem(path, "source without <float_array>"))?;
+        let v = floats(path, fa)?;
+        let stride = child(node, "technique_common")
+            .and_then(|t| child(t, "accessor"))
+            .and_then(|a| a.attribute("stride"))
+            .and_then(|s| s.parse::<usize>().ok())
+            .unwrap_or(3)
+            .max(3);
+        Ok(v.chunks_exact(stride).map(|c| Vector::new(c[0], c[1], c[2])).collect())
+    };
+    let mut out = Mesh::default();
+    for prim in mesh.children().filter(|c| matches!(c.tag_name().name(), "triangles" | "polylist" | "polygons")) {
+        let inputs: Vec<Node> = children(prim, "input").collect();
+        let stride = inputs
+            .iter()
+            .filter_map(|i| i.attribute("offset").and_then(|o| o.parse::<usize>().ok()))
+            .max()
+            .unwrap_or(0)
+            + 1;
+        let vin = inputs
+            .iter()
+            .find(|i| i.attribute("semantic") == Some("VERTEX"))
+            .ok_or_else(|| Error::problem(path, format!("<{}> without a VERTEX input", prim.tag_name().name())))?;
+        let voff: usize = vin.attribute("offset").and_then(|o| o.parse().ok()).unwrap_or(0);
+        let positions = resolve_positions(vin.attribute("source").unwrap_or(""))?;
+        let base = out.vertices.len() as u32;
+        out.vertices.extend_from_slice(&positions);
+        let idx = |p: Node| -> Result<Vec<u32>> {
+            let all: Vec<f64> = floats(path, p)?;
+            let v: Vec<u32> = all.chunks(stride).filter_map(|c| c.get(voff)).map(|x| *x as u32).collect();
+            if v.iter().any(|i| *i as usize >= positions.len()) {
+                return Err(Error::problem(path, "triangle index beyond the vertex list"));
+            }
+            Ok(v)
+        };
+        let mut polys: Vec<Vec<u32>> = Vec::new();
+        match prim.tag_name().name() {
+            "triangles" => {
+                for p in children(prim, "p") {
+                    polys.extend(idx(p)?.chunks_exact(3).map(|c| c.to_vec()));
+                }
+            }
+            "polylist" => {
+                let counts: Vec<usize> = child(prim, "vcount")
+                    .map(|v| floats(path, v))
+                    .transpose()?
+                    .unwrap_or_default()
+                    .into_iter()
+                    .map(|c| c as usize)
+                    .collect();
+                if let Some(p) = child(prim, "p") {
+                    let v = idx(p)?;
+                    let mut at = 0;
+                    for c in counts {
+                        if at + c > v.len() {
+                            return Err(Error::problem(path, "<vcount> longer than <p>"));
+                        }
+                        polys.push(v[at..at + c].to_vec());
+                        at += c;
+                    }
+                }
+            }
+            _ => {
+                for p in children(prim, "p") {
+                    polys.push(idx(p)?);
+                }
+            }
+        }
+        for poly in polys {
+            for k in 1..poly.len().saturating_sub(1) {
+                out.triangles.push([base + poly[0], base + poly[k], base + poly[k + 1]]);
+            }
+        }
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const TRI: &str = r##"<?xml version="1.0"?>
+<COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">
+ <asset><up_axis>Z_UP</up_axis></asset>
+ <library_geometries><geometry id="g"><mesh>
+  <source id="p"><float_array id="pa" count="9">0 0 0 1 0 0 0 1 0</float_array>
+   <technique_common><accessor source="#pa" count="3" stride="3"/></technique_common></source>
+  <vertices id="v"><input semantic="POSITION" source="#p"/></vertices>
+  <triangles count="1"><input semantic="VERTEX" source="#v" offset="0"/><p>0 1 2</p></triangles>
+ </mesh></geometry></library_geometries>
+ <library_visual_scenes><visual_scene id="s"><node><translate>0 0 5</translate>
+  <instance_geometry url="#g"/></node></visual_scene></library_visual_scenes>
+</COLLADA>"##;
+
+    #[test]
+    fn applies_node_transform_then_z_up_conversion() {
+        let c = parse(Path::new("t.dae"), TRI).unwrap();
+        assert_eq!(c.mesh.triangles.len(), 1);
+        // (0,1,0) translated by z=5 is (0,1,5); Z_UP -> (x, z, -y) = (0,5,-1).
+        assert_eq!(c.mesh.vertices[2], Vector::new(0.0, 5.0, -1.0));
+    }
+
+    #[test]
+    fn rejects_non_collada() {
+        assert!(parse(Path::new("x.dae"), "<html/>").is_err());
+        assert!(parse(Path::new("x.dae"), "not xml").is_err());
+    }
+}

@@ -1,0 +1,276 @@
+//! Collision checking with parry3d-f64: robot placement (rigid bodies and serial chains),
+//! obstacles, validity, clearance and penetration.
+//!
+//! Solid meshes: a parry `TriMesh` is a surface, so a robot wholly inside a closed mesh touches
+//! no triangle. Meshes that are closed and consistently oriented (see [`Mesh::is_closed`]) are
+//! therefore also tested by point containment (pseudo-normals, `TriMeshFlags::ORIENTED`) with
+//! one point of each robot link: a link that touches no surface is either wholly inside or
+//! wholly outside. Open meshes (planes, walls modelled as single sheets, as in many OMPL.app
+//! scenes) are surfaces only. An obstacle wholly inside a closed robot mesh is not detected.
+
+use crate::mesh::Mesh;
+use parry3d_f64::math::{Pose, Rotation, Vector};
+use parry3d_f64::query;
+use parry3d_f64::shape::{SharedShape, TriMesh, TriMeshFlags};
+use std::cell::Cell;
+
+/// One rigid link of a robot.
+#[derive(Clone)]
+pub struct Link {
+    /// The link's geometry in its own frame.
+    pub shape: SharedShape,
+    /// A point of the link (link frame), for containment tests.
+    pub probe: Vector,
+    /// Largest distance of the link's geometry from its frame origin.
+    pub radius: f64,
+}
+
+/// A revolute joint between a link and the one before it.
+#[derive(Debug, Clone, Copy)]
+pub struct Joint {
+    /// Joint origin in the previous link's frame.
+    pub offset: Vector,
+    /// Rotation axis (unit) in the previous link's frame.
+    pub axis: Vector,
+}
+
+/// A rigid body (one link) or a serial chain (links joined by revolute joints).
+#[derive(Clone)]
+pub struct Robot {
+    /// Links from the base outwards.
+    pub links: Vec<Link>,
+    /// `links.len() - 1` joints; joint `i` joins link `i` to link `i + 1`.
+    pub joints: Vec<Joint>,
+}
+
+impl Robot {
+    /// Upper bound of the distance from the base origin to any robot point.
+    pub fn radius(&self) -> f64 {
+        let reach: f64 = self.joints.iter().map(|j| j.offset.length()).sum();
+        reach + self.links.iter().map(|l| l.radius).fold(0.0, f64::max)
+    }
+}
+
+/// The obstacles.
+#[derive(Clone, Default)]
+pub struct World {
+    /// Primitive obstacles (boxes, balls, capsules) in one compound, with its BVH.
+    pub primitives: Option<SharedShape>,
+    /// Mesh obstacles (each with its own BVH), in world coordinates.
+    pub meshes: Vec<WorldMesh>,
+    /// Number of obstacles as listed in the problem.
+    pub count: usize,
+}
+
+/// A mesh obstacle.
+#[derive(Clone)]
+pub struct WorldMesh {
+    /// The triangles.
+    pub shape: SharedShape,
+    /// Closed and oriented, so point containment is meaningful.
+    pub solid: bool,
+}
+
+/// Builds a parry shape from a mesh, oriented (and so solid) when the mesh is closed.
+pub fn trimesh_shape(mesh: &Mesh) -> Option<(SharedShape, bool)> {
+    let mut m = mesh.welded();
+    let solid = m.is_closed();
+    if solid && m.signed_volume() < 0.0 {
+        m.flip();
+    }
+    let flags = if solid { TriMeshFlags::ORIENTED } else { TriMeshFlags::empty() };
+    let tm = TriMesh::with_flags(m.vertices, m.triangles, flags).ok()?;
+    Some((SharedShape::new(tm), solid))
+}
+
+/// An unsupported shape pair counts as a collision: an unknown answer must not pass as free.
+fn hit(r: Result<query::ShapeIntersection, query::Unsupported>) -> bool {
+    r.map(|i| i.intersecting).unwrap_or(true)
+}
+
+/// Collision queries against a robot and its world; every query is counted.
+#[derive(Clone)]
+pub struct Checker {
+    /// The robot.
+    pub robot: Robot,
+    /// The obstacles.
+    pub world: World,
+    /// Whether non-adjacent links of a chain are tested against each other.
+    pub self_collision: bool,
+    checks: Cell<u64>,
+}
+
+impl Checker {
+    /// A checker for `robot` among `world`.
+    pub fn new(robot: Robot, world: World) -> Self {
+        Checker { robot, world, self_collision: true, checks: Cell::new(0) }
+    }
+
+    /// Collision checks made so far.
+    pub fn checks(&self) -> u64 {
+        self.checks.get()
+    }
+
+    /// World poses of the links for a base pose and joint angles.
+    pub fn link_poses(&self, base: Pose, joints: &[f64], out: &mut Vec<Pose>) {
+        out.clear();
+        out.push(base);
+        let mut p = base;
+        for (j, a) in self.robot.joints.iter().zip(joints) {
+            p = p * Pose::from_translation(j.offset) * Pose::from_rotation(Rotation::from_axis_angle(j.axis, *a));
+            out.push(p);
+        }
+    }
+
+    fn link_hits_world(&self, pose: &Pose, link: &Link) -> bool {
+        let id = Pose::IDENTITY;
+        if let Some(prims) = &self.world.primitives {
+            if hit(query::intersection_test(pose, link.shape.as_ref(), &id, prims.as_ref())) {
+                return true;
+            }
+        }
+        for m in &self.world.meshes {
+            if hit(query::intersection_test(pose, link.shape.as_ref(), &id, m.shape.as_ref())) {
+                return true;
+            }
+            if m.solid && m.shape.as_ref().contains_point(&id, pose * link.probe) {
+                return true;
+            }
+        }
+        false
+    }
+
+    /// Whether the robot placed at `poses` collides with the world or itself (one check).
+    pub fn collides(&self, poses: &[Pose]) -> bool {
+        self.checks.set(self.checks.get() + 1);
+        for (pose, link) in poses.iter().zip(&self.robot.links) {
+            if self.link_hits_world(pose, link) {
+                return true;
+            }
+        }
+        if self.self_collision {
+            let links = &self.robot.links;
+            for i in 0..links.len() {
+                for j in i + 2..links.len() {
+                    // Bounding spheres first: long chains have thousands of link pairs.
+                    let gap = (poses[i].translation - poses[j].translation).length();
+                    if gap > links[i].radius + links[j].radius {
+                        continue;
+                    }
+                    if hit(query::intersection_test(&poses[i], links[i].shape.as_ref(), &poses[j], links[j].shape.as_ref())) {
+                        return true;
+                    }
+                }
+            }
+        }
+        false
+    }
+
+    /// Distance from the robot at `poses` to the nearest obstacle (0 when touching; one check).
+    pub fn clearance(&self, poses: &[Pose]) -> f64 {
+        self.checks.set(self.checks.get() + 1);
+        let id = Pose::IDENTITY;
+        let mut best = f64::INFINITY;
+        for (pose, link) in poses.iter().zip(&self.robot.links) {
+            let shapes = self.world.primitives.iter().chain(self.world.meshes.iter().map(|m| &m.shape));
+            for s in shapes {
+                if let Ok(d) = query::distance(pose, link.shape.as_ref(), &id, s.as_ref()) {
+                    best = best.min(d.distance);
+                }
+            }
+            for m in self.world.meshes.iter().filter(|m| m.solid) {
+                if m.shape.as_ref().contains_point(&id, pose * link.probe) {
+                    return 0.0;
+                }
+            }
+        }
+        best
+    }
+
+    /// Estimated penetration depth of the robot at `poses` into the obstacles (0 when free;
+    /// one check). Where parry has no contact query for a pair of shapes the estimate is the
+    /// link's radius, an upper bound.
+    pub fn penetration(&self, poses: &[Pose]) -> f64 {
+        self.checks.set(self.checks.get() + 1);
+        let id = Pose::IDENTITY;
+        let mut depth: f64 = 0.0;
+        for (pose, link) in poses.iter().zip(&self.robot.links) {
+            let shapes = self.world.primitives.iter().chain(self.world.meshes.iter().map(|m| &m.shape));
+            for s in shapes {
+                match query::contact(pose, link.shape.as_ref(), &id, s.as_ref(), 0.0) {
+                    Ok(Some(c)) if c.dist < 0.0 => depth = depth.max(-c.dist),
+                    Ok(_) => {}
+                    Err(_) => depth = depth.max(link.radius),
+                }
+            }
+        }
+        depth
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cube_mesh(half: f64) -> Mesh {
+        let v = |x: f64, y: f64, z: f64| Vector::new(x * half, y * half, z * half);
+        Mesh {
+            vertices: vec![
+                v(-1., -1., -1.),
+                v(1., -1., -1.),
+                v(1., 1., -1.),
+                v(-1., 1., -1.),
+                v(-1., -1., 1.),
+                v(1., -1., 1.),
+                v(1., 1., 1.),
+                v(-1., 1., 1.),
+            ],
+            triangles: vec![
+                [0, 2, 1], [0, 3, 2], [4, 5, 6], [4, 6, 7], [0, 1, 5], [0, 5, 4],
+                [1, 2, 6], [1, 6, 5], [2, 3, 7], [2, 7, 6], [3, 0, 4], [3, 4, 7],
+            ],
+        }
+    }
+
+    fn ball_robot(r: f64) -> Robot {
+        Robot {
+            links: vec![Link { shape: SharedShape::ball(r), probe: Vector::ZERO, radius: r }],
+            joints: vec![],
+        }
+    }
+
+    #[test]
+    fn a_robot_inside_a_closed_mesh_collides() {
+        let (shape, solid) = trimesh_shape(&cube_mesh(10.0)).unwrap();
+        assert!(solid);
+        let world = World { primitives: None, meshes: vec![WorldMesh { shape, solid }], count: 1 };
+        let c = Checker::new(ball_robot(1.0), world);
+        assert!(c.collides(&[Pose::IDENTITY]), "inside the hollow mesh");
+        assert!(c.collides(&[Pose::from_translation(Vector::new(10.0, 0.0, 0.0))]), "on the surface");
+        assert!(!c.collides(&[Pose::from_translation(Vector::new(20.0, 0.0, 0.0))]), "outside");
+        assert_eq!(c.checks(), 3);
+        assert!((c.clearance(&[Pose::from_translation(Vector::new(20.0, 0.0, 0.0))]) - 9.0).abs() < 1e-9);
+        assert_eq!(c.clearance(&[Pose::IDENTITY]), 0.0);
+    }
+
+    #[test]
+    fn an_open_mesh_is_a_surface() {
+        let mut m = cube_mesh(10.0);
+        m.triangles.truncate(10);
+        let (shape, solid) = trimesh_shape(&m).unwrap();
+        assert!(!solid);
+        let world = World { primitives: None, meshes: vec![WorldMesh { shape, solid }], count: 1 };
+        let c = Checker::new(ball_robot(1.0), world);
+        assert!(!c.collides(&[Pose::IDENTITY]));
+    }
+
+    #[test]
+    fn penetration_of_primitives() {
+        let prims = SharedShape::compound(vec![(Pose::IDENTITY, SharedShape::cuboid(1.0, 1.0, 1.0))]);
+        let world = World { primitives: Some(prims), meshes: vec![], count: 1 };
+        let c = Checker::new(ball_robot(0.5), world);
+        let p = c.penetration(&[Pose::from_translation(Vector::new(1.25, 0.0, 0.0))]);
+        assert!((p - 0.25).abs() < 1e-6, "{p}");
+        assert_eq!(c.penetration(&[Pose::from_translation(Vector::new(3.0, 0.0, 0.0))]), 0.0);
+    }
+}

@@ -1,0 +1,452 @@
+//! Configuration spaces: the layout of a configuration vector, sampling, distance and
+//! interpolation.
+//!
+//! A configuration is a flat `Vec<f64>`: the base translation (2 or 3 coordinates), then the base
+//! rotation (none; `theta` for SO(2); `qx qy qz qw` for SO(3)), then one angle per revolute joint.
+
+use rand::{Rng, RngExt};
+use std::f64::consts::PI;
+
+/// Rotation of the robot's base.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Rotation {
+    /// Translation only.
+    None,
+    /// Planar rotation about z, one angle in `[-pi, pi)`.
+    So2,
+    /// Spatial rotation, a unit quaternion `qx qy qz qw`.
+    So3,
+}
+
+/// Which metric [`CSpace::distance`] computes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Metric {
+    /// Weight of the squared translational distance.
+    pub translation_weight: f64,
+    /// Weight of the squared rotational distance (base rotation and joints, radians).
+    pub rotation_weight: f64,
+    /// `true` for the plain Euclidean metric (both weights 1).
+    pub plain: bool,
+}
+
+impl Metric {
+    /// The seed's scaled Euclidean metric, 50 % translation and 50 % rotation.
+    pub const SCALED_DEFAULT: Metric =
+        Metric { translation_weight: 0.5, rotation_weight: 0.5, plain: false };
+    /// Plain Euclidean distance over translation and angles.
+    pub const EUCLIDEAN: Metric =
+        Metric { translation_weight: 1.0, rotation_weight: 1.0, plain: true };
+
+    /// Name as written in logs.
+    pub fn name(&self) -> &'static str {
+        if self.plain {
+            "euclidean"
+        } else {
+            "scaled-euclidean"
+        }
+    }
+}
+
+/// A configuration space.
+#[derive(Debug, Clone)]
+pub struct CSpace {
+    /// `[low, high]` of each base translation coordinate (2 or 3 of them).
+    pub translation: Vec<[f64; 2]>,
+    /// Base rotation.
+    pub rotation: Rotation,
+    /// `[low, high]` of each revolute joint angle.
+    pub joints: Vec<[f64; 2]>,
+    /// Distance metric.
+    pub metric: Metric,
+    /// Largest distance from the base origin to any robot point, for motion extents.
+    pub robot_radius: f64,
+}
+
+impl CSpace {
+    /// Number of coordinates of a configuration vector.
+    pub fn coords(&self) -> usize {
+        self.translation.len() + self.rotation_coords() + self.joints.len()
+    }
+
+    fn rotation_coords(&self) -> usize {
+        match self.rotation {
+            Rotation::None => 0,
+            Rotation::So2 => 1,
+            Rotation::So3 => 4,
+        }
+    }
+
+    /// Degrees of freedom.
+    pub fn dof(&self) -> usize {
+        let rot = match self.rotation {
+            Rotation::None => 0,
+            Rotation::So2 => 1,
+            Rotation::So3 => 3,
+        };
+        self.translation.len() + rot + self.joints.len()
+    }
+
+    /// Name of each coordinate.
+    pub fn coord_names(&self) -> Vec<String> {
+        let mut names: Vec<String> =
+            ["x", "y", "z"][..self.translation.len()].iter().map(|s| s.to_string()).collect();
+        match self.rotation {
+            Rotation::None => {}
+            Rotation::So2 => names.push("theta".into()),
+            Rotation::So3 => names.extend(["qx", "qy", "qz", "qw"].map(String::from)),
+        }
+        names.extend((1..=self.joints.len()).map(|i| format!("j{i}")));
+        names
+    }
+
+    /// `[low, high]` of each coordinate.
+    pub fn coord_bounds(&self) -> Vec<[f64; 2]> {
+        let mut b = self.translation.clone();
+        match self.rotation {
+            Rotation::None => {}
+            Rotation::So2 => b.push([-PI, PI]),
+            Rotation::So3 => b.extend([[-1.0, 1.0]; 4]),
+        }
+        b.extend(self.joints.iter().copied());
+        b
+    }
+
+    /// Distance weight of each coordinate.
+    pub fn coord_weights(&self) -> Vec<f64> {
+        let t = self.translation.len();
+        (0..self.coords())
+            .map(|i| {
+                if i < t {
+                    self.metric.translation_weight
+                } else {
+                    self.metric.rotation_weight
+                }
+            })
+            .collect()
+    }
+
+    /// Index of the first rotation coordinate.
+    fn rot_start(&self) -> usize {
+        self.translation.len()
+    }
+
+    fn joint_start(&self) -> usize {
+        self.rot_start() + self.rotation_coords()
+    }
+
+    /// A configuration drawn uniformly (Shoemake's method for SO(3)).
+    pub fn sample(&self, rng: &mut impl Rng) -> Vec<f64> {
+        let mut q = Vec::with_capacity(self.coords());
+        for [lo, hi] in &self.translation {
+            q.push(uniform(rng, *lo, *hi));
+        }
+        match self.rotation {
+            Rotation::None => {}
+            Rotation::So2 => q.push(uniform(rng, -PI, PI)),
+            Rotation::So3 => q.extend(random_quaternion(rng)),
+        }
+        for [lo, hi] in &self.joints {
+            q.push(uniform(rng, *lo, *hi));
+        }
+        q
+    }
+
+    /// Whether every coordinate is finite and within its bounds (a quaternion must be unit).
+    pub fn in_bounds(&self, q: &[f64]) -> bool {
+        if q.len() != self.coords() || q.iter().any(|v| !v.is_finite()) {
+            return false;
+        }
+        let t = self.translation.len();
+        if self.translation.iter().zip(q).any(|([lo, hi], v)| v < lo || v > hi) {
+            return false;
+        }
+        if self.rotation == Rotation::So3 {
+            let n: f64 = q[t..t + 4].iter().map(|v| v * v).sum();
+            if (n - 1.0).abs() > 1e-6 {
+                return false;
+            }
+        }
+        let j = self.joint_start();
+        !self.joints.iter().zip(&q[j..]).any(|([lo, hi], v)| v < lo || v > hi)
+    }
+
+    /// Squared translational and rotational parts of the distance.
+    fn parts(&self, a: &[f64], b: &[f64]) -> (f64, f64) {
+        let t = self.translation.len();
+        let dt: f64 = (0..t).map(|i| (a[i] - b[i]).powi(2)).sum();
+        let mut dr = match self.rotation {
+            Rotation::None => 0.0,
+            Rotation::So2 => angle_diff(a[t], b[t]).powi(2),
+            Rotation::So3 => quat_angle(&a[t..t + 4], &b[t..t + 4]).powi(2),
+        };
+        let j = self.joint_start();
+        dr += (j..a.len()).map(|i| (a[i] - b[i]).powi(2)).sum::<f64>();
+        (dt, dr)
+    }
+
+    /// Distance between two configurations in the space's metric.
+    pub fn distance(&self, a: &[f64], b: &[f64]) -> f64 {
+        let (dt, dr) = self.parts(a, b);
+        (self.metric.translation_weight * dt + self.metric.rotation_weight * dr).sqrt()
+    }
+
+    /// Upper bound of how far any robot point moves along the straight motion from `a` to `b`
+    /// (translation plus robot radius times the summed rotation angles).
+    pub fn motion_extent(&self, a: &[f64], b: &[f64]) -> f64 {
+        let t = self.translation.len();
+        let dt: f64 = (0..t).map(|i| (a[i] - b[i]).powi(2)).sum::<f64>().sqrt();
+        let mut angle = match self.rotation {
+            Rotation::None => 0.0,
+            Rotation::So2 => angle_diff(a[t], b[t]).abs(),
+            Rotation::So3 => quat_angle(&a[t..t + 4], &b[t..t + 4]),
+        };
+        let j = self.joint_start();
+        angle += (j..a.len()).map(|i| (a[i] - b[i]).abs()).sum::<f64>();
+        dt + self.robot_radius * angle
+    }
+
+    /// Writes into `out` the configuration a fraction `s` of the way from `a` to `b`
+    /// (shortest arc for SO(2), slerp for SO(3)).
+    pub fn interpolate(&self, a: &[f64], b: &[f64], s: f64, out: &mut Vec<f64>) {
+        out.clear();
+        let t = self.translation.len();
+        out.extend((0..t).map(|i| a[i] + s * (b[i] - a[i])));
+        match self.rotation {
+            Rotation::None => {}
+            Rotation::So2 => out.push(wrap_angle(a[t] + s * angle_diff(b[t], a[t]))),
+            Rotation::So3 => out.extend(slerp(&a[t..t + 4], &b[t..t + 4], s)),
+        }
+        let j = self.joint_start();
+        out.extend((j..a.len()).map(|i| a[i] + s * (b[i] - a[i])));
+    }
+
+    /// Brings a configuration back into canonical form: angles wrapped, quaternion normalised,
+    /// translations and joints clamped to their bounds.
+    pub fn normalize(&self, q: &mut [f64]) {
+        let t = self.translation.len();
+        for (i, [lo, hi]) in self.translation.iter().enumerate() {
+            q[i] = q[i].clamp(*lo, *hi);
+        }
+        match self.rotation {
+            Rotation::None => {}
+            Rotation::So2 => q[t] = wrap_angle(q[t]),
+            Rotation::So3 => {
+                let n = q[t..t + 4].iter().map(|v| v * v).sum::<f64>().sqrt();
+                if n > 1e-12 {
+                    q[t..t + 4].iter_mut().for_each(|v| *v /= n);
+                } else {
+                    q[t..t + 4].copy_from_slice(&[0.0, 0.0, 0.0, 1.0]);
+                }
+            }
+        }
+        let j = self.joint_start();
+        for (k, [lo, hi]) in self.joints.iter().enumerate() {
+            q[j + k] = q[j + k].clamp(*lo, *hi);
+        }
+    }
+
+    /// A configuration at distance about `d` from `q` in a uniformly random direction
+    /// (the direction is drawn in coordinate space and scaled in the metric).
+    pub fn random_near(&self, q: &[f64], d: f64, rng: &mut impl Rng) -> Vec<f64> {
+        let dir = self.random_direction(rng);
+        self.step_along(q, &dir, d)
+    }
+
+    /// A random tangent direction: a displacement per coordinate with unit metric length
+    /// (for SO(3) the displacement is applied through a rotation vector).
+    pub fn random_direction(&self, rng: &mut impl Rng) -> Vec<f64> {
+        let n = self.dof();
+        let mut v: Vec<f64> = (0..n).map(|_| gaussian(rng)).collect();
+        let t = self.translation.len();
+        let wt = self.metric.translation_weight.sqrt();
+        let wr = self.metric.rotation_weight.sqrt();
+        let norm = v
+            .iter()
+            .enumerate()
+            .map(|(i, x)| (x * if i < t { wt } else { wr }).powi(2))
+            .sum::<f64>()
+            .sqrt()
+            .max(1e-12);
+        v.iter_mut().for_each(|x| *x /= norm);
+        v
+    }
+
+    /// Moves `q` by `d` times the tangent direction `dir` (length [`CSpace::dof`]) and normalises.
+    pub fn step_along(&self, q: &[f64], dir: &[f64], d: f64) -> Vec<f64> {
+        let t = self.translation.len();
+        let mut out = q.to_vec();
+        for i in 0..t {
+            out[i] += d * dir[i];
+        }
+        let (rot_dofs, rs) = match self.rotation {
+            Rotation::None => (0, t),
+            Rotation::So2 => {
+                out[t] += d * dir[t];
+                (1, t + 1)
+            }
+            Rotation::So3 => {
+                let w = [d * dir[t], d * dir[t + 1], d * dir[t + 2]];
+                let r = quat_from_rotvec(w);
+                let cur = [q[t], q[t + 1], q[t + 2], q[t + 3]];
+                out[t..t + 4].copy_from_slice(&quat_mul(r, cur));
+                (3, t + 4)
+            }
+        };
+        for (k, i) in (rs..out.len()).enumerate() {
+            out[i] += d * dir[t + rot_dofs + k];
+        }
+        self.normalize(&mut out);
+        out
+    }
+}
+
+fn uniform(rng: &mut impl Rng, lo: f64, hi: f64) -> f64 {
+    if hi > lo {
+        rng.random_range(lo..hi)
+    } else {
+        lo
+    }
+}
+
+/// A standard normal draw (Box-Muller), so no extra distribution crate is needed.
+pub fn gaussian(rng: &mut impl Rng) -> f64 {
+    let u1: f64 = rng.random_range(f64::EPSILON..1.0);
+    let u2: f64 = rng.random::<f64>();
+    (-2.0 * u1.ln()).sqrt() * (2.0 * PI * u2).cos()
+}
+
+/// Wraps an angle into `[-pi, pi)`.
+pub fn wrap_angle(a: f64) -> f64 {
+    let w = (a + PI).rem_euclid(2.0 * PI) - PI;
+    if w >= PI {
+        -PI
+    } else {
+        w
+    }
+}
+
+/// Signed shortest difference `a - b` of two angles.
+pub fn angle_diff(a: f64, b: f64) -> f64 {
+    wrap_angle(a - b)
+}
+
+/// Angle of the rotation between two unit quaternions, in `[0, pi]`.
+pub fn quat_angle(a: &[f64], b: &[f64]) -> f64 {
+    let dot: f64 = a.iter().zip(b).map(|(x, y)| x * y).sum();
+    let s = if dot < 0.0 { -1.0 } else { 1.0 };
+    // atan2 of chord lengths stays accurate near 0, where acos(dot) loses half the digits.
+    let (mut diff, mut sum) = (0.0, 0.0);
+    for (x, y) in a.iter().zip(b) {
+        diff += (x - s * y).powi(2);
+        sum += (x + s * y).powi(2);
+    }
+    4.0 * diff.sqrt().atan2(sum.sqrt())
+}
+
+fn random_quaternion(rng: &mut impl Rng) -> [f64; 4] {
+    let u1: f64 = rng.random();
+    let u2: f64 = rng.random::<f64>() * 2.0 * PI;
+    let u3: f64 = rng.random::<f64>() * 2.0 * PI;
+    let (a, b) = ((1.0 - u1).sqrt(), u1.sqrt());
+    [a * u2.sin(), a * u2.cos(), b * u3.sin(), b * u3.cos()]
+}
+
+fn slerp(a: &[f64], b: &[f64], s: f64) -> [f64; 4] {
+    let mut dot: f64 = a.iter().zip(b).map(|(x, y)| x * y).sum();
+    let mut b = [b[0], b[1], b[2], b[3]];
+    if dot < 0.0 {
+        dot = -dot;
+        b.iter_mut().for_each(|v| *v = -*v);
+    }
+    let (wa, wb) = if dot > 0.9995 {
+        (1.0 - s, s)
+    } else {
+        let th = dot.acos();
+        let sin = th.sin();
+        (((1.0 - s) * th).sin() / sin, (s * th).sin() / sin)
+    };
+    let mut q = [0.0; 4];
+    for i in 0..4 {
+        q[i] = wa * a[i] + wb * b[i];
+    }
+    let n = q.iter().map(|v| v * v).sum::<f64>().sqrt();
+    q.map(|v| v / n)
+}
+
+fn quat_from_rotvec(w: [f64; 3]) -> [f64; 4] {
+    let th = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
+    if th < 1e-12 {
+        return [0.0, 0.0, 0.0, 1.0];
+    }
+    let s = (th / 2.0).sin() / th;
+    [w[0] * s, w[1] * s, w[2] * s, (th / 2.0).cos()]
+}
+
+fn quat_mul(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
+    let [ax, ay, az, aw] = a;
+    let [bx, by, bz, bw] = b;
+    [
+        aw * bx + ax * bw + ay * bz - az * by,
+        aw * by - ax * bz + ay * bw + az * bx,
+        aw * bz + ax * by - ay * bx + az * bw,
+        aw * bw - ax * bx - ay * by - az * bz,
+    ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    fn se3() -> CSpace {
+        CSpace {
+            translation: vec![[-1.0, 1.0]; 3],
+            rotation: Rotation::So3,
+            joints: vec![[-1.0, 1.0]],
+            metric: Metric::SCALED_DEFAULT,
+            robot_radius: 1.0,
+        }
+    }
+
+    #[test]
+    fn samples_are_in_bounds_and_interpolation_ends_at_endpoints() {
+        let cs = se3();
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let mut out = Vec::new();
+        for _ in 0..100 {
+            let a = cs.sample(&mut rng);
+            let b = cs.sample(&mut rng);
+            assert!(cs.in_bounds(&a), "{a:?}");
+            cs.interpolate(&a, &b, 0.0, &mut out);
+            assert!(cs.distance(&out, &a) < 1e-9);
+            cs.interpolate(&a, &b, 1.0, &mut out);
+            assert!(cs.distance(&out, &b) < 1e-9);
+            cs.interpolate(&a, &b, 0.5, &mut out);
+            let half = cs.distance(&a, &b) / 2.0;
+            assert!((cs.distance(&a, &out) - half).abs() < 1e-6);
+        }
+    }
+
+    #[test]
+    fn so2_distance_wraps_around() {
+        let cs = CSpace {
+            translation: vec![[0.0, 1.0]; 2],
+            rotation: Rotation::So2,
+            joints: vec![],
+            metric: Metric::EUCLIDEAN,
+            robot_radius: 1.0,
+        };
+        let d = cs.distance(&[0.0, 0.0, 3.1], &[0.0, 0.0, -3.1]);
+        assert!((d - (2.0 * PI - 6.2)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn random_near_moves_the_requested_distance() {
+        let cs = se3();
+        let mut rng = ChaCha8Rng::seed_from_u64(2);
+        let q = vec![0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0];
+        let n = cs.random_near(&q, 0.1, &mut rng);
+        assert!((cs.distance(&q, &n) - 0.1).abs() < 1e-3, "{}", cs.distance(&q, &n));
+    }
+}

@@ -1,0 +1,262 @@
+//! Triangle meshes: OBJ, STL (ASCII and binary) and COLLADA readers, and the closedness test
+//! that decides whether a mesh counts as solid.
+
+use crate::error::{Error, Result};
+use parry3d_f64::math::Vector;
+use std::collections::HashMap;
+use std::path::Path;
+
+/// A triangle soup with shared vertices.
+#[derive(Debug, Clone, Default)]
+pub struct Mesh {
+    /// Vertex positions.
+    pub vertices: Vec<Vector>,
+    /// Triangles as vertex indices.
+    pub triangles: Vec<[u32; 3]>,
+}
+
+impl Mesh {
+    /// Appends `other` to this mesh.
+    pub fn append(&mut self, other: &Mesh) {
+        let base = self.vertices.len() as u32;
+        self.vertices.extend_from_slice(&other.vertices);
+        self.triangles.extend(other.triangles.iter().map(|t| t.map(|i| i + base)));
+    }
+
+    /// Merges vertices at exactly the same position and drops degenerate triangles.
+    pub fn welded(&self) -> Mesh {
+        let mut map: HashMap<[u64; 3], u32> = HashMap::new();
+        let mut vertices = Vec::new();
+        let mut remap = Vec::with_capacity(self.vertices.len());
+        for v in &self.vertices {
+            let key = [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()];
+            let id = *map.entry(key).or_insert_with(|| {
+                vertices.push(*v);
+                vertices.len() as u32 - 1
+            });
+            remap.push(id);
+        }
+        let triangles = self
+            .triangles
+            .iter()
+            .map(|t| t.map(|i| remap[i as usize]))
+            .filter(|[a, b, c]| a != b && b != c && a != c)
+            .collect();
+        Mesh { vertices, triangles }
+    }
+
+    /// Whether every edge is shared by exactly two triangles traversing it in opposite
+    /// directions: a closed, consistently oriented surface that bounds a solid.
+    pub fn is_closed(&self) -> bool {
+        let mut edges: HashMap<(u32, u32), i32> = HashMap::new();
+        for t in &self.triangles {
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                let (key, dir) = if a < b { ((a, b), 1) } else { ((b, a), -1) };
+                let e = edges.entry(key).or_insert(0);
+                *e += dir * 1000 + 1;
+            }
+        }
+        // Each edge must be seen once in each direction: +1001 and -999 sum to 2.
+        !self.triangles.is_empty() && edges.values().all(|&v| v == 2)
+    }
+
+    /// Signed volume (positive when triangles face outwards).
+    pub fn signed_volume(&self) -> f64 {
+        self.triangles
+            .iter()
+            .map(|[a, b, c]| {
+                let (a, b, c) =
+                    (self.vertices[*a as usize], self.vertices[*b as usize], self.vertices[*c as usize]);
+                a.dot(b.cross(c)) / 6.0
+            })
+            .sum()
+    }
+
+    /// Reverses every triangle's winding.
+    pub fn flip(&mut self) {
+        self.triangles.iter_mut().for_each(|t| t.swap(1, 2));
+    }
+
+    /// Largest distance of a vertex from the origin.
+    pub fn radius(&self) -> f64 {
+        self.vertices.iter().map(|v| v.length()).fold(0.0, f64::max)
+    }
+}
+
+/// Parses mesh file contents by the file's extension (`.obj`, `.stl`, `.dae`).
+pub fn parse(path: &Path, bytes: &[u8]) -> Result<Mesh> {
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+    let mesh = match ext.as_str() {
+        "obj" => parse_obj(path, &String::from_utf8_lossy(bytes))?,
+        "stl" => parse_stl(path, bytes)?,
+        "dae" => crate::collada::parse(path, &String::from_utf8_lossy(bytes))?.mesh,
+        other => {
+            return Err(Error::problem(
+                path,
+                format!("unsupported mesh format '.{other}' (supported: .obj, .stl, .dae)"),
+            ))
+        }
+    };
+    check_mesh(path, &mesh)?;
+    Ok(mesh)
+}
+
+/// Rejects meshes with no triangles, non-finite vertices or no extent.
+pub fn check_mesh(path: &Path, mesh: &Mesh) -> Result<()> {
+    if mesh.triangles.is_empty() {
+        return Err(Error::problem(path, "mesh has no triangles"));
+    }
+    if mesh.vertices.iter().any(|v| !v.is_finite()) {
+        return Err(Error::problem(path, "mesh has a non-finite vertex"));
+    }
+    let (mut lo, mut hi) = (Vector::splat(f64::MAX), Vector::splat(f64::MIN));
+    for v in &mesh.vertices {
+        lo = lo.min(*v);
+        hi = hi.max(*v);
+    }
+    let ext = hi - lo;
+    let flat_axes = [ext.x, ext.y, ext.z].iter().filter(|e| **e <= 1e-12).count();
+    if flat_axes >= 2 {
+        return Err(Error::problem(path, "mesh is degenerate (all vertices on a line or a point)"));
+    }
+    Ok(())
+}
+
+fn parse_obj(path: &Path, text: &str) -> Result<Mesh> {
+    let mut mesh = Mesh::default();
+    for (n, line) in text.lines().enumerate() {
+        let mut it = line.split_whitespace();
+        let bad = |what: &str| Error::problem(path, format!("line {}: {what}", n + 1));
+        match it.next() {
+            Some("v") => {
+                let c: Vec<f64> = it.take(3).map(|s| s.parse().map_err(|_| bad("bad vertex coordinate"))).collect::<Result<_>>()?;
+                if c.len() != 3 {
+                    return Err(bad("vertex needs 3 coordinates"));
+                }
+                mesh.vertices.push(Vector::new(c[0], c[1], c[2]));
+            }
+            Some("f") => {
+                let nv = mesh.vertices.len() as i64;
+                let idx: Vec<u32> = it
+                    .map(|s| {
+                        let i: i64 = s.split('/').next().unwrap_or("").parse().map_err(|_| bad("bad face index"))?;
+                        let i = if i < 0 { nv + i } else { i - 1 };
+                        if i < 0 || i >= nv {
+                            return Err(bad("face index out of range"));
+                        }
+                        Ok(i as u32)
+                    })
+                    .collect::<Result<_>>()?;
+                if idx.len() < 3 {
+                    return Err(bad("face needs 3 vertices"));
+                }
+                for k in 1..idx.len() - 1 {
+                    mesh.triangles.push([idx[0], idx[k], idx[k + 1]]);
+                }
+            }
+            _ => {}
+        }
+    }
+    Ok(mesh)
+}
+
+fn parse_stl(path: &Path, bytes: &[u8]) -> Result<Mesh> {
+    let is_ascii = bytes.starts_with(b"solid")
+        && std::str::from_utf8(bytes).map(|s| s.contains("facet")).unwrap_or(false);
+    let mut mesh = Mesh::default();
+    if is_ascii {
+        let text = String::from_utf8_lossy(bytes);
+        let mut corner = Vec::new();
+        for (n, line) in text.lines().enumerate() {
+            let mut it = line.split_whitespace();
+            if it.next() == Some("vertex") {
+                let c: Vec<f64> = it.map(|s| s.parse::<f64>()).collect::<Result<_, _>>().map_err(|_| {
+                    Error::problem(path, format!("line {}: bad vertex coordinate", n + 1))
+                })?;
+                if c.len() != 3 {
+                    return Err(Error::problem(path, format!("line {}: vertex needs 3 coordinates", n + 1)));
+                }
+                corner.push(Vector::new(c[0], c[1], c[2]));
+            }
+        }
+        if corner.len() % 3 != 0 {
+            return Err(Error::problem(path, "facet with other than 3 vertices"));
+        }
+        for (i, v) in corner.into_iter().enumerate() {
+            mesh.vertices.push(v);
+            if i % 3 == 2 {
+                let b = i as u32 - 2;
+                mesh.triangles.push([b, b + 1, b + 2]);
+            }
+        }
+    } else {
+        if bytes.len() < 84 {
+            return Err(Error::problem(path, "binary STL shorter than its 84-byte header"));
+        }
+        let n = u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]) as usize;
+        if bytes.len() < 84 + n * 50 {
+            return Err(Error::problem(path, format!("binary STL declares {n} triangles but is truncated")));
+        }
+        let f = |o: usize| f32::from_le_bytes([bytes[o], bytes[o + 1], bytes[o + 2], bytes[o + 3]]) as f64;
+        for t in 0..n {
+            let o = 84 + t * 50 + 12;
+            for k in 0..3 {
+                let p = o + k * 12;
+                mesh.vertices.push(Vector::new(f(p), f(p + 4), f(p + 8)));
+            }
+            let b = (t * 3) as u32;
+            mesh.triangles.push([b, b + 1, b + 2]);
+        }
+    }
+    Ok(mesh.welded())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cube() -> Mesh {
+        let text = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n\
+                    f 1 3 2\nf 1 4 3\nf 5 6 7\nf 5 7 8\nf 1 2 6\nf 1 6 5\nf 2 3 7\nf 2 7 6\n\
+                    f 3 4 8\nf 3 8 7\nf 4 1 5\nf 4 5 8\n";
+        parse_obj(Path::new("cube.obj"), text).unwrap()
+    }
+
+    #[test]
+    fn a_cube_is_closed_and_an_open_box_is_not() {
+        let c = cube();
+        assert!(c.is_closed());
+        assert!((c.signed_volume() - 1.0).abs() < 1e-12);
+        let mut open = c.clone();
+        open.triangles.pop();
+        assert!(!open.is_closed());
+    }
+
+    #[test]
+    fn obj_errors_name_the_line() {
+        let e = parse_obj(Path::new("m.obj"), "v 0 0 0\nf 1 2 3\n").unwrap_err();
+        assert!(e.to_string().contains("line 2"), "{e}");
+    }
+
+    #[test]
+    fn binary_stl_round_trip() {
+        let c = cube();
+        let mut b = vec![0u8; 80];
+        b.extend((c.triangles.len() as u32).to_le_bytes());
+        for t in &c.triangles {
+            b.extend([0u8; 12]);
+            for i in t {
+                let v = c.vertices[*i as usize];
+                for x in [v.x, v.y, v.z] {
+                    b.extend((x as f32).to_le_bytes());
+                }
+            }
+            b.extend([0u8; 2]);
+        }
+        let m = parse_stl(Path::new("c.stl"), &b).unwrap();
+        assert_eq!(m.vertices.len(), 8);
+        assert!(m.is_closed());
+        assert!(parse_stl(Path::new("c.stl"), &b[..100]).is_err());
+    }
+}

@@ -1,0 +1,352 @@
+//! The MCAP sink: options builder -> recorder -> explicit [`McapRecorder::finish`].
+//!
+//! The planner thread only stamps events (sequence, log time) and hands them over in batches; a
+//! writer thread serialises them to JSON and writes zstd chunks. A chunk is closed every
+//! `chunk_messages` messages and, under the wall clock, at least once per `flush_interval`, so a
+//! killed process loses at most the last chunk. Under the logical clock chunks are cut by
+//! message count only, so the same run gives a byte-identical file.
+
+use super::Recorder;
+use crate::error::{Error, Result};
+use planscope_schemas::{
+    topics, Clock, Event, RunEnd, RunStart, MESSAGE_SCHEMAS, METADATA_NAME, PROFILE,
+};
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+use std::sync::mpsc::{sync_channel, Receiver, RecvTimeoutError, SyncSender};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+/// A file embedded in the log.
+#[derive(Debug, Clone)]
+pub struct Attachment {
+    /// Attachment name, e.g. `problem/rigid-windows.toml`.
+    pub name: String,
+    /// Media type, e.g. `application/toml`.
+    pub media_type: String,
+    /// Contents.
+    pub data: Vec<u8>,
+}
+
+/// Settings of an MCAP log; build one, then [`McapOptions::create`].
+#[derive(Debug, Clone)]
+pub struct McapOptions {
+    clock: Clock,
+    chunk_messages: usize,
+    flush_interval: Duration,
+    compression_level: u32,
+    batch: usize,
+}
+
+impl Default for McapOptions {
+    fn default() -> Self {
+        McapOptions {
+            clock: Clock::Wall,
+            chunk_messages: 4096,
+            flush_interval: Duration::from_secs(1),
+            compression_level: 3,
+            batch: 512,
+        }
+    }
+}
+
+/// What [`McapRecorder::finish`] reports.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RecordSummary {
+    /// Messages written, `/run/start` and `/run/end` included.
+    pub messages: u64,
+    /// Chunks written.
+    pub chunks: u64,
+    /// File size in bytes.
+    pub bytes: u64,
+}
+
+impl McapOptions {
+    /// Defaults: wall clock, chunks of 4096 messages, flushed at least every second, zstd level 3.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// How `log_time` is stamped.
+    pub fn clock(mut self, clock: Clock) -> Self {
+        self.clock = clock;
+        self
+    }
+
+    /// Messages per chunk (at least 1).
+    pub fn chunk_messages(mut self, n: usize) -> Self {
+        self.chunk_messages = n.max(1);
+        self
+    }
+
+    /// Longest time a chunk stays open under the wall clock.
+    pub fn flush_interval(mut self, d: Duration) -> Self {
+        self.flush_interval = d;
+        self
+    }
+
+    /// zstd compression level.
+    pub fn compression_level(mut self, level: u32) -> Self {
+        self.compression_level = level;
+        self
+    }
+
+    /// Creates the log at `path` and writes the header, schemas, channels, attachments, the
+    /// `planscope` metadata record and the `/run/start` message.
+    pub fn create(
+        self,
+        path: &Path,
+        start: &RunStart,
+        attachments: &[Attachment],
+        metadata: BTreeMap<String, String>,
+    ) -> Result<McapRecorder> {
+        let file = File::create(path).map_err(|e| Error::io(path, e))?;
+        let log_err = |e: mcap::McapError| Error::Log { path: path.to_path_buf(), message: e.to_string() };
+        let mut w = mcap::WriteOptions::new()
+            .profile(PROFILE)
+            .library(concat!("planscope ", env!("CARGO_PKG_VERSION")))
+            .compression(Some(mcap::Compression::Zstd))
+            .compression_level(self.compression_level)
+            // Byte-size cut as a backstop; it depends only on content, so it stays deterministic.
+            .chunk_size(Some(8 << 20))
+            .create(BufWriter::new(file))
+            .map_err(log_err)?;
+        let mut channels = BTreeMap::new();
+        for s in MESSAGE_SCHEMAS {
+            let sid = w.add_schema(s.name, "jsonschema", s.text.as_bytes()).map_err(log_err)?;
+            let cid = w.add_channel(sid, s.topic, "json", &BTreeMap::new()).map_err(log_err)?;
+            channels.insert(s.topic, cid);
+        }
+        for a in attachments {
+            w.attach(&mcap::Attachment {
+                log_time: 0,
+                create_time: 0,
+                name: a.name.clone(),
+                media_type: a.media_type.clone(),
+                data: std::borrow::Cow::Borrowed(&a.data),
+            })
+            .map_err(log_err)?;
+        }
+        w.write_metadata(&mcap::records::Metadata { name: METADATA_NAME.into(), metadata }).map_err(log_err)?;
+        let data = serde_json::to_vec(start).map_err(|e| Error::Log { path: path.into(), message: e.to_string() })?;
+        let header = mcap::records::MessageHeader { channel_id: channels[topics::RUN_START], sequence: 0, log_time: 0, publish_time: 0 };
+        w.write_to_known_channel(&header, &data).map_err(log_err)?;
+        let (tx, rx) = sync_channel::<Batch>(8);
+        let writer = WriterThread {
+            w,
+            channels,
+            path: path.to_path_buf(),
+            chunk_messages: self.chunk_messages,
+            flush_interval: if self.clock == Clock::Wall { Some(self.flush_interval) } else { None },
+            in_chunk: 1,
+            messages: 1,
+            chunks: 0,
+        };
+        let handle = std::thread::Builder::new()
+            .name("planscope-mcap".into())
+            .spawn(move || writer.run(rx))
+            .map_err(|e| Error::io(path, e))?;
+        Ok(McapRecorder {
+            tx: Some(tx),
+            handle: Some(handle),
+            batch: Vec::with_capacity(self.batch),
+            batch_size: self.batch,
+            clock: self.clock,
+            started: Instant::now(),
+            last_send: Instant::now(),
+            flush_interval: self.flush_interval,
+            sequence: 1,
+            path: path.to_path_buf(),
+            failed: false,
+        })
+    }
+}
+
+struct Stamped {
+    sequence: u32,
+    log_time: u64,
+    event: Event,
+}
+
+enum Batch {
+    Events(Vec<Stamped>),
+    End(u32, u64, Box<RunEnd>),
+}
+
+/// An open MCAP log. Dropping it without [`McapRecorder::finish`] leaves a log without summary
+/// (readable up to its last chunk).
+pub struct McapRecorder {
+    tx: Option<SyncSender<Batch>>,
+    handle: Option<JoinHandle<Result<RecordSummary>>>,
+    batch: Vec<Stamped>,
+    batch_size: usize,
+    clock: Clock,
+    started: Instant,
+    last_send: Instant,
+    flush_interval: Duration,
+    sequence: u32,
+    path: PathBuf,
+    failed: bool,
+}
+
+impl McapRecorder {
+    fn stamp(&mut self) -> (u32, u64) {
+        let seq = self.sequence;
+        self.sequence = self.sequence.wrapping_add(1);
+        let t = match self.clock {
+            Clock::Logical => seq as u64,
+            Clock::Wall => self.started.elapsed().as_nanos() as u64,
+        };
+        (seq, t)
+    }
+
+    fn send(&mut self) {
+        if self.batch.is_empty() || self.failed {
+            self.batch.clear();
+            return;
+        }
+        let batch = std::mem::replace(&mut self.batch, Vec::with_capacity(self.batch_size));
+        if let Some(tx) = &self.tx {
+            // A closed channel means the writer thread stopped on an error it reports at finish.
+            if tx.send(Batch::Events(batch)).is_err() {
+                self.failed = true;
+            }
+        }
+        self.last_send = Instant::now();
+    }
+
+    /// Writes `/run/end`, the summary and the footer, and reports the first error met while
+    /// recording, if any.
+    pub fn finish(mut self, end: RunEnd) -> Result<RecordSummary> {
+        self.send();
+        let (seq, t) = self.stamp();
+        if let Some(tx) = self.tx.take() {
+            let _ = tx.send(Batch::End(seq, t, Box::new(end)));
+        }
+        let handle = self.handle.take().ok_or_else(|| Error::Log { path: self.path.clone(), message: "already finished".into() })?;
+        handle
+            .join()
+            .map_err(|_| Error::Log { path: self.path.clone(), message: "writer thread panicked".into() })?
+    }
+}
+
+impl Recorder for McapRecorder {
+    #[inline]
+    fn enabled(&self) -> bool {
+        true
+    }
+
+    fn record(&mut self, event: Event) {
+        let (sequence, log_time) = self.stamp();
+        self.batch.push(Stamped { sequence, log_time, event });
+        let full = self.batch.len() >= self.batch_size;
+        // Under the wall clock a quiet planner must still see its events reach the file.
+        let stale = self.clock == Clock::Wall
+            && self.batch.len() % 64 == 0
+            && self.last_send.elapsed() >= self.flush_interval / 4;
+        if full || stale {
+            self.send();
+        }
+    }
+}
+
+impl Drop for McapRecorder {
+    fn drop(&mut self) {
+        // Without finish: hand over what is buffered and let the thread close the last chunk
+        // without a summary, like a killed process but losing nothing buffered.
+        self.send();
+        self.tx.take();
+        if let Some(h) = self.handle.take() {
+            let _ = h.join();
+        }
+    }
+}
+
+struct WriterThread {
+    w: mcap::Writer<BufWriter<File>>,
+    channels: BTreeMap<&'static str, u16>,
+    path: PathBuf,
+    chunk_messages: usize,
+    flush_interval: Option<Duration>,
+    in_chunk: usize,
+    messages: u64,
+    chunks: u64,
+}
+
+impl WriterThread {
+    fn err(&self, e: impl std::fmt::Display) -> Error {
+        Error::Log { path: self.path.clone(), message: e.to_string() }
+    }
+
+    fn write(&mut self, topic: &str, sequence: u32, log_time: u64, data: &[u8]) -> Result<()> {
+        let header = mcap::records::MessageHeader { channel_id: self.channels[topic], sequence, log_time, publish_time: log_time };
+        self.w.write_to_known_channel(&header, data).map_err(|e| self.err(e))?;
+        self.messages += 1;
+        self.in_chunk += 1;
+        if self.in_chunk >= self.chunk_messages {
+            self.flush()?;
+        }
+        Ok(())
+    }
+
+    fn flush(&mut self) -> Result<()> {
+        if self.in_chunk > 0 {
+            self.w.flush().map_err(|e| self.err(e))?;
+            self.chunks += 1;
+            self.in_chunk = 0;
+        }
+        Ok(())
+    }
+
+    fn run(mut self, rx: Receiver<Batch>) -> Result<RecordSummary> {
+        let mut buf = Vec::with_capacity(1024);
+        let mut last_flush = Instant::now();
+        loop {
+            let next = match self.flush_interval {
+                Some(iv) => match rx.recv_timeout(iv) {
+                    Ok(b) => Some(b),
+                    Err(RecvTimeoutError::Timeout) => None,
+                    Err(RecvTimeoutError::Disconnected) => {
+                        // Dropped without finish: close the open chunk, write no summary.
+                        self.flush()?;
+                        return Err(self.err("log closed without finish"));
+                    }
+                },
+                None => match rx.recv() {
+                    Ok(b) => Some(b),
+                    Err(_) => {
+                        self.flush()?;
+                        return Err(self.err("log closed without finish"));
+                    }
+                },
+            };
+            match next {
+                Some(Batch::Events(events)) => {
+                    for s in events {
+                        buf.clear();
+                        s.event.write_json(&mut buf).map_err(|e| self.err(e))?;
+                        self.write(s.event.topic(), s.sequence, s.log_time, &buf)?;
+                    }
+                }
+                Some(Batch::End(seq, t, end)) => {
+                    buf.clear();
+                    serde_json::to_writer(&mut buf, &*end).map_err(|e| self.err(e))?;
+                    self.write(topics::RUN_END, seq, t, &buf)?;
+                    self.flush()?;
+                    self.w.finish().map_err(|e| self.err(e))?;
+                    let bytes = std::fs::metadata(&self.path).map(|m| m.len()).unwrap_or(0);
+                    return Ok(RecordSummary { messages: self.messages, chunks: self.chunks, bytes });
+                }
+                None => {}
+            }
+            if let Some(iv) = self.flush_interval {
+                if last_flush.elapsed() >= iv {
+                    self.flush()?;
+                    last_flush = Instant::now();
+                }
+            }
+        }
+    }
+}

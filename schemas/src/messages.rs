@@ -1,0 +1,339 @@
+//! Serde types of the log messages. Field docs here and `description`s in the schema files say
+//! the same thing; the schema tests keep them in step structurally.
+
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
+use std::collections::BTreeMap;
+
+/// First message of every log: what ran, on what, with which settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunStart {
+    /// [`crate::SCHEMA_VERSION`] of the writer.
+    pub schema_version: String,
+    /// The planner and its effective parameters.
+    pub planner: PlannerInfo,
+    /// The problem planned on.
+    pub problem: ProblemInfo,
+    /// Seed of the run's one ChaCha RNG.
+    pub seed: u64,
+    /// The local planner used for every edge attempt.
+    pub local_planner: LocalPlannerInfo,
+    /// The distance metric used for neighbours and edge lengths.
+    pub distance: DistanceInfo,
+    /// The program that wrote the log.
+    pub software: Software,
+    /// How `log_time` was stamped.
+    pub clock: Clock,
+    /// Wall-clock start, RFC 3339 UTC; null under the logical clock.
+    pub started_at: Option<String>,
+}
+
+/// Planner identity and parameters.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlannerInfo {
+    /// Command-line name of the planner, e.g. `basic-prm`.
+    pub name: String,
+    /// Every parameter with the value used (defaults included), sorted by name.
+    pub params: BTreeMap<String, Value>,
+    /// Expansion step of tree planners (their `q`), if the planner has one.
+    pub expansion_step: Option<f64>,
+}
+
+/// Problem identity and C-space description.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProblemInfo {
+    /// Problem name.
+    pub name: String,
+    /// SHA-256 (hex) of the problem file as embedded in the attachment `attachment`.
+    pub sha256: String,
+    /// Name of the attachment that holds the problem file.
+    pub attachment: String,
+    /// Degrees of freedom (a unit quaternion is 3 DOF over 4 coordinates).
+    pub dof: u32,
+    /// One name per coordinate of a configuration vector, e.g. `x`, `y`, `qx`, `j1`.
+    pub dof_names: Vec<String>,
+    /// `[low, high]` per coordinate.
+    pub bounds: Vec<[f64; 2]>,
+    /// Per-coordinate weight of the distance metric.
+    pub weights: Vec<f64>,
+}
+
+/// Local planner settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LocalPlannerInfo {
+    /// Local planner name, e.g. `straight-line`.
+    pub name: String,
+    /// Largest workspace displacement between two checked configurations.
+    pub resolution: f64,
+}
+
+/// Distance metric settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DistanceInfo {
+    /// `scaled-euclidean` or `euclidean`.
+    pub metric: String,
+    /// Weight of the translational part.
+    pub translation_weight: f64,
+    /// Weight of the rotational part.
+    pub rotation_weight: f64,
+}
+
+/// The writing program.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Software {
+    /// Program name.
+    pub name: String,
+    /// Program version.
+    pub version: String,
+}
+
+/// How `log_time` is stamped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Clock {
+    /// Nanoseconds since the run started.
+    Wall,
+    /// `log_time` equals the message sequence; no wall time anywhere in the file.
+    Logical,
+}
+
+/// A configuration the planner drew or derived, and whether it is valid.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Sample {
+    /// Unique in the run.
+    pub id: u64,
+    /// Planner iteration that drew it.
+    pub iteration: u64,
+    /// The configuration.
+    pub config: Vec<f64>,
+    /// Collision-free and within bounds.
+    pub valid: bool,
+    /// What the planner drew it for, e.g. `node`, `obprm-seed`, `gauss-pair`.
+    pub purpose: String,
+    /// Collision checks spent on it.
+    pub checks: u64,
+    /// Node id if it became a node.
+    pub node: Option<u64>,
+}
+
+/// A node added to the roadmap or to a tree.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NodeAdded {
+    /// Node id, unique in the run.
+    pub node: u64,
+    /// Sample it came from; null when the node was made by a motion (a tree extension).
+    pub sample: Option<u64>,
+    /// Planner iteration.
+    pub iteration: u64,
+    /// The configuration.
+    pub config: Vec<f64>,
+    /// Tree index for tree planners, else null.
+    pub tree: Option<u32>,
+    /// Parent node in its tree, null for roots and roadmap nodes.
+    pub parent: Option<u64>,
+}
+
+/// One local-planner call.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EdgeAttempt {
+    /// Node the motion starts from.
+    pub from: u64,
+    /// Node the motion goes to, or null when it goes to `target`.
+    pub to: Option<u64>,
+    /// Target configuration when `to` is null.
+    pub target: Option<Vec<f64>>,
+    /// The local planner found the motion collision-free.
+    pub success: bool,
+    /// An edge was placed in the graph.
+    pub added: bool,
+    /// Collision checks spent.
+    pub checks: u64,
+    /// Length of the motion in the distance metric.
+    pub length: f64,
+    /// Weight of the edge (its length unless the planner says otherwise).
+    pub weight: f64,
+    /// Planner iteration.
+    pub iteration: u64,
+    /// Why it was tried: `connect`, `extend`, `merge-trees`, `query`, ...
+    pub purpose: String,
+}
+
+/// Outcome of a tree growth attempt.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum GrowthOutcome {
+    /// The target was reached.
+    Reached,
+    /// Moved towards the target but stopped short.
+    Advanced,
+    /// No progress.
+    Trapped,
+}
+
+/// One tree growth attempt from a growth site.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GrowthAttempt {
+    /// The growth site.
+    pub site: u64,
+    /// Tree of the site.
+    pub tree: Option<u32>,
+    /// Configuration grown towards.
+    pub target: Vec<f64>,
+    /// What happened.
+    pub outcome: GrowthOutcome,
+    /// Node created, if any.
+    pub new_node: Option<u64>,
+    /// Step size used.
+    pub step: f64,
+    /// Planner iteration.
+    pub iteration: u64,
+}
+
+/// One witness-query attempt.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Query {
+    /// Query name from the problem file.
+    pub name: String,
+    /// Start configuration.
+    pub start: Vec<f64>,
+    /// Goal configuration.
+    pub goal: Vec<f64>,
+    /// A path was found.
+    pub solved: bool,
+    /// Node ids of the path, empty when unsolved.
+    pub path: Vec<u64>,
+    /// Path length, null when unsolved.
+    pub length: Option<f64>,
+    /// Planner iteration.
+    pub iteration: u64,
+    /// Roadmap node count when tried.
+    pub nodes: u64,
+}
+
+/// Why a run stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum StopReason {
+    /// Reached the node limit.
+    Nodes,
+    /// Reached the iteration limit.
+    Iterations,
+    /// Reached the time limit.
+    Time,
+    /// Every witness query was solved.
+    Solved,
+    /// Interrupted by the user.
+    Interrupted,
+}
+
+/// Totals of a run.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Counts {
+    /// Planner iterations.
+    pub iterations: u64,
+    /// `/samples` messages.
+    pub samples: u64,
+    /// `/nodes` messages.
+    pub nodes: u64,
+    /// `/edges` messages (attempts).
+    pub edges: u64,
+    /// Edges added to the graph.
+    pub edges_added: u64,
+    /// `/growth` messages.
+    pub growth: u64,
+    /// `/queries` messages.
+    pub queries: u64,
+    /// Collision checks.
+    pub checks: u64,
+}
+
+/// Time per phase in nanoseconds; every field null under the logical clock.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Timing {
+    /// Drawing and checking samples.
+    pub sampling_ns: Option<u64>,
+    /// Local planning.
+    pub connection_ns: Option<u64>,
+    /// Nearest-neighbour search.
+    pub neighbour_ns: Option<u64>,
+    /// Whole run.
+    pub total_ns: Option<u64>,
+}
+
+/// Last message of every complete log.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunEnd {
+    /// Why the run stopped.
+    pub stop_reason: StopReason,
+    /// Totals.
+    pub counts: Counts,
+    /// Time per phase.
+    pub time: Timing,
+}
+
+/// Any message between `/run/start` and `/run/end`.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Event {
+    /// On `/samples`.
+    Sample(Sample),
+    /// On `/nodes`.
+    Node(NodeAdded),
+    /// On `/edges`.
+    Edge(EdgeAttempt),
+    /// On `/growth`.
+    Growth(GrowthAttempt),
+    /// On `/queries`.
+    Query(Query),
+}
+
+impl Event {
+    /// The topic the event is written on.
+    pub fn topic(&self) -> &'static str {
+        use crate::topics::*;
+        match self {
+            Event::Sample(_) => SAMPLES,
+            Event::Node(_) => NODES,
+            Event::Edge(_) => EDGES,
+            Event::Growth(_) => GROWTH,
+            Event::Query(_) => QUERIES,
+        }
+    }
+
+    /// Serializes the event's message (without the enum wrapper) as JSON into `out`.
+    pub fn write_json(&self, out: &mut Vec<u8>) -> serde_json::Result<()> {
+        match self {
+            Event::Sample(m) => serde_json::to_writer(out, m),
+            Event::Node(m) => serde_json::to_writer(out, m),
+            Event::Edge(m) => serde_json::to_writer(out, m),
+            Event::Growth(m) => serde_json::to_writer(out, m),
+            Event::Query(m) => serde_json::to_writer(out, m),
+        }
+    }
+
+    /// Parses a message of `topic` from JSON; `None` when `topic` carries no event.
+    pub fn from_json(topic: &str, data: &[u8]) -> Option<serde_json::Result<Event>> {
+        use crate::topics::*;
+        Some(match topic {
+            SAMPLES => serde_json::from_slice(data).map(Event::Sample),
+            NODES => serde_json::from_slice(data).map(Event::Node),
+            EDGES => serde_json::from_slice(data).map(Event::Edge),
+            GROWTH => serde_json::from_slice(data).map(Event::Growth),
+            QUERIES => serde_json::from_slice(data).map(Event::Query),
+            _ => return None,
+        })
+    }
+}

@@ -1,0 +1,312 @@
+//! Each message type's JSON validates against its schema file, and the two name the same fields.
+
+use planscope_schemas::*;
+use serde_json::{json, Value};
+use std::collections::BTreeMap;
+
+fn run_start() -> RunStart {
+    RunStart {
+        schema_version: SCHEMA_VERSION.into(),
+        planner: PlannerInfo {
+            name: "basic-prm".into(),
+            params: BTreeMap::from([("k".to_string(), json!(20))]),
+            expansion_step: None,
+        },
+        problem: ProblemInfo {
+            name: "planar".into(),
+            sha256: "ab".repeat(32),
+            attachment: "problem/planar.toml".into(),
+            dof: 2,
+            dof_names: vec!["x".into(), "y".into()],
+            bounds: vec![[0.0, 1.0], [-1.0, 1.0]],
+            weights: vec![1.0, 1.0],
+        },
+        seed: u64::MAX,
+        local_planner: LocalPlannerInfo { name: "straight-line".into(), resolution: 0.01 },
+        distance: DistanceInfo {
+            metric: "scaled-euclidean".into(),
+            translation_weight: 0.5,
+            rotation_weight: 0.5,
+        },
+        software: Software { name: "planscope".into(), version: "0.1.0".into() },
+        clock: Clock::Logical,
+        started_at: None,
+    }
+}
+
+fn examples() -> Vec<(&'static str, Value)> {
+    let mut wall = run_start();
+    wall.clock = Clock::Wall;
+    wall.started_at = Some("2026-01-01T00:00:00Z".into());
+    wall.planner.expansion_step = Some(0.05);
+    let v = |x: &dyn erased::Ser| x.value();
+    vec![
+        (topics::RUN_START, v(&run_start())),
+        (topics::RUN_START, v(&wall)),
+        (
+            topics::SAMPLES,
+            v(&Sample {
+                id: 3,
+                iteration: 1,
+                config: vec![0.5, -0.25],
+                valid: true,
+                purpose: "node".into(),
+                checks: 1,
+                node: Some(0),
+            }),
+        ),
+        (
+            topics::SAMPLES,
+            v(&Sample {
+                id: 4,
+                iteration: 1,
+                config: vec![],
+                valid: false,
+                purpose: "gauss-pair".into(),
+                checks: 1,
+                node: None,
+            }),
+        ),
+        (
+            topics::NODES,
+            v(&NodeAdded {
+                node: 0,
+                sample: Some(3),
+                iteration: 1,
+                config: vec![0.5, -0.25],
+                tree: None,
+                parent: None,
+            }),
+        ),
+        (
+            topics::NODES,
+            v(&NodeAdded {
+                node: 1,
+                sample: None,
+                iteration: 2,
+                config: vec![0.5, 0.0],
+                tree: Some(1),
+                parent: Some(0),
+            }),
+        ),
+        (
+            topics::EDGES,
+            v(&EdgeAttempt {
+                from: 0,
+                to: Some(1),
+                target: None,
+                success: false,
+                added: false,
+                checks: 7,
+                length: 0.25,
+                weight: 0.25,
+                iteration: 2,
+                purpose: "connect".into(),
+            }),
+        ),
+        (
+            topics::EDGES,
+            v(&EdgeAttempt {
+                from: 0,
+                to: None,
+                target: Some(vec![1.0, 2.0]),
+                success: true,
+                added: true,
+                checks: 2,
+                length: 1.0,
+                weight: 1.0,
+                iteration: 2,
+                purpose: "extend".into(),
+            }),
+        ),
+        (
+            topics::GROWTH,
+            v(&GrowthAttempt {
+                site: 0,
+                tree: Some(0),
+                target: vec![1.0, 1.0],
+                outcome: GrowthOutcome::Advanced,
+                new_node: Some(2),
+                step: 0.1,
+                iteration: 3,
+            }),
+        ),
+        (
+            topics::QUERIES,
+            v(&Query {
+                name: "main".into(),
+                start: vec![0.0, 0.0],
+                goal: vec![1.0, 1.0],
+                solved: true,
+                path: vec![0, 2, 1],
+                length: Some(1.5),
+                iteration: 4,
+                nodes: 3,
+            }),
+        ),
+        (
+            topics::QUERIES,
+            v(&Query {
+                name: "main".into(),
+                start: vec![0.0],
+                goal: vec![1.0],
+                solved: false,
+                path: vec![],
+                length: None,
+                iteration: 4,
+                nodes: 3,
+            }),
+        ),
+        (
+            topics::RUN_END,
+            v(&RunEnd {
+                stop_reason: StopReason::Interrupted,
+                counts: Counts { iterations: 1, samples: 2, ..Counts::default() },
+                time: Timing { total_ns: Some(5), ..Timing::default() },
+            }),
+        ),
+    ]
+}
+
+mod erased {
+    pub trait Ser {
+        fn value(&self) -> serde_json::Value;
+    }
+    impl<T: serde::Serialize> Ser for T {
+        fn value(&self) -> serde_json::Value {
+            serde_json::to_value(self).expect("message serializes")
+        }
+    }
+}
+
+fn validator(topic: &str) -> jsonschema::Validator {
+    let schema = schema_for(topic).expect("topic has a schema");
+    let value: Value = serde_json::from_str(schema.text).expect("schema is JSON");
+    jsonschema::draft202012::new(&value).expect("schema compiles")
+}
+
+#[test]
+fn every_example_validates_against_its_schema() {
+    for (topic, value) in examples() {
+        let errors: Vec<String> = validator(topic).iter_errors(&value).map(|e| e.to_string()).collect();
+        assert!(errors.is_empty(), "{topic}: {errors:?} for {value}");
+    }
+}
+
+#[test]
+fn every_topic_has_an_example() {
+    let ex = examples();
+    for s in MESSAGE_SCHEMAS {
+        assert!(ex.iter().any(|(t, _)| *t == s.topic), "no example for {}", s.topic);
+    }
+}
+
+/// Field names of an object schema and its nested objects, as dotted paths.
+fn schema_fields(schema: &Value, prefix: &str, out: &mut Vec<String>) {
+    if let Some(props) = schema.get("properties").and_then(Value::as_object) {
+        for (k, v) in props {
+            let path = format!("{prefix}{k}");
+            out.push(path.clone());
+            schema_fields(v, &format!("{path}."), out);
+        }
+    }
+}
+
+fn value_fields(value: &Value, prefix: &str, out: &mut Vec<String>, open: &[&str]) {
+    if let Some(obj) = value.as_object() {
+        for (k, v) in obj {
+            let path = format!("{prefix}{k}");
+            out.push(path.clone());
+            if !open.contains(&path.as_str()) {
+                value_fields(v, &format!("{path}."), out, open);
+            }
+        }
+    }
+}
+
+#[test]
+fn schemas_and_types_name_the_same_fields() {
+    for (topic, value) in examples() {
+        let schema: Value = serde_json::from_str(schema_for(topic).unwrap().text).unwrap();
+        let mut a = Vec::new();
+        schema_fields(&schema, "", &mut a);
+        let mut b = Vec::new();
+        // Parameter maps are free-form by design.
+        value_fields(&value, "", &mut b, &["planner.params"]);
+        a.sort();
+        b.sort();
+        assert_eq!(a, b, "{topic}: schema fields vs serialized fields");
+    }
+}
+
+#[test]
+fn every_schema_requires_every_field_and_forbids_others() {
+    fn walk(v: &Value, at: &str) {
+        if let Some(props) = v.get("properties").and_then(Value::as_object) {
+            let req: Vec<&str> = v["required"].as_array().unwrap().iter().filter_map(Value::as_str).collect();
+            for (k, p) in props {
+                assert!(req.contains(&k.as_str()), "{at}.{k} not required");
+                assert!(p.get("description").is_some(), "{at}.{k} has no description");
+                walk(p, &format!("{at}.{k}"));
+            }
+            assert_eq!(v["additionalProperties"], Value::Bool(false), "{at} allows extra fields");
+        }
+    }
+    for s in MESSAGE_SCHEMAS {
+        walk(&serde_json::from_str(s.text).unwrap(), s.name);
+    }
+}
+
+#[test]
+fn schemas_reject_wrong_messages() {
+    let v = validator(topics::SAMPLES);
+    let good = examples().into_iter().find(|(t, _)| *t == topics::SAMPLES).unwrap().1;
+    let mut missing = good.clone();
+    missing.as_object_mut().unwrap().remove("valid");
+    assert!(!v.is_valid(&missing));
+    let mut extra = good.clone();
+    extra["colour"] = json!("red");
+    assert!(!v.is_valid(&extra));
+    let mut negative = good;
+    negative["checks"] = json!(-1);
+    assert!(!v.is_valid(&negative));
+}
+
+#[test]
+fn every_schema_file_has_a_type_and_a_topic() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("schemas");
+    let mut files: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    files.sort();
+    let mut known: Vec<String> = MESSAGE_SCHEMAS.iter().map(|s| s.file.to_string()).collect();
+    known.sort();
+    assert_eq!(files, known);
+    for s in MESSAGE_SCHEMAS {
+        let v: Value = serde_json::from_str(s.text).unwrap();
+        assert_eq!(v["title"], json!(s.name));
+        assert_eq!(v["$schema"], json!("https://json-schema.org/draft/2020-12/schema"));
+    }
+}
+
+#[test]
+fn events_round_trip_through_json() {
+    for (topic, value) in examples() {
+        let bytes = serde_json::to_vec(&value).unwrap();
+        if let Some(parsed) = Event::from_json(topic, &bytes) {
+            let event = parsed.unwrap();
+            assert_eq!(event.topic(), topic);
+            let mut out = Vec::new();
+            event.write_json(&mut out).unwrap();
+            assert_eq!(serde_json::from_slice::<Value>(&out).unwrap(), value);
+        }
+    }
+}
+
+#[test]
+fn major_version_parses() {
+    assert_eq!(major_version(SCHEMA_VERSION), Some(SCHEMA_MAJOR));
+    assert_eq!(major_version("2.0.1"), Some(2));
+    assert_eq!(major_version("x"), None);
+}

@@ -21,7 +21,12 @@ pub struct Collada {
 
 type Mat4 = [[f64; 4]; 4];
 
-const IDENTITY: Mat4 = [[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]];
+const IDENTITY: Mat4 = [
+    [1.0, 0.0, 0.0, 0.0],
+    [0.0, 1.0, 0.0, 0.0],
+    [0.0, 0.0, 1.0, 0.0],
+    [0.0, 0.0, 0.0, 1.0],
+];
 
 fn mul(a: &Mat4, b: &Mat4) -> Mat4 {
     let mut m = [[0.0; 4]; 4];
@@ -35,7 +40,9 @@ fn mul(a: &Mat4, b: &Mat4) -> Mat4 {
 
 fn apply(m: &Mat4, v: Vector) -> Vector {
     let p = [v.x, v.y, v.z, 1.0];
-    let r: Vec<f64> = (0..3).map(|i| (0..4).map(|k| m[i][k] * p[k]).sum()).collect();
+    let r: Vec<f64> = (0..3)
+        .map(|i| (0..4).map(|k| m[i][k] * p[k]).sum())
+        .collect();
     Vector::new(r[0], r[1], r[2])
 }
 
@@ -45,7 +52,10 @@ fn floats(path: &Path, node: Node) -> Result<Vec<f64>> {
         .split_whitespace()
         .map(|s| {
             s.parse::<f64>().map_err(|_| {
-                Error::problem(path, format!("bad number '{s}' in <{}>", node.tag_name().name()))
+                Error::problem(
+                    path,
+                    format!("bad number '{s}' in <{}>", node.tag_name().name()),
+                )
             })
         })
         .collect()
@@ -61,13 +71,19 @@ fn children<'a, 'i: 'a>(n: Node<'a, 'i>, name: &'a str) -> impl Iterator<Item = 
 
 /// Parses COLLADA text.
 pub fn parse(path: &Path, text: &str) -> Result<Collada> {
-    let doc = Document::parse(text).map_err(|e| Error::problem(path, format!("not valid XML: {e}")))?;
+    let doc =
+        Document::parse(text).map_err(|e| Error::problem(path, format!("not valid XML: {e}")))?;
     let root = doc.root_element();
     if root.tag_name().name() != "COLLADA" {
-        return Err(Error::problem(path, "not a COLLADA file (root element is not <COLLADA>)"));
+        return Err(Error::problem(
+            path,
+            "not a COLLADA file (root element is not <COLLADA>)",
+        ));
     }
-    let by_id: HashMap<&str, Node> =
-        root.descendants().filter_map(|n| n.attribute("id").map(|id| (id, n))).collect();
+    let by_id: HashMap<&str, Node> = root
+        .descendants()
+        .filter_map(|n| n.attribute("id").map(|id| (id, n)))
+        .collect();
     let z_up = root
         .descendants()
         .find(|n| n.tag_name().name() == "up_axis")
@@ -75,13 +91,18 @@ pub fn parse(path: &Path, text: &str) -> Result<Collada> {
         .map(|t| t.trim() == "Z_UP")
         .unwrap_or(false);
     let mut geoms: HashMap<String, Mesh> = HashMap::new();
-    for g in root.descendants().filter(|n| n.tag_name().name() == "geometry") {
+    for g in root
+        .descendants()
+        .filter(|n| n.tag_name().name() == "geometry")
+    {
         if let (Some(id), Some(m)) = (g.attribute("id"), child(g, "mesh")) {
             geoms.insert(id.to_string(), geometry(path, m, &by_id)?);
         }
     }
     let mut mesh = Mesh::default();
-    let scene = root.descendants().find(|n| n.tag_name().name() == "visual_scene");
+    let scene = root
+        .descendants()
+        .find(|n| n.tag_name().name() == "visual_scene");
     match scene {
         Some(scene) => {
             for n in children(scene, "node") {
@@ -171,24 +192,30 @@ fn walk(
     depth: usize,
 ) -> Result<()> {
     if depth > 64 {
-        return Err(Error::problem(path, "node hierarchy deeper than 64 (a cycle of <instance_node>?)"));
+        return Err(Error::problem(
+            path,
+            "node hierarchy deeper than 64 (a cycle of <instance_node>?)",
+        ));
     }
     let m = mul(parent, &node_transform(path, n)?);
     for c in n.children().filter(|c| c.is_element()) {
         let url = c.attribute("url").map(|u| u.trim_start_matches('#'));
         match (c.tag_name().name(), url) {
             ("instance_geometry", Some(u)) => {
-                let g = geoms
-                    .get(u)
-                    .ok_or_else(|| Error::problem(path, format!("instance_geometry names unknown geometry '{u}'")))?;
+                let g = geoms.get(u).ok_or_else(|| {
+                    Error::problem(
+                        path,
+                        format!("instance_geometry names unknown geometry '{u}'"),
+                    )
+                })?;
                 let mut t = g.clone();
                 t.vertices.iter_mut().for_each(|v| *v = apply(&m, *v));
                 out.append(&t);
             }
             ("instance_node", Some(u)) => {
-                let target = by_id
-                    .get(u)
-                    .ok_or_else(|| Error::problem(path, format!("instance_node names unknown node '{u}'")))?;
+                let target = by_id.get(u).ok_or_else(|| {
+                    Error::problem(path, format!("instance_node names unknown node '{u}'"))
+                })?;
                 walk(path, *target, &m, geoms, by_id, out, depth + 1)?;
             }
             ("node", _) => walk(path, c, &m, geoms, by_id, out, depth + 1)?,
@@ -214,7 +241,8 @@ fn geometry(path: &Path, mesh: Node, by_id: &HashMap<&str, Node>) -> Result<Mesh
                 .copied()
                 .ok_or_else(|| Error::problem(path, format!("unknown source '{s}'")))?;
         }
-        let fa = child(node, "float_array").ok_or_else(|| Error::problem(path, "source without <float_array>"))?;
+        let fa = child(node, "float_array")
+            .ok_or_else(|| Error::problem(path, "source without <float_array>"))?;
         let v = floats(path, fa)?;
         let stride = child(node, "technique_common")
             .and_then(|t| child(t, "accessor"))
@@ -222,10 +250,15 @@ fn geometry(path: &Path, mesh: Node, by_id: &HashMap<&str, Node>) -> Result<Mesh
             .and_then(|s| s.parse::<usize>().ok())
             .unwrap_or(3)
             .max(3);
-        Ok(v.chunks_exact(stride).map(|c| Vector::new(c[0], c[1], c[2])).collect())
+        Ok(v.chunks_exact(stride)
+            .map(|c| Vector::new(c[0], c[1], c[2]))
+            .collect())
     };
     let mut out = Mesh::default();
-    for prim in mesh.children().filter(|c| matches!(c.tag_name().name(), "triangles" | "polylist" | "polygons")) {
+    for prim in mesh
+        .children()
+        .filter(|c| matches!(c.tag_name().name(), "triangles" | "polylist" | "polygons"))
+    {
         let inputs: Vec<Node> = children(prim, "input").collect();
         let stride = inputs
             .iter()
@@ -236,16 +269,31 @@ fn geometry(path: &Path, mesh: Node, by_id: &HashMap<&str, Node>) -> Result<Mesh
         let vin = inputs
             .iter()
             .find(|i| i.attribute("semantic") == Some("VERTEX"))
-            .ok_or_else(|| Error::problem(path, format!("<{}> without a VERTEX input", prim.tag_name().name())))?;
-        let voff: usize = vin.attribute("offset").and_then(|o| o.parse().ok()).unwrap_or(0);
+            .ok_or_else(|| {
+                Error::problem(
+                    path,
+                    format!("<{}> without a VERTEX input", prim.tag_name().name()),
+                )
+            })?;
+        let voff: usize = vin
+            .attribute("offset")
+            .and_then(|o| o.parse().ok())
+            .unwrap_or(0);
         let positions = resolve_positions(vin.attribute("source").unwrap_or(""))?;
         let base = out.vertices.len() as u32;
         out.vertices.extend_from_slice(&positions);
         let idx = |p: Node| -> Result<Vec<u32>> {
             let all: Vec<f64> = floats(path, p)?;
-            let v: Vec<u32> = all.chunks(stride).filter_map(|c| c.get(voff)).map(|x| *x as u32).collect();
+            let v: Vec<u32> = all
+                .chunks(stride)
+                .filter_map(|c| c.get(voff))
+                .map(|x| *x as u32)
+                .collect();
             if v.iter().any(|i| *i as usize >= positions.len()) {
-                return Err(Error::problem(path, "triangle index beyond the vertex list"));
+                return Err(Error::problem(
+                    path,
+                    "triangle index beyond the vertex list",
+                ));
             }
             Ok(v)
         };
@@ -284,7 +332,8 @@ fn geometry(path: &Path, mesh: Node, by_id: &HashMap<&str, Node>) -> Result<Mesh
         }
         for poly in polys {
             for k in 1..poly.len().saturating_sub(1) {
-                out.triangles.push([base + poly[0], base + poly[k], base + poly[k + 1]]);
+                out.triangles
+                    .push([base + poly[0], base + poly[k], base + poly[k + 1]]);
             }
         }
     }

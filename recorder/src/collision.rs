@@ -78,7 +78,11 @@ pub fn trimesh_shape(mesh: &Mesh) -> Option<(SharedShape, bool)> {
     if solid && m.signed_volume() < 0.0 {
         m.flip();
     }
-    let flags = if solid { TriMeshFlags::ORIENTED } else { TriMeshFlags::empty() };
+    let flags = if solid {
+        TriMeshFlags::ORIENTED
+    } else {
+        TriMeshFlags::empty()
+    };
     let tm = TriMesh::with_flags(m.vertices, m.triangles, flags).ok()?;
     Some((SharedShape::new(tm), solid))
 }
@@ -103,7 +107,12 @@ pub struct Checker {
 impl Checker {
     /// A checker for `robot` among `world`.
     pub fn new(robot: Robot, world: World) -> Self {
-        Checker { robot, world, self_collision: true, checks: Cell::new(0) }
+        Checker {
+            robot,
+            world,
+            self_collision: true,
+            checks: Cell::new(0),
+        }
     }
 
     /// Collision checks made so far.
@@ -117,7 +126,9 @@ impl Checker {
         out.push(base);
         let mut p = base;
         for (j, a) in self.robot.joints.iter().zip(joints) {
-            p = p * Pose::from_translation(j.offset) * Pose::from_rotation(Rotation::from_axis_angle(j.axis, *a));
+            p = p
+                * Pose::from_translation(j.offset)
+                * Pose::from_rotation(Rotation::from_axis_angle(j.axis, *a));
             out.push(p);
         }
     }
@@ -125,12 +136,22 @@ impl Checker {
     fn link_hits_world(&self, pose: &Pose, link: &Link) -> bool {
         let id = Pose::IDENTITY;
         if let Some(prims) = &self.world.primitives {
-            if hit(query::intersection_test(pose, link.shape.as_ref(), &id, prims.as_ref())) {
+            if hit(query::intersection_test(
+                pose,
+                link.shape.as_ref(),
+                &id,
+                prims.as_ref(),
+            )) {
                 return true;
             }
         }
         for m in &self.world.meshes {
-            if hit(query::intersection_test(pose, link.shape.as_ref(), &id, m.shape.as_ref())) {
+            if hit(query::intersection_test(
+                pose,
+                link.shape.as_ref(),
+                &id,
+                m.shape.as_ref(),
+            )) {
                 return true;
             }
             if m.solid && m.shape.as_ref().contains_point(&id, pose * link.probe) {
@@ -157,7 +178,12 @@ impl Checker {
                     if gap > links[i].radius + links[j].radius {
                         continue;
                     }
-                    if hit(query::intersection_test(&poses[i], links[i].shape.as_ref(), &poses[j], links[j].shape.as_ref())) {
+                    if hit(query::intersection_test(
+                        &poses[i],
+                        links[i].shape.as_ref(),
+                        &poses[j],
+                        links[j].shape.as_ref(),
+                    )) {
                         return true;
                     }
                 }
@@ -172,7 +198,11 @@ impl Checker {
         let id = Pose::IDENTITY;
         let mut best = f64::INFINITY;
         for (pose, link) in poses.iter().zip(&self.robot.links) {
-            let shapes = self.world.primitives.iter().chain(self.world.meshes.iter().map(|m| &m.shape));
+            let shapes = self
+                .world
+                .primitives
+                .iter()
+                .chain(self.world.meshes.iter().map(|m| &m.shape));
             for s in shapes {
                 if let Ok(d) = query::distance(pose, link.shape.as_ref(), &id, s.as_ref()) {
                     best = best.min(d.distance);
@@ -195,7 +225,11 @@ impl Checker {
         let id = Pose::IDENTITY;
         let mut depth: f64 = 0.0;
         for (pose, link) in poses.iter().zip(&self.robot.links) {
-            let shapes = self.world.primitives.iter().chain(self.world.meshes.iter().map(|m| &m.shape));
+            let shapes = self
+                .world
+                .primitives
+                .iter()
+                .chain(self.world.meshes.iter().map(|m| &m.shape));
             for s in shapes {
                 match query::contact(pose, link.shape.as_ref(), &id, s.as_ref(), 0.0) {
                     Ok(Some(c)) if c.dist < 0.0 => depth = depth.max(-c.dist),
@@ -226,15 +260,29 @@ mod tests {
                 v(-1., 1., 1.),
             ],
             triangles: vec![
-                [0, 2, 1], [0, 3, 2], [4, 5, 6], [4, 6, 7], [0, 1, 5], [0, 5, 4],
-                [1, 2, 6], [1, 6, 5], [2, 3, 7], [2, 7, 6], [3, 0, 4], [3, 4, 7],
+                [0, 2, 1],
+                [0, 3, 2],
+                [4, 5, 6],
+                [4, 6, 7],
+                [0, 1, 5],
+                [0, 5, 4],
+                [1, 2, 6],
+                [1, 6, 5],
+                [2, 3, 7],
+                [2, 7, 6],
+                [3, 0, 4],
+                [3, 4, 7],
             ],
         }
     }
 
     fn ball_robot(r: f64) -> Robot {
         Robot {
-            links: vec![Link { shape: SharedShape::ball(r), probe: Vector::ZERO, radius: r }],
+            links: vec![Link {
+                shape: SharedShape::ball(r),
+                probe: Vector::ZERO,
+                radius: r,
+            }],
             joints: vec![],
         }
     }
@@ -243,13 +291,26 @@ mod tests {
     fn a_robot_inside_a_closed_mesh_collides() {
         let (shape, solid) = trimesh_shape(&cube_mesh(10.0)).unwrap();
         assert!(solid);
-        let world = World { primitives: None, meshes: vec![WorldMesh { shape, solid }], count: 1 };
+        let world = World {
+            primitives: None,
+            meshes: vec![WorldMesh { shape, solid }],
+            count: 1,
+        };
         let c = Checker::new(ball_robot(1.0), world);
         assert!(c.collides(&[Pose::IDENTITY]), "inside the hollow mesh");
-        assert!(c.collides(&[Pose::from_translation(Vector::new(10.0, 0.0, 0.0))]), "on the surface");
-        assert!(!c.collides(&[Pose::from_translation(Vector::new(20.0, 0.0, 0.0))]), "outside");
+        assert!(
+            c.collides(&[Pose::from_translation(Vector::new(10.0, 0.0, 0.0))]),
+            "on the surface"
+        );
+        assert!(
+            !c.collides(&[Pose::from_translation(Vector::new(20.0, 0.0, 0.0))]),
+            "outside"
+        );
         assert_eq!(c.checks(), 3);
-        assert!((c.clearance(&[Pose::from_translation(Vector::new(20.0, 0.0, 0.0))]) - 9.0).abs() < 1e-9);
+        assert!(
+            (c.clearance(&[Pose::from_translation(Vector::new(20.0, 0.0, 0.0))]) - 9.0).abs()
+                < 1e-9
+        );
         assert_eq!(c.clearance(&[Pose::IDENTITY]), 0.0);
     }
 
@@ -259,18 +320,30 @@ mod tests {
         m.triangles.truncate(10);
         let (shape, solid) = trimesh_shape(&m).unwrap();
         assert!(!solid);
-        let world = World { primitives: None, meshes: vec![WorldMesh { shape, solid }], count: 1 };
+        let world = World {
+            primitives: None,
+            meshes: vec![WorldMesh { shape, solid }],
+            count: 1,
+        };
         let c = Checker::new(ball_robot(1.0), world);
         assert!(!c.collides(&[Pose::IDENTITY]));
     }
 
     #[test]
     fn penetration_of_primitives() {
-        let prims = SharedShape::compound(vec![(Pose::IDENTITY, SharedShape::cuboid(1.0, 1.0, 1.0))]);
-        let world = World { primitives: Some(prims), meshes: vec![], count: 1 };
+        let prims =
+            SharedShape::compound(vec![(Pose::IDENTITY, SharedShape::cuboid(1.0, 1.0, 1.0))]);
+        let world = World {
+            primitives: Some(prims),
+            meshes: vec![],
+            count: 1,
+        };
         let c = Checker::new(ball_robot(0.5), world);
         let p = c.penetration(&[Pose::from_translation(Vector::new(1.25, 0.0, 0.0))]);
         assert!((p - 0.25).abs() < 1e-6, "{p}");
-        assert_eq!(c.penetration(&[Pose::from_translation(Vector::new(3.0, 0.0, 0.0))]), 0.0);
+        assert_eq!(
+            c.penetration(&[Pose::from_translation(Vector::new(3.0, 0.0, 0.0))]),
+            0.0
+        );
     }
 }

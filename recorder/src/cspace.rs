@@ -31,11 +31,17 @@ pub struct Metric {
 
 impl Metric {
     /// The seed's scaled Euclidean metric, 50 % translation and 50 % rotation.
-    pub const SCALED_DEFAULT: Metric =
-        Metric { translation_weight: 0.5, rotation_weight: 0.5, plain: false };
+    pub const SCALED_DEFAULT: Metric = Metric {
+        translation_weight: 0.5,
+        rotation_weight: 0.5,
+        plain: false,
+    };
     /// Plain Euclidean distance over translation and angles.
-    pub const EUCLIDEAN: Metric =
-        Metric { translation_weight: 1.0, rotation_weight: 1.0, plain: true };
+    pub const EUCLIDEAN: Metric = Metric {
+        translation_weight: 1.0,
+        rotation_weight: 1.0,
+        plain: true,
+    };
 
     /// Name as written in logs.
     pub fn name(&self) -> &'static str {
@@ -88,8 +94,10 @@ impl CSpace {
 
     /// Name of each coordinate.
     pub fn coord_names(&self) -> Vec<String> {
-        let mut names: Vec<String> =
-            ["x", "y", "z"][..self.translation.len()].iter().map(|s| s.to_string()).collect();
+        let mut names: Vec<String> = ["x", "y", "z"][..self.translation.len()]
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
         match self.rotation {
             Rotation::None => {}
             Rotation::So2 => names.push("theta".into()),
@@ -157,7 +165,12 @@ impl CSpace {
             return false;
         }
         let t = self.translation.len();
-        if self.translation.iter().zip(q).any(|([lo, hi], v)| v < lo || v > hi) {
+        if self
+            .translation
+            .iter()
+            .zip(q)
+            .any(|([lo, hi], v)| v < lo || v > hi)
+        {
             return false;
         }
         if self.rotation == Rotation::So3 {
@@ -167,7 +180,11 @@ impl CSpace {
             }
         }
         let j = self.joint_start();
-        !self.joints.iter().zip(&q[j..]).any(|([lo, hi], v)| v < lo || v > hi)
+        !self
+            .joints
+            .iter()
+            .zip(&q[j..])
+            .any(|([lo, hi], v)| v < lo || v > hi)
     }
 
     /// Squared translational and rotational parts of the distance.
@@ -447,6 +464,10 @@ mod tests {
         let mut rng = ChaCha8Rng::seed_from_u64(2);
         let q = vec![0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0];
         let n = cs.random_near(&q, 0.1, &mut rng);
-        assert!((cs.distance(&q, &n) - 0.1).abs() < 1e-3, "{}", cs.distance(&q, &n));
+        assert!(
+            (cs.distance(&q, &n) - 0.1).abs() < 1e-3,
+            "{}",
+            cs.distance(&q, &n)
+        );
     }
 }

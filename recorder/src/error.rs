@@ -36,11 +36,17 @@ pub enum Error {
 
 impl Error {
     pub(crate) fn problem(path: impl Into<PathBuf>, message: impl Into<String>) -> Self {
-        Error::Problem { path: path.into(), message: message.into() }
+        Error::Problem {
+            path: path.into(),
+            message: message.into(),
+        }
     }
 
     pub(crate) fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
-        Error::Io { path: path.into(), source }
+        Error::Io {
+            path: path.into(),
+            source,
+        }
     }
 }
 

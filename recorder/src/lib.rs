@@ -15,3 +15,6 @@ pub mod record;
 
 pub use error::{Error, Result};
 pub use problem::Problem;
+pub mod nn;
+pub mod planners;
+pub mod session;

@@ -46,14 +46,24 @@ impl LocalPlanner {
                 continue;
             }
             let mid = (lo + hi) / 2;
-            problem.cspace.interpolate(a, b, mid as f64 / n as f64, &mut q);
+            problem
+                .cspace
+                .interpolate(a, b, mid as f64 / n as f64, &mut q);
             checks += 1;
             if !problem.is_valid(&q) {
-                return Motion { success: false, checks, length };
+                return Motion {
+                    success: false,
+                    checks,
+                    length,
+                };
             }
             queue.push_back((lo, mid));
             queue.push_back((mid, hi));
         }
-        Motion { success: true, checks, length }
+        Motion {
+            success: true,
+            checks,
+            length,
+        }
     }
 }

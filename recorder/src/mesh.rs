@@ -20,7 +20,8 @@ impl Mesh {
     pub fn append(&mut self, other: &Mesh) {
         let base = self.vertices.len() as u32;
         self.vertices.extend_from_slice(&other.vertices);
-        self.triangles.extend(other.triangles.iter().map(|t| t.map(|i| i + base)));
+        self.triangles
+            .extend(other.triangles.iter().map(|t| t.map(|i| i + base)));
     }
 
     /// Merges vertices at exactly the same position and drops degenerate triangles.
@@ -42,7 +43,10 @@ impl Mesh {
             .map(|t| t.map(|i| remap[i as usize]))
             .filter(|[a, b, c]| a != b && b != c && a != c)
             .collect();
-        Mesh { vertices, triangles }
+        Mesh {
+            vertices,
+            triangles,
+        }
     }
 
     /// Whether every edge is shared by exactly two triangles traversing it in opposite
@@ -66,8 +70,11 @@ impl Mesh {
         self.triangles
             .iter()
             .map(|[a, b, c]| {
-                let (a, b, c) =
-                    (self.vertices[*a as usize], self.vertices[*b as usize], self.vertices[*c as usize]);
+                let (a, b, c) = (
+                    self.vertices[*a as usize],
+                    self.vertices[*b as usize],
+                    self.vertices[*c as usize],
+                );
                 a.dot(b.cross(c)) / 6.0
             })
             .sum()
@@ -86,7 +93,11 @@ impl Mesh {
 
 /// Parses mesh file contents by the file's extension (`.obj`, `.stl`, `.dae`).
 pub fn parse(path: &Path, bytes: &[u8]) -> Result<Mesh> {
-    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase();
     let mesh = match ext.as_str() {
         "obj" => parse_obj(path, &String::from_utf8_lossy(bytes))?,
         "stl" => parse_stl(path, bytes)?,
@@ -116,9 +127,15 @@ pub fn check_mesh(path: &Path, mesh: &Mesh) -> Result<()> {
         hi = hi.max(*v);
     }
     let ext = hi - lo;
-    let flat_axes = [ext.x, ext.y, ext.z].iter().filter(|e| **e <= 1e-12).count();
+    let flat_axes = [ext.x, ext.y, ext.z]
+        .iter()
+        .filter(|e| **e <= 1e-12)
+        .count();
     if flat_axes >= 2 {
-        return Err(Error::problem(path, "mesh is degenerate (all vertices on a line or a point)"));
+        return Err(Error::problem(
+            path,
+            "mesh is degenerate (all vertices on a line or a point)",
+        ));
     }
     Ok(())
 }
@@ -130,7 +147,10 @@ fn parse_obj(path: &Path, text: &str) -> Result<Mesh> {
         let bad = |what: &str| Error::problem(path, format!("line {}: {what}", n + 1));
         match it.next() {
             Some("v") => {
-                let c: Vec<f64> = it.take(3).map(|s| s.parse().map_err(|_| bad("bad vertex coordinate"))).collect::<Result<_>>()?;
+                let c: Vec<f64> = it
+                    .take(3)
+                    .map(|s| s.parse().map_err(|_| bad("bad vertex coordinate")))
+                    .collect::<Result<_>>()?;
                 if c.len() != 3 {
                     return Err(bad("vertex needs 3 coordinates"));
                 }
@@ -140,7 +160,12 @@ fn parse_obj(path: &Path, text: &str) -> Result<Mesh> {
                 let nv = mesh.vertices.len() as i64;
                 let idx: Vec<u32> = it
                     .map(|s| {
-                        let i: i64 = s.split('/').next().unwrap_or("").parse().map_err(|_| bad("bad face index"))?;
+                        let i: i64 = s
+                            .split('/')
+                            .next()
+                            .unwrap_or("")
+                            .parse()
+                            .map_err(|_| bad("bad face index"))?;
                         let i = if i < 0 { nv + i } else { i - 1 };
                         if i < 0 || i >= nv {
                             return Err(bad("face index out of range"));
@@ -163,7 +188,9 @@ fn parse_obj(path: &Path, text: &str) -> Result<Mesh> {
 
 fn parse_stl(path: &Path, bytes: &[u8]) -> Result<Mesh> {
     let is_ascii = bytes.starts_with(b"solid")
-        && std::str::from_utf8(bytes).map(|s| s.contains("facet")).unwrap_or(false);
+        && std::str::from_utf8(bytes)
+            .map(|s| s.contains("facet"))
+            .unwrap_or(false);
     let mut mesh = Mesh::default();
     if is_ascii {
         let text = String::from_utf8_lossy(bytes);
@@ -171,11 +198,17 @@ fn parse_stl(path: &Path, bytes: &[u8]) -> Result<Mesh> {
         for (n, line) in text.lines().enumerate() {
             let mut it = line.split_whitespace();
             if it.next() == Some("vertex") {
-                let c: Vec<f64> = it.map(|s| s.parse::<f64>()).collect::<Result<_, _>>().map_err(|_| {
-                    Error::problem(path, format!("line {}: bad vertex coordinate", n + 1))
-                })?;
+                let c: Vec<f64> = it
+                    .map(|s| s.parse::<f64>())
+                    .collect::<Result<_, _>>()
+                    .map_err(|_| {
+                        Error::problem(path, format!("line {}: bad vertex coordinate", n + 1))
+                    })?;
                 if c.len() != 3 {
-                    return Err(Error::problem(path, format!("line {}: vertex needs 3 coordinates", n + 1)));
+                    return Err(Error::problem(
+                        path,
+                        format!("line {}: vertex needs 3 coordinates", n + 1),
+                    ));
                 }
                 corner.push(Vector::new(c[0], c[1], c[2]));
             }
@@ -192,13 +225,21 @@ fn parse_stl(path: &Path, bytes: &[u8]) -> Result<Mesh> {
         }
     } else {
         if bytes.len() < 84 {
-            return Err(Error::problem(path, "binary STL shorter than its 84-byte header"));
+            return Err(Error::problem(
+                path,
+                "binary STL shorter than its 84-byte header",
+            ));
         }
         let n = u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]) as usize;
         if bytes.len() < 84 + n * 50 {
-            return Err(Error::problem(path, format!("binary STL declares {n} triangles but is truncated")));
+            return Err(Error::problem(
+                path,
+                format!("binary STL declares {n} triangles but is truncated"),
+            ));
         }
-        let f = |o: usize| f32::from_le_bytes([bytes[o], bytes[o + 1], bytes[o + 2], bytes[o + 3]]) as f64;
+        let f = |o: usize| {
+            f32::from_le_bytes([bytes[o], bytes[o + 1], bytes[o + 2], bytes[o + 3]]) as f64
+        };
         for t in 0..n {
             let o = 84 + t * 50 + 12;
             for k in 0..3 {

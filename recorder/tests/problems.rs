@@ -17,7 +17,9 @@ fn ompl_dir() -> Option<PathBuf> {
 #[test]
 fn every_bundled_problem_loads_with_valid_endpoints() {
     for name in bundled_names() {
-        let p = bundled(name).unwrap().unwrap_or_else(|e| panic!("{name}: {e}"));
+        let p = bundled(name)
+            .unwrap()
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
         assert_eq!(p.name, name);
         let (s, g) = (p.start.clone().unwrap(), p.goal.clone().unwrap());
         assert!(p.is_valid(&s) && p.is_valid(&g), "{name}");
@@ -44,7 +46,10 @@ fn bundled_dof_counts_match_the_seed() {
 fn rigid_windows_cube_fits_the_narrowest_window_only_when_aligned() {
     let p = bundled("rigid-windows").unwrap().unwrap();
     assert!(p.is_valid(&[3.25, 0.0, 0.0]), "centred in the 1.5 window");
-    assert!(!p.is_valid(&[2.6, 0.0, 0.0]), "overlapping the window's edge");
+    assert!(
+        !p.is_valid(&[2.6, 0.0, 0.0]),
+        "overlapping the window's edge"
+    );
     assert!(p.motion(&[3.25, 0.0, -1.5], &[3.25, 0.0, 1.5]).success);
 }
 
@@ -61,8 +66,12 @@ fn read_path(p: &Path) -> Vec<Vec<f64>> {
 fn ompl_solution_paths_are_valid_in_our_checker() {
     let Some(dir) = ompl_dir() else { return };
     let cases = [
-        "3D/Twistycool", "3D/Easy", "3D/cubicles",
-        "2D/Maze_planar", "2D/BugTrap_planar", "2D/RandomPolygons_planar",
+        "3D/Twistycool",
+        "3D/Easy",
+        "3D/cubicles",
+        "2D/Maze_planar",
+        "2D/BugTrap_planar",
+        "2D/RandomPolygons_planar",
     ];
     for c in cases {
         let p = Problem::load(&dir.join(format!("{c}.cfg"))).unwrap_or_else(|e| panic!("{c}: {e}"));
@@ -88,8 +97,13 @@ fn an_ompl_state_inside_an_obstacle_is_invalid() {
     let Some(dir) = ompl_dir() else { return };
     let p = Problem::load(&dir.join("3D/Twistycool.cfg")).unwrap();
     let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(7);
-    let invalid = (0..300).filter(|_| !p.is_valid(&p.sample(&mut rng))).count();
-    assert!(invalid > 0, "no random state collides: frames are probably wrong");
+    let invalid = (0..300)
+        .filter(|_| !p.is_valid(&p.sample(&mut rng)))
+        .count();
+    assert!(
+        invalid > 0,
+        "no random state collides: frames are probably wrong"
+    );
 }
 
 fn write_problem(dir: &Path, name: &str, text: &str) -> PathBuf {
@@ -131,20 +145,47 @@ fn good_problem_loads() {
 #[test]
 fn bad_problem_files_get_clear_messages() {
     let cases: Vec<(String, &str)> = vec![
-        (GOOD.replace("name = \"t\"", "name = \"t\"\ncolour = 3"), "unknown field `colour`"),
-        (GOOD.replace("x = [0.0, 10.0]", "x = [10.0, 0.0]"), "bounds.x: bounds are inverted"),
-        (GOOD.replace("x = [0.0, 10.0]", "x = [nan, 10.0]"), "bounds.x: bounds must be finite"),
-        (GOOD.replace("start = [1.0, 1.0]", "start = [5.0, 5.0]"), "start is in collision"),
-        (GOOD.replace("start = [1.0, 1.0]", "start = [11.0, 1.0]"), "start is out of bounds"),
-        (GOOD.replace("start = [1.0, 1.0]", "start = [1.0]"), "start has 1 coordinates"),
-        (GOOD.replace("workspace = 2", "workspace = 4"), "workspace: must be 2 or 3"),
-        (GOOD.replace("{ sphere = 0.1 }", "{ mesh = \"robot.ply\" }"), "robot.ply"),
+        (
+            GOOD.replace("name = \"t\"", "name = \"t\"\ncolour = 3"),
+            "unknown field `colour`",
+        ),
+        (
+            GOOD.replace("x = [0.0, 10.0]", "x = [10.0, 0.0]"),
+            "bounds.x: bounds are inverted",
+        ),
+        (
+            GOOD.replace("x = [0.0, 10.0]", "x = [nan, 10.0]"),
+            "bounds.x: bounds must be finite",
+        ),
+        (
+            GOOD.replace("start = [1.0, 1.0]", "start = [5.0, 5.0]"),
+            "start is in collision",
+        ),
+        (
+            GOOD.replace("start = [1.0, 1.0]", "start = [11.0, 1.0]"),
+            "start is out of bounds",
+        ),
+        (
+            GOOD.replace("start = [1.0, 1.0]", "start = [1.0]"),
+            "start has 1 coordinates",
+        ),
+        (
+            GOOD.replace("workspace = 2", "workspace = 4"),
+            "workspace: must be 2 or 3",
+        ),
+        (
+            GOOD.replace("{ sphere = 0.1 }", "{ mesh = \"robot.ply\" }"),
+            "robot.ply",
+        ),
         (GOOD.replace("[bounds]", "[bounds"), "p.toml"),
     ];
     for (text, want) in cases {
         let e = load_err(&text);
         assert!(e.contains(want), "wanted '{want}' in: {e}");
-        assert!(e.contains("p.toml") || e.contains("robot.ply"), "no file named in: {e}");
+        assert!(
+            e.contains("p.toml") || e.contains("robot.ply"),
+            "no file named in: {e}"
+        );
     }
 }
 
@@ -155,13 +196,28 @@ fn mesh_problems_load_and_reject_bad_meshes() {
                 f 1 3 2\nf 1 4 3\nf 5 6 7\nf 5 7 8\nf 1 2 6\nf 1 6 5\nf 2 3 7\nf 2 7 6\nf 3 4 8\nf 3 8 7\nf 4 1 5\nf 4 5 8\n";
     std::fs::write(dir.path().join("cube.obj"), cube).unwrap();
     std::fs::write(dir.path().join("empty.obj"), "# nothing\n").unwrap();
-    std::fs::write(dir.path().join("line.obj"), "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n").unwrap();
-    let with = |m: &str| GOOD.replace("{ box = [1.0, 1.0, 1.0], at = [5.0, 5.0, 0.0] }", &format!("{{ mesh = \"{m}\", at = [5.0, 5.0, 0.0] }}"));
+    std::fs::write(
+        dir.path().join("line.obj"),
+        "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n",
+    )
+    .unwrap();
+    let with = |m: &str| {
+        GOOD.replace(
+            "{ box = [1.0, 1.0, 1.0], at = [5.0, 5.0, 0.0] }",
+            &format!("{{ mesh = \"{m}\", at = [5.0, 5.0, 0.0] }}"),
+        )
+    };
     let p = Problem::load(&write_problem(dir.path(), "m.toml", &with("cube.obj"))).unwrap();
     assert!(!p.is_valid(&[5.0, 5.0]), "inside a closed mesh obstacle");
     assert!(p.is_valid(&[7.0, 7.0]));
-    for (m, want) in [("empty.obj", "no triangles"), ("line.obj", "degenerate"), ("missing.obj", "missing.obj")] {
-        let e = Problem::load(&write_problem(dir.path(), "m.toml", &with(m))).unwrap_err().to_string();
+    for (m, want) in [
+        ("empty.obj", "no triangles"),
+        ("line.obj", "degenerate"),
+        ("missing.obj", "missing.obj"),
+    ] {
+        let e = Problem::load(&write_problem(dir.path(), "m.toml", &with(m)))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains(want), "{m}: {e}");
     }
 }
@@ -173,7 +229,10 @@ fn bad_ompl_cfg_is_reported() {
     let e = Problem::load(&p).unwrap_err().to_string();
     assert!(e.contains("world: missing"), "{e}");
     let p = write_problem(dir.path(), "y.cfg", "[problem\n");
-    assert!(Problem::load(&p).unwrap_err().to_string().contains("line 1"));
+    assert!(Problem::load(&p)
+        .unwrap_err()
+        .to_string()
+        .contains("line 1"));
 }
 
 /// Known discrepancy, kept visible: 4 of the 103 states of alpha-1.5's path penetrate the

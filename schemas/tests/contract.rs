@@ -22,13 +22,19 @@ fn run_start() -> RunStart {
             weights: vec![1.0, 1.0],
         },
         seed: u64::MAX,
-        local_planner: LocalPlannerInfo { name: "straight-line".into(), resolution: 0.01 },
+        local_planner: LocalPlannerInfo {
+            name: "straight-line".into(),
+            resolution: 0.01,
+        },
         distance: DistanceInfo {
             metric: "scaled-euclidean".into(),
             translation_weight: 0.5,
             rotation_weight: 0.5,
         },
-        software: Software { name: "planscope".into(), version: "0.1.0".into() },
+        software: Software {
+            name: "planscope".into(),
+            version: "0.1.0".into(),
+        },
         clock: Clock::Logical,
         started_at: None,
     }
@@ -161,8 +167,15 @@ fn examples() -> Vec<(&'static str, Value)> {
             topics::RUN_END,
             v(&RunEnd {
                 stop_reason: StopReason::Interrupted,
-                counts: Counts { iterations: 1, samples: 2, ..Counts::default() },
-                time: Timing { total_ns: Some(5), ..Timing::default() },
+                counts: Counts {
+                    iterations: 1,
+                    samples: 2,
+                    ..Counts::default()
+                },
+                time: Timing {
+                    total_ns: Some(5),
+                    ..Timing::default()
+                },
             }),
         ),
     ]
@@ -188,7 +201,10 @@ fn validator(topic: &str) -> jsonschema::Validator {
 #[test]
 fn every_example_validates_against_its_schema() {
     for (topic, value) in examples() {
-        let errors: Vec<String> = validator(topic).iter_errors(&value).map(|e| e.to_string()).collect();
+        let errors: Vec<String> = validator(topic)
+            .iter_errors(&value)
+            .map(|e| e.to_string())
+            .collect();
         assert!(errors.is_empty(), "{topic}: {errors:?} for {value}");
     }
 }
@@ -197,7 +213,11 @@ fn every_example_validates_against_its_schema() {
 fn every_topic_has_an_example() {
     let ex = examples();
     for s in MESSAGE_SCHEMAS {
-        assert!(ex.iter().any(|(t, _)| *t == s.topic), "no example for {}", s.topic);
+        assert!(
+            ex.iter().any(|(t, _)| *t == s.topic),
+            "no example for {}",
+            s.topic
+        );
     }
 }
 
@@ -243,13 +263,25 @@ fn schemas_and_types_name_the_same_fields() {
 fn every_schema_requires_every_field_and_forbids_others() {
     fn walk(v: &Value, at: &str) {
         if let Some(props) = v.get("properties").and_then(Value::as_object) {
-            let req: Vec<&str> = v["required"].as_array().unwrap().iter().filter_map(Value::as_str).collect();
+            let req: Vec<&str> = v["required"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .filter_map(Value::as_str)
+                .collect();
             for (k, p) in props {
                 assert!(req.contains(&k.as_str()), "{at}.{k} not required");
-                assert!(p.get("description").is_some(), "{at}.{k} has no description");
+                assert!(
+                    p.get("description").is_some(),
+                    "{at}.{k} has no description"
+                );
                 walk(p, &format!("{at}.{k}"));
             }
-            assert_eq!(v["additionalProperties"], Value::Bool(false), "{at} allows extra fields");
+            assert_eq!(
+                v["additionalProperties"],
+                Value::Bool(false),
+                "{at} allows extra fields"
+            );
         }
     }
     for s in MESSAGE_SCHEMAS {
@@ -260,7 +292,11 @@ fn every_schema_requires_every_field_and_forbids_others() {
 #[test]
 fn schemas_reject_wrong_messages() {
     let v = validator(topics::SAMPLES);
-    let good = examples().into_iter().find(|(t, _)| *t == topics::SAMPLES).unwrap().1;
+    let good = examples()
+        .into_iter()
+        .find(|(t, _)| *t == topics::SAMPLES)
+        .unwrap()
+        .1;
     let mut missing = good.clone();
     missing.as_object_mut().unwrap().remove("valid");
     assert!(!v.is_valid(&missing));
@@ -286,7 +322,10 @@ fn every_schema_file_has_a_type_and_a_topic() {
     for s in MESSAGE_SCHEMAS {
         let v: Value = serde_json::from_str(s.text).unwrap();
         assert_eq!(v["title"], json!(s.name));
-        assert_eq!(v["$schema"], json!("https://json-schema.org/draft/2020-12/schema"));
+        assert_eq!(
+            v["$schema"],
+            json!("https://json-schema.org/draft/2020-12/schema")
+        );
     }
 }
 

@@ -30,6 +30,9 @@ pub fn bundled_names() -> Vec<&'static str> {
 pub fn bundled(name: &str) -> Option<Result<Problem>> {
     let (n, text) = BUNDLED.iter().find(|(n, _)| *n == name)?;
     let main = format!("{n}.toml");
-    let files = ProblemFiles { main: main.clone(), files: [(main, text.as_bytes().to_vec())].into() };
+    let files = ProblemFiles {
+        main: main.clone(),
+        files: [(main, text.as_bytes().to_vec())].into(),
+    };
     Some(Problem::from_files(&files))
 }

@@ -124,12 +124,19 @@ impl Problem {
         Self::from_source(&files.main, Path::new(&files.main), &read)
     }
 
-    fn from_source(main: &str, shown: &Path, read: &dyn Fn(&str) -> Result<Vec<u8>>) -> Result<Problem> {
+    fn from_source(
+        main: &str,
+        shown: &Path,
+        read: &dyn Fn(&str) -> Result<Vec<u8>>,
+    ) -> Result<Problem> {
         let bytes = read(main).map_err(|e| match e {
             Error::Io { source, .. } => Error::io(shown, source),
             other => other,
         })?;
-        let mut files = ProblemFiles { main: main.to_string(), files: BTreeMap::new() };
+        let mut files = ProblemFiles {
+            main: main.to_string(),
+            files: BTreeMap::new(),
+        };
         files.files.insert(main.to_string(), bytes.clone());
         let text = String::from_utf8(bytes).map_err(|_| Error::problem(shown, "not UTF-8 text"))?;
         let mut reader = |rel: &str| -> Result<Vec<u8>> {
@@ -169,10 +176,16 @@ impl Problem {
                     ));
                 }
                 if !self.cspace.in_bounds(c) {
-                    return Err(Error::problem(path, format!("query '{}': {what} is out of bounds", q.name)));
+                    return Err(Error::problem(
+                        path,
+                        format!("query '{}': {what} is out of bounds", q.name),
+                    ));
                 }
                 if !self.is_valid(c) {
-                    return Err(Error::problem(path, format!("query '{}': {what} is in collision", q.name)));
+                    return Err(Error::problem(
+                        path,
+                        format!("query '{}': {what} is in collision", q.name),
+                    ));
                 }
             }
         }
@@ -187,9 +200,13 @@ impl Problem {
         let (rot, rest) = match cs.rotation {
             Rotation::None => (Rot3::IDENTITY, t),
             Rotation::So2 => (Rot3::from_axis_angle(Vector::Z, q[t]), t + 1),
-            Rotation::So3 => (Rot3::from_xyzw(q[t], q[t + 1], q[t + 2], q[t + 3]).normalize(), t + 4),
+            Rotation::So3 => (
+                Rot3::from_xyzw(q[t], q[t + 1], q[t + 2], q[t + 3]).normalize(),
+                t + 4,
+            ),
         };
-        self.checker.link_poses(Pose::from_parts(tr, rot), &q[rest..], poses);
+        self.checker
+            .link_poses(Pose::from_parts(tr, rot), &q[rest..], poses);
     }
 
     /// Whether `q` is within bounds and collision-free (one collision check when in bounds).
@@ -290,6 +307,11 @@ thread_local! {
 
 /// Default local-planner resolution: 0.5 % of the diagonal of the translation bounds.
 pub(crate) fn default_resolution(cs: &CSpace) -> f64 {
-    let d: f64 = cs.translation.iter().map(|[lo, hi]| (hi - lo).powi(2)).sum::<f64>().sqrt();
+    let d: f64 = cs
+        .translation
+        .iter()
+        .map(|[lo, hi]| (hi - lo).powi(2))
+        .sum::<f64>()
+        .sqrt();
     (d * 0.005).max(1e-6)
 }

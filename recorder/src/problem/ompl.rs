@@ -24,21 +24,26 @@ fn parse_ini(path: &Path, text: &str) -> Result<BTreeMap<String, (String, usize)
             continue;
         }
         if let Some(s) = line.strip_prefix('[') {
-            let name = s
-                .strip_suffix(']')
-                .ok_or_else(|| Error::problem(path, format!("line {}: unclosed section header", i + 1)))?;
+            let name = s.strip_suffix(']').ok_or_else(|| {
+                Error::problem(path, format!("line {}: unclosed section header", i + 1))
+            })?;
             section = name.trim().to_string();
             continue;
         }
         let (k, v) = line
             .split_once('=')
             .ok_or_else(|| Error::problem(path, format!("line {}: expected key = value", i + 1)))?;
-        out.entry(format!("{section}.{}", k.trim())).or_insert((v.trim().to_string(), i + 1));
+        out.entry(format!("{section}.{}", k.trim()))
+            .or_insert((v.trim().to_string(), i + 1));
     }
     Ok(out)
 }
 
-pub(super) fn parse(path: &Path, text: &str, read: &mut dyn FnMut(&str) -> Result<Vec<u8>>) -> Result<Problem> {
+pub(super) fn parse(
+    path: &Path,
+    text: &str,
+    read: &mut dyn FnMut(&str) -> Result<Vec<u8>>,
+) -> Result<Problem> {
     let ini = parse_ini(path, text)?;
     let get = |k: &str| ini.get(&format!("problem.{k}"));
     let num = |k: &str| -> Result<Option<f64>> {
@@ -49,14 +54,21 @@ pub(super) fn parse(path: &Path, text: &str, read: &mut dyn FnMut(&str) -> Resul
                 .ok()
                 .filter(|x| x.is_finite())
                 .map(Some)
-                .ok_or_else(|| Error::problem(path, format!("line {line}: problem.{k} = '{v}' is not a finite number"))),
+                .ok_or_else(|| {
+                    Error::problem(
+                        path,
+                        format!("line {line}: problem.{k} = '{v}' is not a finite number"),
+                    )
+                }),
         }
     };
     let need = |k: &str| -> Result<f64> {
         num(k)?.ok_or_else(|| Error::problem(path, format!("[problem] {k}: missing")))
     };
     let file = |k: &str| -> Result<String> {
-        get(k).map(|(v, _)| v.clone()).ok_or_else(|| Error::problem(path, format!("[problem] {k}: missing")))
+        get(k)
+            .map(|(v, _)| v.clone())
+            .ok_or_else(|| Error::problem(path, format!("[problem] {k}: missing")))
     };
     let robot_file = file("robot")?;
     let world_file = file("world")?;
@@ -73,7 +85,11 @@ pub(super) fn parse(path: &Path, text: &str, read: &mut dyn FnMut(&str) -> Resul
         .collect();
     let mut mean = Vector::ZERO;
     for k in &distinct {
-        mean += Vector::new(f64::from_bits(k[0]), f64::from_bits(k[1]), f64::from_bits(k[2]));
+        mean += Vector::new(
+            f64::from_bits(k[0]),
+            f64::from_bits(k[1]),
+            f64::from_bits(k[2]),
+        );
     }
     mean /= distinct.len().max(1) as f64;
     if planar {
@@ -85,21 +101,45 @@ pub(super) fn parse(path: &Path, text: &str, read: &mut dyn FnMut(&str) -> Resul
     let world_shape = trimesh_shape(&world_mesh)
         .ok_or_else(|| Error::problem(Path::new(&world_file), "world mesh could not be built"))?;
     let robot = Robot {
-        links: vec![Link { shape: robot_shape.0, probe: robot_mesh.vertices[0], radius: robot_mesh.radius() }],
+        links: vec![Link {
+            shape: robot_shape.0,
+            probe: robot_mesh.vertices[0],
+            radius: robot_mesh.radius(),
+        }],
         joints: vec![],
     };
-    let world = World { primitives: None, meshes: vec![WorldMesh { shape: world_shape.0, solid: world_shape.1 }], count: 1 };
-    let axes: &[&str] = if planar { &["x", "y"] } else { &["x", "y", "z"] };
+    let world = World {
+        primitives: None,
+        meshes: vec![WorldMesh {
+            shape: world_shape.0,
+            solid: world_shape.1,
+        }],
+        count: 1,
+    };
+    let axes: &[&str] = if planar {
+        &["x", "y"]
+    } else {
+        &["x", "y", "z"]
+    };
     let mut translation = Vec::new();
     for a in axes {
-        let (lo, hi) = (need(&format!("volume.min.{a}"))?, need(&format!("volume.max.{a}"))?);
+        let (lo, hi) = (
+            need(&format!("volume.min.{a}"))?,
+            need(&format!("volume.max.{a}"))?,
+        );
         if lo > hi {
-            return Err(Error::problem(path, format!("volume.{{min,max}}.{a}: bounds are inverted ([{lo}, {hi}])")));
+            return Err(Error::problem(
+                path,
+                format!("volume.{{min,max}}.{a}: bounds are inverted ([{lo}, {hi}])"),
+            ));
         }
         translation.push([lo, hi]);
     }
     let state = |which: &str| -> Result<Vec<f64>> {
-        let mut q: Vec<f64> = axes.iter().map(|a| need(&format!("{which}.{a}"))).collect::<Result<_>>()?;
+        let mut q: Vec<f64> = axes
+            .iter()
+            .map(|a| need(&format!("{which}.{a}")))
+            .collect::<Result<_>>()?;
         let theta = num(&format!("{which}.theta"))?.unwrap_or(0.0);
         if planar {
             q.push(theta);
@@ -109,7 +149,11 @@ pub(super) fn parse(path: &Path, text: &str, read: &mut dyn FnMut(&str) -> Resul
                 num(&format!("{which}.axis.y"))?.unwrap_or(0.0),
                 num(&format!("{which}.axis.z"))?.unwrap_or(0.0),
             );
-            let axis = if axis.length() > 0.0 { axis.normalize() } else { Vector::X };
+            let axis = if axis.length() > 0.0 {
+                axis.normalize()
+            } else {
+                Vector::X
+            };
             let s = (theta / 2.0).sin();
             q.extend([axis.x * s, axis.y * s, axis.z * s, (theta / 2.0).cos()]);
         }
@@ -125,7 +169,9 @@ pub(super) fn parse(path: &Path, text: &str, read: &mut dyn FnMut(&str) -> Resul
     };
     let resolution = default_resolution(&cspace);
     let name = get("name").map(|(v, _)| v.clone()).unwrap_or_else(|| {
-        path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()
+        path.file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default()
     });
     Ok(Problem {
         description: format!("OMPL.app problem {name}"),
@@ -134,7 +180,11 @@ pub(super) fn parse(path: &Path, text: &str, read: &mut dyn FnMut(&str) -> Resul
         checker: Checker::new(robot, world),
         start: Some(start.clone()),
         goal: Some(goal.clone()),
-        queries: vec![WitnessQuery { name: "start-goal".into(), start, goal }],
+        queries: vec![WitnessQuery {
+            name: "start-goal".into(),
+            start,
+            goal,
+        }],
         planner_defaults: BTreeMap::new(),
         local_planner: LocalPlanner { resolution },
         goal_region: None,

@@ -151,10 +151,16 @@ enum Built {
 
 fn check_range(path: &Path, key: &str, [lo, hi]: [f64; 2]) -> Result<()> {
     if !lo.is_finite() || !hi.is_finite() {
-        return Err(Error::problem(path, format!("{key}: bounds must be finite numbers, got [{lo}, {hi}]")));
+        return Err(Error::problem(
+            path,
+            format!("{key}: bounds must be finite numbers, got [{lo}, {hi}]"),
+        ));
     }
     if lo > hi {
-        return Err(Error::problem(path, format!("{key}: bounds are inverted ([{lo}, {hi}])")));
+        return Err(Error::problem(
+            path,
+            format!("{key}: bounds are inverted ([{lo}, {hi}])"),
+        ));
     }
     Ok(())
 }
@@ -179,15 +185,26 @@ fn build_shape(
         };
         Pose::from_parts(at, rot)
     };
-    let kinds = [s.r#box.is_some(), s.sphere.is_some(), s.capsule.is_some(), s.mesh.is_some()];
+    let kinds = [
+        s.r#box.is_some(),
+        s.sphere.is_some(),
+        s.capsule.is_some(),
+        s.mesh.is_some(),
+    ];
     if kinds.iter().filter(|k| **k).count() != 1 {
-        return Err(Error::problem(path, format!("{key}: give exactly one of box, sphere, capsule, mesh")));
+        return Err(Error::problem(
+            path,
+            format!("{key}: give exactly one of box, sphere, capsule, mesh"),
+        ));
     }
     let positive = |v: f64, what: &str| -> Result<f64> {
         if v.is_finite() && v > 0.0 {
             Ok(v)
         } else {
-            Err(Error::problem(path, format!("{key}.{what}: must be a positive number, got {v}")))
+            Err(Error::problem(
+                path,
+                format!("{key}.{what}: must be a positive number, got {v}"),
+            ))
         }
     };
     if let Some(h) = s.r#box {
@@ -195,17 +212,29 @@ fn build_shape(
             positive(v, "box")?;
         }
         let r = Vector::from(h).length() + Vector::from(s.at).length();
-        return Ok(Built::Primitive(pose, SharedShape::cuboid(h[0], h[1], h[2]), r));
+        return Ok(Built::Primitive(
+            pose,
+            SharedShape::cuboid(h[0], h[1], h[2]),
+            r,
+        ));
     }
     if let Some(r) = s.sphere {
         positive(r, "sphere")?;
-        return Ok(Built::Primitive(pose, SharedShape::ball(r), r + Vector::from(s.at).length()));
+        return Ok(Built::Primitive(
+            pose,
+            SharedShape::ball(r),
+            r + Vector::from(s.at).length(),
+        ));
     }
     if let Some([hh, r]) = s.capsule {
         positive(hh, "capsule")?;
         positive(r, "capsule")?;
         let shape = SharedShape::capsule_z(hh, r);
-        return Ok(Built::Primitive(pose, shape, hh + r + Vector::from(s.at).length()));
+        return Ok(Built::Primitive(
+            pose,
+            shape,
+            hh + r + Vector::from(s.at).length(),
+        ));
     }
     let file = s.mesh.as_deref().unwrap_or_default();
     let bytes = read(file)?;
@@ -221,7 +250,10 @@ fn build_link(
     read: &mut dyn FnMut(&str) -> Result<Vec<u8>>,
 ) -> Result<Link> {
     if shapes.is_empty() {
-        return Err(Error::problem(path, format!("{key}.shapes: a link needs at least one shape")));
+        return Err(Error::problem(
+            path,
+            format!("{key}.shapes: a link needs at least one shape"),
+        ));
     }
     let mut parts = Vec::new();
     let mut radius: f64 = 0.0;
@@ -237,29 +269,54 @@ fn build_link(
     }
     if !mesh.triangles.is_empty() {
         if !parts.is_empty() {
-            return Err(Error::problem(path, format!("{key}: a link is either primitives or one mesh, not both")));
+            return Err(Error::problem(
+                path,
+                format!("{key}: a link is either primitives or one mesh, not both"),
+            ));
         }
         let probe = mesh.vertices[0];
         radius = mesh.radius();
-        let (shape, _) = trimesh_shape(&mesh)
-            .ok_or_else(|| Error::problem(path, format!("{key}: mesh could not be built (degenerate)")))?;
-        return Ok(Link { shape, probe, radius });
+        let (shape, _) = trimesh_shape(&mesh).ok_or_else(|| {
+            Error::problem(path, format!("{key}: mesh could not be built (degenerate)"))
+        })?;
+        return Ok(Link {
+            shape,
+            probe,
+            radius,
+        });
     }
     let probe = parts[0].0.translation;
     let shape = if parts.len() == 1 && parts[0].0 == Pose::IDENTITY {
-        parts.pop().map(|p| p.1).unwrap_or_else(|| SharedShape::ball(1.0))
+        parts
+            .pop()
+            .map(|p| p.1)
+            .unwrap_or_else(|| SharedShape::ball(1.0))
     } else {
         SharedShape::compound(parts)
     };
-    Ok(Link { shape, probe, radius })
+    Ok(Link {
+        shape,
+        probe,
+        radius,
+    })
 }
 
-pub(super) fn parse(path: &Path, text: &str, read: &mut dyn FnMut(&str) -> Result<Vec<u8>>) -> Result<Problem> {
-    let spec: Spec = toml::from_str(text).map_err(|e| Error::problem(path, e.to_string().trim_end().to_string()))?;
+pub(super) fn parse(
+    path: &Path,
+    text: &str,
+    read: &mut dyn FnMut(&str) -> Result<Vec<u8>>,
+) -> Result<Problem> {
+    let spec: Spec = toml::from_str(text)
+        .map_err(|e| Error::problem(path, e.to_string().trim_end().to_string()))?;
     let planar = match spec.workspace {
         2 => true,
         3 => false,
-        w => return Err(Error::problem(path, format!("workspace: must be 2 or 3, got {w}"))),
+        w => {
+            return Err(Error::problem(
+                path,
+                format!("workspace: must be 2 or 3, got {w}"),
+            ))
+        }
     };
     check_range(path, "bounds.x", spec.bounds.x)?;
     check_range(path, "bounds.y", spec.bounds.y)?;
@@ -269,8 +326,18 @@ pub(super) fn parse(path: &Path, text: &str, read: &mut dyn FnMut(&str) -> Resul
             check_range(path, "bounds.z", z)?;
             translation.push(z);
         }
-        (false, None) => return Err(Error::problem(path, "bounds.z: required for a 3D workspace")),
-        (true, Some(_)) => return Err(Error::problem(path, "bounds.z: not allowed for a 2D workspace")),
+        (false, None) => {
+            return Err(Error::problem(
+                path,
+                "bounds.z: required for a 3D workspace",
+            ))
+        }
+        (true, Some(_)) => {
+            return Err(Error::problem(
+                path,
+                "bounds.z: not allowed for a 2D workspace",
+            ))
+        }
         (true, None) => {}
     }
     let rotation = match (spec.rotation.as_str(), planar) {
@@ -285,7 +352,10 @@ pub(super) fn parse(path: &Path, text: &str, read: &mut dyn FnMut(&str) -> Resul
         }
     };
     if spec.robot.links.is_empty() {
-        return Err(Error::problem(path, "robot.links: the robot needs at least one link"));
+        return Err(Error::problem(
+            path,
+            "robot.links: the robot needs at least one link",
+        ));
     }
     let mut links = Vec::new();
     let mut joints = Vec::new();
@@ -294,15 +364,31 @@ pub(super) fn parse(path: &Path, text: &str, read: &mut dyn FnMut(&str) -> Resul
         let key = format!("robot.links[{i}]");
         links.push(build_link(path, &key, &l.shapes, read)?);
         match (&l.joint, i) {
-            (Some(_), 0) => return Err(Error::problem(path, format!("{key}.joint: the base link has no joint"))),
-            (None, i) if i > 0 => return Err(Error::problem(path, format!("{key}.joint: required after the base link"))),
+            (Some(_), 0) => {
+                return Err(Error::problem(
+                    path,
+                    format!("{key}.joint: the base link has no joint"),
+                ))
+            }
+            (None, i) if i > 0 => {
+                return Err(Error::problem(
+                    path,
+                    format!("{key}.joint: required after the base link"),
+                ))
+            }
             (Some(j), _) => {
                 check_range(path, &format!("{key}.joint.limits"), j.limits)?;
                 let axis = Vector::from(j.axis);
                 if axis.length() < 1e-12 {
-                    return Err(Error::problem(path, format!("{key}.joint.axis: axis is zero")));
+                    return Err(Error::problem(
+                        path,
+                        format!("{key}.joint.axis: axis is zero"),
+                    ));
                 }
-                joints.push(Joint { offset: Vector::from(j.offset), axis: axis.normalize() });
+                joints.push(Joint {
+                    offset: Vector::from(j.offset),
+                    axis: axis.normalize(),
+                });
                 limits.push(j.limits);
             }
             (None, _) => {}
@@ -314,14 +400,19 @@ pub(super) fn parse(path: &Path, text: &str, read: &mut dyn FnMut(&str) -> Resul
         match build_shape(path, &format!("obstacles[{i}]"), o, read)? {
             Built::Primitive(p, s, _) => prims.push((p, s)),
             Built::Mesh(m) => {
-                let (shape, solid) = trimesh_shape(&m)
-                    .ok_or_else(|| Error::problem(path, format!("obstacles[{i}]: mesh could not be built")))?;
+                let (shape, solid) = trimesh_shape(&m).ok_or_else(|| {
+                    Error::problem(path, format!("obstacles[{i}]: mesh could not be built"))
+                })?;
                 meshes.push(WorldMesh { shape, solid });
             }
         }
     }
     let world = World {
-        primitives: if prims.is_empty() { None } else { Some(SharedShape::compound(prims)) },
+        primitives: if prims.is_empty() {
+            None
+        } else {
+            Some(SharedShape::compound(prims))
+        },
         meshes,
         count: spec.obstacles.len(),
     };
@@ -332,10 +423,20 @@ pub(super) fn parse(path: &Path, text: &str, read: &mut dyn FnMut(&str) -> Resul
             "euclidean" => Metric::EUCLIDEAN,
             "scaled-euclidean" => {
                 let ok = |w: f64| w.is_finite() && w >= 0.0;
-                if !ok(d.translation_weight) || !ok(d.rotation_weight) || d.translation_weight + d.rotation_weight <= 0.0 {
-                    return Err(Error::problem(path, "distance: weights must be non-negative and not both zero"));
+                if !ok(d.translation_weight)
+                    || !ok(d.rotation_weight)
+                    || d.translation_weight + d.rotation_weight <= 0.0
+                {
+                    return Err(Error::problem(
+                        path,
+                        "distance: weights must be non-negative and not both zero",
+                    ));
                 }
-                Metric { translation_weight: d.translation_weight, rotation_weight: d.rotation_weight, plain: false }
+                Metric {
+                    translation_weight: d.translation_weight,
+                    rotation_weight: d.rotation_weight,
+                    plain: false,
+                }
             }
             m => {
                 return Err(Error::problem(
@@ -345,10 +446,19 @@ pub(super) fn parse(path: &Path, text: &str, read: &mut dyn FnMut(&str) -> Resul
             }
         },
     };
-    let cspace = CSpace { translation, rotation, joints: limits, metric, robot_radius: robot.radius() };
+    let cspace = CSpace {
+        translation,
+        rotation,
+        joints: limits,
+        metric,
+        robot_radius: robot.radius(),
+    };
     let resolution = match spec.local_planner {
         Some(l) if !(l.resolution.is_finite() && l.resolution > 0.0) => {
-            return Err(Error::problem(path, "local_planner.resolution: must be a positive number"))
+            return Err(Error::problem(
+                path,
+                "local_planner.resolution: must be a positive number",
+            ))
         }
         Some(l) => l.resolution,
         None => default_resolution(&cspace),
@@ -357,19 +467,36 @@ pub(super) fn parse(path: &Path, text: &str, read: &mut dyn FnMut(&str) -> Resul
     checker.self_collision = spec.robot.self_collision;
     let mut queries = Vec::new();
     if let (Some(s), Some(g)) = (&spec.start, &spec.goal) {
-        queries.push(WitnessQuery { name: "start-goal".into(), start: s.clone(), goal: g.clone() });
+        queries.push(WitnessQuery {
+            name: "start-goal".into(),
+            start: s.clone(),
+            goal: g.clone(),
+        });
     }
     for q in spec.queries {
         if queries.iter().any(|o: &WitnessQuery| o.name == q.name) {
-            return Err(Error::problem(path, format!("queries: duplicate name '{}'", q.name)));
+            return Err(Error::problem(
+                path,
+                format!("queries: duplicate name '{}'", q.name),
+            ));
         }
-        queries.push(WitnessQuery { name: q.name, start: q.start, goal: q.goal });
+        queries.push(WitnessQuery {
+            name: q.name,
+            start: q.start,
+            goal: q.goal,
+        });
     }
     let goal_region = match spec.goal_region {
         Some(g) if g.center.len() != cspace.translation.len() || !(g.radius > 0.0) => {
-            return Err(Error::problem(path, "goal_region: center needs one number per translation coordinate and radius > 0"))
+            return Err(Error::problem(
+                path,
+                "goal_region: center needs one number per translation coordinate and radius > 0",
+            ))
         }
-        Some(g) => Some(GoalRegion { center: g.center, radius: g.radius }),
+        Some(g) => Some(GoalRegion {
+            center: g.center,
+            radius: g.radius,
+        }),
         None => None,
     };
     Ok(Problem {

@@ -103,7 +103,10 @@ impl McapOptions {
         metadata: BTreeMap<String, String>,
     ) -> Result<McapRecorder> {
         let file = File::create(path).map_err(|e| Error::io(path, e))?;
-        let log_err = |e: mcap::McapError| Error::Log { path: path.to_path_buf(), message: e.to_string() };
+        let log_err = |e: mcap::McapError| Error::Log {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        };
         let mut w = mcap::WriteOptions::new()
             .profile(PROFILE)
             .library(concat!("planscope ", env!("CARGO_PKG_VERSION")))
@@ -115,8 +118,12 @@ impl McapOptions {
             .map_err(log_err)?;
         let mut channels = BTreeMap::new();
         for s in MESSAGE_SCHEMAS {
-            let sid = w.add_schema(s.name, "jsonschema", s.text.as_bytes()).map_err(log_err)?;
-            let cid = w.add_channel(sid, s.topic, "json", &BTreeMap::new()).map_err(log_err)?;
+            let sid = w
+                .add_schema(s.name, "jsonschema", s.text.as_bytes())
+                .map_err(log_err)?;
+            let cid = w
+                .add_channel(sid, s.topic, "json", &BTreeMap::new())
+                .map_err(log_err)?;
             channels.insert(s.topic, cid);
         }
         for a in attachments {
@@ -129,9 +136,21 @@ impl McapOptions {
             })
             .map_err(log_err)?;
         }
-        w.write_metadata(&mcap::records::Metadata { name: METADATA_NAME.into(), metadata }).map_err(log_err)?;
-        let data = serde_json::to_vec(start).map_err(|e| Error::Log { path: path.into(), message: e.to_string() })?;
-        let header = mcap::records::MessageHeader { channel_id: channels[topics::RUN_START], sequence: 0, log_time: 0, publish_time: 0 };
+        w.write_metadata(&mcap::records::Metadata {
+            name: METADATA_NAME.into(),
+            metadata,
+        })
+        .map_err(log_err)?;
+        let data = serde_json::to_vec(start).map_err(|e| Error::Log {
+            path: path.into(),
+            message: e.to_string(),
+        })?;
+        let header = mcap::records::MessageHeader {
+            channel_id: channels[topics::RUN_START],
+            sequence: 0,
+            log_time: 0,
+            publish_time: 0,
+        };
         w.write_to_known_channel(&header, &data).map_err(log_err)?;
         let (tx, rx) = sync_channel::<Batch>(8);
         let writer = WriterThread {
@@ -139,7 +158,11 @@ impl McapOptions {
             channels,
             path: path.to_path_buf(),
             chunk_messages: self.chunk_messages,
-            flush_interval: if self.clock == Clock::Wall { Some(self.flush_interval) } else { None },
+            flush_interval: if self.clock == Clock::Wall {
+                Some(self.flush_interval)
+            } else {
+                None
+            },
             in_chunk: 1,
             messages: 1,
             chunks: 0,
@@ -225,10 +248,14 @@ impl McapRecorder {
         if let Some(tx) = self.tx.take() {
             let _ = tx.send(Batch::End(seq, t, Box::new(end)));
         }
-        let handle = self.handle.take().ok_or_else(|| Error::Log { path: self.path.clone(), message: "already finished".into() })?;
-        handle
-            .join()
-            .map_err(|_| Error::Log { path: self.path.clone(), message: "writer thread panicked".into() })?
+        let handle = self.handle.take().ok_or_else(|| Error::Log {
+            path: self.path.clone(),
+            message: "already finished".into(),
+        })?;
+        handle.join().map_err(|_| Error::Log {
+            path: self.path.clone(),
+            message: "writer thread panicked".into(),
+        })?
     }
 }
 
@@ -240,7 +267,11 @@ impl Recorder for McapRecorder {
 
     fn record(&mut self, event: Event) {
         let (sequence, log_time) = self.stamp();
-        self.batch.push(Stamped { sequence, log_time, event });
+        self.batch.push(Stamped {
+            sequence,
+            log_time,
+            event,
+        });
         let full = self.batch.len() >= self.batch_size;
         // Under the wall clock a quiet planner must still see its events reach the file.
         let stale = self.clock == Clock::Wall
@@ -277,12 +308,22 @@ struct WriterThread {
 
 impl WriterThread {
     fn err(&self, e: impl std::fmt::Display) -> Error {
-        Error::Log { path: self.path.clone(), message: e.to_string() }
+        Error::Log {
+            path: self.path.clone(),
+            message: e.to_string(),
+        }
     }
 
     fn write(&mut self, topic: &str, sequence: u32, log_time: u64, data: &[u8]) -> Result<()> {
-        let header = mcap::records::MessageHeader { channel_id: self.channels[topic], sequence, log_time, publish_time: log_time };
-        self.w.write_to_known_channel(&header, data).map_err(|e| self.err(e))?;
+        let header = mcap::records::MessageHeader {
+            channel_id: self.channels[topic],
+            sequence,
+            log_time,
+            publish_time: log_time,
+        };
+        self.w
+            .write_to_known_channel(&header, data)
+            .map_err(|e| self.err(e))?;
         self.messages += 1;
         self.in_chunk += 1;
         if self.in_chunk >= self.chunk_messages {
@@ -337,7 +378,11 @@ impl WriterThread {
                     self.flush()?;
                     self.w.finish().map_err(|e| self.err(e))?;
                     let bytes = std::fs::metadata(&self.path).map(|m| m.len()).unwrap_or(0);
-                    return Ok(RecordSummary { messages: self.messages, chunks: self.chunks, bytes });
+                    return Ok(RecordSummary {
+                        messages: self.messages,
+                        chunks: self.chunks,
+                        bytes,
+                    });
                 }
                 None => {}
             }

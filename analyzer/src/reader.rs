@@ -1,0 +1,327 @@
+//! A streaming reader of planscope logs, in sequence order, with memory bounded by the chunk
+//! size: records are pulled from the file through mcap's sans-io linear reader, one chunk
+//! decompressed at a time (whole chunks only: a chunk is CRC-checked before any of its messages
+//! is yielded). A log that ends without its footer (a killed recorder) is read up to its last
+//! complete chunk and marked truncated.
+
+use crate::error::{Error, Result};
+use mcap::records::Record;
+use mcap::sans_io::linear_reader::{LinearReadEvent, LinearReader, LinearReaderOptions};
+use planscope_schemas::{major_version, topics, Event, RunEnd, RunStart, SCHEMA_MAJOR};
+use std::collections::{BTreeMap, HashMap};
+use std::fs::File;
+use std::io::Read;
+use std::path::{Path, PathBuf};
+
+/// An attachment of the log.
+#[derive(Debug, Clone)]
+pub struct LogAttachment {
+    /// Name, e.g. `problem/rigid-windows.toml`.
+    pub name: String,
+    /// Media type.
+    pub media_type: String,
+    /// Contents.
+    pub data: Vec<u8>,
+}
+
+/// One message after `/run/start`.
+#[derive(Debug, Clone)]
+pub enum Item {
+    /// An event with its MCAP sequence and log time.
+    Event {
+        /// MCAP sequence.
+        sequence: u32,
+        /// MCAP log time.
+        log_time: u64,
+        /// The event.
+        event: Event,
+    },
+    /// `/run/end`.
+    End(RunEnd),
+}
+
+/// An open log: its `/run/start`, what came before it, and a stream of the rest.
+pub struct LogReader {
+    path: PathBuf,
+    file: File,
+    reader: LinearReader,
+    channels: HashMap<u16, String>,
+    /// The run's first message.
+    pub start: RunStart,
+    /// Attachments met so far (all of them, since the recorder writes them first).
+    pub attachments: Vec<LogAttachment>,
+    /// Metadata records by name.
+    pub metadata: BTreeMap<String, BTreeMap<String, String>>,
+    /// Messages per topic read so far (`/run/start` included).
+    pub counts: BTreeMap<String, u64>,
+    last_sequence: u32,
+    at_eof: bool,
+    finished: bool,
+    /// The file ended before its footer; set once the stream has been drained.
+    pub truncated: bool,
+    /// `/run/end` was read.
+    pub saw_end: bool,
+}
+
+enum Raw {
+    Message {
+        channel: u16,
+        sequence: u32,
+        log_time: u64,
+        data: Vec<u8>,
+    },
+    Done,
+}
+
+impl LogReader {
+    /// Opens `path` and reads up to and including `/run/start`.
+    pub fn open(path: &Path) -> Result<LogReader> {
+        let file = File::open(path).map_err(|e| Error::Io {
+            path: path.into(),
+            source: e,
+        })?;
+        let opts = LinearReaderOptions::default().with_prevalidate_chunk_crcs(true);
+        let mut r = LogReader {
+            path: path.into(),
+            file,
+            reader: LinearReader::new_with_options(opts),
+            channels: HashMap::new(),
+            start: placeholder_start(),
+            attachments: Vec::new(),
+            metadata: BTreeMap::new(),
+            counts: BTreeMap::new(),
+            last_sequence: 0,
+            at_eof: false,
+            finished: false,
+            truncated: false,
+            saw_end: false,
+        };
+        let first = match r.next_raw() {
+            Ok(x) => x,
+            Err(e) if r.counts.is_empty() && r.channels.is_empty() => {
+                return Err(r.err(format!("not a readable MCAP file ({e})")))
+            }
+            Err(e) => return Err(e),
+        };
+        match first {
+            Raw::Message { channel, data, .. } if r.topic(channel) == topics::RUN_START => {
+                let v: serde_json::Value = serde_json::from_slice(&data)
+                    .map_err(|e| r.err(format!("/run/start is not JSON: {e}")))?;
+                let version = v
+                    .get("schema_version")
+                    .and_then(|s| s.as_str())
+                    .unwrap_or("");
+                match major_version(version) {
+                    Some(m) if m > SCHEMA_MAJOR => {
+                        return Err(r.err(format!(
+                            "written with log schema {version}, newer than this planscope reads (major {SCHEMA_MAJOR}); upgrade planscope"
+                        )))
+                    }
+                    None => return Err(r.err(format!("/run/start has no valid schema_version ('{version}')"))),
+                    _ => {}
+                }
+                r.start = serde_json::from_value(v)
+                    .map_err(|e| r.err(format!("/run/start does not parse: {e}")))?;
+                *r.counts.entry(topics::RUN_START.into()).or_default() += 1;
+                Ok(r)
+            }
+            Raw::Message { channel, .. } => {
+                let t = r.topic(channel).to_string();
+                Err(r.err(format!(
+                    "first message is on '{t}', not /run/start: not a planscope log"
+                )))
+            }
+            Raw::Done => Err(r.err("no /run/start message: empty or not a planscope log")),
+        }
+    }
+
+    fn err(&self, m: impl Into<String>) -> Error {
+        Error::Log {
+            path: self.path.clone(),
+            message: m.into(),
+        }
+    }
+
+    fn topic(&self, channel: u16) -> &str {
+        self.channels
+            .get(&channel)
+            .map(String::as_str)
+            .unwrap_or("?")
+    }
+
+    /// The file path.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    fn next_raw(&mut self) -> Result<Raw> {
+        loop {
+            if self.finished {
+                return Ok(Raw::Done);
+            }
+            let event = match self.reader.next_event() {
+                None => {
+                    self.finished = true;
+                    continue;
+                }
+                Some(Err(e)) => {
+                    if self.at_eof {
+                        self.truncated = true;
+                        self.finished = true;
+                        continue;
+                    }
+                    return Err(self.err(format!("corrupt MCAP data: {e}")));
+                }
+                Some(Ok(ev)) => ev,
+            };
+            match event {
+                LinearReadEvent::ReadRequest(n) => {
+                    let buf = self.reader.insert(n);
+                    let got = self.file.read(buf).map_err(|e| Error::Io {
+                        path: self.path.clone(),
+                        source: e,
+                    })?;
+                    if got == 0 {
+                        self.at_eof = true;
+                    }
+                    self.reader.notify_read(got);
+                }
+                LinearReadEvent::Record { opcode, data } => {
+                    let rec = mcap::parse_record(opcode, data).map_err(|e| Error::Log {
+                        path: self.path.clone(),
+                        message: format!("corrupt MCAP record: {e}"),
+                    })?;
+                    match rec {
+                        Record::Channel(c) => {
+                            self.channels.insert(c.id, c.topic.clone());
+                        }
+                        Record::Attachment { header, data, .. } => {
+                            self.attachments.push(LogAttachment {
+                                name: header.name.clone(),
+                                media_type: header.media_type.clone(),
+                                data: data.into_owned(),
+                            });
+                        }
+                        Record::Metadata(m) => {
+                            self.metadata.insert(m.name.clone(), m.metadata.clone());
+                        }
+                        Record::Message { header, data } => {
+                            return Ok(Raw::Message {
+                                channel: header.channel_id,
+                                sequence: header.sequence,
+                                log_time: header.log_time,
+                                data: data.into_owned(),
+                            })
+                        }
+                        Record::Footer(_) => {
+                            self.finished = true;
+                        }
+                        _ => {}
+                    }
+                }
+            }
+        }
+    }
+
+    /// The next message after `/run/start`, `None` at the end of the log.
+    pub fn next_item(&mut self) -> Result<Option<Item>> {
+        let Raw::Message {
+            channel,
+            sequence,
+            log_time,
+            data,
+        } = self.next_raw()?
+        else {
+            if !self.saw_end && !self.truncated {
+                // A complete file without /run/end: the run did not finish; treat as truncated.
+                self.truncated = true;
+            }
+            return Ok(None);
+        };
+        if sequence <= self.last_sequence {
+            return Err(self.err(format!(
+                "message sequence {sequence} after {}: out of order",
+                self.last_sequence
+            )));
+        }
+        self.last_sequence = sequence;
+        let topic = self.topic(channel).to_string();
+        *self.counts.entry(topic.clone()).or_default() += 1;
+        if topic == topics::RUN_END {
+            let end = serde_json::from_slice(&data).map_err(|e| {
+                self.err(format!("message {sequence} on {topic} does not parse: {e}"))
+            })?;
+            self.saw_end = true;
+            return Ok(Some(Item::End(end)));
+        }
+        match Event::from_json(&topic, &data) {
+            Some(Ok(event)) => Ok(Some(Item::Event {
+                sequence,
+                log_time,
+                event,
+            })),
+            Some(Err(e)) => {
+                Err(self.err(format!("message {sequence} on {topic} does not parse: {e}")))
+            }
+            None => Err(self.err(format!("message {sequence} on unknown topic '{topic}'"))),
+        }
+    }
+
+    /// The embedded problem files (attachments under `problem/`), keyed by relative name, with
+    /// the main file's name.
+    pub fn problem_files(&self) -> Option<(String, BTreeMap<String, Vec<u8>>)> {
+        let main = self
+            .start
+            .problem
+            .attachment
+            .strip_prefix(planscope_schemas::PROBLEM_ATTACHMENT_PREFIX)?
+            .to_string();
+        let files: BTreeMap<String, Vec<u8>> = self
+            .attachments
+            .iter()
+            .filter_map(|a| {
+                a.name
+                    .strip_prefix(planscope_schemas::PROBLEM_ATTACHMENT_PREFIX)
+                    .map(|n| (n.to_string(), a.data.clone()))
+            })
+            .collect();
+        files.contains_key(&main).then_some((main, files))
+    }
+}
+
+fn placeholder_start() -> RunStart {
+    use planscope_schemas::*;
+    RunStart {
+        schema_version: String::new(),
+        planner: PlannerInfo {
+            name: String::new(),
+            params: BTreeMap::new(),
+            expansion_step: None,
+        },
+        problem: ProblemInfo {
+            name: String::new(),
+            sha256: String::new(),
+            attachment: String::new(),
+            dof: 0,
+            dof_names: vec![],
+            bounds: vec![],
+            weights: vec![],
+        },
+        seed: 0,
+        local_planner: LocalPlannerInfo {
+            name: String::new(),
+            resolution: 1.0,
+        },
+        distance: DistanceInfo {
+            metric: String::new(),
+            translation_weight: 0.0,
+            rotation_weight: 0.0,
+        },
+        software: Software {
+            name: String::new(),
+            version: String::new(),
+        },
+        clock: Clock::Logical,
+        started_at: None,
+    }
+}

@@ -1,0 +1,91 @@
+//! Planner parameters: names, defaults, meaning, and `--set key=value` overrides.
+
+use crate::error::{Error, Result};
+use crate::Problem;
+use std::collections::BTreeMap;
+
+/// One planner parameter.
+#[derive(Debug, Clone, Copy)]
+pub struct ParamSpec {
+    /// Name, as given to `--set`.
+    pub name: &'static str,
+    /// Default unless the problem file's `[planner]` table gives one.
+    pub default: f64,
+    /// Smallest accepted value.
+    pub min: f64,
+    /// Largest accepted value.
+    pub max: f64,
+    /// Whole numbers only.
+    pub integer: bool,
+    /// What it means.
+    pub help: &'static str,
+}
+
+/// Resolved parameter values of a run.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Params(pub BTreeMap<String, f64>);
+
+impl Params {
+    /// Resolves defaults, then the problem's defaults, then `overrides`, checking every name and
+    /// range against `specs`.
+    pub fn resolve(
+        planner: &str,
+        specs: &[ParamSpec],
+        problem: &Problem,
+        overrides: &[(String, String)],
+    ) -> Result<Params> {
+        let mut out = BTreeMap::new();
+        for s in specs {
+            let v = problem
+                .planner_defaults
+                .get(s.name)
+                .copied()
+                .unwrap_or(s.default);
+            out.insert(s.name.to_string(), v);
+        }
+        let names = || specs.iter().map(|s| s.name).collect::<Vec<_>>().join(", ");
+        for (k, v) in overrides {
+            let spec = specs.iter().find(|s| s.name == k).ok_or_else(|| {
+                Error::Planner(format!(
+                    "{planner} has no parameter '{k}' (parameters: {})",
+                    names()
+                ))
+            })?;
+            let x: f64 = v
+                .parse()
+                .map_err(|_| Error::Planner(format!("{planner}: {k}={v}: not a number")))?;
+            out.insert(spec.name.to_string(), x);
+        }
+        for s in specs {
+            let v = out[s.name];
+            if !v.is_finite() || v < s.min || v > s.max || (s.integer && v.fract() != 0.0) {
+                return Err(Error::Planner(format!(
+                    "{planner}: {}={v} is out of range ({}{} to {})",
+                    s.name,
+                    if s.integer { "whole number, " } else { "" },
+                    s.min,
+                    s.max
+                )));
+            }
+        }
+        Ok(Params(out))
+    }
+
+    /// Value of a parameter (specs guarantee it exists).
+    pub fn get(&self, name: &str) -> f64 {
+        self.0.get(name).copied().unwrap_or(f64::NAN)
+    }
+
+    /// Value of an integer parameter.
+    pub fn int(&self, name: &str) -> usize {
+        self.get(name) as usize
+    }
+}
+
+/// Parses `key=value`.
+pub fn parse_assignment(s: &str) -> Result<(String, String)> {
+    let (k, v) = s
+        .split_once('=')
+        .ok_or_else(|| Error::Planner(format!("'{s}': expected key=value")))?;
+    Ok((k.trim().to_string(), v.trim().to_string()))
+}

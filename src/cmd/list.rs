@@ -1,0 +1,35 @@
+//! `planscope problems` and `planscope planners`.
+
+use planscope_recorder::planners::PLANNERS;
+use planscope_recorder::problem::{bundled, bundled_names};
+
+pub fn problems() -> anyhow::Result<()> {
+    println!(
+        "{:<18} {:>4}  {:<34} {:>9}",
+        "name", "dof", "robot", "obstacles"
+    );
+    for n in bundled_names() {
+        if let Some(p) = bundled(n) {
+            let p = p?;
+            println!(
+                "{:<18} {:>4}  {:<34} {:>9}",
+                n,
+                p.cspace.dof(),
+                p.robot_kind(),
+                p.obstacle_count()
+            );
+        }
+    }
+    Ok(())
+}
+
+pub fn planners() -> anyhow::Result<()> {
+    for p in PLANNERS {
+        println!("{}: {}", p.name, p.about);
+        for s in p.params {
+            println!("    {:<12} default {:<8} {}", s.name, s.default, s.help);
+        }
+    }
+    println!("\nProblem files may set per-problem defaults in their [planner] table; --set key=value overrides.");
+    Ok(())
+}

@@ -1,0 +1,49 @@
+//! One module per subcommand.
+
+mod analyze;
+mod check;
+mod demo;
+mod info;
+mod list;
+mod record;
+
+use clap::{Parser, Subcommand};
+
+/// Record sampling-based motion-planner runs to MCAP logs and analyze them offline.
+#[derive(Parser)]
+#[command(name = "planscope", version, about)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a planner on a problem and record every event to an MCAP log.
+    Record(record::Args),
+    /// Replay logs and compute metrics.
+    Analyze(analyze::Args),
+    /// Show what a log holds: planner, problem, seed, counts per topic, attachments.
+    Info(info::Args),
+    /// Record a bundled problem with a default planner, analyze it, and say where the outputs are.
+    Demo(demo::Args),
+    /// List the bundled problems.
+    Problems,
+    /// List the planners with their parameters.
+    Planners,
+    /// Check states (and the motions between them) for validity.
+    Check(check::Args),
+}
+
+/// Runs the parsed command line.
+pub fn run(cli: Cli) -> anyhow::Result<()> {
+    match cli.command {
+        Command::Record(a) => record::run(a),
+        Command::Analyze(a) => analyze::run(a),
+        Command::Info(a) => info::run(a),
+        Command::Demo(a) => demo::run(a),
+        Command::Problems => list::problems(),
+        Command::Planners => list::planners(),
+        Command::Check(a) => check::run(a),
+    }
+}

@@ -1,0 +1,122 @@
+//! `planscope record`.
+
+use anyhow::{bail, Context};
+use clap::ValueEnum;
+use planscope_recorder::planners::{self, params::parse_assignment, Params, RunConfig};
+use planscope_recorder::{session, Problem};
+use planscope_schemas::Clock;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::Duration;
+
+#[derive(Clone, Copy, ValueEnum)]
+pub enum ClockArg {
+    Wall,
+    Logical,
+}
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// Bundled problem name or problem file (.toml or OMPL.app .cfg).
+    #[arg(long)]
+    pub problem: String,
+    /// Planner name (see `planscope planners`).
+    #[arg(long)]
+    pub planner: String,
+    /// Stop after this many nodes (default 500 when no other stop rule is given).
+    #[arg(long)]
+    pub nodes: Option<u64>,
+    /// Stop after this many iterations.
+    #[arg(long)]
+    pub iterations: Option<u64>,
+    /// Stop after this many seconds.
+    #[arg(long)]
+    pub time: Option<f64>,
+    /// Stop once every witness query is solved.
+    #[arg(long)]
+    pub until_solved: bool,
+    /// Seed of the run's ChaCha8 RNG.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Planner parameter override, `key=value` (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// `logical`: log_time = sequence and no wall time written (byte-identical reruns).
+    #[arg(long, value_enum, default_value_t = ClockArg::Wall)]
+    pub clock: ClockArg,
+    /// Run with the null recorder and write nothing (for overhead measurements).
+    #[arg(long)]
+    pub no_record: bool,
+    /// Witness queries are tried every this many new nodes.
+    #[arg(long, default_value_t = 20)]
+    pub query_every: u64,
+    /// Output log.
+    #[arg(short = 'o', long = "out", value_name = "FILE")]
+    pub out: Option<PathBuf>,
+}
+
+pub fn run(a: Args) -> anyhow::Result<()> {
+    if a.out.is_none() && !a.no_record {
+        bail!("give -o FILE for the log, or --no-record");
+    }
+    if let Some(t) = a.time {
+        if !(t.is_finite() && t > 0.0) {
+            bail!("--time {t}: must be a positive number of seconds");
+        }
+    }
+    let problem = Problem::open(&a.problem)?;
+    let info = planners::planner(&a.planner)?;
+    let overrides = a
+        .set
+        .iter()
+        .map(|s| parse_assignment(s))
+        .collect::<Result<Vec<_>, _>>()?;
+    let params = Params::resolve(info.name, info.params, &problem, &overrides)?;
+    let interrupt = Arc::new(AtomicBool::new(false));
+    {
+        let flag = interrupt.clone();
+        // Ctrl-C stops planning; the log is then finished with stop_reason "interrupted".
+        let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
+    }
+    let clock = match a.clock {
+        ClockArg::Wall => Clock::Wall,
+        ClockArg::Logical => Clock::Logical,
+    };
+    let no_rule =
+        a.nodes.is_none() && a.iterations.is_none() && a.time.is_none() && !a.until_solved;
+    let cfg = RunConfig {
+        seed: a.seed,
+        max_nodes: if no_rule { Some(500) } else { a.nodes },
+        max_iterations: a.iterations,
+        max_time: a.time.map(Duration::from_secs_f64),
+        stop_when_solved: a.until_solved,
+        query_every: a.query_every.max(1),
+        interrupt: Some(interrupt),
+        timing: clock == Clock::Wall,
+    };
+    let out = if a.no_record { None } else { a.out.as_deref() };
+    let (end, summary) = session::record(&problem, info, &params, &cfg, clock, out)
+        .with_context(|| format!("recording {} on {}", info.name, problem.name))?;
+    let c = &end.counts;
+    eprintln!(
+        "{} on {}: {} nodes, {} edges ({} tried), {} samples, {} checks; stopped on {:?}",
+        info.name,
+        problem.name,
+        c.nodes,
+        c.edges_added,
+        c.edges,
+        c.samples,
+        c.checks,
+        end.stop_reason
+    );
+    if let (Some(s), Some(p)) = (summary, out) {
+        eprintln!(
+            "wrote {} ({} messages, {} bytes)",
+            p.display(),
+            s.messages,
+            s.bytes
+        );
+    }
+    Ok(())
+}

@@ -116,6 +116,19 @@ impl Dsu {
     }
 }
 
+fn close(
+    cur: &mut Bin,
+    dsu: &mut Dsu,
+    solved: &BTreeMap<String, Option<u64>>,
+    bins: &mut Vec<Bin>,
+) {
+    cur.components = dsu.components;
+    cur.largest_component = dsu.largest;
+    cur.queries_solved = solved.values().filter(|v| v.is_some()).count() as u64;
+    bins.push(cur.clone());
+    cur.bin += 1;
+}
+
 /// SHA-256 of a file, hex.
 pub fn file_sha256(path: &Path) -> Result<String> {
     let mut f = std::fs::File::open(path).map_err(|e| Error::Io {
@@ -175,6 +188,12 @@ pub fn analyze(path: &Path, config: &Config) -> Result<Report> {
                         cur.checks += s.checks;
                     }
                     Event::Node(n) => {
+                        // A bin closes when the node after its last arrives, so each node's
+                        // connection attempts fall in the node's own bin.
+                        if since_bin == config.bin_size {
+                            since_bin = 0;
+                            close(&mut cur, &mut dsu, &first_solved, &mut bins);
+                        }
                         if n.node != dsu.parent.len() as u64 {
                             return Err(Error::Log {
                                 path: path.into(),
@@ -217,28 +236,11 @@ pub fn analyze(path: &Path, config: &Config) -> Result<Report> {
                         }
                     }
                 }
-                if since_bin == config.bin_size {
-                    since_bin = 0;
-                    cur.components = dsu.components;
-                    cur.largest_component = dsu.largest;
-                    cur.queries_solved =
-                        first_solved.values().filter(|v| v.is_some()).count() as u64;
-                    bins.push(cur.clone());
-                    cur.bin += 1;
-                }
             }
         }
     }
-    if since_bin > 0 || bins.is_empty() || bins.last().is_some_and(|b| b != &cur) {
-        cur.components = dsu.components;
-        cur.largest_component = dsu.largest;
-        cur.queries_solved = first_solved.values().filter(|v| v.is_some()).count() as u64;
-        if bins.last().map(|b| (b.nodes, b.samples, b.edges_tried))
-            != Some((cur.nodes, cur.samples, cur.edges_tried))
-        {
-            bins.push(cur.clone());
-        }
-    }
+    // The last, possibly partial, bin describes the whole log.
+    close(&mut cur, &mut dsu, &first_solved, &mut bins);
     if r.truncated {
         eprintln!("warning: {}: log is truncated (no footer or no /run/end); analysed up to its last complete chunk", path.display());
     }

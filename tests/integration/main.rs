@@ -1,1 +1,272 @@
+//! End-to-end tests of the `planscope` binary.
 
+mod bad_input;
+mod planners;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+pub fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_planscope"))
+}
+
+pub fn run(args: &[&str]) -> Output {
+    bin().args(args).output().expect("planscope runs")
+}
+
+pub fn ok(args: &[&str]) -> String {
+    let o = run(args);
+    assert!(
+        o.status.success(),
+        "{args:?} failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// Runs and expects failure with a one-line message containing every `want`, and no panic.
+pub fn fails(args: &[&str], want: &[&str]) -> String {
+    let o = run(args);
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert!(!o.status.success(), "{args:?} succeeded");
+    assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
+    for w in want {
+        assert!(err.contains(w), "{args:?}: wanted '{w}' in: {err}");
+    }
+    err
+}
+
+pub fn record(dir: &Path, problem: &str, planner: &str, nodes: u64, extra: &[&str]) -> PathBuf {
+    let out = dir.join(format!("{problem}-{planner}.mcap"));
+    let n = nodes.to_string();
+    let mut args = vec![
+        "record",
+        "--problem",
+        problem,
+        "--planner",
+        planner,
+        "--nodes",
+        &n,
+        "-o",
+        out.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    ok(&args);
+    out
+}
+
+#[test]
+fn demo_records_and_analyzes() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = ok(&["demo", "--out", dir.path().to_str().unwrap()]);
+    assert!(out.contains("nodes 300"), "{out}");
+    assert!(dir.path().join("analysis/bins.csv").exists());
+    assert!(dir.path().join("analysis/summary.json").exists());
+}
+
+#[test]
+fn record_info_analyze() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = record(dir.path(), "planar-point", "basic-prm", 60, &[]);
+    let info = ok(&["info", log.to_str().unwrap()]);
+    assert!(
+        info.contains("basic-prm")
+            && info.contains("planar-point")
+            && info.contains("truncated:  no"),
+        "{info}"
+    );
+    assert!(info.contains("/nodes       60"), "{info}");
+    assert!(info.contains("problem/planar-point.toml"), "{info}");
+    let out = dir.path().join("a");
+    let text = ok(&[
+        "analyze",
+        log.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(text.contains("nodes 60"), "{text}");
+    let csv = std::fs::read_to_string(out.join("bins.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 3, "{csv}");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(
+        json["bins"].as_array().unwrap().last().unwrap()["nodes"],
+        60
+    );
+    assert_eq!(json["log_sha256"].as_str().unwrap().len(), 64);
+    // Same log analyzed twice: identical files.
+    let out2 = dir.path().join("b");
+    ok(&[
+        "analyze",
+        log.to_str().unwrap(),
+        "--out",
+        out2.to_str().unwrap(),
+    ]);
+    for f in ["bins.csv", "summary.json"] {
+        let a = std::fs::read_to_string(out.join(f)).unwrap();
+        let b = std::fs::read_to_string(out2.join(f))
+            .unwrap()
+            .replace("/b", "/a");
+        assert_eq!(a, b, "{f}");
+    }
+}
+
+#[test]
+fn logical_clock_gives_byte_identical_logs() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut bytes = Vec::new();
+    for i in 0..2 {
+        let out = dir.path().join(format!("{i}.mcap"));
+        ok(&[
+            "record",
+            "--problem",
+            "planar-box",
+            "--planner",
+            "rrt-connect",
+            "--nodes",
+            "200",
+            "--clock",
+            "logical",
+            "--seed",
+            "7",
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        bytes.push(std::fs::read(&out).unwrap());
+    }
+    assert_eq!(bytes[0], bytes[1]);
+    let other = dir.path().join("other.mcap");
+    ok(&[
+        "record",
+        "--problem",
+        "planar-box",
+        "--planner",
+        "rrt-connect",
+        "--nodes",
+        "200",
+        "--clock",
+        "logical",
+        "--seed",
+        "8",
+        "-o",
+        other.to_str().unwrap(),
+    ]);
+    assert_ne!(
+        std::fs::read(&other).unwrap(),
+        bytes[0],
+        "the seed changes the run"
+    );
+}
+
+#[test]
+fn no_record_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("x.mcap");
+    ok(&[
+        "record",
+        "--problem",
+        "planar-point",
+        "--planner",
+        "basic-prm",
+        "--nodes",
+        "30",
+        "--no-record",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!out.exists());
+}
+
+#[test]
+fn check_states_and_segments() {
+    let dir = tempfile::tempdir().unwrap();
+    let states = dir.path().join("s.txt");
+    std::fs::write(&states, "1 1\n4 1\n9 9\n").unwrap();
+    let o = run(&[
+        "check",
+        "--problem",
+        "planar-point",
+        "--states",
+        states.to_str().unwrap(),
+        "--segments",
+        "--format",
+        "csv",
+    ]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(
+        out,
+        "index,valid,segment_valid\n0,true,true\n1,true,false\n2,true,\n"
+    );
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "a blocked segment fails the check"
+    );
+    std::fs::write(&states, "1 1\n4 1\n").unwrap();
+    let out = ok(&[
+        "check",
+        "--problem",
+        "planar-point",
+        "--states",
+        states.to_str().unwrap(),
+        "--segments",
+    ]);
+    assert!(
+        out.contains("state 0: valid  motion to next: valid"),
+        "{out}"
+    );
+    std::fs::write(&states, "5 3\n").unwrap();
+    let o = run(&[
+        "check",
+        "--problem",
+        "planar-point",
+        "--states",
+        states.to_str().unwrap(),
+        "--format",
+        "csv",
+    ]);
+    assert_eq!(String::from_utf8_lossy(&o.stdout), "index,valid\n0,false\n");
+    assert_eq!(o.status.code(), Some(1));
+}
+
+#[test]
+fn check_ompl_path_files() {
+    let d = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/ompl-resources/3D");
+    if !d.is_dir() {
+        eprintln!("skipping: ../shared/ompl-resources is absent");
+        return;
+    }
+    let out = ok(&[
+        "check",
+        "--problem",
+        d.join("Easy.cfg").to_str().unwrap(),
+        "--states",
+        d.join("Easy.path").to_str().unwrap(),
+        "--format",
+        "csv",
+    ]);
+    assert!(out.lines().skip(1).all(|l| l.ends_with(",true")), "{out}");
+}
+
+#[test]
+fn lists() {
+    let p = ok(&["problems"]);
+    for n in ["rigid-windows", "rigid-maze", "serial-spring-98"] {
+        assert!(p.contains(n), "{p}");
+    }
+    let p = ok(&["planners"]);
+    for n in [
+        "basic-prm",
+        "obprm",
+        "gauss-prm",
+        "bridge-test",
+        "maprm",
+        "visibility-prm",
+        "rrt-expand",
+        "rrt-connect",
+        "est",
+        "rpp",
+    ] {
+        assert!(p.contains(&format!("{n}:")), "{p}");
+    }
+}

@@ -277,6 +277,46 @@ impl<'a, R: Recorder> Ctx<'a, R> {
         (m.success, m.length)
     }
 
+    /// Tree growth: checks the motion from node `from` to `target` and `target` itself; when
+    /// both are free, `target` becomes a child of `from` in `from`'s tree, joined by an added
+    /// edge. The edge attempt is recorded after the node so that it names it.
+    pub fn extend_to(
+        &mut self,
+        from: usize,
+        target: &[f64],
+        purpose: &'static str,
+    ) -> Option<usize> {
+        let mut m = self.timed(1, |c| c.problem.motion(&c.nodes[from], target));
+        if m.success {
+            m.checks += 1;
+            m.success = self.timed(1, |c| c.problem.is_valid(target));
+        }
+        self.counts.edges += 1;
+        self.counts.checks += m.checks;
+        let node = m.success.then(|| {
+            let tree = self.tree_of[from];
+            let n = self.add_node(target.to_vec(), None, tree, Some(from));
+            self.link(from, n, m.length);
+            n
+        });
+        let iteration = self.iteration;
+        self.rec.emit(|| {
+            Event::Edge(EdgeAttempt {
+                from: from as u64,
+                to: node.map(|n| n as u64),
+                target: node.is_none().then(|| target.to_vec()),
+                success: m.success,
+                added: node.is_some(),
+                checks: m.checks,
+                length: m.length,
+                weight: m.length,
+                iteration,
+                purpose: purpose.into(),
+            })
+        });
+        node
+    }
+
     /// Adds the edge `a`-`b` to the graph (its attempt already recorded).
     pub fn link(&mut self, a: usize, b: usize, w: f64) {
         self.adj[a].push((b, w));
@@ -425,9 +465,14 @@ impl<'a, R: Recorder> Ctx<'a, R> {
     ) -> Option<(Vec<usize>, f64)> {
         use std::cmp::Reverse;
         use std::collections::BinaryHeap;
-        #[derive(PartialEq, PartialOrd)]
+        #[derive(PartialEq)]
         struct F(f64);
         impl Eq for F {}
+        impl PartialOrd for F {
+            fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+                Some(self.cmp(o))
+            }
+        }
         impl Ord for F {
             fn cmp(&self, o: &Self) -> std::cmp::Ordering {
                 self.0.total_cmp(&o.0)

@@ -128,13 +128,12 @@ pub fn check_applicable(info: &PlannerInfo, problem: &Problem) -> Result<()> {
             info.name, problem.name
         )));
     }
-    if info.name.starts_with("rrt") || info.name == "est" || info.name == "rpp" {
-        if problem.start.is_none() {
-            return Err(Error::Planner(format!(
-                "{} needs a start, and problem '{}' has none",
-                info.name, problem.name
-            )));
-        }
+    // Tree planners grow from the start.
+    if info.step_param.is_some() && problem.start.is_none() {
+        return Err(Error::Planner(format!(
+            "{} needs a start, and problem '{}' has none",
+            info.name, problem.name
+        )));
     }
     Ok(())
 }

@@ -57,21 +57,11 @@ fn extend_from<R: Recorder>(
     } else {
         ctx.problem.interpolate(&ctx.nodes[site], target, step / d)
     };
-    let (ok, len) = ctx.try_motion(site, &new, "extend");
-    let (outcome, node) = if ok && ctx.problem.is_valid(&new) {
-        let tree = ctx.tree_of[site];
-        let n = ctx.add_node(new, None, tree, Some(site));
-        ctx.link(site, n, len);
-        (
-            if reach {
-                GrowthOutcome::Reached
-            } else {
-                GrowthOutcome::Advanced
-            },
-            Some(n),
-        )
-    } else {
-        (GrowthOutcome::Trapped, None)
+    let node = ctx.extend_to(site, &new, "extend");
+    let outcome = match (node, reach) {
+        (Some(_), true) => GrowthOutcome::Reached,
+        (Some(_), false) => GrowthOutcome::Advanced,
+        (None, _) => GrowthOutcome::Trapped,
     };
     ctx.growth(site, target, outcome, node, step);
     (outcome, node)

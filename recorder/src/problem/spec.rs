@@ -487,7 +487,11 @@ pub(super) fn parse(
         });
     }
     let goal_region = match spec.goal_region {
-        Some(g) if g.center.len() != cspace.translation.len() || !(g.radius > 0.0) => {
+        Some(g)
+            if g.center.len() != cspace.translation.len()
+                || g.radius.is_nan()
+                || g.radius <= 0.0 =>
+        {
             return Err(Error::problem(
                 path,
                 "goal_region: center needs one number per translation coordinate and radius > 0",

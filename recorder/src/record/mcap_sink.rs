@@ -275,7 +275,7 @@ impl Recorder for McapRecorder {
         let full = self.batch.len() >= self.batch_size;
         // Under the wall clock a quiet planner must still see its events reach the file.
         let stale = self.clock == Clock::Wall
-            && self.batch.len() % 64 == 0
+            && self.batch.len().is_multiple_of(64)
             && self.last_send.elapsed() >= self.flush_interval / 4;
         if full || stale {
             self.send();

@@ -1,0 +1,258 @@
+//! Bad input: one clear message naming what and where, non-zero exit, no panic.
+
+use super::{fails, record};
+use planscope_schemas::{topics, MESSAGE_SCHEMAS};
+use std::collections::BTreeMap;
+use std::io::BufWriter;
+use std::path::Path;
+
+#[test]
+fn not_an_mcap() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("x.mcap");
+    std::fs::write(&p, "hello, not a log").unwrap();
+    fails(
+        &["info", p.to_str().unwrap()],
+        &["x.mcap", "not a readable MCAP file"],
+    );
+    fails(
+        &["analyze", p.to_str().unwrap()],
+        &["x.mcap", "not a readable MCAP file"],
+    );
+    fails(&["info", "/nonexistent/y.mcap"], &["y.mcap"]);
+}
+
+#[test]
+fn truncated_log_is_read_up_to_its_last_chunk() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = record(dir.path(), "planar-point", "basic-prm", 300, &[]);
+    let bytes = std::fs::read(&log).unwrap();
+    let cut = dir.path().join("cut.mcap");
+    std::fs::write(&cut, &bytes[..bytes.len() * 2 / 3]).unwrap();
+    let o = super::run(&["info", cut.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("truncated:  yes"));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("truncated"));
+    let o = super::run(&["analyze", cut.to_str().unwrap(), "--format", "json"]);
+    assert!(o.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["truncated"], true);
+    let nodes = v["bins"].as_array().unwrap().last().unwrap()["nodes"]
+        .as_u64()
+        .unwrap();
+    assert!(nodes > 0 && nodes < 300, "{nodes}");
+}
+
+/// Writes a log whose messages are given as (topic, json) pairs.
+fn write_log(path: &Path, messages: &[(&str, String)]) {
+    let f = std::fs::File::create(path).unwrap();
+    let mut w = mcap::WriteOptions::new()
+        .profile("planscope")
+        .create(BufWriter::new(f))
+        .unwrap();
+    let mut ch = BTreeMap::new();
+    for s in MESSAGE_SCHEMAS {
+        let sid = w
+            .add_schema(s.name, "jsonschema", s.text.as_bytes())
+            .unwrap();
+        ch.insert(
+            s.topic,
+            w.add_channel(sid, s.topic, "json", &BTreeMap::new())
+                .unwrap(),
+        );
+    }
+    for (i, (t, data)) in messages.iter().enumerate() {
+        let h = mcap::records::MessageHeader {
+            channel_id: ch[t],
+            sequence: i as u32,
+            log_time: i as u64,
+            publish_time: i as u64,
+        };
+        w.write_to_known_channel(&h, data.as_bytes()).unwrap();
+    }
+    w.finish().unwrap();
+}
+
+fn start_json(dir: &Path) -> serde_json::Value {
+    let log = record(dir, "planar-point", "basic-prm", 5, &[]);
+    let o = super::run(&["analyze", log.to_str().unwrap(), "--format", "json"]);
+    assert!(o.status.success());
+    // A real /run/start, taken from a recorded log through the Python-free path: re-read it.
+    let bytes = std::fs::read(&log).unwrap();
+    let stream = mcap::MessageStream::new(&bytes).unwrap();
+    for m in stream {
+        let m = m.unwrap();
+        if m.channel.topic == topics::RUN_START {
+            return serde_json::from_slice(&m.data).unwrap();
+        }
+    }
+    panic!("no /run/start");
+}
+
+#[test]
+fn newer_schema_major_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut s = start_json(dir.path());
+    s["schema_version"] = "2.0.0".into();
+    let p = dir.path().join("new.mcap");
+    write_log(&p, &[(topics::RUN_START, s.to_string())]);
+    fails(
+        &["info", p.to_str().unwrap()],
+        &["new.mcap", "2.0.0", "upgrade planscope"],
+    );
+}
+
+#[test]
+fn missing_run_start_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("nostart.mcap");
+    write_log(&p, &[(topics::NODES, r#"{"node":0}"#.into())]);
+    fails(
+        &["analyze", p.to_str().unwrap()],
+        &["nostart.mcap", "not /run/start"],
+    );
+    let p = dir.path().join("empty.mcap");
+    write_log(&p, &[]);
+    fails(
+        &["info", p.to_str().unwrap()],
+        &["empty.mcap", "no /run/start"],
+    );
+}
+
+#[test]
+fn unparsable_message_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = start_json(dir.path());
+    let p = dir.path().join("bad.mcap");
+    write_log(
+        &p,
+        &[
+            (topics::RUN_START, s.to_string()),
+            (topics::NODES, r#"{"node":"zero"}"#.into()),
+        ],
+    );
+    fails(
+        &["analyze", p.to_str().unwrap()],
+        &["bad.mcap", "message 1 on /nodes does not parse"],
+    );
+}
+
+#[test]
+fn bad_record_arguments() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("x.mcap");
+    let o = out.to_str().unwrap();
+    fails(
+        &[
+            "record",
+            "--problem",
+            "planar-point",
+            "--planner",
+            "rrt-star",
+            "-o",
+            o,
+        ],
+        &["unknown planner 'rrt-star'", "basic-prm", "rpp"],
+    );
+    fails(
+        &[
+            "record",
+            "--problem",
+            "planar-point",
+            "--planner",
+            "basic-prm",
+            "--set",
+            "kk=3",
+            "-o",
+            o,
+        ],
+        &["no parameter 'kk'", "k, components"],
+    );
+    fails(
+        &[
+            "record",
+            "--problem",
+            "planar-point",
+            "--planner",
+            "basic-prm",
+            "--set",
+            "k=0",
+            "-o",
+            o,
+        ],
+        &["k=0 is out of range"],
+    );
+    fails(
+        &[
+            "record",
+            "--problem",
+            "planar-point",
+            "--planner",
+            "basic-prm",
+            "--set",
+            "k=abc",
+            "-o",
+            o,
+        ],
+        &["k=abc: not a number"],
+    );
+    fails(
+        &[
+            "record",
+            "--problem",
+            "nowhere",
+            "--planner",
+            "basic-prm",
+            "-o",
+            o,
+        ],
+        &["nowhere", "bundled: planar-point"],
+    );
+    fails(
+        &[
+            "record",
+            "--problem",
+            "planar-point",
+            "--planner",
+            "basic-prm",
+        ],
+        &["-o FILE"],
+    );
+    fails(
+        &[
+            "record",
+            "--problem",
+            "planar-point",
+            "--planner",
+            "basic-prm",
+            "--time=-1",
+            "-o",
+            o,
+        ],
+        &["--time"],
+    );
+    fails(
+        &["analyze", "x.mcap", "--set", "bins=3"],
+        &["unknown analysis setting"],
+    );
+}
+
+#[test]
+fn planner_that_needs_a_goal() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("nogoal.toml");
+    std::fs::write(&p, "name = \"ng\"\nworkspace = 2\nstart = [1.0, 1.0]\n[bounds]\nx = [0.0, 10.0]\ny = [0.0, 10.0]\n[[robot.links]]\nshapes = [{ sphere = 0.1 }]\n").unwrap();
+    let out = dir.path().join("x.mcap");
+    fails(
+        &[
+            "record",
+            "--problem",
+            p.to_str().unwrap(),
+            "--planner",
+            "rrt-connect",
+            "-o",
+            out.to_str().unwrap(),
+        ],
+        &["rrt-connect needs a goal"],
+    );
+}

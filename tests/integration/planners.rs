@@ -1,0 +1,134 @@
+//! Every planner on a planar problem and on rigid-windows: the log's graph is consistent.
+
+use super::record;
+use planscope_schemas::{topics, Event, NodeAdded, RunEnd};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+const ALL: [&str; 10] = [
+    "basic-prm",
+    "obprm",
+    "gauss-prm",
+    "bridge-test",
+    "maprm",
+    "visibility-prm",
+    "rrt-expand",
+    "rrt-connect",
+    "est",
+    "rpp",
+];
+
+struct Log {
+    nodes: Vec<NodeAdded>,
+    edges: Vec<(u64, u64)>,
+    counts: BTreeMap<String, u64>,
+    end: RunEnd,
+    solved: bool,
+}
+
+fn read(path: &Path) -> Log {
+    let bytes = std::fs::read(path).unwrap();
+    let mut log = Log { nodes: vec![], edges: vec![], counts: BTreeMap::new(), end: serde_json::from_str(r#"{"stop_reason":"nodes","counts":{"iterations":0,"samples":0,"nodes":0,"edges":0,"edges_added":0,"growth":0,"queries":0,"checks":0},"time":{"sampling_ns":null,"connection_ns":null,"neighbour_ns":null,"total_ns":null}}"#).unwrap(), solved: false };
+    let mut sample_checks = 0;
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        let t = m.channel.topic.as_str();
+        *log.counts.entry(t.to_string()).or_default() += 1;
+        if t == topics::RUN_END {
+            log.end = serde_json::from_slice(&m.data).unwrap();
+            continue;
+        }
+        match Event::from_json(t, &m.data) {
+            Some(Ok(Event::Node(n))) => log.nodes.push(n),
+            Some(Ok(Event::Edge(e))) => {
+                sample_checks += e.checks;
+                if e.added {
+                    log.edges
+                        .push((e.from, e.to.expect("added edges name both nodes")));
+                }
+            }
+            Some(Ok(Event::Sample(s))) => sample_checks += s.checks,
+            Some(Ok(Event::Query(q))) => log.solved |= q.solved && q.name == "start-goal",
+            _ => {}
+        }
+    }
+    assert_eq!(
+        sample_checks, log.end.counts.checks,
+        "checks in messages vs RunEnd"
+    );
+    log
+}
+
+fn check(problem: &str, planner: &str, nodes: u64) -> Log {
+    let dir = tempfile::tempdir().unwrap();
+    let log = read(&record(
+        dir.path(),
+        problem,
+        planner,
+        nodes,
+        &["--clock", "logical", "--iterations", "3000"],
+    ));
+    let n = log.nodes.len() as u64;
+    assert!(n > 1, "{planner} on {problem}: {n} nodes");
+    for (i, node) in log.nodes.iter().enumerate() {
+        assert_eq!(node.node, i as u64, "node ids are dense and in order");
+    }
+    for (a, b) in &log.edges {
+        assert!(*a < n && *b < n && a != b, "{planner}: edge {a}-{b}");
+    }
+    let c = &log.end.counts;
+    let count = |t: &str| log.counts.get(t).copied().unwrap_or(0);
+    assert_eq!(c.nodes, count(topics::NODES));
+    assert_eq!(c.samples, count(topics::SAMPLES));
+    assert_eq!(c.edges, count(topics::EDGES));
+    assert_eq!(c.edges_added, log.edges.len() as u64);
+    assert_eq!(c.growth, count(topics::GROWTH));
+    assert_eq!(c.queries, count(topics::QUERIES));
+    if planner.starts_with("rrt") || planner == "est" || planner == "rpp" {
+        // A forest: every non-root has an earlier parent in the same tree, and the tree edges
+        // are exactly the parent links (plus at most one merge edge for RRT-Connect).
+        let mut parent_edges = 0;
+        for nd in &log.nodes {
+            assert!(nd.tree.is_some(), "{planner}: tree node without tree");
+            if let Some(p) = nd.parent {
+                assert!(p < nd.node);
+                assert_eq!(
+                    log.nodes[p as usize].tree, nd.tree,
+                    "{planner}: parent in another tree"
+                );
+                assert!(
+                    log.edges.contains(&(p, nd.node)),
+                    "{planner}: parent link {p}-{} not an added edge",
+                    nd.node
+                );
+                parent_edges += 1;
+            }
+        }
+        let extra = log.edges.len() - parent_edges;
+        assert!(
+            extra <= (planner == "rrt-connect") as usize,
+            "{planner}: {extra} non-tree edges"
+        );
+    }
+    log
+}
+
+#[test]
+fn every_planner_on_a_planar_problem() {
+    for p in ALL {
+        check("planar-box", p, 80);
+    }
+}
+
+#[test]
+fn every_planner_on_rigid_windows() {
+    for p in ALL {
+        check("rigid-windows", p, 60);
+    }
+}
+
+#[test]
+fn basic_prm_solves_rigid_windows() {
+    let log = check("rigid-windows", "basic-prm", 200);
+    assert!(log.solved);
+}

@@ -21,6 +21,17 @@ pub enum Error {
         /// What is wrong.
         message: String,
     },
+    /// The analysis configuration is invalid.
+    #[error("analysis config: {0}")]
+    Config(String),
+    /// Re-checking motions with the embedded problem failed.
+    #[error("{path}: {message}")]
+    Problem {
+        /// The log.
+        path: PathBuf,
+        /// What failed.
+        message: String,
+    },
     /// Writing a report failed.
     #[error("writing {path}: {message}")]
     Report {

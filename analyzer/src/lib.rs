@@ -1,14 +1,20 @@
 //! planscope's analysis side: a streaming reader of planscope MCAP logs and the metrics computed
 //! from them after the fact.
 //!
-//! Implemented so far: the reader ([`reader`]) and the roadmap replay with per-bin traditional
-//! metrics and component counts ([`replay`]). The node-, global- and region-level metrics of the
-//! seed (node classes, visibility, diameters, learning stages, regions) are not yet implemented.
+//! [`reader`] streams a log; [`replay`] folds it through the node-level ([`metrics::node_class`],
+//! [`metrics::visibility`]) and global-level ([`metrics::diameters`], [`metrics::change`])
+//! metrics configured by [`config`], into a [`report`]. Region-level metrics are not yet
+//! implemented.
 
 #![deny(missing_docs)]
 
+pub mod config;
+pub mod diameter;
 pub mod error;
+pub mod graph;
+pub mod metrics;
 pub mod reader;
 pub mod replay;
+pub mod report;
 
 pub use error::{Error, Result};

@@ -61,6 +61,10 @@ pub struct LogReader {
     pub truncated: bool,
     /// `/run/end` was read.
     pub saw_end: bool,
+    /// Bytes of the file read so far (for progress bars).
+    pub bytes_read: u64,
+    /// Size of the file.
+    pub file_len: u64,
 }
 
 enum Raw {
@@ -81,6 +85,7 @@ impl LogReader {
             source: e,
         })?;
         let opts = LinearReaderOptions::default().with_prevalidate_chunk_crcs(true);
+        let file_len = file.metadata().map(|m| m.len()).unwrap_or(0);
         let mut r = LogReader {
             path: path.into(),
             file,
@@ -95,6 +100,8 @@ impl LogReader {
             finished: false,
             truncated: false,
             saw_end: false,
+            bytes_read: 0,
+            file_len,
         };
         let first = match r.next_raw() {
             Ok(x) => x,
@@ -184,6 +191,7 @@ impl LogReader {
                     if got == 0 {
                         self.at_eof = true;
                     }
+                    self.bytes_read += got as u64;
                     self.reader.notify_read(got);
                 }
                 LinearReadEvent::Record { opcode, data } => {

@@ -1,319 +1,289 @@
-//! Roadmap replay and the traditional per-bin metrics, as one fold over the event stream.
-//!
-//! The roadmap is rebuilt from `/nodes` and the added `/edges` in sequence order; a bin closes
-//! every `bin_size` new nodes and once more at the end of the log, so the last row always
-//! describes the whole log.
+//! The replay: one pass over the log in sequence order that rebuilds the roadmap from `/nodes`
+//! and the added `/edges` and feeds every metric fold. A bin closes when the node after its
+//! last arrives (so each node's connection attempts fall in the node's own bin), and once more
+//! at the end of the log, so the last row always describes the whole log.
 
+use crate::config::Config;
 use crate::error::{Error, Result};
+use crate::graph::Roadmap;
+use crate::metrics::change;
+use crate::metrics::diameters::Diameters;
+use crate::metrics::node_class::{embedded_problem, Classified, Classifier, NodeClass, Offline};
+use crate::metrics::visibility::Visibility;
 use crate::reader::{Item, LogReader};
-use planscope_schemas::{Event, RunEnd};
-use serde::Serialize;
-use sha2::{Digest, Sha256};
+use crate::report::{Bin, NodeRow, Report};
+use planscope_schemas::{Clock, Event, GrowthOutcome};
 use std::collections::BTreeMap;
 use std::path::Path;
 
-/// Settings of an analysis.
-#[derive(Debug, Clone, Serialize)]
-pub struct Config {
-    /// New nodes per bin.
-    pub bin_size: u64,
+/// Progress of a replay: bytes read of the file's length.
+pub trait Progress {
+    /// Called now and then with bytes read so far and the file length.
+    fn update(&mut self, read: u64, len: u64);
 }
 
-impl Default for Config {
-    fn default() -> Self {
-        Config { bin_size: 20 }
-    }
+impl Progress for () {
+    fn update(&mut self, _: u64, _: u64) {}
 }
 
-/// One row of `bins.csv`.
-#[derive(Debug, Clone, Default, PartialEq, Serialize)]
-pub struct Bin {
-    /// Bin index from 0.
-    pub bin: u64,
-    /// Nodes at the end of the bin.
-    pub nodes: u64,
-    /// Samples so far.
-    pub samples: u64,
-    /// Valid samples so far.
-    pub valid_samples: u64,
-    /// Collision checks so far (samples and motions).
-    pub checks: u64,
-    /// Local-planner calls so far.
-    pub edges_tried: u64,
-    /// Edges in the graph.
-    pub edges_added: u64,
-    /// Connected components.
-    pub components: u64,
-    /// Nodes of the largest component.
-    pub largest_component: u64,
-    /// Witness queries solved at least once so far.
-    pub queries_solved: u64,
-    /// Log time at the end of the bin (ns under the wall clock, sequence under the logical one).
-    pub log_time: u64,
+struct State {
+    g: Roadmap,
+    classifier: Classifier,
+    visibility: Visibility,
+    diameters: Diameters,
+    tree_mode: Option<bool>,
+    configs: Vec<Vec<f64>>,
+    keep_configs: bool,
+    cur: Bin,
+    class_totals: [u64; 4],
+    bins: Vec<Bin>,
+    nodes: Vec<NodeRow>,
+    first_solved: BTreeMap<String, Option<u64>>,
 }
 
-/// What an analysis found.
-#[derive(Debug, Clone, Serialize)]
-pub struct Report {
-    /// The log file.
-    pub log: String,
-    /// SHA-256 of the log file.
-    pub log_sha256: String,
-    /// The configuration used.
-    pub config: Config,
-    /// Planner name.
-    pub planner: String,
-    /// Problem name.
-    pub problem: String,
-    /// Seed.
-    pub seed: u64,
-    /// The log ended before its footer or without `/run/end`.
-    pub truncated: bool,
-    /// Rows, one per bin.
-    pub bins: Vec<Bin>,
-    /// Node count at which each witness query was first solved (null: never).
-    pub queries_first_solved: BTreeMap<String, Option<u64>>,
-    /// The run's `/run/end`, if present.
-    pub run_end: Option<RunEnd>,
-}
-
-struct Dsu {
-    parent: Vec<u64>,
-    size: Vec<u64>,
-    components: u64,
-    largest: u64,
-}
-
-impl Dsu {
-    fn add(&mut self) {
-        self.parent.push(self.parent.len() as u64);
-        self.size.push(1);
-        self.components += 1;
-        self.largest = self.largest.max(1);
-    }
-    fn find(&mut self, mut x: u64) -> u64 {
-        while self.parent[x as usize] != x {
-            let p = self.parent[x as usize];
-            self.parent[x as usize] = self.parent[p as usize];
-            x = p;
+impl State {
+    fn classified(&mut self, c: Classified) {
+        let row = &mut self.nodes[c.node as usize];
+        row.class = Some(c.class);
+        row.expansion = c.expansion;
+        row.component = c.component;
+        row.offline_tests = c.offline_tests;
+        let i = NodeClass::ALL
+            .iter()
+            .position(|&k| k == c.class)
+            .unwrap_or(0);
+        self.class_totals[i] += 1;
+        // The node belongs to the bin it arrived in, which may already be closed only at
+        // the very end (finish), where the current bin is still open.
+        let b = row.bin as usize;
+        if b == self.cur.bin as usize {
+            self.cur.new_nodes[i] += 1;
+        } else if let Some(bin) = self.bins.get_mut(b) {
+            bin.new_nodes[i] += 1;
         }
-        x
     }
-    fn union(&mut self, a: u64, b: u64) {
-        let (ra, rb) = (self.find(a), self.find(b));
-        if ra == rb {
-            return;
-        }
-        let (big, small) = if self.size[ra as usize] >= self.size[rb as usize] {
-            (ra, rb)
-        } else {
-            (rb, ra)
+
+    fn close_bin(&mut self) {
+        self.diameters.update(&mut self.g);
+        let (max, sum) = self.diameters.max_and_sum(&mut self.g);
+        let c = &mut self.cur;
+        c.components = self.g.components();
+        c.largest_component = match self.g.largest_root() {
+            Some(r) => self.g.component_size(r) as u64,
+            None => 0,
         };
-        self.parent[small as usize] = big;
-        self.size[big as usize] += self.size[small as usize];
-        self.largest = self.largest.max(self.size[big as usize]);
-        self.components -= 1;
+        c.edges_added = self.g.edges();
+        c.max_diameter = max;
+        c.sum_diameter = sum;
+        c.classified = self.class_totals;
+        c.growth_sites = self.visibility.sites();
+        c.visibility = self.visibility.distribution();
+        c.queries_solved = self.first_solved.values().filter(|v| v.is_some()).count() as u64;
+        self.bins.push(c.clone());
+        c.bin += 1;
+        c.new_nodes = [0; 4];
     }
 }
 
-fn close(
-    cur: &mut Bin,
-    dsu: &mut Dsu,
-    solved: &BTreeMap<String, Option<u64>>,
-    bins: &mut Vec<Bin>,
-) {
-    cur.components = dsu.components;
-    cur.largest_component = dsu.largest;
-    cur.queries_solved = solved.values().filter(|v| v.is_some()).count() as u64;
-    bins.push(cur.clone());
-    cur.bin += 1;
-}
-
-/// SHA-256 of a file, hex.
-pub fn file_sha256(path: &Path) -> Result<String> {
-    let mut f = std::fs::File::open(path).map_err(|e| Error::Io {
-        path: path.into(),
-        source: e,
-    })?;
-    let mut h = Sha256::new();
-    let mut buf = vec![0u8; 1 << 16];
-    loop {
-        let n = std::io::Read::read(&mut f, &mut buf).map_err(|e| Error::Io {
-            path: path.into(),
-            source: e,
-        })?;
-        if n == 0 {
-            break;
-        }
-        h.update(&buf[..n]);
-    }
-    Ok(h.finalize().iter().map(|b| format!("{b:02x}")).collect())
-}
-
-/// Replays the log at `path`.
+/// Replays the log at `path` with the analysis `config`.
 pub fn analyze(path: &Path, config: &Config) -> Result<Report> {
-    if config.bin_size == 0 {
-        return Err(Error::Log {
-            path: path.into(),
-            message: "bin_size must be at least 1".into(),
-        });
-    }
+    analyze_with(path, config, &mut ())
+}
+
+/// [`analyze`], reporting progress.
+pub fn analyze_with(path: &Path, config: &Config, progress: &mut dyn Progress) -> Result<Report> {
     let mut r = LogReader::open(path)?;
-    let mut dsu = Dsu {
-        parent: vec![],
-        size: vec![],
-        components: 0,
-        largest: 0,
+    let offline = if config.needs_problem() {
+        let why = format!("node.expansion_probability = {}", config.probability_text());
+        let problem = embedded_problem(&r, &why)?;
+        Some(Offline::new(
+            problem,
+            r.start.local_planner.resolution,
+            config.node.expansion_probability,
+            config.node.seed,
+        ))
+    } else {
+        None
     };
-    let mut cur = Bin::default();
-    let mut bins = Vec::new();
-    let mut first_solved: BTreeMap<String, Option<u64>> = BTreeMap::new();
+    let mut st = State {
+        g: Roadmap::default(),
+        keep_configs: offline.is_some(),
+        classifier: Classifier::new(config.node.expansion_threshold, offline),
+        visibility: Visibility::default(),
+        diameters: Diameters::new(config.global.diameter, config.global.diameter_weight),
+        tree_mode: None,
+        configs: Vec::new(),
+        cur: Bin::default(),
+        class_totals: [0; 4],
+        bins: Vec::new(),
+        nodes: Vec::new(),
+        first_solved: BTreeMap::new(),
+    };
     let mut run_end = None;
     let mut since_bin = 0;
-    let node_err = |n: u64| Error::Log {
+    let mut events = 0u64;
+    let log_err = |message: String| Error::Log {
         path: path.into(),
-        message: format!("edge names node {n}, which the log never added"),
+        message,
     };
     while let Some(item) = r.next_item()? {
-        match item {
-            Item::End(e) => run_end = Some(e),
+        events += 1;
+        if events.is_multiple_of(4096) {
+            progress.update(r.bytes_read, r.file_len);
+        }
+        let (sequence, log_time, event) = match item {
+            Item::End(e) => {
+                run_end = Some(e);
+                continue;
+            }
             Item::Event {
-                event, log_time, ..
-            } => {
-                cur.log_time = log_time;
-                match event {
-                    Event::Sample(s) => {
-                        cur.samples += 1;
-                        cur.valid_samples += s.valid as u64;
-                        cur.checks += s.checks;
+                sequence,
+                log_time,
+                event,
+            } => (sequence, log_time, event),
+        };
+        st.cur.log_time = log_time;
+        let n = st.g.len() as u64;
+        let known = |id: u64, what: &str| {
+            if id < n {
+                Ok(id as u32)
+            } else {
+                Err(log_err(format!(
+                    "message {sequence}: {what} names node {id}, which the log has not added"
+                )))
+            }
+        };
+        match event {
+            Event::Sample(s) => {
+                st.cur.samples += 1;
+                st.cur.valid_samples += s.valid as u64;
+                st.cur.checks += s.checks;
+            }
+            Event::Node(node) => {
+                if node.node != n {
+                    return Err(log_err(format!(
+                        "message {sequence}: node {} arrives where node {n} was expected (ids must count up from 0)",
+                        node.node
+                    )));
+                }
+                if let Some(p) = node.parent {
+                    known(p, "the node's parent")?;
+                }
+                let v = node.node as u32;
+                if let Some(c) = st.classifier.node(&mut st.g, v, &st.configs) {
+                    st.classified(c);
+                }
+                if since_bin == config.bin_size {
+                    since_bin = 0;
+                    st.close_bin();
+                }
+                let tree = node.tree.is_some();
+                match st.tree_mode {
+                    None => st.tree_mode = Some(tree),
+                    Some(t) if t != tree => {
+                        return Err(log_err(format!(
+                            "message {sequence}: node {v} {} a tree, unlike the nodes before it",
+                            if tree { "names" } else { "does not name" }
+                        )))
                     }
-                    Event::Node(n) => {
-                        // A bin closes when the node after its last arrives, so each node's
-                        // connection attempts fall in the node's own bin.
-                        if since_bin == config.bin_size {
-                            since_bin = 0;
-                            close(&mut cur, &mut dsu, &first_solved, &mut bins);
-                        }
-                        if n.node != dsu.parent.len() as u64 {
-                            return Err(Error::Log {
-                                path: path.into(),
-                                message: format!("node ids out of order at node {}", n.node),
-                            });
-                        }
-                        dsu.add();
-                        if let Some(p) = n.parent {
-                            if p >= n.node {
-                                return Err(node_err(p));
-                            }
-                        }
-                        cur.nodes += 1;
-                        since_bin += 1;
+                    _ => {}
+                }
+                st.g.add_node();
+                st.visibility.add_node();
+                if st.keep_configs {
+                    st.configs.push(node.config);
+                }
+                st.nodes.push(NodeRow {
+                    node: node.node,
+                    bin: st.cur.bin,
+                    iteration: node.iteration,
+                    tree: node.tree,
+                    ..NodeRow::default()
+                });
+                st.cur.nodes += 1;
+                since_bin += 1;
+            }
+            Event::Edge(e) => {
+                st.cur.edges_tried += 1;
+                st.cur.checks += e.checks;
+                let from = known(e.from, "the edge's 'from'")?;
+                let Some(to) = e.to else {
+                    if e.added {
+                        return Err(log_err(format!(
+                            "message {sequence}: edge marked added but has no 'to' node"
+                        )));
                     }
-                    Event::Edge(e) => {
-                        cur.edges_tried += 1;
-                        cur.checks += e.checks;
-                        if e.added {
-                            let to = e.to.ok_or_else(|| Error::Log {
-                                path: path.into(),
-                                message: "added edge without a 'to' node".into(),
-                            })?;
-                            let n = dsu.parent.len() as u64;
-                            if e.from >= n {
-                                return Err(node_err(e.from));
-                            }
-                            if to >= n {
-                                return Err(node_err(to));
-                            }
-                            dsu.union(e.from, to);
-                            cur.edges_added += 1;
-                        }
-                    }
-                    Event::Growth(_) => {}
-                    Event::Query(q) => {
-                        let e = first_solved.entry(q.name.clone()).or_insert(None);
-                        if q.solved && e.is_none() {
-                            *e = Some(q.nodes);
-                        }
-                    }
+                    continue;
+                };
+                let to = known(to, "the edge's 'to'")?;
+                if e.added && !e.success {
+                    return Err(log_err(format!(
+                        "message {sequence}: edge marked added but not successful"
+                    )));
+                }
+                st.classifier.edge(&st.g, from, to, e.success, e.added);
+                if st.tree_mode == Some(false) {
+                    st.visibility.attempt(from, e.success);
+                    st.visibility.attempt(to, e.success);
+                }
+                if e.added {
+                    st.g.add_edge(from, to, e.weight);
+                }
+            }
+            Event::Growth(gr) => {
+                let site = known(gr.site, "the growth's site")?;
+                st.visibility
+                    .attempt(site, gr.outcome != GrowthOutcome::Trapped);
+            }
+            Event::Query(q) => {
+                let e = st.first_solved.entry(q.name.clone()).or_insert(None);
+                if q.solved && e.is_none() {
+                    *e = Some(q.nodes);
                 }
             }
         }
     }
-    // The last, possibly partial, bin describes the whole log.
-    close(&mut cur, &mut dsu, &first_solved, &mut bins);
+    if let Some(c) = st.classifier.finish(&mut st.g, &st.configs) {
+        st.classified(c);
+    }
+    st.close_bin();
+    progress.update(r.file_len, r.file_len);
     if r.truncated {
-        eprintln!("warning: {}: log is truncated (no footer or no /run/end); analysed up to its last complete chunk", path.display());
-    }
-    Ok(Report {
-        log: path.display().to_string(),
-        log_sha256: file_sha256(path)?,
-        config: config.clone(),
-        planner: r.start.planner.name.clone(),
-        problem: r.start.problem.name.clone(),
-        seed: r.start.seed,
-        truncated: r.truncated,
-        bins,
-        queries_first_solved: first_solved,
-        run_end,
-    })
-}
-
-impl Report {
-    /// Writes `bins.csv` and `summary.json` into `dir`.
-    pub fn write(&self, dir: &Path) -> Result<()> {
-        let werr = |p: &Path, e: &dyn std::fmt::Display| Error::Report {
-            path: p.into(),
-            message: e.to_string(),
-        };
-        std::fs::create_dir_all(dir).map_err(|e| werr(dir, &e))?;
-        let mut csv = String::from("bin,nodes,samples,valid_samples,valid_ratio,checks,edges_tried,edges_added,components,largest_component,queries_solved,log_time\n");
-        for b in &self.bins {
-            let ratio = if b.samples > 0 {
-                b.valid_samples as f64 / b.samples as f64
-            } else {
-                0.0
-            };
-            csv.push_str(&format!(
-                "{},{},{},{},{:.6},{},{},{},{},{},{},{}\n",
-                b.bin,
-                b.nodes,
-                b.samples,
-                b.valid_samples,
-                ratio,
-                b.checks,
-                b.edges_tried,
-                b.edges_added,
-                b.components,
-                b.largest_component,
-                b.queries_solved,
-                b.log_time
-            ));
-        }
-        let p = dir.join("bins.csv");
-        std::fs::write(&p, csv).map_err(|e| werr(&p, &e))?;
-        let p = dir.join("summary.json");
-        let mut json = serde_json::to_string_pretty(self).map_err(|e| werr(&p, &e))?;
-        json.push('\n');
-        std::fs::write(&p, json).map_err(|e| werr(&p, &e))?;
-        Ok(())
-    }
-
-    /// The readable summary printed on stdout.
-    pub fn summary_text(&self) -> String {
-        let last = self.bins.last().cloned().unwrap_or_default();
-        let mut s = format!(
-            "{}: {} on {} (seed {}){}\n  nodes {}  edges {} of {} tried  components {} (largest {})\n  samples {} ({} valid)  collision checks {}\n",
-            self.log, self.planner, self.problem, self.seed,
-            if self.truncated { "  [TRUNCATED]" } else { "" },
-            last.nodes, last.edges_added, last.edges_tried, last.components, last.largest_component,
-            last.samples, last.valid_samples, last.checks
+        eprintln!(
+            "warning: {}: log is truncated (no footer or no /run/end); analysed up to its last complete chunk",
+            path.display()
         );
-        for (q, n) in &self.queries_first_solved {
-            match n {
-                Some(n) => s.push_str(&format!("  query {q}: first solved at {n} nodes\n")),
-                None => s.push_str(&format!("  query {q}: not solved\n")),
-            }
-        }
-        s
     }
+
+    // Rates of change and stages need the whole series.
+    let k = config.global.window;
+    let maxs: Vec<f64> = st.bins.iter().map(|b| b.max_diameter).collect();
+    let sums: Vec<f64> = st.bins.iter().map(|b| b.sum_diameter).collect();
+    let (dmax, dsum) = (change::rates(&maxs, k), change::rates(&sums, k));
+    let crossings = change::crossings(&dmax, &dsum, &config.stages.thresholds);
+    for (i, b) in st.bins.iter_mut().enumerate() {
+        b.delta_max_diameter = dmax[i];
+        b.delta_sum_diameter = dsum[i];
+        b.stage = change::stage(i, &crossings);
+    }
+    for row in st.nodes.iter_mut() {
+        let (a, s, v) = st.visibility.of(row.node as u32);
+        row.growth_attempts = a;
+        row.growth_successes = s;
+        row.visibility = v;
+    }
+    let offline = st.classifier.offline().map(|o| (o.tests, o.checks));
+    Report::new(
+        path,
+        &r,
+        config.clone(),
+        st.bins,
+        st.nodes,
+        crossings,
+        st.first_solved,
+        run_end,
+        offline,
+        (st.diameters.recomputed, st.diameters.unproven),
+        r.start.clock == Clock::Wall,
+    )
 }

@@ -1,8 +1,10 @@
 //! `planscope analyze`.
 
-use anyhow::bail;
 use clap::ValueEnum;
-use planscope_analyzer::replay::{analyze, Config};
+use indicatif::{ProgressBar, ProgressStyle};
+use planscope_analyzer::config::Config;
+use planscope_analyzer::replay::{analyze_with, Progress};
+use std::io::IsTerminal;
 use std::path::PathBuf;
 
 #[derive(Clone, Copy, ValueEnum, PartialEq)]
@@ -16,10 +18,13 @@ pub struct Args {
     /// Logs to analyze.
     #[arg(required = true)]
     pub logs: Vec<PathBuf>,
-    /// Analysis setting override, `key=value` (so far: bin_size).
+    /// Analysis config (TOML; see samples/analysis.toml). Defaults apply to keys it omits.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Override one config key, e.g. `--set node.expansion_threshold=0.6` (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
-    /// Output folder for bins.csv and summary.json (one subfolder per log when several).
+    /// Output folder for bins.csv, nodes.csv and summary.json (one subfolder per log when several).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Summary format on stdout.
@@ -27,36 +32,58 @@ pub struct Args {
     pub format: Format,
 }
 
-pub fn config(set: &[String]) -> anyhow::Result<Config> {
-    let mut c = Config::default();
-    for s in set {
-        let Some((k, v)) = s.split_once('=') else {
-            bail!("--set '{s}': expected key=value")
-        };
-        match k.trim() {
-            "bin_size" => {
-                c.bin_size = v
-                    .trim()
-                    .parse()
-                    .map_err(|_| anyhow::anyhow!("--set bin_size={v}: not a whole number"))?;
-                if c.bin_size == 0 {
-                    bail!("--set bin_size=0: must be at least 1");
-                }
-            }
-            other => bail!("--set {other}: unknown analysis setting (known: bin_size)"),
+/// A byte-based progress bar on stderr, shown only on a terminal and for logs over 8 MB.
+struct Bar(Option<ProgressBar>);
+
+impl Progress for Bar {
+    fn update(&mut self, read: u64, len: u64) {
+        if let Some(b) = &self.0 {
+            b.set_length(len);
+            b.set_position(read);
         }
     }
-    Ok(c)
+}
+
+fn bar(log: &std::path::Path) -> Bar {
+    let big = std::fs::metadata(log)
+        .map(|m| m.len() > 8 << 20)
+        .unwrap_or(false);
+    if !big || !std::io::stderr().is_terminal() {
+        return Bar(None);
+    }
+    let b = ProgressBar::new(0);
+    if let Ok(style) =
+        ProgressStyle::with_template("{msg} [{bar:30}] {bytes}/{total_bytes} ({eta})")
+    {
+        b.set_style(style);
+    }
+    b.set_message(log.display().to_string());
+    Bar(Some(b))
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
-    let cfg = config(&a.set)?;
+    let cfg = Config::load(a.config.as_deref(), &a.set)?;
     let many = a.logs.len() > 1;
+    let mut failed = 0;
     for log in &a.logs {
-        let report = analyze(log, &cfg)?;
+        let mut progress = bar(log);
+        let result = analyze_with(log, &cfg, &mut progress);
+        if let Some(b) = progress.0 {
+            b.finish_and_clear();
+        }
+        let report = match result {
+            Ok(r) => r,
+            // With several logs, one bad log does not stop the others.
+            Err(e) if many => {
+                eprintln!("error: {e}");
+                failed += 1;
+                continue;
+            }
+            Err(e) => return Err(e.into()),
+        };
         match a.format {
             Format::Table => print!("{}", report.summary_text()),
-            Format::Json => println!("{}", serde_json::to_string_pretty(&report)?),
+            Format::Json => print!("{}", report.summary_json()),
         }
         if let Some(out) = &a.out {
             let dir = if many {
@@ -71,6 +98,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             report.write(&dir)?;
             eprintln!("wrote {}", dir.display());
         }
+    }
+    if failed > 0 {
+        anyhow::bail!("{failed} of {} logs could not be analyzed", a.logs.len());
     }
     Ok(())
 }

@@ -1,6 +1,7 @@
 //! `planscope demo`: the main job on a bundled default.
 
-use planscope_analyzer::replay::{analyze, Config};
+use planscope_analyzer::config::Config;
+use planscope_analyzer::replay::analyze;
 use planscope_recorder::planners::{self, Params, RunConfig};
 use planscope_recorder::{session, Problem};
 use planscope_schemas::Clock;
@@ -43,7 +44,10 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     report.write(&out)?;
     print!("{}", report.summary_text());
     println!("log:      {}", log.display());
-    println!("analysis: {} (bins.csv, summary.json)", out.display());
+    println!(
+        "analysis: {} (bins.csv, nodes.csv, summary.json)",
+        out.display()
+    );
     println!("next:     planscope info {}", log.display());
     Ok(())
 }

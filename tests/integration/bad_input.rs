@@ -37,9 +37,7 @@ fn truncated_log_is_read_up_to_its_last_chunk() {
     assert!(o.status.success());
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["truncated"], true);
-    let nodes = v["bins"].as_array().unwrap().last().unwrap()["nodes"]
-        .as_u64()
-        .unwrap();
+    let nodes = v["nodes"].as_u64().unwrap();
     assert!(nodes > 0 && nodes < 300, "{nodes}");
 }
 
@@ -233,7 +231,7 @@ fn bad_record_arguments() {
     );
     fails(
         &["analyze", "x.mcap", "--set", "bins=3"],
-        &["unknown analysis setting"],
+        &["analysis config", "bins"],
     );
 }
 

@@ -1,5 +1,6 @@
 //! End-to-end tests of the `planscope` binary.
 
+mod analysis;
 mod bad_input;
 mod planners;
 
@@ -89,10 +90,9 @@ fn record_info_analyze() {
     assert_eq!(csv.lines().count(), 1 + 3, "{csv}");
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-    assert_eq!(
-        json["bins"].as_array().unwrap().last().unwrap()["nodes"],
-        60
-    );
+    assert_eq!(json["nodes"], 60);
+    let nodes = std::fs::read_to_string(out.join("nodes.csv")).unwrap();
+    assert_eq!(nodes.lines().count(), 1 + 60, "{nodes}");
     assert_eq!(json["log_sha256"].as_str().unwrap().len(), 64);
     // Same log analyzed twice: identical files.
     let out2 = dir.path().join("b");
@@ -102,7 +102,7 @@ fn record_info_analyze() {
         "--out",
         out2.to_str().unwrap(),
     ]);
-    for f in ["bins.csv", "summary.json"] {
+    for f in ["bins.csv", "nodes.csv", "summary.json"] {
         let a = std::fs::read_to_string(out.join(f)).unwrap();
         let b = std::fs::read_to_string(out2.join(f))
             .unwrap()

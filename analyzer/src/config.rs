@@ -1,0 +1,265 @@
+//! The analysis configuration: one TOML document (see `samples/analysis.toml`), overridable with
+//! `--set key=value` using dotted keys. Key names are a contract.
+
+use crate::error::{Error, Result};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// Probability `p` of testing, offline, the neighbours of `v'` the planner did not try.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum Probability {
+    /// A fixed probability in [0, 1].
+    Fixed(f64),
+    /// `inverse-degree`: p = 1 / degree of v'.
+    Named(InverseDegree),
+}
+
+/// The `inverse-degree` keyword.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum InverseDegree {
+    /// p = 1 / degree.
+    #[serde(rename = "inverse-degree")]
+    InverseDegree,
+}
+
+/// How diameters are computed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DiameterMode {
+    /// BFS sweeps (4-sweep, after Corneil, Dragan and Köhler): a lower bound, usually exact.
+    Sweep,
+    /// Eccentricity of every node: exact, quadratic.
+    Exact,
+}
+
+/// What a path's length counts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DiameterWeight {
+    /// Edges (hop count).
+    Hops,
+    /// Edge weights (motion lengths).
+    Length,
+}
+
+/// Node-level settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct NodeConfig {
+    /// E_t: a node is cc-expand when E(v) >= E_t.
+    pub expansion_threshold: f64,
+    /// p: a number in [0, 1] or `inverse-degree`.
+    pub expansion_probability: Probability,
+    /// Seed of the offline connection tests (p > 0).
+    pub seed: u64,
+}
+
+impl Default for NodeConfig {
+    fn default() -> Self {
+        NodeConfig {
+            expansion_threshold: 0.5,
+            expansion_probability: Probability::Fixed(0.0),
+            seed: 1,
+        }
+    }
+}
+
+/// Global-level settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GlobalConfig {
+    /// k: bins in the rate-of-change window.
+    pub window: usize,
+    /// `sweep` or `exact`.
+    pub diameter: DiameterMode,
+    /// `hops` or `length`.
+    pub diameter_weight: DiameterWeight,
+}
+
+impl Default for GlobalConfig {
+    fn default() -> Self {
+        GlobalConfig {
+            window: 4,
+            diameter: DiameterMode::Sweep,
+            diameter_weight: DiameterWeight::Hops,
+        }
+    }
+}
+
+/// Learning-stage settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct StagesConfig {
+    /// t_hg, t_md, t_lw: thresholds on the rate of change of both diameters.
+    pub thresholds: [f64; 3],
+}
+
+impl Default for StagesConfig {
+    fn default() -> Self {
+        StagesConfig {
+            thresholds: [0.1, 0.05, 0.02],
+        }
+    }
+}
+
+/// The whole analysis configuration.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Config {
+    /// n: new nodes per bin.
+    pub bin_size: u64,
+    /// Node-level metrics.
+    pub node: NodeConfig,
+    /// Global-level metrics.
+    pub global: GlobalConfig,
+    /// Learning stages.
+    pub stages: StagesConfig,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Config {
+            bin_size: 20,
+            node: NodeConfig::default(),
+            global: GlobalConfig::default(),
+            stages: StagesConfig::default(),
+        }
+    }
+}
+
+fn bad(where_: &str, m: impl std::fmt::Display) -> Error {
+    Error::Config(format!("{where_}: {m}"))
+}
+
+impl Config {
+    /// Reads a config file (if any), applies `key=value` overrides, and checks ranges.
+    pub fn load(file: Option<&Path>, sets: &[String]) -> Result<Config> {
+        let mut table: toml::Table = match file {
+            Some(p) => {
+                let text = std::fs::read_to_string(p).map_err(|e| Error::Io {
+                    path: p.into(),
+                    source: e,
+                })?;
+                text.parse().map_err(|e: toml::de::Error| {
+                    bad(&p.display().to_string(), e.to_string().trim_end())
+                })?
+            }
+            None => toml::Table::new(),
+        };
+        for s in sets {
+            let (k, v) = s
+                .split_once('=')
+                .ok_or_else(|| bad(&format!("--set {s}"), "expected key=value"))?;
+            let (k, v) = (k.trim(), v.trim());
+            // Values are TOML; a bare word that is not (inverse-degree, sweep) is taken as a string.
+            let value: toml::Value = format!("x = {v}")
+                .parse::<toml::Table>()
+                .ok()
+                .and_then(|mut t| t.remove("x"))
+                .unwrap_or_else(|| toml::Value::String(v.to_string()));
+            let mut parts: Vec<&str> = k.split('.').collect();
+            let last = parts.pop().unwrap_or_default();
+            let mut t = &mut table;
+            for p in parts {
+                t = t
+                    .entry(p.to_string())
+                    .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+                    .as_table_mut()
+                    .ok_or_else(|| bad(&format!("--set {k}"), format!("'{p}' is not a section")))?;
+            }
+            t.insert(last.to_string(), value);
+        }
+        let what = file
+            .map(|p| p.display().to_string())
+            .unwrap_or_else(|| "--set".into());
+        let c: Config = toml::Value::Table(table)
+            .try_into()
+            .map_err(|e: toml::de::Error| bad(&what, e.to_string().trim_end()))?;
+        c.check()?;
+        Ok(c)
+    }
+
+    fn check(&self) -> Result<()> {
+        if self.bin_size == 0 {
+            return Err(bad("bin_size", "must be at least 1"));
+        }
+        let e = self.node.expansion_threshold;
+        if !(0.0..=1.0).contains(&e) {
+            return Err(bad(
+                "node.expansion_threshold",
+                format!("{e} is not in [0, 1]"),
+            ));
+        }
+        if let Probability::Fixed(p) = self.node.expansion_probability {
+            if !(0.0..=1.0).contains(&p) {
+                return Err(bad(
+                    "node.expansion_probability",
+                    format!("{p} is not in [0, 1] (or use \"inverse-degree\")"),
+                ));
+            }
+        }
+        if self.global.window == 0 {
+            return Err(bad("global.window", "must be at least 1"));
+        }
+        if self
+            .stages
+            .thresholds
+            .iter()
+            .any(|t| !(t.is_finite() && *t > 0.0))
+        {
+            return Err(bad("stages.thresholds", "must be three positive numbers"));
+        }
+        Ok(())
+    }
+
+    /// p as written in the config.
+    pub fn probability_text(&self) -> String {
+        match self.node.expansion_probability {
+            Probability::Fixed(p) => p.to_string(),
+            Probability::Named(_) => "inverse-degree".into(),
+        }
+    }
+
+    /// Whether offline connection tests are wanted (p > 0 or inverse-degree).
+    pub fn needs_problem(&self) -> bool {
+        !matches!(self.node.expansion_probability, Probability::Fixed(p) if p == 0.0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sets_override_and_are_checked() {
+        let c = Config::load(
+            None,
+            &["node.expansion_threshold=0.6".into(), "bin_size=10".into()],
+        )
+        .unwrap();
+        assert_eq!(c.node.expansion_threshold, 0.6);
+        assert_eq!(c.bin_size, 10);
+        let c = Config::load(None, &["node.expansion_probability=inverse-degree".into()]).unwrap();
+        assert_eq!(
+            c.node.expansion_probability,
+            Probability::Named(InverseDegree::InverseDegree)
+        );
+        let c = Config::load(
+            None,
+            &[
+                "global.diameter=exact".into(),
+                "global.diameter_weight=length".into(),
+            ],
+        )
+        .unwrap();
+        assert_eq!(c.global.diameter, DiameterMode::Exact);
+        assert!(Config::load(None, &["node.expansion_probability=2".into()]).is_err());
+        assert!(Config::load(None, &["node.colour=2".into()])
+            .unwrap_err()
+            .to_string()
+            .contains("colour"));
+        assert!(Config::load(None, &["bin_size=0".into()]).is_err());
+        assert!(Config::load(None, &["stages.thresholds=[0.1, 0.05]".into()]).is_err());
+    }
+}

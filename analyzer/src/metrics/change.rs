@@ -1,0 +1,87 @@
+//! Rate of change of a per-bin feature (seed, equation 6.1) and the learning stages (chapter
+//! VIII) found from the rates of change of the two diameters.
+
+/// Delta(i, k) = sum over j in 0..k of |A(i-j) - A(i-j-1)| / A(i-j-1), over the terms that exist
+/// (bin 0 has none, so its rate is 0). When A(i-j-1) = 0 the term is 0 if A(i-j) = 0 too, and
+/// 1 otherwise: a feature appearing from nothing counts as a 100 % change.
+pub fn rate_of_change(series: &[f64], i: usize, k: usize) -> f64 {
+    (0..k)
+        .filter(|&j| j < i)
+        .map(|j| {
+            let (now, before) = (series[i - j], series[i - j - 1]);
+            if before == 0.0 {
+                if now == 0.0 {
+                    0.0
+                } else {
+                    1.0
+                }
+            } else {
+                (now - before).abs() / before.abs()
+            }
+        })
+        // A fold from +0.0: an empty float sum is -0.0, which would print as "-0".
+        .fold(0.0, |a, b| a + b)
+}
+
+/// Rates of change of every bin of a series.
+pub fn rates(series: &[f64], k: usize) -> Vec<f64> {
+    (0..series.len())
+        .map(|i| rate_of_change(series, i, k))
+        .collect()
+}
+
+/// For each threshold, the first bin from which on both rates stay below it (`None`: they do
+/// not by the end of the log).
+pub fn crossings(a: &[f64], b: &[f64], thresholds: &[f64; 3]) -> [Option<usize>; 3] {
+    thresholds.map(|t| {
+        let last_bad = (0..a.len()).rev().find(|&i| a[i] >= t || b[i] >= t);
+        match last_bad {
+            None => Some(0),
+            Some(i) if i + 1 < a.len() => Some(i + 1),
+            Some(_) => None,
+        }
+    })
+}
+
+/// The learning stage of a bin: quick learning until both diameters' rates stay below t_hg,
+/// model enhancement until they stay below t_lw, learning decay after.
+pub fn stage(bin: usize, c: &[Option<usize>; 3]) -> &'static str {
+    match (c[0], c[2]) {
+        (Some(hg), _) if bin < hg => "quick-learning",
+        (None, _) => "quick-learning",
+        (_, Some(lw)) if bin >= lw => "learning-decay",
+        _ => "model-enhancement",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn delta_with_zeros_and_window() {
+        let s = [0.0, 0.0, 2.0, 4.0, 4.0, 5.0];
+        assert_eq!(rate_of_change(&s, 0, 4), 0.0);
+        assert_eq!(rate_of_change(&s, 1, 4), 0.0);
+        assert_eq!(rate_of_change(&s, 2, 4), 1.0);
+        assert_eq!(rate_of_change(&s, 3, 4), 2.0);
+        assert_eq!(rate_of_change(&s, 5, 2), 0.25);
+        assert_eq!(rate_of_change(&s, 5, 4), 0.25 + 0.0 + 1.0 + 1.0);
+    }
+
+    #[test]
+    fn crossings_and_labels() {
+        let a = [1.0, 0.5, 0.08, 0.2, 0.04, 0.01, 0.01];
+        let b = [1.0, 0.5, 0.01, 0.01, 0.01, 0.01, 0.015];
+        let c = crossings(&a, &b, &[0.1, 0.05, 0.02]);
+        assert_eq!(c, [Some(4), Some(4), Some(5)]);
+        let labels: Vec<_> = (0..7).map(|i| stage(i, &c)).collect();
+        assert_eq!(labels[3], "quick-learning");
+        assert_eq!(labels[4], "model-enhancement");
+        assert_eq!(labels[5], "learning-decay");
+        // Never settling: all quick learning.
+        let c = crossings(&[1.0, 1.0], &[0.0, 0.0], &[0.1, 0.05, 0.02]);
+        assert_eq!(c, [None; 3]);
+        assert_eq!(stage(1, &c), "quick-learning");
+    }
+}

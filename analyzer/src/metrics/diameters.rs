@@ -1,0 +1,90 @@
+//! Component diameters, kept per component and recomputed only for the components that changed
+//! since the last bin (a new node, a new edge or a merge), so a bin costs traversals of the
+//! changed components only.
+
+use crate::config::{DiameterMode, DiameterWeight};
+use crate::diameter::{diameter, Found, Traversal};
+use crate::graph::Roadmap;
+use std::collections::BTreeMap;
+
+/// Diameters by component root, with the peripheral node each was found from.
+#[derive(Debug)]
+pub struct Diameters {
+    mode: DiameterMode,
+    weight: DiameterWeight,
+    cache: BTreeMap<u32, Found>,
+    t: Traversal,
+    /// Component diameters computed so far (a measure of the work done).
+    pub recomputed: u64,
+    /// Of those, the ones left as lower bounds (the sweep's proof ran out of budget).
+    pub unproven: u64,
+}
+
+impl Diameters {
+    /// Empty, for the given mode and weight.
+    pub fn new(mode: DiameterMode, weight: DiameterWeight) -> Self {
+        Diameters {
+            mode,
+            weight,
+            cache: BTreeMap::new(),
+            t: Traversal::default(),
+            recomputed: 0,
+            unproven: 0,
+        }
+    }
+
+    /// Brings the diameters of changed components up to date.
+    pub fn update(&mut self, g: &mut Roadmap) {
+        let (dirty, absorbed) = g.take_dirty();
+        for r in absorbed {
+            self.cache.remove(&r);
+        }
+        for r in dirty {
+            // Components only grow, so last bin's peripheral node is still inside and is a good
+            // first sweep start.
+            let start = self.cache.get(&r).map(|f| f.endpoint).unwrap_or(r);
+            let d = diameter(g, start, self.mode, self.weight, &mut self.t);
+            self.recomputed += 1;
+            self.unproven += !d.exact as u64;
+            self.cache.insert(r, d);
+        }
+    }
+
+    /// (max-diameter: the diameter of the largest component, sum-diameter over all components).
+    pub fn max_and_sum(&self, g: &mut Roadmap) -> (f64, f64) {
+        let max = g
+            .largest_root()
+            .and_then(|r| self.cache.get(&r))
+            .map(|d| d.value)
+            .unwrap_or(0.0);
+        (max, self.cache.values().map(|d| d.value).sum())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn only_changed_components_are_recomputed() {
+        let mut g = Roadmap::default();
+        let mut d = Diameters::new(DiameterMode::Sweep, DiameterWeight::Hops);
+        for _ in 0..6 {
+            g.add_node();
+        }
+        g.add_edge(0, 1, 1.0);
+        g.add_edge(1, 2, 1.0);
+        g.add_edge(3, 4, 1.0);
+        d.update(&mut g);
+        assert_eq!(d.recomputed, 3); // {0,1,2}, {3,4}, {5}
+        assert_eq!(d.max_and_sum(&mut g), (2.0, 3.0));
+        g.add_edge(4, 5, 1.0);
+        d.update(&mut g);
+        assert_eq!(d.recomputed, 4);
+        assert_eq!(d.max_and_sum(&mut g), (2.0, 4.0));
+        g.add_edge(2, 3, 1.0);
+        d.update(&mut g);
+        assert_eq!(d.recomputed, 5);
+        assert_eq!(d.max_and_sum(&mut g), (5.0, 5.0));
+    }
+}

@@ -1,0 +1,6 @@
+//! The metrics, each a fold fed by the replay ([`crate::replay`]) in sequence order.
+
+pub mod change;
+pub mod diameters;
+pub mod node_class;
+pub mod visibility;

@@ -1,0 +1,309 @@
+//! Node classification (seed, section V.B): each new node v is classified once all its
+//! connection attempts are in, i.e. when the next node arrives or the log ends.
+//!
+//! - cc-create: the number of components went up (v connected to nothing);
+//! - cc-merge: it went down;
+//! - otherwise cc-expand if E(v) >= E_t, else cc-oversample.
+//!
+//! E(v) is the largest E(v, v') over the nodes v' that v connected to, where E(v, v') is the
+//! fraction of v''s neighbours (those it had before v arrived) that v cannot connect to. Which
+//! neighbours count:
+//! - those the planner tried to connect to v (the logged attempts, either direction);
+//! - with p > 0, each untried one is tested offline with probability p (or 1 / degree(v')),
+//!   with the problem embedded in the log and its local planner, stopping as the seed does once
+//!   the connections achieved exceed both E_t x neighbours and E_t x attempts;
+//! - untried and untested neighbours do not count at all, and E(v, v') = 0 when none counts
+//!   (with p = 0 a tree node, whose only attempt is its parent, is never cc-expand);
+//! - a v' with no neighbours at all was a component of its own, which v expands: E(v, v') = 1.
+
+use crate::config::Probability;
+use crate::error::{Error, Result};
+use crate::graph::Roadmap;
+use planscope_recorder::local::LocalPlanner;
+use planscope_recorder::problem::Problem;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::Serialize;
+use std::collections::{BTreeMap, HashMap};
+
+/// The four node types.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
+pub enum NodeClass {
+    /// Raised the number of components.
+    #[serde(rename = "cc-create")]
+    Create,
+    /// Lowered it.
+    #[serde(rename = "cc-merge")]
+    Merge,
+    /// Joined one component and expanded it (E(v) >= E_t).
+    #[serde(rename = "cc-expand")]
+    Expand,
+    /// Joined one component inside what it already saw.
+    #[serde(rename = "cc-oversample")]
+    Oversample,
+}
+
+impl NodeClass {
+    /// All classes, in report order.
+    pub const ALL: [NodeClass; 4] = [
+        NodeClass::Create,
+        NodeClass::Merge,
+        NodeClass::Expand,
+        NodeClass::Oversample,
+    ];
+
+    /// The name used in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            NodeClass::Create => "cc-create",
+            NodeClass::Merge => "cc-merge",
+            NodeClass::Expand => "cc-expand",
+            NodeClass::Oversample => "cc-oversample",
+        }
+    }
+}
+
+/// What the classifier decided about one node.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Classified {
+    /// The node.
+    pub node: u32,
+    /// Its class.
+    pub class: NodeClass,
+    /// E(v).
+    pub expansion: f64,
+    /// Name (smallest node id) of its component once its attempts were in.
+    pub component: u32,
+    /// Neighbour pairs tested offline for it.
+    pub offline_tests: u32,
+}
+
+/// Offline connection tests for p > 0.
+pub struct Offline {
+    problem: Problem,
+    local: LocalPlanner,
+    p: Probability,
+    rng: ChaCha8Rng,
+    cache: HashMap<(u32, u32), bool>,
+    /// Local-planner calls made (cache misses).
+    pub tests: u64,
+    /// Collision checks they spent.
+    pub checks: u64,
+}
+
+impl Offline {
+    /// Tests with `problem` (rebuilt from the log) and the logged local-planner resolution.
+    pub fn new(problem: Problem, resolution: f64, p: Probability, seed: u64) -> Self {
+        Offline {
+            problem,
+            local: LocalPlanner { resolution },
+            p,
+            rng: ChaCha8Rng::seed_from_u64(seed),
+            cache: HashMap::new(),
+            tests: 0,
+            checks: 0,
+        }
+    }
+
+    fn connects(&mut self, a: u32, b: u32, configs: &[Vec<f64>]) -> bool {
+        let key = (a.min(b), a.max(b));
+        if let Some(&ok) = self.cache.get(&key) {
+            return ok;
+        }
+        let m = self
+            .local
+            .check(&self.problem, &configs[a as usize], &configs[b as usize]);
+        self.tests += 1;
+        self.checks += m.checks;
+        self.cache.insert(key, m.success);
+        m.success
+    }
+}
+
+#[derive(Debug)]
+struct Window {
+    v: u32,
+    comps_before: u64,
+    /// Logged attempts between v and another node: did any succeed.
+    tried: BTreeMap<u32, bool>,
+    /// Nodes v was joined to by an added edge.
+    joined: Vec<u32>,
+    /// Adjacency lengths, before this window, of nodes that gained edges during it.
+    before: HashMap<u32, usize>,
+}
+
+/// The classification fold.
+pub struct Classifier {
+    threshold: f64,
+    offline: Option<Offline>,
+    window: Option<Window>,
+}
+
+impl Classifier {
+    /// A classifier with threshold E_t, and offline tests if `offline` is given.
+    pub fn new(threshold: f64, offline: Option<Offline>) -> Self {
+        Classifier {
+            threshold,
+            offline,
+            window: None,
+        }
+    }
+
+    /// The offline tester, if any.
+    pub fn offline(&self) -> Option<&Offline> {
+        self.offline.as_ref()
+    }
+
+    /// Call before node `v` is added to `g`; returns the classification of the previous node.
+    pub fn node(&mut self, g: &mut Roadmap, v: u32, configs: &[Vec<f64>]) -> Option<Classified> {
+        let done = self.close(g, configs);
+        self.window = Some(Window {
+            v,
+            comps_before: g.components(),
+            tried: BTreeMap::new(),
+            joined: Vec::new(),
+            before: HashMap::new(),
+        });
+        done
+    }
+
+    /// Call for every attempt between two nodes, before an added edge goes into `g`.
+    pub fn edge(&mut self, g: &Roadmap, a: u32, b: u32, success: bool, added: bool) {
+        let Some(w) = self.window.as_mut() else {
+            return;
+        };
+        for x in [a, b] {
+            if x != w.v && added {
+                w.before.entry(x).or_insert(g.adj[x as usize].len());
+            }
+        }
+        let other = if a == w.v {
+            b
+        } else if b == w.v {
+            a
+        } else {
+            return;
+        };
+        if other == w.v {
+            return;
+        }
+        *w.tried.entry(other).or_insert(false) |= success;
+        if added && !w.joined.contains(&other) {
+            w.joined.push(other);
+        }
+    }
+
+    /// Classifies the last node (call at the end of the log).
+    pub fn finish(&mut self, g: &mut Roadmap, configs: &[Vec<f64>]) -> Option<Classified> {
+        self.close(g, configs)
+    }
+
+    fn close(&mut self, g: &mut Roadmap, configs: &[Vec<f64>]) -> Option<Classified> {
+        let w = self.window.take()?;
+        let after = g.components();
+        let mut tests = 0;
+        let mut expansion: f64 = 0.0;
+        for &vp in &w.joined {
+            let n = w
+                .before
+                .get(&vp)
+                .copied()
+                .unwrap_or(g.adj[vp as usize].len());
+            let (e, t) = self.expansion(g, &w, vp, n, configs);
+            expansion = expansion.max(e);
+            tests += t;
+        }
+        let class = if after > w.comps_before {
+            NodeClass::Create
+        } else if after < w.comps_before {
+            NodeClass::Merge
+        } else if expansion >= self.threshold {
+            NodeClass::Expand
+        } else {
+            NodeClass::Oversample
+        };
+        Some(Classified {
+            node: w.v,
+            class,
+            expansion,
+            component: g.component_name(w.v),
+            offline_tests: tests,
+        })
+    }
+
+    /// E(v, v') over the first `n` neighbours of v' (those it had before v), and offline tests run.
+    fn expansion(
+        &mut self,
+        g: &Roadmap,
+        w: &Window,
+        vp: u32,
+        n: usize,
+        configs: &[Vec<f64>],
+    ) -> (f64, u32) {
+        let nbrs: Vec<u32> = {
+            let mut seen = Vec::with_capacity(n);
+            for &(u, _) in &g.adj[vp as usize][..n] {
+                if u != w.v && !seen.contains(&u) {
+                    seen.push(u);
+                }
+            }
+            seen
+        };
+        let (mut ok, mut counted) = (0u32, 0u32);
+        let mut untried = Vec::new();
+        for &u in &nbrs {
+            match w.tried.get(&u) {
+                Some(&s) => {
+                    counted += 1;
+                    ok += s as u32;
+                }
+                None => untried.push(u),
+            }
+        }
+        if nbrs.is_empty() {
+            return (1.0, 0);
+        }
+        let mut tests = 0;
+        if let Some(off) = self.offline.as_mut() {
+            let p = match off.p {
+                Probability::Fixed(p) => p,
+                Probability::Named(_) => 1.0 / nbrs.len().max(1) as f64,
+            };
+            let et = self.threshold;
+            for u in untried {
+                // Drawn for every candidate so the random stream does not depend on the cache.
+                let pick = off.rng.random::<f64>() < p;
+                if ok as f64 > et * nbrs.len() as f64 && ok as f64 > et * counted as f64 {
+                    break;
+                }
+                if pick {
+                    counted += 1;
+                    tests += 1;
+                    ok += off.connects(w.v, u, configs) as u32;
+                }
+            }
+        }
+        if counted == 0 {
+            (0.0, tests)
+        } else {
+            ((counted - ok) as f64 / counted as f64, tests)
+        }
+    }
+}
+
+/// Rebuilds the problem embedded in a log for offline tests.
+pub fn embedded_problem(reader: &crate::reader::LogReader, why: &str) -> Result<Problem> {
+    let path = reader.path().to_path_buf();
+    let (main, files) = reader.problem_files().ok_or_else(|| Error::Problem {
+        path: path.clone(),
+        message: format!(
+            "{why} needs the problem embedded in the log, but it has no '{}' attachment; analyze with node.expansion_probability=0",
+            reader.start.problem.attachment
+        ),
+    })?;
+    let files = planscope_recorder::problem::ProblemFiles { main, files };
+    Problem::from_files(&files).map_err(|e| Error::Problem {
+        path,
+        message: format!("the embedded problem does not load: {e}"),
+    })
+}

@@ -1,0 +1,485 @@
+//! What an analysis found, and its files: `bins.csv`, `nodes.csv` and `summary.json` (columns
+//! documented in `docs/analysis.md`). Everything is written from ordered data, so the same log
+//! and config give byte-identical files.
+
+use crate::config::Config;
+use crate::error::{Error, Result};
+use crate::metrics::node_class::NodeClass;
+use crate::reader::LogReader;
+use planscope_schemas::RunEnd;
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// One row of `bins.csv`; counts are cumulative unless named `new_`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct Bin {
+    /// Bin index from 0.
+    pub bin: u64,
+    /// Nodes at the end of the bin.
+    pub nodes: u64,
+    /// Samples drawn.
+    pub samples: u64,
+    /// Valid samples.
+    pub valid_samples: u64,
+    /// Collision checks (samples and motions).
+    pub checks: u64,
+    /// Local-planner calls.
+    pub edges_tried: u64,
+    /// Edges in the graph.
+    pub edges_added: u64,
+    /// Log time at the end of the bin.
+    pub log_time: u64,
+    /// Connected components.
+    pub components: u64,
+    /// Nodes of the largest component.
+    pub largest_component: u64,
+    /// Diameter of the largest component.
+    pub max_diameter: f64,
+    /// Sum of all components' diameters.
+    pub sum_diameter: f64,
+    /// Rate of change of `max_diameter` (equation 6.1).
+    pub delta_max_diameter: f64,
+    /// Rate of change of `sum_diameter`.
+    pub delta_sum_diameter: f64,
+    /// Learning stage.
+    pub stage: &'static str,
+    /// New nodes of each class in this bin (create, merge, expand, oversample).
+    pub new_nodes: [u64; 4],
+    /// Nodes of each class so far.
+    pub classified: [u64; 4],
+    /// Nodes used as growth sites so far.
+    pub growth_sites: u64,
+    /// Growth sites with V_g in [0,1/3), [1/3,2/3), [2/3,1].
+    pub visibility: [u64; 3],
+    /// Witness queries solved at least once.
+    pub queries_solved: u64,
+}
+
+/// One row of `nodes.csv`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct NodeRow {
+    /// Node id.
+    pub node: u64,
+    /// Bin it arrived in.
+    pub bin: u64,
+    /// Planner iteration.
+    pub iteration: u64,
+    /// Tree, for tree planners.
+    pub tree: Option<u32>,
+    /// Class.
+    pub class: Option<NodeClass>,
+    /// E(v).
+    pub expansion: f64,
+    /// Name (smallest node id) of its component once its attempts were in.
+    pub component: u32,
+    /// Growth attempts at it (a_g).
+    pub growth_attempts: u32,
+    /// Successful ones (s_g).
+    pub growth_successes: u32,
+    /// V_g = s_g / a_g; none if never a growth site.
+    pub visibility: Option<f64>,
+    /// Neighbour pairs tested offline for its class (p > 0).
+    pub offline_tests: u32,
+}
+
+/// One class's totals.
+#[derive(Debug, Clone, Serialize)]
+pub struct ClassTotal {
+    /// Nodes of the class.
+    pub count: u64,
+    /// Their share of all nodes.
+    pub proportion: f64,
+}
+
+/// Growth-site visibility totals (seed Table I).
+#[derive(Debug, Clone, Serialize)]
+pub struct VisibilityTotal {
+    /// Nodes used as growth sites.
+    pub growth_sites: u64,
+    /// Their share of all nodes.
+    pub growth_site_fraction: f64,
+    /// Share of growth sites with V_g in [0, 1/3).
+    pub low: f64,
+    /// ... in [1/3, 2/3).
+    pub mid: f64,
+    /// ... in [2/3, 1].
+    pub high: f64,
+}
+
+/// A learning-stage transition.
+#[derive(Debug, Clone, Serialize)]
+pub struct Crossing {
+    /// The threshold on both diameters' rates of change.
+    pub threshold: f64,
+    /// First bin from which both rates stay below it (null: never).
+    pub bin: Option<u64>,
+    /// Nodes at the start of that bin.
+    pub nodes: Option<u64>,
+}
+
+/// `summary.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct Summary {
+    /// The log file.
+    pub log: String,
+    /// SHA-256 of the log file, to tie the analysis to its input.
+    pub log_sha256: String,
+    /// The configuration used (re-run with it for the same result).
+    pub config: Config,
+    /// planscope version that analyzed.
+    pub analyzer_version: String,
+    /// Planner name.
+    pub planner: String,
+    /// Problem name.
+    pub problem: String,
+    /// Seed of the run.
+    pub seed: u64,
+    /// The log ended without its footer or `/run/end`.
+    pub truncated: bool,
+    /// Nodes.
+    pub nodes: u64,
+    /// Edges in the graph.
+    pub edges: u64,
+    /// Connected components.
+    pub components: u64,
+    /// Nodes of the largest component.
+    pub largest_component: u64,
+    /// Diameter of the largest component.
+    pub max_diameter: f64,
+    /// Sum of component diameters.
+    pub sum_diameter: f64,
+    /// Node classes.
+    pub classes: BTreeMap<&'static str, ClassTotal>,
+    /// Growth-site visibility.
+    pub visibility: VisibilityTotal,
+    /// Transitions for t_hg, t_md, t_lw.
+    pub stages: Vec<Crossing>,
+    /// Node count at which each witness query was first solved (null: never).
+    pub queries_first_solved: BTreeMap<String, Option<u64>>,
+    /// Local-planner calls made offline for node classes (p > 0), and their collision checks.
+    pub offline_tests: Option<(u64, u64)>,
+    /// Component diameters computed during the replay.
+    pub diameter_computations: u64,
+    /// Of those, the ones the sweep could not prove exact within its budget (lower bounds).
+    pub diameter_lower_bounds: u64,
+    /// The run's `/run/end`, if present.
+    pub run_end: Option<RunEnd>,
+}
+
+/// The full result of analyzing one log.
+#[derive(Debug, Clone)]
+pub struct Report {
+    /// The summary.
+    pub summary: Summary,
+    /// One row per bin.
+    pub bins: Vec<Bin>,
+    /// One row per node.
+    pub nodes: Vec<NodeRow>,
+    wall: bool,
+}
+
+fn share(a: u64, b: u64) -> f64 {
+    if b == 0 {
+        0.0
+    } else {
+        a as f64 / b as f64
+    }
+}
+
+impl Report {
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn new(
+        path: &Path,
+        r: &LogReader,
+        config: Config,
+        bins: Vec<Bin>,
+        nodes: Vec<NodeRow>,
+        crossings: [Option<usize>; 3],
+        queries_first_solved: BTreeMap<String, Option<u64>>,
+        run_end: Option<RunEnd>,
+        offline_tests: Option<(u64, u64)>,
+        (diameter_computations, diameter_lower_bounds): (u64, u64),
+        wall: bool,
+    ) -> Result<Report> {
+        let last = bins.last().cloned().unwrap_or_default();
+        let n = last.nodes;
+        let classes = NodeClass::ALL
+            .iter()
+            .zip(last.classified)
+            .map(|(c, k)| {
+                (
+                    c.name(),
+                    ClassTotal {
+                        count: k,
+                        proportion: share(k, n),
+                    },
+                )
+            })
+            .collect();
+        let sites = last.growth_sites;
+        let visibility = VisibilityTotal {
+            growth_sites: sites,
+            growth_site_fraction: share(sites, n),
+            low: share(last.visibility[0], sites),
+            mid: share(last.visibility[1], sites),
+            high: share(last.visibility[2], sites),
+        };
+        let stages = crossings
+            .iter()
+            .zip(config.stages.thresholds)
+            .map(|(c, t)| Crossing {
+                threshold: t,
+                bin: c.map(|b| b as u64),
+                nodes: c.map(|b| if b == 0 { 0 } else { bins[b - 1].nodes }),
+            })
+            .collect();
+        let summary = Summary {
+            log: path.display().to_string(),
+            log_sha256: file_sha256(path)?,
+            config,
+            analyzer_version: env!("CARGO_PKG_VERSION").into(),
+            planner: r.start.planner.name.clone(),
+            problem: r.start.problem.name.clone(),
+            seed: r.start.seed,
+            truncated: r.truncated,
+            nodes: n,
+            edges: last.edges_added,
+            components: last.components,
+            largest_component: last.largest_component,
+            max_diameter: last.max_diameter,
+            sum_diameter: last.sum_diameter,
+            classes,
+            visibility,
+            stages,
+            queries_first_solved,
+            offline_tests,
+            diameter_computations,
+            diameter_lower_bounds,
+            run_end,
+        };
+        Ok(Report {
+            summary,
+            bins,
+            nodes,
+            wall,
+        })
+    }
+
+    /// `bins.csv`.
+    pub fn bins_csv(&self) -> String {
+        let mut s = String::from(
+            "bin,nodes,samples,valid_samples,valid_ratio,checks,edges_tried,edges_added,time_s,log_time,\
+             components,largest_component,max_diameter,sum_diameter,delta_max_diameter,delta_sum_diameter,stage,\
+             new_cc_create,new_cc_merge,new_cc_expand,new_cc_oversample,\
+             pop_cc_create,pop_cc_merge,pop_cc_expand,pop_cc_oversample,\
+             growth_sites,growth_site_fraction,vis_low,vis_mid,vis_high,queries_solved\n",
+        );
+        for b in &self.bins {
+            let time = if self.wall {
+                format!("{:.6}", b.log_time as f64 * 1e-9)
+            } else {
+                String::new()
+            };
+            let _ = write!(
+                s,
+                "{},{},{},{},{:.6},{},{},{},{},{},{},{},{},{},{:.6},{:.6},{}",
+                b.bin,
+                b.nodes,
+                b.samples,
+                b.valid_samples,
+                share(b.valid_samples, b.samples),
+                b.checks,
+                b.edges_tried,
+                b.edges_added,
+                time,
+                b.log_time,
+                b.components,
+                b.largest_component,
+                num(b.max_diameter),
+                num(b.sum_diameter),
+                b.delta_max_diameter,
+                b.delta_sum_diameter,
+                b.stage
+            );
+            for k in b.new_nodes {
+                let _ = write!(s, ",{k}");
+            }
+            for k in b.classified {
+                let _ = write!(s, ",{:.6}", share(k, b.nodes));
+            }
+            let _ = write!(
+                s,
+                ",{},{:.6}",
+                b.growth_sites,
+                share(b.growth_sites, b.nodes)
+            );
+            for k in b.visibility {
+                let _ = write!(s, ",{:.6}", share(k, b.growth_sites));
+            }
+            let _ = writeln!(s, ",{}", b.queries_solved);
+        }
+        s
+    }
+
+    /// `nodes.csv`.
+    pub fn nodes_csv(&self) -> String {
+        let mut s = String::from(
+            "node,bin,iteration,tree,class,expansion,component,growth_attempts,growth_successes,visibility,offline_tests\n",
+        );
+        for n in &self.nodes {
+            let _ = writeln!(
+                s,
+                "{},{},{},{},{},{:.6},{},{},{},{},{}",
+                n.node,
+                n.bin,
+                n.iteration,
+                n.tree.map(|t| t.to_string()).unwrap_or_default(),
+                n.class.map(|c| c.name()).unwrap_or(""),
+                n.expansion,
+                n.component,
+                n.growth_attempts,
+                n.growth_successes,
+                n.visibility.map(|v| format!("{v:.6}")).unwrap_or_default(),
+                n.offline_tests
+            );
+        }
+        s
+    }
+
+    /// `summary.json`.
+    pub fn summary_json(&self) -> String {
+        let mut j = serde_json::to_string_pretty(&self.summary)
+            .unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
+        j.push('\n');
+        j
+    }
+
+    /// Writes `bins.csv`, `nodes.csv` and `summary.json` into `dir`.
+    pub fn write(&self, dir: &Path) -> Result<()> {
+        let werr = |p: &Path, e: std::io::Error| Error::Report {
+            path: p.into(),
+            message: e.to_string(),
+        };
+        std::fs::create_dir_all(dir).map_err(|e| werr(dir, e))?;
+        for (name, text) in [
+            ("bins.csv", self.bins_csv()),
+            ("nodes.csv", self.nodes_csv()),
+            ("summary.json", self.summary_json()),
+        ] {
+            let p = dir.join(name);
+            std::fs::write(&p, text).map_err(|e| werr(&p, e))?;
+        }
+        Ok(())
+    }
+
+    /// The readable summary printed on stdout.
+    pub fn summary_text(&self) -> String {
+        let s = &self.summary;
+        let last = self.bins.last().cloned().unwrap_or_default();
+        let mut t = format!(
+            "{}: {} on {} (seed {}){}\n",
+            s.log,
+            s.planner,
+            s.problem,
+            s.seed,
+            if s.truncated { "  [TRUNCATED]" } else { "" }
+        );
+        let _ = writeln!(
+            t,
+            "  nodes {}  edges {} of {} tried  components {} (largest {})",
+            s.nodes, s.edges, last.edges_tried, s.components, s.largest_component
+        );
+        let _ = writeln!(
+            t,
+            "  samples {} ({} valid)  collision checks {}",
+            last.samples, last.valid_samples, last.checks
+        );
+        let _ = writeln!(
+            t,
+            "  diameters: max {}  sum {}",
+            num(s.max_diameter),
+            num(s.sum_diameter)
+        );
+        let _ = write!(t, "  node classes:");
+        for (name, c) in &s.classes {
+            let _ = write!(t, "  {name} {} ({:.1}%)", c.count, 100.0 * c.proportion);
+        }
+        let v = &s.visibility;
+        let _ = writeln!(
+            t,
+            "\n  growth sites {} ({:.1}% of nodes), V_g in [0,1/3) {:.1}%  [1/3,2/3) {:.1}%  [2/3,1] {:.1}%",
+            v.growth_sites,
+            100.0 * v.growth_site_fraction,
+            100.0 * v.low,
+            100.0 * v.mid,
+            100.0 * v.high
+        );
+        let _ = write!(t, "  stages:");
+        for (name, c) in ["t_hg", "t_md", "t_lw"].iter().zip(&s.stages) {
+            match c.nodes {
+                Some(n) => {
+                    let _ = write!(
+                        t,
+                        "  {name}={} from bin {} ({n} nodes)",
+                        c.threshold,
+                        c.bin.unwrap_or(0)
+                    );
+                }
+                None => {
+                    let _ = write!(t, "  {name}={} not reached", c.threshold);
+                }
+            }
+        }
+        t.push('\n');
+        if let Some((tests, checks)) = s.offline_tests {
+            let _ = writeln!(
+                t,
+                "  offline expansion tests {tests} ({checks} collision checks)"
+            );
+        }
+        for (q, n) in &s.queries_first_solved {
+            match n {
+                Some(n) => {
+                    let _ = writeln!(t, "  query {q}: first solved at {n} nodes");
+                }
+                None => {
+                    let _ = writeln!(t, "  query {q}: not solved");
+                }
+            }
+        }
+        t
+    }
+}
+
+/// Integers print without a fraction, lengths with six digits.
+fn num(x: f64) -> String {
+    if x.fract() == 0.0 && x.abs() < 1e15 {
+        format!("{}", x as i64)
+    } else {
+        format!("{x:.6}")
+    }
+}
+
+/// SHA-256 of a file, hex.
+pub fn file_sha256(path: &Path) -> Result<String> {
+    use sha2::{Digest, Sha256};
+    let mut f = std::fs::File::open(path).map_err(|e| Error::Io {
+        path: path.into(),
+        source: e,
+    })?;
+    let mut h = Sha256::new();
+    let mut buf = vec![0u8; 1 << 16];
+    loop {
+        let n = std::io::Read::read(&mut f, &mut buf).map_err(|e| Error::Io {
+            path: path.into(),
+            source: e,
+        })?;
+        if n == 0 {
+            break;
+        }
+        h.update(&buf[..n]);
+    }
+    Ok(h.finalize().iter().map(|b| format!("{b:02x}")).collect())
+}

@@ -1,0 +1,281 @@
+//! Hand-built logs with known answers: the node classes of the seed's Figure 10, E(v) with and
+//! without offline tests, the V_g example of Figure 15, bins and diameters, and the error for
+//! p > 0 without the problem attached.
+
+use planscope_analyzer::config::Config;
+use planscope_analyzer::metrics::node_class::NodeClass;
+use planscope_analyzer::replay::analyze;
+use planscope_analyzer::report::Report;
+use planscope_recorder::planners::{self, Params};
+use planscope_recorder::record::McapOptions;
+use planscope_recorder::record::Recorder;
+use planscope_recorder::{session, Problem};
+use planscope_schemas::*;
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+struct Log {
+    _dir: tempfile::TempDir,
+    path: PathBuf,
+}
+
+/// A log of `events` on planar-point, with or without its problem attached.
+fn log(events: Vec<Event>, attach: bool) -> Log {
+    let problem = Problem::open("planar-point").unwrap();
+    let info = planners::planner("basic-prm").unwrap();
+    let params = Params::resolve(info.name, info.params, &problem, &[]).unwrap();
+    let start = session::run_start(&problem, info, &params, 1, Clock::Logical);
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("hand.mcap");
+    let att = if attach {
+        session::attachments(&problem)
+    } else {
+        vec![]
+    };
+    let mut rec = McapOptions::new()
+        .clock(Clock::Logical)
+        .create(&path, &start, &att, BTreeMap::new())
+        .unwrap();
+    for e in events {
+        rec.record(e);
+    }
+    let end = RunEnd {
+        stop_reason: StopReason::Nodes,
+        counts: Counts {
+            iterations: 0,
+            samples: 0,
+            nodes: 0,
+            edges: 0,
+            edges_added: 0,
+            growth: 0,
+            queries: 0,
+            checks: 0,
+        },
+        time: Timing {
+            sampling_ns: None,
+            connection_ns: None,
+            neighbour_ns: None,
+            total_ns: None,
+        },
+    };
+    rec.finish(end).unwrap();
+    Log { _dir: dir, path }
+}
+
+fn node(id: u64, config: [f64; 2]) -> Event {
+    Event::Node(NodeAdded {
+        node: id,
+        sample: None,
+        iteration: id,
+        config: config.to_vec(),
+        tree: None,
+        parent: None,
+    })
+}
+
+/// A local-planner call between two nodes; successful ones are added.
+fn edge(from: u64, to: u64, success: bool) -> Event {
+    Event::Edge(EdgeAttempt {
+        from,
+        to: Some(to),
+        target: None,
+        success,
+        added: success,
+        checks: 1,
+        length: 1.0,
+        weight: 1.0,
+        iteration: 0,
+        purpose: "connect".into(),
+    })
+}
+
+fn run(events: Vec<Event>, sets: &[&str]) -> Report {
+    let l = log(events, true);
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    analyze(&l.path, &Config::load(None, &sets).unwrap()).unwrap()
+}
+
+fn class(r: &Report, n: usize) -> (NodeClass, f64) {
+    (r.nodes[n].class.unwrap(), r.nodes[n].expansion)
+}
+
+/// Figure 10(a): node 0 with neighbours 1 and 2, and node 3 alone.
+fn base() -> Vec<Event> {
+    vec![
+        node(0, [2.0, 2.0]),
+        node(1, [2.0, 3.0]),
+        edge(1, 0, true),
+        node(2, [3.0, 2.0]),
+        edge(2, 0, true),
+        edge(2, 1, false),
+        node(3, [8.0, 8.0]),
+    ]
+}
+
+#[test]
+fn figure_10_classes() {
+    // (b) a new node that connects to nothing: cc-create.
+    let mut ev = base();
+    ev.extend([node(4, [8.0, 2.0]), edge(4, 0, false)]);
+    let r = run(ev, &[]);
+    assert_eq!(class(&r, 0).0, NodeClass::Create);
+    assert_eq!(class(&r, 3).0, NodeClass::Create);
+    assert_eq!(class(&r, 4).0, NodeClass::Create);
+    assert_eq!(r.summary.components, 3);
+
+    // (c) joins two components: cc-merge.
+    let mut ev = base();
+    ev.extend([node(4, [3.0, 3.0]), edge(4, 0, true), edge(4, 3, true)]);
+    let r = run(ev, &[]);
+    assert_eq!(class(&r, 4).0, NodeClass::Merge);
+    assert_eq!(r.summary.components, 1);
+
+    // (d) connects to 0 and to none of 0's neighbours: E = 1, cc-expand.
+    let mut ev = base();
+    ev.extend([
+        node(4, [1.0, 1.0]),
+        edge(4, 0, true),
+        edge(4, 1, false),
+        edge(4, 2, false),
+    ]);
+    let r = run(ev, &[]);
+    assert_eq!(class(&r, 4), (NodeClass::Expand, 1.0));
+
+    // (e) to half of them: E = 0.5, cc-expand at E_t = 0.5 but cc-oversample at 0.6, by
+    // re-analysis alone.
+    let mut ev = base();
+    ev.extend([
+        node(4, [1.5, 2.5]),
+        edge(4, 0, true),
+        edge(4, 1, true),
+        edge(4, 2, false),
+    ]);
+    let r = run(ev.clone(), &[]);
+    assert_eq!(class(&r, 4), (NodeClass::Expand, 0.5));
+    let r = run(ev, &["node.expansion_threshold=0.6"]);
+    assert_eq!(class(&r, 4), (NodeClass::Oversample, 0.5));
+
+    // (f) to all of them: E = 0, cc-oversample.
+    let mut ev = base();
+    ev.extend([
+        node(4, [2.5, 2.5]),
+        edge(4, 0, true),
+        edge(4, 1, true),
+        edge(4, 2, true),
+    ]);
+    let r = run(ev, &[]);
+    assert_eq!(class(&r, 4), (NodeClass::Oversample, 0.0));
+    assert_eq!(r.summary.classes["cc-oversample"].count, 1);
+    assert_eq!(r.summary.classes["cc-create"].count, 2);
+    // Node 2 joined 0, whose neighbour 1 it failed to reach: E = 1.
+    assert_eq!(class(&r, 2), (NodeClass::Expand, 1.0));
+    // Node 1 joined the lone node 0: a component of one is expanded.
+    assert_eq!(class(&r, 1), (NodeClass::Expand, 1.0));
+}
+
+#[test]
+fn untried_neighbours_count_only_when_tested_offline() {
+    let problem = Problem::open("planar-point").unwrap();
+    // v' = 0 left of the wall by the gap, its neighbours 1 and 2 further left and below; v = 3
+    // right of the wall in the gap: it sees v' through the gap but neither neighbour.
+    let (vp, u1, u2, v) = ([4.5, 6.5], [3.0, 2.0], [4.0, 1.0], [5.5, 6.5]);
+    for q in [vp, u1, u2, v] {
+        assert!(problem.is_valid(&q), "{q:?} must be free");
+    }
+    assert!(problem.motion(&v, &vp).success);
+    assert!(!problem.motion(&v, &u1).success && !problem.motion(&v, &u2).success);
+    let ev = vec![
+        node(0, vp),
+        node(1, u1),
+        edge(1, 0, true),
+        node(2, u2),
+        edge(2, 0, true),
+        node(3, v),
+        edge(3, 0, true),
+    ];
+
+    // p = 0: the planner tried neither neighbour, so nothing counts: E = 0.
+    let r = run(ev.clone(), &[]);
+    assert_eq!(class(&r, 3), (NodeClass::Oversample, 0.0));
+    assert_eq!(r.summary.offline_tests, None);
+    // p = 1: both are tested offline and fail: E = 1.
+    let r = run(ev.clone(), &["node.expansion_probability=1"]);
+    assert_eq!(class(&r, 3), (NodeClass::Expand, 1.0));
+    assert_eq!(r.nodes[3].offline_tests, 2);
+    let (tests, checks) = r.summary.offline_tests.unwrap();
+    assert!(
+        checks >= tests && tests >= 2,
+        "{tests} tests, {checks} checks"
+    );
+    // inverse-degree: each with p = 1/2, seeded: the same answer every time.
+    let a = run(ev.clone(), &["node.expansion_probability=inverse-degree"]);
+    let b = run(ev, &["node.expansion_probability=inverse-degree"]);
+    assert_eq!(a.nodes_csv(), b.nodes_csv());
+    assert!(a.nodes[3].offline_tests <= 2);
+}
+
+#[test]
+fn figure_15_visibility() {
+    // b, d, f exist; a tries b, d (succeeding) and f (failing): V_a = 2/3. c tries a, d, f and
+    // fails all: V_c = 0/3, V_a = 2/4. e reaches a, b, d: V_e = 3/3, V_a = 3/5.
+    let ev = vec![
+        node(0, [1.0, 1.0]),
+        node(1, [1.0, 2.0]),
+        node(2, [1.0, 3.0]),
+        node(3, [2.0, 1.0]),
+        edge(3, 0, true),
+        edge(3, 1, true),
+        edge(3, 2, false),
+        node(4, [2.0, 2.0]),
+        edge(4, 3, false),
+        edge(4, 1, false),
+        edge(4, 2, false),
+        node(5, [2.0, 3.0]),
+        edge(5, 3, true),
+        edge(5, 0, true),
+        edge(5, 1, true),
+    ];
+    let r = run(ev, &[]);
+    let v = |n: usize| (r.nodes[n].growth_successes, r.nodes[n].growth_attempts);
+    assert_eq!(v(3), (3, 5));
+    assert_eq!(v(4), (0, 3));
+    assert_eq!(v(5), (3, 3));
+    assert_eq!(r.nodes[3].visibility, Some(0.6));
+    assert_eq!(r.summary.visibility.growth_sites, 6);
+    // b 2/2 and d 2/3 and e 3/3 high; a 3/5 mid; c 0/3 and f 0/3 low.
+    assert_eq!(r.bins.last().unwrap().visibility, [2, 1, 3]);
+}
+
+#[test]
+fn p_above_zero_needs_the_embedded_problem() {
+    let l = log(base(), false);
+    let c = Config::load(None, &["node.expansion_probability=0.5".into()]).unwrap();
+    let e = analyze(&l.path, &c).unwrap_err().to_string();
+    assert!(
+        e.contains("hand.mcap") && e.contains("needs the problem embedded"),
+        "{e}"
+    );
+    // p = 0 needs nothing more than the log.
+    assert!(analyze(&l.path, &Config::default()).is_ok());
+}
+
+#[test]
+fn bins_and_diameters() {
+    // A path of 7 nodes in bins of 3: bins close at 3, 6 and the final partial bin at 7.
+    let mut ev = vec![node(0, [1.0, 1.0])];
+    for i in 1..7u64 {
+        ev.push(node(i, [1.0 + i as f64 * 0.1, 1.0]));
+        ev.push(edge(i, i - 1, true));
+    }
+    let r = run(ev, &["bin_size=3"]);
+    let rows: Vec<_> = r
+        .bins
+        .iter()
+        .map(|b| (b.nodes, b.components, b.max_diameter))
+        .collect();
+    assert_eq!(rows, vec![(3, 1, 2.0), (6, 1, 5.0), (7, 1, 6.0)]);
+    // Delta of max-diameter at bin 1: |5-2|/2; at bin 2 (k = 4): 1.5 + 1/5.
+    assert_eq!(r.bins[1].delta_max_diameter, 1.5);
+    assert!((r.bins[2].delta_max_diameter - 1.7).abs() < 1e-12);
+    assert_eq!(r.bins.last().unwrap().nodes, r.summary.nodes);
+}

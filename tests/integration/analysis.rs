@@ -1,0 +1,158 @@
+//! `planscope analyze` end to end: config files and overrides, sweep against exact diameters on
+//! bundled problems, several logs, bad configs.
+
+use super::{fails, ok, record};
+
+fn summary(dir: &std::path::Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
+}
+
+#[test]
+fn sample_config_is_the_default() {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let file = std::path::Path::new(root).join("samples/analysis.toml");
+    let c = planscope_analyzer::config::Config::load(Some(&file), &[]).unwrap();
+    assert_eq!(c, planscope_analyzer::config::Config::default());
+}
+
+#[test]
+fn config_and_overrides_reach_the_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = record(dir.path(), "planar-point", "basic-prm", 80, &[]);
+    let cfg = dir.path().join("a.toml");
+    std::fs::write(&cfg, "bin_size = 10\n[node]\nexpansion_threshold = 0.7\n").unwrap();
+    let out = dir.path().join("o");
+    let (l, c, o) = (
+        log.to_str().unwrap(),
+        cfg.to_str().unwrap(),
+        out.to_str().unwrap(),
+    );
+    ok(&[
+        "analyze",
+        l,
+        "--config",
+        c,
+        "--set",
+        "global.window=2",
+        "--out",
+        o,
+    ]);
+    let s = summary(&out);
+    assert_eq!(s["config"]["bin_size"], 10);
+    assert_eq!(s["config"]["node"]["expansion_threshold"], 0.7);
+    assert_eq!(s["config"]["global"]["window"], 2);
+    let bins = std::fs::read_to_string(out.join("bins.csv")).unwrap();
+    assert_eq!(bins.lines().count(), 1 + 8);
+    // Class counts add up to the nodes.
+    let total: u64 = ["cc-create", "cc-merge", "cc-expand", "cc-oversample"]
+        .iter()
+        .map(|k| s["classes"][k]["count"].as_u64().unwrap())
+        .sum();
+    assert_eq!(total, 80);
+    // JSON on stdout is the summary.
+    let j: serde_json::Value =
+        serde_json::from_str(&ok(&["analyze", l, "--format", "json"])).unwrap();
+    assert_eq!(j["nodes"], 80);
+}
+
+#[test]
+fn sweep_diameters_equal_exact_on_bundled_roadmaps() {
+    let dir = tempfile::tempdir().unwrap();
+    for (problem, planner) in [
+        ("planar-point", "basic-prm"),
+        ("rigid-windows", "obprm"),
+        ("planar-box", "rrt-connect"),
+        ("serial-hook-5", "gauss-prm"),
+    ] {
+        let log = record(dir.path(), problem, planner, 150, &[]);
+        let l = log.to_str().unwrap();
+        let mut csvs = vec![];
+        for (mode, weight) in [
+            ("sweep", "hops"),
+            ("exact", "hops"),
+            ("sweep", "length"),
+            ("exact", "length"),
+        ] {
+            let out = dir.path().join(format!("{problem}-{mode}-{weight}"));
+            ok(&[
+                "analyze",
+                l,
+                "--set",
+                &format!("global.diameter={mode}"),
+                "--set",
+                &format!("global.diameter_weight={weight}"),
+                "--out",
+                out.to_str().unwrap(),
+            ]);
+            csvs.push(std::fs::read_to_string(out.join("bins.csv")).unwrap());
+        }
+        let cols = |csv: &str| -> Vec<(String, String)> {
+            csv.lines()
+                .skip(1)
+                .map(|r| {
+                    let f: Vec<&str> = r.split(',').collect();
+                    (f[12].to_string(), f[13].to_string())
+                })
+                .collect()
+        };
+        assert_eq!(cols(&csvs[0]), cols(&csvs[1]), "{problem}: hops");
+        assert_eq!(cols(&csvs[2]), cols(&csvs[3]), "{problem}: length");
+        assert_ne!(
+            cols(&csvs[0]),
+            cols(&csvs[2]),
+            "{problem}: weights must matter"
+        );
+    }
+}
+
+#[test]
+fn several_logs_one_report_each() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = record(dir.path(), "planar-point", "basic-prm", 30, &[]);
+    let b = record(dir.path(), "planar-box", "rrt-expand", 30, &[]);
+    let out = dir.path().join("o");
+    let text = ok(&[
+        "analyze",
+        a.to_str().unwrap(),
+        b.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        text.contains("basic-prm on planar-point") && text.contains("rrt-expand on planar-box"),
+        "{text}"
+    );
+    for log in [&a, &b] {
+        let stem = log.file_stem().unwrap();
+        assert_eq!(summary(&out.join(stem))["nodes"], 30);
+    }
+}
+
+#[test]
+fn bad_configs_are_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = record(dir.path(), "planar-point", "basic-prm", 5, &[]);
+    let l = log.to_str().unwrap();
+    fails(
+        &["analyze", l, "--set", "node.expansion_probability=1.5"],
+        &["node.expansion_probability", "1.5"],
+    );
+    fails(
+        &["analyze", l, "--set", "global.diameter=fast"],
+        &["--set", "fast"],
+    );
+    fails(
+        &["analyze", l, "--set", "bin_size"],
+        &["--set bin_size", "key=value"],
+    );
+    let cfg = dir.path().join("bad.toml");
+    std::fs::write(&cfg, "bin_size = \n").unwrap();
+    fails(
+        &["analyze", l, "--config", cfg.to_str().unwrap()],
+        &["bad.toml"],
+    );
+    fails(
+        &["analyze", l, "--config", "/nonexistent/c.toml"],
+        &["/nonexistent/c.toml"],
+    );
+}

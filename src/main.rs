@@ -4,6 +4,11 @@ mod cmd;
 
 use clap::Parser;
 
+// glibc's malloc takes an arena lock once a second thread exists (the MCAP writer), which taxed
+// every allocation of the planner thread; mimalloc's thread-local heaps do not.
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 fn main() {
     let cli = cmd::Cli::parse();
     if let Err(e) = cmd::run(cli) {

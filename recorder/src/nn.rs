@@ -1,13 +1,20 @@
 //! Nearest neighbours in the weighted C-space metric.
 //!
-//! Brute force: exact for any metric (rotations, wrapped angles, quaternions) and any dimension
-//! from 2 to 103, with no trouble from duplicate coordinates. At the roadmap sizes of the seed
-//! (a few thousand nodes) a linear scan is as fast as a metric tree; a tree is future work.
+//! [`NnIndex`] is a forest of vantage-point trees grown by doubling (Bentley-Saxe): new points
+//! wait in a small buffer that is scanned linearly; a full buffer becomes a tree, and trees of
+//! equal size are rebuilt into one. VP-trees need only the triangle inequality, which the
+//! C-space distance satisfies (an l2 combination of the Euclidean, circle and quaternion-angle
+//! metrics), so they are exact for rotations, wrapped angles and any dimension. Results equal
+//! [`k_nearest`]'s brute force exactly, ties broken by index. In high dimension or on few points
+//! a metric tree prunes little and the linear scan is faster, so the index falls back to it
+//! there.
 
 use crate::cspace::CSpace;
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
 
 /// The `k` configurations of `points` nearest to `q` (ties broken by index), nearest first,
-/// skipping indices for which `skip` is true.
+/// skipping indices for which `skip` is true. Brute force.
 pub fn k_nearest(
     cs: &CSpace,
     points: &[Vec<f64>],
@@ -30,12 +37,306 @@ pub fn k_nearest(
     all
 }
 
-/// The nearest configuration to `q` among those not skipped.
-pub fn nearest(
-    cs: &CSpace,
-    points: &[Vec<f64>],
-    q: &[f64],
-    skip: impl Fn(usize) -> bool,
-) -> Option<(usize, f64)> {
-    k_nearest(cs, points, q, 1, skip).into_iter().next()
+/// Below this many points, or above this many coordinates, the index scans linearly.
+const MIN_TREE_POINTS: usize = 256;
+const MAX_TREE_COORDS: usize = 16;
+/// Points waiting for a tree.
+const BUFFER: usize = 64;
+const NONE: u32 = u32::MAX;
+
+#[derive(Debug, Clone)]
+struct VpNode {
+    point: u32,
+    /// Median distance from `point` of the points below it: inner ones are at most `mu` away.
+    mu: f64,
+    inner: u32,
+    outer: u32,
+}
+
+#[derive(Debug, Clone, Default)]
+struct VpTree {
+    nodes: Vec<VpNode>,
+    root: u32,
+    len: usize,
+}
+
+impl VpTree {
+    fn build(cs: &CSpace, points: &[Vec<f64>], mut ids: Vec<u32>) -> VpTree {
+        let mut t = VpTree {
+            nodes: Vec::with_capacity(ids.len()),
+            root: NONE,
+            len: ids.len(),
+        };
+        let mut scratch = Vec::new();
+        t.root = t.grow(cs, points, &mut ids, &mut scratch);
+        t
+    }
+
+    fn grow(
+        &mut self,
+        cs: &CSpace,
+        points: &[Vec<f64>],
+        ids: &mut [u32],
+        scratch: &mut Vec<(f64, u32)>,
+    ) -> u32 {
+        let Some((&vp, rest)) = ids.split_first() else {
+            return NONE;
+        };
+        let me = self.nodes.len() as u32;
+        self.nodes.push(VpNode {
+            point: vp,
+            mu: 0.0,
+            inner: NONE,
+            outer: NONE,
+        });
+        if rest.is_empty() {
+            return me;
+        }
+        scratch.clear();
+        let p = &points[vp as usize];
+        scratch.extend(
+            rest.iter()
+                .map(|&i| (cs.distance(p, &points[i as usize]), i)),
+        );
+        let mid = (scratch.len() - 1) / 2;
+        scratch.select_nth_unstable_by(mid, |a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let mu = scratch[mid].0;
+        let mut order: Vec<u32> = scratch.iter().map(|s| s.1).collect();
+        let (inner, outer) = order.split_at_mut(mid + 1);
+        let i = self.grow(cs, points, inner, scratch);
+        let o = self.grow(cs, points, outer, scratch);
+        let n = &mut self.nodes[me as usize];
+        n.mu = mu;
+        n.inner = i;
+        n.outer = o;
+        me
+    }
+}
+
+/// A candidate, ordered by (distance, index) so the heap's top is the worst kept.
+#[derive(Debug, PartialEq)]
+struct Cand(f64, usize);
+impl Eq for Cand {}
+impl PartialOrd for Cand {
+    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl Ord for Cand {
+    fn cmp(&self, o: &Self) -> Ordering {
+        self.0.total_cmp(&o.0).then(self.1.cmp(&o.1))
+    }
+}
+
+struct Search<'a, F> {
+    cs: &'a CSpace,
+    points: &'a [Vec<f64>],
+    q: &'a [f64],
+    k: usize,
+    skip: F,
+    best: BinaryHeap<Cand>,
+}
+
+impl<F: Fn(usize) -> bool> Search<'_, F> {
+    fn offer(&mut self, i: usize, d: f64) {
+        if (self.skip)(i) {
+            return;
+        }
+        let c = Cand(d, i);
+        if self.best.len() < self.k {
+            self.best.push(c);
+        } else if self.best.peek().is_some_and(|w| c < *w) {
+            self.best.pop();
+            self.best.push(c);
+        }
+    }
+
+    fn radius(&self) -> f64 {
+        if self.best.len() < self.k {
+            f64::INFINITY
+        } else {
+            self.best.peek().map_or(f64::INFINITY, |w| w.0)
+        }
+    }
+
+    fn visit(&mut self, t: &VpTree, n: u32) {
+        if n == NONE {
+            return;
+        }
+        let node = &t.nodes[n as usize];
+        // Argument order as in the brute force: the distance is symmetric only up to rounding.
+        let d = self.cs.distance(&self.points[node.point as usize], self.q);
+        self.offer(node.point as usize, d);
+        // Slack for rounding, so a point exactly on the radius (a tie) is never pruned.
+        let slack = 1e-9 * (1.0 + node.mu.abs() + d);
+        let (first, second) = if d <= node.mu {
+            (node.inner, node.outer)
+        } else {
+            (node.outer, node.inner)
+        };
+        for (child, is_inner) in [(first, first == node.inner), (second, second == node.inner)] {
+            if child == NONE {
+                continue;
+            }
+            let r = self.radius();
+            let reachable = if is_inner {
+                d - r <= node.mu + slack
+            } else {
+                d + r + slack >= node.mu
+            };
+            if reachable {
+                self.visit(t, child);
+            }
+        }
+    }
+}
+
+/// An incremental nearest-neighbour index over a growing list of configurations.
+#[derive(Debug, Clone, Default)]
+pub struct NnIndex {
+    buffer: Vec<u32>,
+    trees: Vec<VpTree>,
+    len: usize,
+}
+
+impl NnIndex {
+    /// An empty index.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Adds `points[id]`, which must be the next point (ids count up from 0).
+    pub fn insert(&mut self, cs: &CSpace, points: &[Vec<f64>], id: usize) {
+        self.len += 1;
+        if cs.coords() > MAX_TREE_COORDS {
+            return;
+        }
+        self.buffer.push(id as u32);
+        if self.buffer.len() < BUFFER {
+            return;
+        }
+        let mut ids = std::mem::take(&mut self.buffer);
+        // Merge trees no larger than what is being built, so sizes stay powers of two apart.
+        while self.trees.last().is_some_and(|t| t.len <= ids.len()) {
+            if let Some(t) = self.trees.pop() {
+                ids.extend(t.nodes.iter().map(|n| n.point));
+            }
+        }
+        ids.sort_unstable();
+        self.trees.push(VpTree::build(cs, points, ids));
+    }
+
+    /// Points indexed.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// No points indexed.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// The `k` indexed points nearest to `q` among those not skipped, nearest first, ties by
+    /// index: the same answer as [`k_nearest`] over the indexed points.
+    pub fn k_nearest(
+        &self,
+        cs: &CSpace,
+        points: &[Vec<f64>],
+        q: &[f64],
+        k: usize,
+        skip: impl Fn(usize) -> bool,
+    ) -> Vec<(usize, f64)> {
+        let indexed = &points[..self.len.min(points.len())];
+        if k == 0 {
+            return Vec::new();
+        }
+        if self.len < MIN_TREE_POINTS || cs.coords() > MAX_TREE_COORDS {
+            return k_nearest(cs, indexed, q, k, skip);
+        }
+        let mut s = Search {
+            cs,
+            points: indexed,
+            q,
+            k,
+            skip,
+            best: BinaryHeap::with_capacity(k + 1),
+        };
+        for &i in &self.buffer {
+            let d = cs.distance(&indexed[i as usize], q);
+            s.offer(i as usize, d);
+        }
+        for t in &self.trees {
+            s.visit(t, t.root);
+        }
+        let mut out: Vec<(usize, f64)> = s.best.into_iter().map(|c| (c.1, c.0)).collect();
+        out.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cspace::{Metric, Rotation};
+    use rand::{RngExt, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    fn space(t: usize, rotation: Rotation, joints: usize, metric: Metric) -> CSpace {
+        CSpace {
+            translation: vec![[-5.0, 5.0]; t],
+            rotation,
+            joints: vec![[-3.0, 3.0]; joints],
+            metric,
+            robot_radius: 1.0,
+        }
+    }
+
+    #[test]
+    fn index_equals_brute_force() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let spaces = [
+            space(2, Rotation::None, 0, Metric::EUCLIDEAN),
+            space(2, Rotation::So2, 0, Metric::SCALED_DEFAULT),
+            space(3, Rotation::So3, 0, Metric::SCALED_DEFAULT),
+            space(3, Rotation::So3, 5, Metric::SCALED_DEFAULT),
+            space(3, Rotation::So3, 98, Metric::SCALED_DEFAULT),
+        ];
+        for cs in &spaces {
+            let mut points: Vec<Vec<f64>> = Vec::new();
+            let mut index = NnIndex::new();
+            for i in 0..1500 {
+                // Every fifth point repeats an earlier one; fixed joints make duplicates common.
+                let p = if i % 5 == 4 {
+                    points[rng.random_range(0..points.len())].clone()
+                } else {
+                    let mut p = cs.sample(&mut rng);
+                    if i % 7 == 0 {
+                        // A coarse grid coordinate, for exact distance ties.
+                        p[0] = (p[0] * 2.0).round() / 2.0;
+                    }
+                    p
+                };
+                points.push(p);
+                index.insert(cs, &points, i);
+                if i % 97 == 0 || i > 1400 {
+                    let q = if i % 2 == 0 {
+                        cs.sample(&mut rng)
+                    } else {
+                        points[i / 2].clone()
+                    };
+                    for k in [1, 5, 20] {
+                        let skip = |j: usize| j % 3 == 1;
+                        assert_eq!(
+                            index.k_nearest(cs, &points, &q, k, skip),
+                            k_nearest(cs, &points, &q, k, skip),
+                            "{} coords, {} points, k = {k}",
+                            cs.coords(),
+                            points.len()
+                        );
+                    }
+                }
+            }
+            assert_eq!(index.len(), 1500);
+        }
+    }
 }

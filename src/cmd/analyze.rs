@@ -30,6 +30,16 @@ pub struct Args {
     /// Summary format on stdout.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
+    /// Print each analysis' time and the process' peak memory (Linux) on stderr.
+    #[arg(long)]
+    pub stats: bool,
+}
+
+/// Peak resident memory of this process in kB, from /proc (None elsewhere).
+fn peak_rss_kb() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
+    line.split_whitespace().nth(1)?.parse().ok()
 }
 
 /// A byte-based progress bar on stderr, shown only on a terminal and for logs over 8 MB.
@@ -67,7 +77,18 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let mut failed = 0;
     for log in &a.logs {
         let mut progress = bar(log);
+        let started = std::time::Instant::now();
         let result = analyze_with(log, &cfg, &mut progress);
+        if a.stats {
+            eprintln!(
+                "stats: {}: {:.3} s, peak memory {} kB",
+                log.display(),
+                started.elapsed().as_secs_f64(),
+                peak_rss_kb()
+                    .map(|k| k.to_string())
+                    .unwrap_or_else(|| "unknown".into())
+            );
+        }
         if let Some(b) = progress.0 {
             b.finish_and_clear();
         }

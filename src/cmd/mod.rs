@@ -1,6 +1,7 @@
 //! One module per subcommand.
 
 mod analyze;
+mod bench;
 mod check;
 mod demo;
 mod info;
@@ -27,6 +28,8 @@ enum Command {
     Info(info::Args),
     /// Record a bundled problem with a default planner, analyze it, and say where the outputs are.
     Demo(demo::Args),
+    /// Speed benchmarks (the figures of BENCHMARKS.md); build with --release.
+    Bench(bench::Args),
     /// List the bundled problems.
     Problems,
     /// List the planners with their parameters.
@@ -42,6 +45,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Analyze(a) => analyze::run(a),
         Command::Info(a) => info::run(a),
         Command::Demo(a) => demo::run(a),
+        Command::Bench(a) => bench::run(a),
         Command::Problems => list::problems(),
         Command::Planners => list::planners(),
         Command::Check(a) => check::run(a),

@@ -2,11 +2,13 @@
 
 use anyhow::{bail, Context};
 use clap::ValueEnum;
+use indicatif::{ProgressBar, ProgressStyle};
 use planscope_recorder::planners::{self, params::parse_assignment, Params, RunConfig};
 use planscope_recorder::{session, Problem};
 use planscope_schemas::Clock;
+use std::io::IsTerminal;
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
 
@@ -94,10 +96,13 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         query_every: a.query_every.max(1),
         interrupt: Some(interrupt),
         timing: clock == Clock::Wall,
+        progress: None,
     };
     let out = if a.no_record { None } else { a.out.as_deref() };
-    let (end, summary) = session::record(&problem, info, &params, &cfg, clock, out)
-        .with_context(|| format!("recording {} on {}", info.name, problem.name))?;
+    let (end, summary) = with_progress(cfg, |cfg| {
+        session::record(&problem, info, &params, cfg, clock, out)
+            .with_context(|| format!("recording {} on {}", info.name, problem.name))
+    })?;
     let c = &end.counts;
     eprintln!(
         "{} on {}: {} nodes, {} edges ({} tried), {} samples, {} checks; stopped on {:?}",
@@ -119,4 +124,38 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         );
     }
     Ok(())
+}
+
+/// Runs `f` with a node-count progress bar on stderr when it is a terminal; the planner only
+/// stores its node count, a thread draws.
+fn with_progress<T>(mut cfg: RunConfig, f: impl FnOnce(&RunConfig) -> T) -> T {
+    if !std::io::stderr().is_terminal() {
+        return f(&cfg);
+    }
+    let nodes = Arc::new(AtomicU64::new(0));
+    cfg.progress = Some(nodes.clone());
+    let bar = match cfg.max_nodes {
+        Some(n) => ProgressBar::new(n),
+        None => ProgressBar::no_length(),
+    };
+    if let Ok(style) =
+        ProgressStyle::with_template("{spinner} {pos} nodes {wide_bar} {per_sec} {elapsed}")
+    {
+        bar.set_style(style);
+    }
+    let done = Arc::new(AtomicBool::new(false));
+    let drawer = {
+        let (bar, done) = (bar.clone(), done.clone());
+        std::thread::spawn(move || {
+            while !done.load(Ordering::Relaxed) {
+                bar.set_position(nodes.load(Ordering::Relaxed));
+                std::thread::sleep(Duration::from_millis(100));
+            }
+        })
+    };
+    let out = f(&cfg);
+    done.store(true, Ordering::Relaxed);
+    let _ = drawer.join();
+    bar.finish_and_clear();
+    out
 }

@@ -10,7 +10,7 @@ use planscope_schemas::{
 };
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -33,6 +33,8 @@ pub struct RunConfig {
     pub interrupt: Option<Arc<AtomicBool>>,
     /// Measure phase times (false under the logical clock, where no wall time is written).
     pub timing: bool,
+    /// Nodes so far, published for a progress display (one relaxed store per node).
+    pub progress: Option<Arc<AtomicU64>>,
 }
 
 impl Default for RunConfig {
@@ -46,6 +48,7 @@ impl Default for RunConfig {
             query_every: 20,
             interrupt: None,
             timing: true,
+            progress: None,
         }
     }
 }
@@ -86,6 +89,8 @@ pub struct Ctx<'a, R: Recorder> {
     pub rng: ChaCha8Rng,
     /// Node configurations by id.
     pub nodes: Vec<Vec<f64>>,
+    /// Nearest-neighbour index over `nodes`.
+    index: nn::NnIndex,
     /// Tree of each node (tree planners).
     pub tree_of: Vec<Option<u32>>,
     /// Adjacency with edge weights.
@@ -113,6 +118,7 @@ impl<'a, R: Recorder> Ctx<'a, R> {
             problem,
             rng: ChaCha8Rng::seed_from_u64(cfg.seed),
             nodes: Vec::new(),
+            index: nn::NnIndex::new(),
             tree_of: Vec::new(),
             adj: Vec::new(),
             uf: UnionFind::default(),
@@ -215,10 +221,14 @@ impl<'a, R: Recorder> Ctx<'a, R> {
             })
         });
         self.nodes.push(config);
+        self.index.insert(&self.problem.cspace, &self.nodes, id);
         self.tree_of.push(tree);
         self.adj.push(Vec::new());
         self.uf.push();
         self.counts.nodes += 1;
+        if let Some(p) = &self.cfg.progress {
+            p.store(self.counts.nodes, Ordering::Relaxed);
+        }
         id
     }
 
@@ -359,10 +369,10 @@ impl<'a, R: Recorder> Ctx<'a, R> {
     ) -> Vec<(usize, f64)> {
         let (cs, nodes) = (&self.problem.cspace, &self.nodes);
         if !self.cfg.timing {
-            return nn::k_nearest(cs, nodes, q, k, skip);
+            return self.index.k_nearest(cs, nodes, q, k, skip);
         }
         let t = Instant::now();
-        let out = nn::k_nearest(cs, nodes, q, k, skip);
+        let out = self.index.k_nearest(cs, nodes, q, k, skip);
         self.t_neighbour += t.elapsed();
         out
     }

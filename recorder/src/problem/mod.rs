@@ -192,8 +192,15 @@ impl Problem {
         Ok(())
     }
 
-    /// Base pose and joint angles of a configuration.
-    fn placement(&self, q: &[f64], poses: &mut Vec<Pose>) {
+    /// World poses of the robot's links at configuration `q` (base pose, then forward
+    /// kinematics along the joints).
+    pub fn placement(&self, q: &[f64], poses: &mut Vec<Pose>) {
+        let (base, rest) = self.base_pose(q);
+        self.checker.link_poses(base, &q[rest..], poses);
+    }
+
+    /// The base pose of `q`, and where its joint angles start.
+    fn base_pose(&self, q: &[f64]) -> (Pose, usize) {
         let cs = &self.cspace;
         let t = cs.translation.len();
         let tr = Vector::new(q[0], q[1], if t > 2 { q[2] } else { 0.0 });
@@ -205,14 +212,18 @@ impl Problem {
                 t + 4,
             ),
         };
-        self.checker
-            .link_poses(Pose::from_parts(tr, rot), &q[rest..], poses);
+        (Pose::from_parts(tr, rot), rest)
     }
 
     /// Whether `q` is within bounds and collision-free (one collision check when in bounds).
     pub fn is_valid(&self, q: &[f64]) -> bool {
         if !self.cspace.in_bounds(q) {
             return false;
+        }
+        if self.checker.robot.joints.is_empty() {
+            // Rigid bodies, the common case: no kinematic chain, no scratch buffer.
+            let (base, _) = self.base_pose(q);
+            return !self.checker.collides(std::slice::from_ref(&base));
         }
         POSES.with(|p| {
             let mut p = p.borrow_mut();

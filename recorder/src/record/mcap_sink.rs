@@ -46,14 +46,14 @@ impl Default for McapOptions {
             clock: Clock::Wall,
             chunk_messages: 4096,
             flush_interval: Duration::from_secs(1),
-            compression_level: 3,
+            compression_level: 1,
             batch: 512,
         }
     }
 }
 
 /// What [`McapRecorder::finish`] reports.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct RecordSummary {
     /// Messages written, `/run/start` and `/run/end` included.
     pub messages: u64,
@@ -64,7 +64,7 @@ pub struct RecordSummary {
 }
 
 impl McapOptions {
-    /// Defaults: wall clock, chunks of 4096 messages, flushed at least every second, zstd level 3.
+    /// Defaults: wall clock, chunks of 4096 messages, flushed at least every second, zstd level 1 (smaller and cheaper than 3 on these chunks).
     pub fn new() -> Self {
         Self::default()
     }

@@ -1,0 +1,141 @@
+//! Analysis speed: p = 0 analysis time against the time the run took to record (same log),
+//! analyzer events per second against a bare read + JSON decode of the same file, the cost of
+//! p > 0 (the seed's Table II), and optionally a big Basic-PRM log analyzed in a child process
+//! whose peak memory is reported.
+
+use super::{median, time};
+use planscope_analyzer::config::Config;
+use planscope_analyzer::reader::LogReader;
+use planscope_analyzer::replay::analyze;
+use planscope_recorder::planners::{self, Params, RunConfig};
+use planscope_recorder::{session, Problem};
+use planscope_schemas::Clock;
+use std::path::Path;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// Rounds for the medians.
+    #[arg(long, default_value_t = 3)]
+    runs: usize,
+    /// Nodes per recorded run.
+    #[arg(long, default_value_t = 3000)]
+    nodes: u64,
+    /// Also record a Basic-PRM log of this many nodes on planar-point and analyze it in a child
+    /// process (time and peak memory).
+    #[arg(long)]
+    big: Option<u64>,
+}
+
+fn bare_read(log: &Path) -> anyhow::Result<u64> {
+    let mut r = LogReader::open(log)?;
+    let mut n = 0;
+    while r.next_item()?.is_some() {
+        n += 1;
+    }
+    Ok(n)
+}
+
+fn with_p(p: &str) -> anyhow::Result<Config> {
+    Ok(Config::load(
+        None,
+        &[format!("node.expansion_probability={p}")],
+    )?)
+}
+
+pub fn run(a: Args) -> anyhow::Result<()> {
+    let dir = tempfile::tempdir()?;
+    println!(
+        "## Analysis against recording ({} nodes; analysis medians of {} runs)\n",
+        a.nodes, a.runs
+    );
+    println!("| planner | problem | events | record s | analyze p=0 s | analyze/record | bare read s | events/s analyze | events/s bare | analyze/bare |");
+    println!("|---|---|---|---|---|---|---|---|---|---|");
+    let mut logs = vec![];
+    for (planner, problem) in [("basic-prm", "rigid-maze"), ("rrt-connect", "rigid-walls")] {
+        let p = Problem::open(problem)?;
+        let info = planners::planner(planner)?;
+        let params = Params::resolve(info.name, info.params, &p, &[])?;
+        let cfg = RunConfig {
+            seed: 1,
+            max_nodes: Some(a.nodes),
+            ..RunConfig::default()
+        };
+        let log = dir.path().join(format!("{planner}-{problem}.mcap"));
+        let (rec, r) = time(|| session::record(&p, info, &params, &cfg, Clock::Wall, Some(&log)));
+        r?;
+        let (mut an, mut bare) = (vec![], vec![]);
+        let mut events = 0;
+        let cfg0 = Config::default();
+        for _ in 0..a.runs.max(1) {
+            let (t, r) = time(|| bare_read(&log));
+            events = r?;
+            bare.push(t);
+            let (t, r) = time(|| analyze(&log, &cfg0));
+            r?;
+            an.push(t);
+        }
+        let (an, bare) = (median(an).as_secs_f64(), median(bare).as_secs_f64());
+        let rec = rec.as_secs_f64();
+        println!(
+            "| {planner} | {problem} | {events} | {rec:.3} | {an:.3} | {:.2} % | {bare:.3} | {:.0} | {:.0} | {:.2} |",
+            100.0 * an / rec,
+            events as f64 / an,
+            events as f64 / bare,
+            bare / an
+        );
+        logs.push((planner, problem, log, rec, an));
+    }
+    println!("\n## Cost of p (node classes with offline tests; one run each)\n");
+    println!("| planner | problem | p | analyze s | / record | offline tests | cc-expand |");
+    println!("|---|---|---|---|---|---|---|");
+    for (planner, problem, log, rec, _) in &logs {
+        for p in ["0", "0.1", "0.5", "1", "inverse-degree"] {
+            let (t, r) = time(|| analyze(log, &with_p(p)?).map_err(anyhow::Error::from));
+            let r = r?;
+            println!(
+                "| {planner} | {problem} | {p} | {:.3} | {:.2} | {} | {} |",
+                t.as_secs_f64(),
+                t.as_secs_f64() / rec,
+                r.summary.offline_tests.map(|o| o.0).unwrap_or(0),
+                r.summary.classes["cc-expand"].count
+            );
+        }
+    }
+    if let Some(n) = a.big {
+        let p = Problem::open("planar-point")?;
+        let info = planners::planner("basic-prm")?;
+        let params = Params::resolve(info.name, info.params, &p, &[])?;
+        let cfg = RunConfig {
+            seed: 1,
+            max_nodes: Some(n),
+            ..RunConfig::default()
+        };
+        let log = dir.path().join("big.mcap");
+        eprintln!("recording {n} Basic-PRM nodes on planar-point ...");
+        let (rec, r) =
+            time(|| session::record(&p, info, &params, &cfg, Clock::Logical, Some(&log)));
+        let s = r?.1.unwrap_or_default();
+        let exe = std::env::current_exe()?;
+        let (t, out) = time(|| {
+            std::process::Command::new(&exe)
+                .args(["analyze", "--stats"])
+                .arg(&log)
+                .output()
+        });
+        let out = out?;
+        let stats = String::from_utf8_lossy(&out.stderr);
+        println!("\n## Big log\n");
+        println!(
+            "Basic-PRM planar-point {n} nodes: recorded in {:.1} s, {} messages, {} bytes; `planscope analyze` (child process) {:.1} s; {}",
+            rec.as_secs_f64(),
+            s.messages,
+            s.bytes,
+            t.as_secs_f64(),
+            stats.lines().find(|l| l.contains("peak")).unwrap_or("no stats").trim()
+        );
+        if !out.status.success() {
+            anyhow::bail!("analysis of the big log failed: {stats}");
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,45 @@
+//! `planscope bench`: the speed figures of BENCHMARKS.md, each measured side by side in one run
+//! (alternating the two sides, medians of several rounds), since the machines are noisy.
+
+mod analyze;
+mod collision;
+mod record;
+
+use std::time::{Duration, Instant};
+
+#[derive(clap::Args)]
+pub struct Args {
+    #[command(subcommand)]
+    what: What,
+}
+
+#[derive(clap::Subcommand)]
+enum What {
+    /// Collision checks and local-planner calls per second, ours beside raw parry queries.
+    Collision(collision::Args),
+    /// Recording overhead (MCAP vs --no-record), nodes per second and bytes per event.
+    Record(record::Args),
+    /// Analysis cost against recording, events per second against a bare read, p costs, big logs.
+    Analyze(analyze::Args),
+}
+
+pub fn run(a: Args) -> anyhow::Result<()> {
+    match a.what {
+        What::Collision(a) => collision::run(a),
+        What::Record(a) => record::run(a),
+        What::Analyze(a) => analyze::run(a),
+    }
+}
+
+/// Times `f`.
+fn time<T>(f: impl FnOnce() -> T) -> (Duration, T) {
+    let t = Instant::now();
+    let out = f();
+    (t.elapsed(), out)
+}
+
+/// Median of durations (upper median for even counts).
+fn median(mut v: Vec<Duration>) -> Duration {
+    v.sort();
+    v.get(v.len() / 2).copied().unwrap_or_default()
+}

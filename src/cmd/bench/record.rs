@@ -1,0 +1,128 @@
+//! Recording overhead: the same planner, seed and problem run with the null recorder and with
+//! the MCAP recorder, alternately, `--runs` times each; medians compared. Then nodes per second
+//! and log bytes per event for every planner on rigid-maze.
+
+use super::{median, time};
+use planscope_recorder::planners::{self, Params, RunConfig, PLANNERS};
+use planscope_recorder::record::Recorder;
+use planscope_recorder::{session, Problem};
+use planscope_schemas::{Clock, Event};
+
+/// Builds every event and drops it: the planner-thread share of recording.
+struct Discard(u64);
+
+impl Recorder for Discard {
+    fn enabled(&self) -> bool {
+        true
+    }
+    fn record(&mut self, event: Event) {
+        self.0 += 1;
+        drop(event);
+    }
+}
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// Runs per side.
+    #[arg(long, default_value_t = 5)]
+    runs: usize,
+    /// Nodes per overhead run.
+    #[arg(long, default_value_t = 3000)]
+    nodes: u64,
+    /// Nodes per run of the per-planner table on rigid-maze.
+    #[arg(long, default_value_t = 1000)]
+    table_nodes: u64,
+}
+
+pub fn run(a: Args) -> anyhow::Result<()> {
+    let dir = tempfile::tempdir()?;
+    println!(
+        "## Recording overhead ({} nodes, median of {} runs per side, alternating)\n",
+        a.nodes, a.runs
+    );
+    println!("| planner | problem | --no-record s | build-only s | MCAP s | overhead (median) | overhead (min) | messages | bytes |");
+    println!("|---|---|---|---|---|---|---|---|---|");
+    for (planner, problem) in [("basic-prm", "rigid-maze"), ("rrt-connect", "rigid-walls")] {
+        let p = Problem::open(problem)?;
+        let info = planners::planner(planner)?;
+        let params = Params::resolve(info.name, info.params, &p, &[])?;
+        let cfg = RunConfig {
+            seed: 1,
+            max_nodes: Some(a.nodes),
+            ..RunConfig::default()
+        };
+        let log = dir.path().join("o.mcap");
+        let (mut null, mut build, mut mcap) = (vec![], vec![], vec![]);
+        let mut summary = None;
+        for round in 0..a.runs.max(1) {
+            // Rotate which side goes first, so warm-up and drift fall on all sides alike.
+            for side in 0..3 {
+                match (round + side) % 3 {
+                    0 => null.push(
+                        time(|| session::record(&p, info, &params, &cfg, Clock::Wall, None)).0,
+                    ),
+                    1 => build.push(time(|| planners::run(info, &params, &p, &cfg, Discard(0))).0),
+                    _ => {
+                        let (t, r) = time(|| {
+                            session::record(&p, info, &params, &cfg, Clock::Wall, Some(&log))
+                        });
+                        mcap.push(t);
+                        summary = r?.1;
+                    }
+                }
+            }
+        }
+        let min = |v: &Vec<std::time::Duration>| {
+            v.iter().min().copied().unwrap_or_default().as_secs_f64()
+        };
+        let (nm, mm) = (min(&null), min(&mcap));
+        let (n, b, m) = (
+            median(null).as_secs_f64(),
+            median(build).as_secs_f64(),
+            median(mcap).as_secs_f64(),
+        );
+        let s = summary.unwrap_or_default();
+        println!(
+            "| {planner} | {problem} | {n:.3} | {b:.3} | {m:.3} | {:+.2} % | {:+.2} % | {} | {} |",
+            100.0 * (m - n) / n,
+            100.0 * (mm - nm) / nm,
+            s.messages,
+            s.bytes
+        );
+    }
+    println!(
+        "\n## Every planner on rigid-maze ({} nodes or 20000 iterations, recorded)\n",
+        a.table_nodes
+    );
+    println!("| planner | nodes | s | nodes/s | messages | bytes | bytes/event |");
+    println!("|---|---|---|---|---|---|---|");
+    let p = Problem::open("rigid-maze")?;
+    for info in PLANNERS {
+        if planners::check_applicable(info, &p).is_err() {
+            println!("| {} | not applicable |  |  |  |  |  |", info.name);
+            continue;
+        }
+        let params = Params::resolve(info.name, info.params, &p, &[])?;
+        let cfg = RunConfig {
+            seed: 1,
+            max_nodes: Some(a.table_nodes),
+            max_iterations: Some(20000),
+            ..RunConfig::default()
+        };
+        let log = dir.path().join(format!("{}.mcap", info.name));
+        let (t, r) = time(|| session::record(&p, info, &params, &cfg, Clock::Wall, Some(&log)));
+        let (end, s) = r?;
+        let s = s.unwrap_or_default();
+        let nodes = end.counts.nodes;
+        println!(
+            "| {} | {nodes} | {:.3} | {:.0} | {} | {} | {:.1} |",
+            info.name,
+            t.as_secs_f64(),
+            nodes as f64 / t.as_secs_f64(),
+            s.messages,
+            s.bytes,
+            s.bytes as f64 / s.messages.max(1) as f64
+        );
+    }
+    Ok(())
+}

@@ -152,43 +152,7 @@ pub fn diameter(
     match mode {
         DiameterMode::Sweep => {
             let (a1, _) = t.run(g, start, weight);
-            let (b1, e1) = t.run(g, a1, weight);
-            let u = t.midpoint(b1);
-            t.run(g, u, weight);
-            // Fringe of u, farthest first (traversal order is by nondecreasing distance).
-            let fringe: Vec<(u32, f64)> = t
-                .order
-                .iter()
-                .rev()
-                .map(|&x| (x, t.dist[x as usize]))
-                .collect();
-            let a2 = fringe.first().map(|f| f.0).unwrap_or(u);
-            let (b2, e2) = t.run(g, a2, weight);
-            let mut best = if e2 > e1 { (e2, b2) } else { (e1, b1) };
-            let mut exact = false;
-            let mut budget = PROOF_BUDGET;
-            for &(x, d) in &fringe {
-                if 2.0 * d <= best.0 {
-                    exact = true;
-                    break;
-                }
-                if budget == 0 {
-                    break;
-                }
-                budget -= 1;
-                let (y, e) = t.run(g, x, weight);
-                if e > best.0 {
-                    best = (e, y);
-                }
-            }
-            if fringe.len() <= 1 {
-                exact = true;
-            }
-            Found {
-                value: best.0,
-                endpoint: best.1,
-                exact,
-            }
+            sweep_from(g, a1, weight, t)
         }
         DiameterMode::Exact => {
             t.run(g, start, weight);
@@ -206,6 +170,47 @@ pub fn diameter(
                 exact: true,
             }
         }
+    }
+}
+
+/// The sweep from a node `a1` already known to be peripheral (the first BFS of the 4-sweep
+/// done): the rest of the 4-sweep, then the iFUB proof.
+pub fn sweep_from(g: &Roadmap, a1: u32, weight: DiameterWeight, t: &mut Traversal) -> Found {
+    let (b1, e1) = t.run(g, a1, weight);
+    let u = t.midpoint(b1);
+    t.run(g, u, weight);
+    // Fringe of u, farthest first (traversal order is by nondecreasing distance).
+    let fringe: Vec<(u32, f64)> = t
+        .order
+        .iter()
+        .rev()
+        .map(|&x| (x, t.dist[x as usize]))
+        .collect();
+    // Nodes by decreasing distance from u: the first is the 4-sweep's a2, the rest the proof.
+    let mut best = (e1, b1);
+    let mut exact = false;
+    let mut budget = PROOF_BUDGET + 1;
+    for &(x, d) in &fringe {
+        if 2.0 * d <= best.0 {
+            exact = true;
+            break;
+        }
+        if budget == 0 {
+            break;
+        }
+        budget -= 1;
+        let (y, e) = t.run(g, x, weight);
+        if e > best.0 {
+            best = (e, y);
+        }
+    }
+    if fringe.len() <= 1 {
+        exact = true;
+    }
+    Found {
+        value: best.0,
+        endpoint: best.1,
+        exact,
     }
 }
 

@@ -16,6 +16,9 @@ use planscope_schemas::{Clock, Event, GrowthOutcome};
 use std::collections::BTreeMap;
 use std::path::Path;
 
+/// Messages handed from the reading thread to the fold at a time.
+const READ_BATCH: usize = 1024;
+
 /// Progress of a replay: bytes read of the file's length.
 pub trait Progress {
     /// Called now and then with bytes read so far and the file length.
@@ -92,7 +95,7 @@ pub fn analyze(path: &Path, config: &Config) -> Result<Report> {
 
 /// [`analyze`], reporting progress.
 pub fn analyze_with(path: &Path, config: &Config, progress: &mut dyn Progress) -> Result<Report> {
-    let mut r = LogReader::open(path)?;
+    let r = LogReader::open(path)?;
     let offline = if config.needs_problem() {
         let why = format!("node.expansion_probability = {}", config.probability_text());
         let problem = embedded_problem(&r, &why)?;
@@ -121,16 +124,45 @@ pub fn analyze_with(path: &Path, config: &Config, progress: &mut dyn Progress) -
     };
     let mut run_end = None;
     let mut since_bin = 0;
-    let mut events = 0u64;
     let log_err = |message: String| Error::Log {
         path: path.into(),
         message,
     };
-    while let Some(item) = r.next_item()? {
-        events += 1;
-        if events.is_multiple_of(4096) {
-            progress.update(r.bytes_read, r.file_len);
+    // Reading (decompression, CRCs, JSON) runs on its own thread, a batch ahead of the fold.
+    let file_len = r.file_len;
+    let (tx, rx) = std::sync::mpsc::sync_channel::<Result<(Vec<Item>, u64)>>(4);
+    let reader = std::thread::spawn(move || {
+        let mut r = r;
+        loop {
+            let mut batch = Vec::with_capacity(READ_BATCH);
+            let mut done = false;
+            while batch.len() < READ_BATCH {
+                match r.next_item() {
+                    Ok(Some(item)) => batch.push(item),
+                    Ok(None) => {
+                        done = true;
+                        break;
+                    }
+                    Err(e) => {
+                        let _ = tx.send(Err(e));
+                        return r;
+                    }
+                }
+            }
+            if tx.send(Ok((batch, r.bytes_read))).is_err() || done {
+                return r;
+            }
         }
+    });
+    let items = rx.into_iter().flat_map(|b| match b {
+        Ok((items, read)) => {
+            progress.update(read, file_len);
+            items.into_iter().map(Ok).collect::<Vec<_>>()
+        }
+        Err(e) => vec![Err(e)],
+    });
+    for item in items {
+        let item = item?;
         let (sequence, log_time, event) = match item {
             Item::End(e) => {
                 run_end = Some(e);
@@ -243,6 +275,9 @@ pub fn analyze_with(path: &Path, config: &Config, progress: &mut dyn Progress) -
             }
         }
     }
+    let r = reader
+        .join()
+        .map_err(|_| log_err("the reading thread panicked".into()))?;
     if let Some(c) = st.classifier.finish(&mut st.g, &st.configs) {
         st.classified(c);
     }

@@ -3,7 +3,7 @@
 //! changed components only.
 
 use crate::config::{DiameterMode, DiameterWeight};
-use crate::diameter::{diameter, Found, Traversal};
+use crate::diameter::{diameter, sweep_from, Found, Traversal};
 use crate::graph::Roadmap;
 use std::collections::BTreeMap;
 
@@ -40,10 +40,14 @@ impl Diameters {
             self.cache.remove(&r);
         }
         for r in dirty {
-            // Components only grow, so last bin's peripheral node is still inside and is a good
-            // first sweep start.
-            let start = self.cache.get(&r).map(|f| f.endpoint).unwrap_or(r);
-            let d = diameter(g, start, self.mode, self.weight, &mut self.t);
+            // Components only grow, so last bin's peripheral node is still inside: the sweep
+            // can start there and skip its first traversal.
+            let d = match (self.cache.get(&r), self.mode) {
+                (Some(f), DiameterMode::Sweep) => {
+                    sweep_from(g, f.endpoint, self.weight, &mut self.t)
+                }
+                _ => diameter(g, r, self.mode, self.weight, &mut self.t),
+            };
             self.recomputed += 1;
             self.unproven += !d.exact as u64;
             self.cache.insert(r, d);

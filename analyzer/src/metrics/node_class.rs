@@ -24,7 +24,7 @@ use planscope_recorder::problem::Problem;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
-use std::collections::{BTreeMap, HashMap};
+use std::collections::HashMap;
 
 /// The four node types.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
@@ -124,12 +124,8 @@ impl Offline {
 struct Window {
     v: u32,
     comps_before: u64,
-    /// Logged attempts between v and another node: did any succeed.
-    tried: BTreeMap<u32, bool>,
     /// Nodes v was joined to by an added edge.
     joined: Vec<u32>,
-    /// Adjacency lengths, before this window, of nodes that gained edges during it.
-    before: HashMap<u32, usize>,
 }
 
 /// The classification fold.
@@ -137,6 +133,18 @@ pub struct Classifier {
     threshold: f64,
     offline: Option<Offline>,
     window: Option<Window>,
+    /// Per node: `v + 1` if the current window's v tried it (flat arrays, not maps: this is the
+    /// analyzer's hottest path).
+    tried_by: Vec<u32>,
+    /// Per node: whether one of those attempts succeeded.
+    tried_ok: Vec<bool>,
+    /// Per node: the epoch it was last counted as a neighbour in, to skip multi-edges.
+    seen: Vec<u32>,
+    epoch: u32,
+    /// Per node: `v + 1` if it gained an edge during v's window, with its adjacency length
+    /// before (its neighbours "before v" are that prefix).
+    before_by: Vec<u32>,
+    before_len: Vec<u32>,
 }
 
 impl Classifier {
@@ -146,6 +154,12 @@ impl Classifier {
             threshold,
             offline,
             window: None,
+            tried_by: Vec::new(),
+            tried_ok: Vec::new(),
+            seen: Vec::new(),
+            epoch: 0,
+            before_by: Vec::new(),
+            before_len: Vec::new(),
         }
     }
 
@@ -157,12 +171,18 @@ impl Classifier {
     /// Call before node `v` is added to `g`; returns the classification of the previous node.
     pub fn node(&mut self, g: &mut Roadmap, v: u32, configs: &[Vec<f64>]) -> Option<Classified> {
         let done = self.close(g, configs);
+        let n = v as usize + 1;
+        if self.tried_by.len() < n {
+            self.tried_by.resize(n, 0);
+            self.tried_ok.resize(n, false);
+            self.seen.resize(n, 0);
+            self.before_by.resize(n, 0);
+            self.before_len.resize(n, 0);
+        }
         self.window = Some(Window {
             v,
             comps_before: g.components(),
-            tried: BTreeMap::new(),
             joined: Vec::new(),
-            before: HashMap::new(),
         });
         done
     }
@@ -173,8 +193,10 @@ impl Classifier {
             return;
         };
         for x in [a, b] {
-            if x != w.v && added {
-                w.before.entry(x).or_insert(g.adj[x as usize].len());
+            let xi = x as usize;
+            if x != w.v && added && self.before_by[xi] != w.v + 1 {
+                self.before_by[xi] = w.v + 1;
+                self.before_len[xi] = g.adj[xi].len() as u32;
             }
         }
         let other = if a == w.v {
@@ -187,7 +209,12 @@ impl Classifier {
         if other == w.v {
             return;
         }
-        *w.tried.entry(other).or_insert(false) |= success;
+        let o = other as usize;
+        if self.tried_by[o] != w.v + 1 {
+            self.tried_by[o] = w.v + 1;
+            self.tried_ok[o] = false;
+        }
+        self.tried_ok[o] |= success;
         if added && !w.joined.contains(&other) {
             w.joined.push(other);
         }
@@ -204,11 +231,11 @@ impl Classifier {
         let mut tests = 0;
         let mut expansion: f64 = 0.0;
         for &vp in &w.joined {
-            let n = w
-                .before
-                .get(&vp)
-                .copied()
-                .unwrap_or(g.adj[vp as usize].len());
+            let n = if self.before_by[vp as usize] == w.v + 1 {
+                self.before_len[vp as usize] as usize
+            } else {
+                g.adj[vp as usize].len()
+            };
             let (e, t) = self.expansion(g, &w, vp, n, configs);
             expansion = expansion.max(e);
             tests += t;
@@ -240,40 +267,38 @@ impl Classifier {
         n: usize,
         configs: &[Vec<f64>],
     ) -> (f64, u32) {
-        let nbrs: Vec<u32> = {
-            let mut seen = Vec::with_capacity(n);
-            for &(u, _) in &g.adj[vp as usize][..n] {
-                if u != w.v && !seen.contains(&u) {
-                    seen.push(u);
-                }
-            }
-            seen
-        };
+        self.epoch = self.epoch.wrapping_add(1);
+        let mut degree = 0usize;
         let (mut ok, mut counted) = (0u32, 0u32);
         let mut untried = Vec::new();
-        for &u in &nbrs {
-            match w.tried.get(&u) {
-                Some(&s) => {
-                    counted += 1;
-                    ok += s as u32;
-                }
-                None => untried.push(u),
+        for &(u, _) in &g.adj[vp as usize][..n] {
+            let ui = u as usize;
+            if u == w.v || self.seen[ui] == self.epoch {
+                continue;
+            }
+            self.seen[ui] = self.epoch;
+            degree += 1;
+            if self.tried_by[ui] == w.v + 1 {
+                counted += 1;
+                ok += self.tried_ok[ui] as u32;
+            } else {
+                untried.push(u);
             }
         }
-        if nbrs.is_empty() {
+        if degree == 0 {
             return (1.0, 0);
         }
         let mut tests = 0;
         if let Some(off) = self.offline.as_mut() {
             let p = match off.p {
                 Probability::Fixed(p) => p,
-                Probability::Named(_) => 1.0 / nbrs.len().max(1) as f64,
+                Probability::Named(_) => 1.0 / degree as f64,
             };
             let et = self.threshold;
             for u in untried {
                 // Drawn for every candidate so the random stream does not depend on the cache.
                 let pick = off.rng.random::<f64>() < p;
-                if ok as f64 > et * nbrs.len() as f64 && ok as f64 > et * counted as f64 {
+                if ok as f64 > et * degree as f64 && ok as f64 > et * counted as f64 {
                     break;
                 }
                 if pick {

@@ -109,6 +109,16 @@ pub struct Ctx<'a, R: Recorder> {
     t_neighbour: Duration,
     solved: Vec<bool>,
     last_query_nodes: u64,
+    search: PathSearch,
+}
+
+/// Buffers of the witness-query search, reused across queries (epoch-stamped).
+#[derive(Debug, Default)]
+struct PathSearch {
+    dist: Vec<f64>,
+    prev: Vec<usize>,
+    stamp: Vec<u32>,
+    epoch: u32,
 }
 
 impl<'a, R: Recorder> Ctx<'a, R> {
@@ -132,6 +142,7 @@ impl<'a, R: Recorder> Ctx<'a, R> {
             t_connection: Duration::ZERO,
             t_neighbour: Duration::ZERO,
             solved: vec![false; problem.queries.len()],
+            search: PathSearch::default(),
             last_query_nodes: 0,
         }
     }
@@ -421,7 +432,7 @@ impl<'a, R: Recorder> Ctx<'a, R> {
             let ends = [&q.start, &q.goal].map(|c| self.attach_to_graph(c));
             let mut result = None;
             if let [Some(s), Some(g)] = ends {
-                result = self.shortest_path(&s, &g);
+                result = self.shortest_path(&s, &g, &q.goal);
             }
             let solved = result.is_some();
             self.solved[qi] |= solved;
@@ -467,11 +478,17 @@ impl<'a, R: Recorder> Ctx<'a, R> {
         (!ok.is_empty()).then_some(ok)
     }
 
-    /// Dijkstra from any start attachment to any goal attachment; (node path, length).
+    /// Shortest roadmap path from any start attachment to any goal attachment; (node path,
+    /// length). A* with the distance to the goal as heuristic: edge weights are motion lengths in
+    /// the same metric, so by the triangle inequality it is consistent and the path optimal.
+    /// Witness queries run every bin, so on big roadmaps this is the planner's hottest search:
+    /// attachments in different components are rejected without searching, and the buffers are
+    /// reused across queries.
     fn shortest_path(
         &mut self,
         s: &[(usize, f64)],
         g: &[(usize, f64)],
+        goal: &[f64],
     ) -> Option<(Vec<usize>, f64)> {
         use std::cmp::Reverse;
         use std::collections::BinaryHeap;
@@ -488,35 +505,69 @@ impl<'a, R: Recorder> Ctx<'a, R> {
                 self.0.total_cmp(&o.0)
             }
         }
-        let mut dist = vec![f64::INFINITY; self.nodes.len()];
-        let mut prev = vec![usize::MAX; self.nodes.len()];
+        let connected = s
+            .iter()
+            .any(|(a, _)| g.iter().any(|(b, _)| self.uf.find(*a) == self.uf.find(*b)));
+        if !connected {
+            return None;
+        }
+        let n = self.nodes.len();
+        let sp = &mut self.search;
+        sp.epoch = sp.epoch.wrapping_add(1);
+        if sp.epoch == 0 {
+            sp.stamp.iter_mut().for_each(|x| *x = 0);
+            sp.epoch = 1;
+        }
+        sp.dist.resize(n, f64::INFINITY);
+        sp.prev.resize(n, usize::MAX);
+        sp.stamp.resize(n, 0);
+        let ep = sp.epoch;
+        let cs = &self.problem.cspace;
+        let h = |m: usize| cs.distance(&self.nodes[m], goal);
+        // Goal attachments: node -> length of its motion to the goal.
+        let mut goal_len = std::collections::HashMap::new();
+        for (m, l) in g {
+            let e = goal_len.entry(*m).or_insert(*l);
+            *e = e.min(*l);
+        }
         let mut heap = BinaryHeap::new();
-        for (n, l) in s {
-            if *l < dist[*n] {
-                dist[*n] = *l;
-                heap.push(Reverse((F(*l), *n)));
+        for (m, l) in s {
+            if sp.stamp[*m] != ep || *l < sp.dist[*m] {
+                sp.stamp[*m] = ep;
+                sp.dist[*m] = *l;
+                sp.prev[*m] = usize::MAX;
+                heap.push(Reverse((F(*l + h(*m)), *m)));
             }
         }
-        while let Some(Reverse((F(d), n))) = heap.pop() {
-            if d > dist[n] {
+        let mut best: Option<(usize, f64)> = None;
+        while let Some(Reverse((F(f), m))) = heap.pop() {
+            if best.is_some_and(|(_, b)| f > b) {
+                break;
+            }
+            let d = sp.dist[m];
+            if f > d + h(m) {
                 continue;
             }
-            for &(m, w) in &self.adj[n] {
-                if d + w < dist[m] {
-                    dist[m] = d + w;
-                    prev[m] = n;
-                    heap.push(Reverse((F(d + w), m)));
+            if let Some(l) = goal_len.get(&m) {
+                let total = d + l;
+                if best.is_none_or(|(bm, b)| total < b || (total == b && m < bm)) {
+                    best = Some((m, total));
+                }
+            }
+            for &(k, w) in &self.adj[m] {
+                let nd = d + w;
+                if sp.stamp[k] != ep || nd < sp.dist[k] {
+                    sp.stamp[k] = ep;
+                    sp.dist[k] = nd;
+                    sp.prev[k] = m;
+                    heap.push(Reverse((F(nd + h(k)), k)));
                 }
             }
         }
-        let (end, total) = g
-            .iter()
-            .filter(|(n, _)| dist[*n].is_finite())
-            .map(|(n, l)| (*n, dist[*n] + l))
-            .min_by(|a, b| a.1.total_cmp(&b.1))?;
+        let (end, total) = best?;
         let mut path = vec![end];
-        while prev[*path.last()?] != usize::MAX {
-            path.push(prev[*path.last()?]);
+        while sp.prev[*path.last()?] != usize::MAX {
+            path.push(sp.prev[*path.last()?]);
         }
         path.reverse();
         Some((path, total))

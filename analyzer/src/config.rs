@@ -103,6 +103,66 @@ impl Default for StagesConfig {
     }
 }
 
+/// The per-node feature that simple-feature regions split.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Feature {
+    /// V_g, the visibility ratio of growth sites (nodes never used as one form their own group).
+    Visibility,
+    /// E(v), the expansion ratio (unclassified nodes form their own group).
+    Expansion,
+}
+
+/// A radius: a number, or `auto`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum Radius {
+    /// A C-space distance.
+    Fixed(f64),
+    /// The keyword `auto`.
+    Auto(Auto),
+}
+
+/// The `auto` keyword.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Auto {
+    /// Chosen from the log.
+    #[serde(rename = "auto")]
+    Auto,
+}
+
+/// Region-level settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RegionsConfig {
+    /// Compute region metrics at all.
+    pub enabled: bool,
+    /// Feature of the simple-feature regions.
+    pub feature: Feature,
+    /// Cut points of the feature into low / medium / high.
+    pub cuts: [f64; 2],
+    /// Radius of coverage regions (C-space distance), or `auto`: 1.15 x the planner's expansion
+    /// step, or for planners without one 1.15 x 5 % of the translation bounds' diagonal.
+    pub coverage_radius: Radius,
+    /// Depth of the axis-aligned splits.
+    pub axis_depth: u32,
+    /// A box is split only if it holds at least twice this many samples.
+    pub axis_min_samples: u64,
+}
+
+impl Default for RegionsConfig {
+    fn default() -> Self {
+        RegionsConfig {
+            enabled: true,
+            feature: Feature::Visibility,
+            cuts: [1.0 / 3.0, 2.0 / 3.0],
+            coverage_radius: Radius::Auto(Auto::Auto),
+            axis_depth: 3,
+            axis_min_samples: 20,
+        }
+    }
+}
+
 /// The whole analysis configuration.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -115,6 +175,8 @@ pub struct Config {
     pub global: GlobalConfig,
     /// Learning stages.
     pub stages: StagesConfig,
+    /// Region-level metrics.
+    pub regions: RegionsConfig,
 }
 
 impl Default for Config {
@@ -124,6 +186,7 @@ impl Default for Config {
             node: NodeConfig::default(),
             global: GlobalConfig::default(),
             stages: StagesConfig::default(),
+            regions: RegionsConfig::default(),
         }
     }
 }
@@ -209,6 +272,21 @@ impl Config {
             .any(|t| !(t.is_finite() && *t > 0.0))
         {
             return Err(bad("stages.thresholds", "must be three positive numbers"));
+        }
+        let [c1, c2] = self.regions.cuts;
+        if !(c1.is_finite() && c2.is_finite() && c1 <= c2) {
+            return Err(bad(
+                "regions.cuts",
+                "must be two numbers, the first not above the second",
+            ));
+        }
+        if let Radius::Fixed(r) = self.regions.coverage_radius {
+            if !(r.is_finite() && r > 0.0) {
+                return Err(bad(
+                    "regions.coverage_radius",
+                    format!("{r} is not a positive number (or use \"auto\")"),
+                ));
+            }
         }
         Ok(())
     }

@@ -3,8 +3,7 @@
 //!
 //! [`reader`] streams a log; [`replay`] folds it through the node-level ([`metrics::node_class`],
 //! [`metrics::visibility`]) and global-level ([`metrics::diameters`], [`metrics::change`])
-//! metrics configured by [`config`], into a [`report`]. Region-level metrics are not yet
-//! implemented.
+//! metrics and the region-level ones ([`regions`]) configured by [`config`], into a [`report`].
 
 #![deny(missing_docs)]
 
@@ -14,6 +13,7 @@ pub mod error;
 pub mod graph;
 pub mod metrics;
 pub mod reader;
+pub mod regions;
 pub mod replay;
 pub mod report;
 

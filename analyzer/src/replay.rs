@@ -11,6 +11,7 @@ use crate::metrics::diameters::Diameters;
 use crate::metrics::node_class::{embedded_problem, Classified, Classifier, NodeClass, Offline};
 use crate::metrics::visibility::Visibility;
 use crate::reader::{Item, LogReader};
+use crate::regions::Regions;
 use crate::report::{Bin, NodeRow, Report};
 use planscope_schemas::{Clock, Event, GrowthOutcome};
 use std::collections::BTreeMap;
@@ -42,6 +43,10 @@ struct State {
     bins: Vec<Bin>,
     nodes: Vec<NodeRow>,
     first_solved: BTreeMap<String, Option<u64>>,
+    regions: Option<Regions>,
+    /// Class and E(v) of each node once decided (for region statistics and groups).
+    class_of: Vec<Option<NodeClass>>,
+    expansion_of: Vec<Option<f64>>,
 }
 
 impl State {
@@ -56,6 +61,12 @@ impl State {
             .position(|&k| k == c.class)
             .unwrap_or(0);
         self.class_totals[i] += 1;
+        self.class_of[c.node as usize] = Some(c.class);
+        self.expansion_of[c.node as usize] = Some(c.expansion);
+        if let Some(r) = &mut self.regions {
+            r.touch(c.node);
+            r.regroup(c.node, &self.visibility, &self.expansion_of);
+        }
         // The node belongs to the bin it arrived in, which may already be closed only at
         // the very end (finish), where the current bin is still open.
         let b = row.bin as usize;
@@ -66,7 +77,30 @@ impl State {
         }
     }
 
-    fn close_bin(&mut self) {
+    /// A growth attempt at `node`.
+    fn attempt(&mut self, node: u32, success: bool) {
+        let first = self.visibility.attempt(node, success);
+        if let Some(r) = &mut self.regions {
+            if first {
+                r.growth_site(node, &self.configs);
+            }
+            r.touch(node);
+            r.regroup(node, &self.visibility, &self.expansion_of);
+        }
+    }
+
+    fn close_bin(&mut self, last: bool) {
+        if let Some(r) = &mut self.regions {
+            let sites = self.visibility.sites();
+            r.close_bin(
+                self.cur.bin,
+                &self.g,
+                &self.class_of,
+                &self.configs,
+                sites,
+                last,
+            );
+        }
         self.diameters.update(&mut self.g);
         let (max, sum) = self.diameters.max_and_sum(&mut self.g);
         let c = &mut self.cur;
@@ -96,21 +130,39 @@ pub fn analyze(path: &Path, config: &Config) -> Result<Report> {
 /// [`analyze`], reporting progress.
 pub fn analyze_with(path: &Path, config: &Config, progress: &mut dyn Progress) -> Result<Report> {
     let r = LogReader::open(path)?;
-    let offline = if config.needs_problem() {
+    let problem = if config.needs_problem() {
         let why = format!("node.expansion_probability = {}", config.probability_text());
-        let problem = embedded_problem(&r, &why)?;
-        Some(Offline::new(
-            problem,
-            r.start.local_planner.resolution,
-            config.node.expansion_probability,
-            config.node.seed,
-        ))
+        Some(embedded_problem(&r, &why)?)
+    } else if config.regions.enabled {
+        // Coverage regions need the metric; without the problem they are skipped.
+        embedded_problem(&r, "coverage regions").ok()
+    } else {
+        None
+    };
+    let regions = config.regions.enabled.then(|| {
+        Regions::new(
+            &config.regions,
+            problem.as_ref().map(|p| p.cspace.clone()),
+            r.start.planner.expansion_step,
+            r.start.problem.dof_names.clone(),
+            &r.start.problem.bounds,
+        )
+    });
+    let offline = if config.needs_problem() {
+        problem.map(|problem| {
+            Offline::new(
+                problem,
+                r.start.local_planner.resolution,
+                config.node.expansion_probability,
+                config.node.seed,
+            )
+        })
     } else {
         None
     };
     let mut st = State {
         g: Roadmap::default(),
-        keep_configs: offline.is_some(),
+        keep_configs: offline.is_some() || regions.is_some(),
         classifier: Classifier::new(config.node.expansion_threshold, offline),
         visibility: Visibility::default(),
         diameters: Diameters::new(config.global.diameter, config.global.diameter_weight),
@@ -121,6 +173,9 @@ pub fn analyze_with(path: &Path, config: &Config, progress: &mut dyn Progress) -
         bins: Vec::new(),
         nodes: Vec::new(),
         first_solved: BTreeMap::new(),
+        regions,
+        class_of: Vec::new(),
+        expansion_of: Vec::new(),
     };
     let mut run_end = None;
     let mut since_bin = 0;
@@ -190,6 +245,9 @@ pub fn analyze_with(path: &Path, config: &Config, progress: &mut dyn Progress) -
                 st.cur.samples += 1;
                 st.cur.valid_samples += s.valid as u64;
                 st.cur.checks += s.checks;
+                if let Some(r) = &mut st.regions {
+                    r.sample(&s.config, s.valid);
+                }
             }
             Event::Node(node) => {
                 if node.node != n {
@@ -207,7 +265,7 @@ pub fn analyze_with(path: &Path, config: &Config, progress: &mut dyn Progress) -
                 }
                 if since_bin == config.bin_size {
                     since_bin = 0;
-                    st.close_bin();
+                    st.close_bin(false);
                 }
                 let tree = node.tree.is_some();
                 match st.tree_mode {
@@ -224,6 +282,11 @@ pub fn analyze_with(path: &Path, config: &Config, progress: &mut dyn Progress) -
                 st.visibility.add_node();
                 if st.keep_configs {
                     st.configs.push(node.config);
+                }
+                st.class_of.push(None);
+                st.expansion_of.push(None);
+                if let Some(r) = &mut st.regions {
+                    r.node(v, &st.configs);
                 }
                 st.nodes.push(NodeRow {
                     node: node.node,
@@ -255,17 +318,20 @@ pub fn analyze_with(path: &Path, config: &Config, progress: &mut dyn Progress) -
                 }
                 st.classifier.edge(&st.g, from, to, e.success, e.added);
                 if st.tree_mode == Some(false) {
-                    st.visibility.attempt(from, e.success);
-                    st.visibility.attempt(to, e.success);
+                    st.attempt(from, e.success);
+                    st.attempt(to, e.success);
                 }
                 if e.added {
                     st.g.add_edge(from, to, e.weight);
+                    if let Some(r) = &mut st.regions {
+                        r.touch(from);
+                        r.touch(to);
+                    }
                 }
             }
             Event::Growth(gr) => {
                 let site = known(gr.site, "the growth's site")?;
-                st.visibility
-                    .attempt(site, gr.outcome != GrowthOutcome::Trapped);
+                st.attempt(site, gr.outcome != GrowthOutcome::Trapped);
             }
             Event::Query(q) => {
                 let e = st.first_solved.entry(q.name.clone()).or_insert(None);
@@ -281,7 +347,7 @@ pub fn analyze_with(path: &Path, config: &Config, progress: &mut dyn Progress) -
     if let Some(c) = st.classifier.finish(&mut st.g, &st.configs) {
         st.classified(c);
     }
-    st.close_bin();
+    st.close_bin(true);
     progress.update(r.file_len, r.file_len);
     if r.truncated {
         eprintln!(
@@ -306,6 +372,15 @@ pub fn analyze_with(path: &Path, config: &Config, progress: &mut dyn Progress) -
         row.growth_attempts = a;
         row.growth_successes = s;
         row.visibility = v;
+        if let Some(r) = &st.regions {
+            let (f, c, gap, gain) = r.membership(row.node as u32);
+            row.regions = [f, c, gap, gain];
+        }
+    }
+    if let Some(r) = &st.regions {
+        for (b, &(regions, sites)) in st.bins.iter_mut().zip(&r.coverage_per_bin) {
+            b.coverage = Some((regions, sites));
+        }
     }
     let offline = st.classifier.offline().map(|o| (o.tests, o.checks));
     Report::new(
@@ -320,5 +395,6 @@ pub fn analyze_with(path: &Path, config: &Config, progress: &mut dyn Progress) -
         offline,
         (st.diameters.recomputed, st.diameters.unproven),
         r.start.clock == Clock::Wall,
+        st.regions,
     )
 }

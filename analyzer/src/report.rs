@@ -6,6 +6,7 @@ use crate::config::Config;
 use crate::error::{Error, Result};
 use crate::metrics::node_class::NodeClass;
 use crate::reader::LogReader;
+use crate::regions::{RegionRow, Regions};
 use planscope_schemas::RunEnd;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -55,6 +56,8 @@ pub struct Bin {
     pub visibility: [u64; 3],
     /// Witness queries solved at least once.
     pub queries_solved: u64,
+    /// Coverage regions and growth sites (when coverage regions are computed).
+    pub coverage: Option<(u64, u64)>,
 }
 
 /// One row of `nodes.csv`.
@@ -82,6 +85,9 @@ pub struct NodeRow {
     pub visibility: Option<f64>,
     /// Neighbour pairs tested offline for its class (p > 0).
     pub offline_tests: u32,
+    /// Final region memberships: feature group, coverage regions (`;`-separated), gap box,
+    /// gain box.
+    pub regions: [String; 4],
 }
 
 /// One class's totals.
@@ -117,6 +123,21 @@ pub struct Crossing {
     pub bin: Option<u64>,
     /// Nodes at the start of that bin.
     pub nodes: Option<u64>,
+}
+
+/// The `regions` section of `summary.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct RegionsSummary {
+    /// Coverage radius used (null: no coverage regions, the log lacks its problem).
+    pub coverage_radius: Option<f64>,
+    /// Coverage regions at the end.
+    pub coverage_regions: u64,
+    /// Coverage regions / growth sites at the end.
+    pub coverage_rate: f64,
+    /// Final axis-aligned boxes per split family.
+    pub boxes: BTreeMap<&'static str, Vec<String>>,
+    /// Every region's statistics at the last bin (all families).
+    pub last_bin: Vec<RegionRow>,
 }
 
 /// `summary.json`.
@@ -164,6 +185,8 @@ pub struct Summary {
     pub diameter_computations: u64,
     /// Of those, the ones the sweep could not prove exact within its budget (lower bounds).
     pub diameter_lower_bounds: u64,
+    /// Region-level metrics (null when disabled).
+    pub regions: Option<RegionsSummary>,
     /// The run's `/run/end`, if present.
     pub run_end: Option<RunEnd>,
 }
@@ -177,6 +200,8 @@ pub struct Report {
     pub bins: Vec<Bin>,
     /// One row per node.
     pub nodes: Vec<NodeRow>,
+    /// One row per region per bin.
+    pub regions: Vec<RegionRow>,
     wall: bool,
 }
 
@@ -202,6 +227,7 @@ impl Report {
         offline_tests: Option<(u64, u64)>,
         (diameter_computations, diameter_lower_bounds): (u64, u64),
         wall: bool,
+        regions: Option<Regions>,
     ) -> Result<Report> {
         let last = bins.last().cloned().unwrap_or_default();
         let n = last.nodes;
@@ -235,6 +261,26 @@ impl Report {
                 nodes: c.map(|b| if b == 0 { 0 } else { bins[b - 1].nodes }),
             })
             .collect();
+        let (region_rows, regions_summary) = match regions {
+            Some(r) => {
+                let (cr, sites) = last.coverage.unwrap_or((0, 0));
+                let last_bin = r
+                    .rows
+                    .iter()
+                    .filter(|x| x.bin == last.bin)
+                    .cloned()
+                    .collect();
+                let sum = RegionsSummary {
+                    coverage_radius: r.coverage_radius(),
+                    coverage_regions: cr,
+                    coverage_rate: share(cr, sites),
+                    boxes: r.boxes().into_iter().collect(),
+                    last_bin,
+                };
+                (r.rows, Some(sum))
+            }
+            None => (Vec::new(), None),
+        };
         let summary = Summary {
             log: path.display().to_string(),
             log_sha256: file_sha256(path)?,
@@ -257,12 +303,14 @@ impl Report {
             offline_tests,
             diameter_computations,
             diameter_lower_bounds,
+            regions: regions_summary,
             run_end,
         };
         Ok(Report {
             summary,
             bins,
             nodes,
+            regions: region_rows,
             wall,
         })
     }
@@ -274,7 +322,8 @@ impl Report {
              components,largest_component,max_diameter,sum_diameter,delta_max_diameter,delta_sum_diameter,stage,\
              new_cc_create,new_cc_merge,new_cc_expand,new_cc_oversample,\
              pop_cc_create,pop_cc_merge,pop_cc_expand,pop_cc_oversample,\
-             growth_sites,growth_site_fraction,vis_low,vis_mid,vis_high,queries_solved\n",
+             growth_sites,growth_site_fraction,vis_low,vis_mid,vis_high,queries_solved,\
+             coverage_regions,coverage_rate\n",
         );
         for b in &self.bins {
             let time = if self.wall {
@@ -318,7 +367,15 @@ impl Report {
             for k in b.visibility {
                 let _ = write!(s, ",{:.6}", share(k, b.growth_sites));
             }
-            let _ = writeln!(s, ",{}", b.queries_solved);
+            let _ = write!(s, ",{}", b.queries_solved);
+            match b.coverage {
+                Some((r, sites)) => {
+                    let _ = writeln!(s, ",{r},{:.6}", share(r, sites));
+                }
+                None => {
+                    let _ = writeln!(s, ",,");
+                }
+            }
         }
         s
     }
@@ -326,12 +383,13 @@ impl Report {
     /// `nodes.csv`.
     pub fn nodes_csv(&self) -> String {
         let mut s = String::from(
-            "node,bin,iteration,tree,class,expansion,component,growth_attempts,growth_successes,visibility,offline_tests\n",
+            "node,bin,iteration,tree,class,expansion,component,growth_attempts,growth_successes,visibility,offline_tests,\
+             feature_region,coverage_regions,gap_region,gain_region\n",
         );
         for n in &self.nodes {
             let _ = writeln!(
                 s,
-                "{},{},{},{},{},{:.6},{},{},{},{},{}",
+                "{},{},{},{},{},{:.6},{},{},{},{},{},{},{},{},{}",
                 n.node,
                 n.bin,
                 n.iteration,
@@ -342,8 +400,50 @@ impl Report {
                 n.growth_attempts,
                 n.growth_successes,
                 n.visibility.map(|v| format!("{v:.6}")).unwrap_or_default(),
-                n.offline_tests
+                n.offline_tests,
+                csv_field(&n.regions[0]),
+                csv_field(&n.regions[1]),
+                csv_field(&n.regions[2]),
+                csv_field(&n.regions[3])
             );
+        }
+        s
+    }
+
+    /// `regions.csv`.
+    pub fn regions_csv(&self) -> String {
+        let mut s = String::from(
+            "bin,family,region,nodes,share,cc_create,cc_merge,cc_expand,cc_oversample,samples,entropy,\
+             components,max_diameter,sum_diameter,dof_std,constrained,recent_nodes,recent_cc_create,\
+             recent_cc_merge,recent_cc_expand,recent_cc_oversample,recent_samples,recent_entropy\n",
+        );
+        for r in &self.regions {
+            let stds: Vec<String> = r.dof_std.iter().map(|v| format!("{v:.6}")).collect();
+            let _ = write!(
+                s,
+                "{},{},{},{},{:.6},{},{},{},{},{},{:.6},{},{},{},{},{},{}",
+                r.bin,
+                r.family,
+                csv_field(&r.region),
+                r.nodes,
+                r.share,
+                r.classes[0],
+                r.classes[1],
+                r.classes[2],
+                r.classes[3],
+                r.samples,
+                r.entropy,
+                r.components,
+                num(r.max_diameter),
+                num(r.sum_diameter),
+                stds.join(";"),
+                r.constrained.join(";"),
+                r.recent_nodes
+            );
+            for k in r.recent_classes {
+                let _ = write!(s, ",{k}");
+            }
+            let _ = writeln!(s, ",{},{:.6}", r.recent_samples, r.recent_entropy);
         }
         s
     }
@@ -366,6 +466,7 @@ impl Report {
         for (name, text) in [
             ("bins.csv", self.bins_csv()),
             ("nodes.csv", self.nodes_csv()),
+            ("regions.csv", self.regions_csv()),
             ("summary.json", self.summary_json()),
         ] {
             let p = dir.join(name);
@@ -433,6 +534,34 @@ impl Report {
             }
         }
         t.push('\n');
+        if let Some(rs) = &s.regions {
+            let _ = write!(t, "  regions:");
+            let fam = self.summary.regions.as_ref().map(|r| &r.last_bin);
+            if let Some(rows) = fam {
+                let feature: Vec<String> = rows
+                    .iter()
+                    .filter(|r| r.family == "visibility" || r.family == "expansion")
+                    .map(|r| format!("{} {} {:.1}%", r.family, r.region, 100.0 * r.share))
+                    .collect();
+                let _ = write!(t, " {}", feature.join(", "));
+            }
+            match rs.coverage_radius {
+                Some(radius) => {
+                    let _ = write!(
+                        t,
+                        "; coverage {} regions (r = {radius:.4}, rate {:.3})",
+                        rs.coverage_regions, rs.coverage_rate
+                    );
+                }
+                None => {
+                    let _ = write!(t, "; coverage: none (no embedded problem)");
+                }
+            }
+            for (name, boxes) in &rs.boxes {
+                let _ = write!(t, "; {name} {} boxes", boxes.len());
+            }
+            t.push('\n');
+        }
         if let Some((tests, checks)) = s.offline_tests {
             let _ = writeln!(
                 t,
@@ -450,6 +579,15 @@ impl Report {
             }
         }
         t
+    }
+}
+
+/// Quotes a CSV field when it holds a comma or quote (box names hold `<`, `&`, `;` only).
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
     }
 }
 

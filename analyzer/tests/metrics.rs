@@ -2,98 +2,15 @@
 //! without offline tests, the V_g example of Figure 15, bins and diameters, and the error for
 //! p > 0 without the problem attached.
 
+mod common;
+
+use common::{edge, log, node, run};
 use planscope_analyzer::config::Config;
 use planscope_analyzer::metrics::node_class::NodeClass;
 use planscope_analyzer::replay::analyze;
 use planscope_analyzer::report::Report;
-use planscope_recorder::planners::{self, Params};
-use planscope_recorder::record::McapOptions;
-use planscope_recorder::record::Recorder;
-use planscope_recorder::{session, Problem};
-use planscope_schemas::*;
-use std::collections::BTreeMap;
-use std::path::PathBuf;
-
-struct Log {
-    _dir: tempfile::TempDir,
-    path: PathBuf,
-}
-
-/// A log of `events` on planar-point, with or without its problem attached.
-fn log(events: Vec<Event>, attach: bool) -> Log {
-    let problem = Problem::open("planar-point").unwrap();
-    let info = planners::planner("basic-prm").unwrap();
-    let params = Params::resolve(info.name, info.params, &problem, &[]).unwrap();
-    let start = session::run_start(&problem, info, &params, 1, Clock::Logical);
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("hand.mcap");
-    let att = if attach {
-        session::attachments(&problem)
-    } else {
-        vec![]
-    };
-    let mut rec = McapOptions::new()
-        .clock(Clock::Logical)
-        .create(&path, &start, &att, BTreeMap::new())
-        .unwrap();
-    for e in events {
-        rec.record(e);
-    }
-    let end = RunEnd {
-        stop_reason: StopReason::Nodes,
-        counts: Counts {
-            iterations: 0,
-            samples: 0,
-            nodes: 0,
-            edges: 0,
-            edges_added: 0,
-            growth: 0,
-            queries: 0,
-            checks: 0,
-        },
-        time: Timing {
-            sampling_ns: None,
-            connection_ns: None,
-            neighbour_ns: None,
-            total_ns: None,
-        },
-    };
-    rec.finish(end).unwrap();
-    Log { _dir: dir, path }
-}
-
-fn node(id: u64, config: [f64; 2]) -> Event {
-    Event::Node(NodeAdded {
-        node: id,
-        sample: None,
-        iteration: id,
-        config: config.to_vec(),
-        tree: None,
-        parent: None,
-    })
-}
-
-/// A local-planner call between two nodes; successful ones are added.
-fn edge(from: u64, to: u64, success: bool) -> Event {
-    Event::Edge(EdgeAttempt {
-        from,
-        to: Some(to),
-        target: None,
-        success,
-        added: success,
-        checks: 1,
-        length: 1.0,
-        weight: 1.0,
-        iteration: 0,
-        purpose: "connect".into(),
-    })
-}
-
-fn run(events: Vec<Event>, sets: &[&str]) -> Report {
-    let l = log(events, true);
-    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    analyze(&l.path, &Config::load(None, &sets).unwrap()).unwrap()
-}
+use planscope_recorder::Problem;
+use planscope_schemas::Event;
 
 fn class(r: &Report, n: usize) -> (NodeClass, f64) {
     (r.nodes[n].class.unwrap(), r.nodes[n].expansion)

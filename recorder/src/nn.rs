@@ -191,6 +191,32 @@ impl<F: Fn(usize) -> bool> Search<'_, F> {
     }
 }
 
+fn within_tree(
+    cs: &CSpace,
+    points: &[Vec<f64>],
+    q: &[f64],
+    r: f64,
+    t: &VpTree,
+    n: u32,
+    out: &mut Vec<usize>,
+) {
+    if n == NONE {
+        return;
+    }
+    let node = &t.nodes[n as usize];
+    let d = cs.distance(&points[node.point as usize], q);
+    if d <= r {
+        out.push(node.point as usize);
+    }
+    let slack = 1e-9 * (1.0 + node.mu.abs() + d);
+    if d - r <= node.mu + slack {
+        within_tree(cs, points, q, r, t, node.inner, out);
+    }
+    if d + r + slack >= node.mu {
+        within_tree(cs, points, q, r, t, node.outer, out);
+    }
+}
+
 /// An incremental nearest-neighbour index over a growing list of configurations.
 #[derive(Debug, Clone, Default)]
 pub struct NnIndex {
@@ -224,6 +250,26 @@ impl NnIndex {
         }
         ids.sort_unstable();
         self.trees.push(VpTree::build(cs, points, ids));
+    }
+
+    /// Indices of the indexed points within distance `r` of `q` (inclusive), sorted.
+    pub fn within(&self, cs: &CSpace, points: &[Vec<f64>], q: &[f64], r: f64) -> Vec<usize> {
+        let indexed = &points[..self.len.min(points.len())];
+        let mut out = Vec::new();
+        if self.len < MIN_TREE_POINTS || cs.coords() > MAX_TREE_COORDS {
+            out.extend((0..indexed.len()).filter(|&i| cs.distance(&indexed[i], q) <= r));
+            return out;
+        }
+        for &i in &self.buffer {
+            if cs.distance(&indexed[i as usize], q) <= r {
+                out.push(i as usize);
+            }
+        }
+        for t in &self.trees {
+            within_tree(cs, indexed, q, r, t, t.root, &mut out);
+        }
+        out.sort_unstable();
+        out
     }
 
     /// Points indexed.
@@ -326,6 +372,11 @@ mod tests {
                     };
                     for k in [1, 5, 20] {
                         let skip = |j: usize| j % 3 == 1;
+                        let r = 0.3 * k as f64;
+                        let brute: Vec<usize> = (0..points.len())
+                            .filter(|&j| cs.distance(&points[j], &q) <= r)
+                            .collect();
+                        assert_eq!(index.within(cs, &points, &q, r), brute);
                         assert_eq!(
                             index.k_nearest(cs, &points, &q, k, skip),
                             k_nearest(cs, &points, &q, k, skip),

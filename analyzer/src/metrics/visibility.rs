@@ -31,8 +31,8 @@ impl Visibility {
         self.successes.push(0);
     }
 
-    /// One growth attempt at `node` (which exists).
-    pub fn attempt(&mut self, node: u32, success: bool) {
+    /// One growth attempt at `node` (which exists); true if it is the node's first.
+    pub fn attempt(&mut self, node: u32, success: bool) -> bool {
         let n = node as usize;
         let (a, s) = (self.attempts[n], self.successes[n]);
         if a > 0 {
@@ -43,6 +43,7 @@ impl Visibility {
         self.attempts[n] = a + 1;
         self.successes[n] = s + success as u32;
         self.buckets[bucket(self.successes[n], a + 1)] += 1;
+        a == 0
     }
 
     /// (attempts, successes, V_g) of a node; V_g is `None` if it was never a growth site.

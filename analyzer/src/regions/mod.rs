@@ -1,0 +1,421 @@
+//! Region-level metrics (dissertation chapter VII), updated every bin:
+//!
+//! - simple-feature regions: nodes grouped by a feature (V_g by default) cut into low / medium /
+//!   high, plus a group for nodes without the feature (never a growth site; unclassified);
+//! - coverage regions: centred at each growth site no existing region contains, holding every
+//!   node within the radius r of the centre (a node may be in several);
+//! - axis-aligned regions ([`axis`]): boxes from recursive splits by largest gap (`gap`) and by
+//!   information gain (`gain`).
+//!
+//! Each region reports its population, node classes, valid/invalid entropy of its samples
+//! (spatial families), per-coordinate spread, and the components and diameters of the roadmap
+//! restricted to it; plus "recent" counts for the bin just ended.
+
+pub mod axis;
+pub mod family;
+pub mod stats;
+
+use crate::config::{Feature, Radius, RegionsConfig};
+use crate::graph::Roadmap;
+use crate::metrics::node_class::NodeClass;
+use crate::metrics::visibility::Visibility;
+use family::Family;
+use planscope_recorder::cspace::CSpace;
+use planscope_recorder::nn::NnIndex;
+use serde::Serialize;
+use stats::{entropy, Scratch};
+
+/// Names of the simple-feature groups.
+pub const GROUPS: [&str; 4] = ["low", "medium", "high", "none"];
+
+/// One row of `regions.csv`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RegionRow {
+    /// Bin.
+    pub bin: u64,
+    /// Family.
+    pub family: &'static str,
+    /// Region name.
+    pub region: String,
+    /// Nodes in it.
+    pub nodes: u64,
+    /// Their share of all nodes.
+    pub share: f64,
+    /// Classes of its nodes (create, merge, expand, oversample).
+    pub classes: [u64; 4],
+    /// Samples in it (spatial families; 0 otherwise).
+    pub samples: u64,
+    /// Valid / invalid entropy of those samples (bits).
+    pub entropy: f64,
+    /// Components of the roadmap restricted to the region.
+    pub components: u64,
+    /// Diameter (hops) of its largest component.
+    pub max_diameter: f64,
+    /// Sum of its components' diameters.
+    pub sum_diameter: f64,
+    /// Standard deviation per coordinate.
+    pub dof_std: Vec<f64>,
+    /// Coordinates from the most constrained (smallest spread relative to its bounds) on.
+    pub constrained: Vec<String>,
+    /// Nodes that joined in this bin.
+    pub recent_nodes: u64,
+    /// Their classes (as known at the bin's end).
+    pub recent_classes: [u64; 4],
+    /// Samples located in it in this bin.
+    pub recent_samples: u64,
+    /// Their valid / invalid entropy.
+    pub recent_entropy: f64,
+}
+
+/// The region folds.
+pub struct Regions {
+    cfg: RegionsConfig,
+    names: Vec<String>,
+    widths: Vec<f64>,
+    feature: Family,
+    group_of: Vec<u8>,
+    coverage: Option<Coverage>,
+    axes: [(axis::Split, Family, Option<axis::Tree>); 2],
+    samples: Vec<(Vec<f64>, bool)>,
+    built_at: usize,
+    scratch: Scratch,
+    /// Rows, bin by bin.
+    pub rows: Vec<RegionRow>,
+    /// Coverage regions and growth sites at each bin's end.
+    pub coverage_per_bin: Vec<(u64, u64)>,
+}
+
+struct Coverage {
+    cs: CSpace,
+    radius: f64,
+    family: Family,
+    centres: Vec<u32>,
+    centre_configs: Vec<Vec<f64>>,
+    centre_index: NnIndex,
+    node_index: NnIndex,
+    sample_index: NnIndex,
+    sample_configs: Vec<Vec<f64>>,
+    sample_valid: Vec<bool>,
+}
+
+impl Regions {
+    /// Region folds for a run: `cs` is the C-space of the embedded problem (none: no coverage
+    /// regions), `step` the planner's expansion step, `names`/`bounds` the coordinates.
+    pub fn new(
+        cfg: &RegionsConfig,
+        cs: Option<CSpace>,
+        step: Option<f64>,
+        names: Vec<String>,
+        bounds: &[[f64; 2]],
+    ) -> Self {
+        let mut feature = Family::new(match cfg.feature {
+            Feature::Visibility => "visibility",
+            Feature::Expansion => "expansion",
+        });
+        for g in GROUPS {
+            feature.add_region(g.to_string());
+        }
+        let coverage = cs.map(|cs| {
+            let diag = cs
+                .translation
+                .iter()
+                .map(|[lo, hi]| (hi - lo).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            let radius = match cfg.coverage_radius {
+                Radius::Fixed(r) => r,
+                Radius::Auto(_) => 1.15 * step.unwrap_or(0.05 * diag),
+            };
+            Coverage {
+                cs,
+                radius,
+                family: Family::new("coverage"),
+                centres: Vec::new(),
+                centre_configs: Vec::new(),
+                centre_index: NnIndex::new(),
+                node_index: NnIndex::new(),
+                sample_index: NnIndex::new(),
+                sample_configs: Vec::new(),
+                sample_valid: Vec::new(),
+            }
+        });
+        Regions {
+            cfg: cfg.clone(),
+            widths: bounds.iter().map(|[lo, hi]| hi - lo).collect(),
+            names,
+            feature,
+            group_of: Vec::new(),
+            coverage,
+            axes: [
+                (axis::Split::Gap, Family::new("gap"), None),
+                (axis::Split::Gain, Family::new("gain"), None),
+            ],
+            samples: Vec::new(),
+            built_at: 0,
+            scratch: Scratch::default(),
+            rows: Vec::new(),
+            coverage_per_bin: Vec::new(),
+        }
+    }
+
+    /// The coverage radius used, if coverage regions are computed.
+    pub fn coverage_radius(&self) -> Option<f64> {
+        self.coverage.as_ref().map(|c| c.radius)
+    }
+
+    /// A sample was drawn.
+    pub fn sample(&mut self, config: &[f64], valid: bool) {
+        for (_, fam, tree) in &mut self.axes {
+            if let Some(t) = tree {
+                fam.sample(t.locate(config), valid);
+            }
+        }
+        if let Some(c) = &mut self.coverage {
+            let id = c.sample_configs.len();
+            c.sample_configs.push(config.to_vec());
+            c.sample_valid.push(valid);
+            c.sample_index.insert(&c.cs, &c.sample_configs, id);
+            for r in c
+                .centre_index
+                .within(&c.cs, &c.centre_configs, config, c.radius)
+            {
+                c.family.sample(r as u32, valid);
+            }
+        }
+        self.samples.push((config.to_vec(), valid));
+    }
+
+    /// Node `id` was added at `configs[id]`.
+    pub fn node(&mut self, id: u32, configs: &[Vec<f64>]) {
+        self.group_of.push(3);
+        self.feature.join(id, 3);
+        let q = &configs[id as usize];
+        for (_, fam, tree) in &mut self.axes {
+            if let Some(t) = tree {
+                fam.join(id, t.locate(q));
+            }
+        }
+        if let Some(c) = &mut self.coverage {
+            c.node_index.insert(&c.cs, configs, id as usize);
+            for r in c.centre_index.within(&c.cs, &c.centre_configs, q, c.radius) {
+                c.family.join(id, r as u32);
+            }
+        }
+    }
+
+    /// Node `id` was used as a growth site for the first time.
+    pub fn growth_site(&mut self, id: u32, configs: &[Vec<f64>]) {
+        let Some(c) = &mut self.coverage else { return };
+        let q = &configs[id as usize];
+        if !c
+            .centre_index
+            .within(&c.cs, &c.centre_configs, q, c.radius)
+            .is_empty()
+        {
+            return;
+        }
+        let r = c.family.add_region(format!("c{id}"));
+        c.centres.push(id);
+        c.centre_configs.push(q.clone());
+        c.centre_index.insert(&c.cs, &c.centre_configs, r as usize);
+        for m in c.node_index.within(&c.cs, configs, q, c.radius) {
+            c.family.join(m as u32, r);
+        }
+        // Samples drawn before the region existed are counted too, but not as recent.
+        let inside = c.sample_index.within(&c.cs, &c.sample_configs, q, c.radius);
+        let reg = &mut c.family.regions[r as usize];
+        for s in inside {
+            reg.samples += 1;
+            reg.valid += c.sample_valid[s] as u64;
+        }
+    }
+
+    /// Something about node `id` changed (its class, an edge, its visibility).
+    pub fn touch(&mut self, id: u32) {
+        self.feature.touch(id);
+        for (_, fam, _) in &mut self.axes {
+            fam.touch(id);
+        }
+        if let Some(c) = &mut self.coverage {
+            c.family.touch(id);
+        }
+    }
+
+    fn group(&self, id: u32, vis: &Visibility, expansion: &[Option<f64>]) -> u8 {
+        let value = match self.cfg.feature {
+            Feature::Visibility => vis.of(id).2,
+            Feature::Expansion => expansion.get(id as usize).copied().flatten(),
+        };
+        let [c1, c2] = self.cfg.cuts;
+        match value {
+            None => 3,
+            Some(v) if v < c1 => 0,
+            Some(v) if v < c2 => 1,
+            Some(_) => 2,
+        }
+    }
+
+    /// Re-places node `id` among the feature groups (after its feature changed).
+    pub fn regroup(&mut self, id: u32, vis: &Visibility, expansion: &[Option<f64>]) {
+        let g = self.group(id, vis, expansion);
+        let old = self.group_of[id as usize];
+        if g != old {
+            self.feature.leave(id, old as u32);
+            self.feature.join(id, g as u32);
+            self.group_of[id as usize] = g;
+        }
+    }
+
+    fn rebuild_axes(&mut self, configs: &[Vec<f64>]) {
+        for (split, fam, tree) in &mut self.axes {
+            let t = axis::build(
+                &self.samples,
+                *split,
+                &self.names,
+                &self.widths,
+                self.cfg.axis_depth,
+                self.cfg.axis_min_samples,
+            );
+            fam.clear();
+            for name in &t.leaves {
+                fam.add_region(name.clone());
+            }
+            for (q, valid) in &self.samples {
+                let l = t.locate(q);
+                let r = &mut fam.regions[l as usize];
+                r.samples += 1;
+                r.valid += *valid as u64;
+            }
+            for (id, q) in configs.iter().enumerate() {
+                fam.join(id as u32, t.locate(q));
+            }
+            // A rebuild is not news: the bin's recent counts start from it.
+            fam.new_bin();
+            *tree = Some(t);
+        }
+        self.built_at = self.samples.len();
+    }
+
+    /// Closes bin `bin`: rebuilds the boxes if due, re-measures changed regions, writes rows.
+    pub fn close_bin(
+        &mut self,
+        bin: u64,
+        g: &Roadmap,
+        classes: &[Option<NodeClass>],
+        configs: &[Vec<f64>],
+        sites: u64,
+        last: bool,
+    ) {
+        let n = self.samples.len();
+        let grown = n != self.built_at && (last || 4 * n >= 5 * self.built_at);
+        if n > 0 && (self.axes[0].2.is_none() || grown) {
+            self.rebuild_axes(configs);
+        }
+        let total = g.len() as u64;
+        let names = &self.names;
+        let widths = &self.widths;
+        let scratch = &mut self.scratch;
+        let rows = &mut self.rows;
+        let mut emit = |fam: &mut Family, spatial: bool| {
+            fam.measure(g, classes, configs, scratch);
+            for region in &fam.regions {
+                let s = &region.stats;
+                let mut recent_classes = [0; 4];
+                for &m in &region.recent_nodes {
+                    if let Some(c) = classes.get(m as usize).copied().flatten() {
+                        let i = NodeClass::ALL.iter().position(|&k| k == c).unwrap_or(0);
+                        recent_classes[i] += 1;
+                    }
+                }
+                let mut order: Vec<usize> = (0..s.dof_std.len()).collect();
+                let rel = |i: usize| {
+                    s.dof_std[i] / widths.get(i).copied().filter(|w| *w > 0.0).unwrap_or(1.0)
+                };
+                order.sort_by(|&a, &b| rel(a).total_cmp(&rel(b)).then(a.cmp(&b)));
+                rows.push(RegionRow {
+                    bin,
+                    family: fam.name,
+                    region: region.name.clone(),
+                    nodes: s.nodes,
+                    share: if total > 0 {
+                        s.nodes as f64 / total as f64
+                    } else {
+                        0.0
+                    },
+                    classes: s.classes,
+                    samples: if spatial { region.samples } else { 0 },
+                    entropy: if spatial {
+                        entropy(region.valid, region.samples)
+                    } else {
+                        0.0
+                    },
+                    components: s.components,
+                    max_diameter: s.max_diameter,
+                    sum_diameter: s.sum_diameter,
+                    dof_std: s.dof_std.clone(),
+                    constrained: order
+                        .iter()
+                        .map(|&i| names.get(i).cloned().unwrap_or_else(|| format!("q{i}")))
+                        .collect(),
+                    recent_nodes: region.recent_nodes.len() as u64,
+                    recent_classes,
+                    recent_samples: if spatial { region.recent_samples.0 } else { 0 },
+                    recent_entropy: if spatial {
+                        entropy(region.recent_samples.1, region.recent_samples.0)
+                    } else {
+                        0.0
+                    },
+                });
+            }
+            fam.new_bin();
+        };
+        emit(&mut self.feature, false);
+        if let Some(c) = &mut self.coverage {
+            emit(&mut c.family, true);
+            self.coverage_per_bin
+                .push((c.family.regions.len() as u64, sites));
+        }
+        for (_, fam, _) in &mut self.axes {
+            emit(fam, true);
+        }
+    }
+
+    /// Final memberships of a node: feature group, coverage regions, gap box, gain box.
+    pub fn membership(&self, id: u32) -> (String, String, String, String) {
+        let names = |f: &Family| -> String {
+            f.of_node
+                .get(id as usize)
+                .map(|rs| {
+                    let mut v: Vec<&str> = rs
+                        .iter()
+                        .map(|&r| f.regions[r as usize].name.as_str())
+                        .collect();
+                    v.sort_unstable();
+                    v.join(";")
+                })
+                .unwrap_or_default()
+        };
+        (
+            names(&self.feature),
+            self.coverage
+                .as_ref()
+                .map(|c| names(&c.family))
+                .unwrap_or_default(),
+            names(&self.axes[0].1),
+            names(&self.axes[1].1),
+        )
+    }
+
+    /// The final axis boxes of each split family (name, leaf names).
+    pub fn boxes(&self) -> Vec<(&'static str, Vec<String>)> {
+        self.axes
+            .iter()
+            .map(|(_, f, t)| {
+                (
+                    f.name,
+                    t.as_ref().map(|t| t.leaves.clone()).unwrap_or_default(),
+                )
+            })
+            .collect()
+    }
+}

@@ -75,6 +75,11 @@ pub struct GlobalConfig {
     pub diameter: DiameterMode,
     /// `hops` or `length`.
     pub diameter_weight: DiameterWeight,
+    /// Bins between diameter updates, or `auto`: every bin up to 10000 nodes, then every
+    /// nodes / 5000 bins. Each update walks every changed component, and in a roadmap the giant
+    /// component changes every bin, so on very big logs this is the analysis' cost; skipped
+    /// bins repeat the last values (`diameter_bin` in bins.csv says which bin they are from).
+    pub diameter_every: Every,
 }
 
 impl Default for GlobalConfig {
@@ -83,6 +88,7 @@ impl Default for GlobalConfig {
             window: 4,
             diameter: DiameterMode::Sweep,
             diameter_weight: DiameterWeight::Hops,
+            diameter_every: Every::Auto(Auto::Auto),
         }
     }
 }
@@ -148,6 +154,31 @@ pub struct RegionsConfig {
     pub axis_depth: u32,
     /// A box is split only if it holds at least twice this many samples.
     pub axis_min_samples: u64,
+    /// Bins between walks of the regions' restricted roadmaps (components, diameters), or
+    /// `auto`: every bin up to 2000 nodes, then every nodes / 1000 bins. Rows say which bin
+    /// their subgraph figures are from.
+    pub subgraph_every: Every,
+}
+
+/// A bin interval: a number, or `auto`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum Every {
+    /// Every this many bins.
+    Fixed(u64),
+    /// The keyword `auto`.
+    Auto(Auto),
+}
+
+impl Every {
+    /// The interval at `nodes` nodes: `auto` is 1 until the roadmap has twice `scale` nodes,
+    /// then nodes / `scale`.
+    pub fn at(self, nodes: u64, scale: u64) -> u64 {
+        match self {
+            Every::Fixed(k) => k.max(1),
+            Every::Auto(_) => (nodes / scale.max(1)).max(1),
+        }
+    }
 }
 
 impl Default for RegionsConfig {
@@ -159,6 +190,7 @@ impl Default for RegionsConfig {
             coverage_radius: Radius::Auto(Auto::Auto),
             axis_depth: 3,
             axis_min_samples: 20,
+            subgraph_every: Every::Auto(Auto::Auto),
         }
     }
 }
@@ -262,6 +294,12 @@ impl Config {
                 ));
             }
         }
+        if self.global.diameter_every == Every::Fixed(0) {
+            return Err(bad(
+                "global.diameter_every",
+                "must be at least 1 (or \"auto\")",
+            ));
+        }
         if self.global.window == 0 {
             return Err(bad("global.window", "must be at least 1"));
         }
@@ -278,6 +316,12 @@ impl Config {
             return Err(bad(
                 "regions.cuts",
                 "must be two numbers, the first not above the second",
+            ));
+        }
+        if self.regions.subgraph_every == Every::Fixed(0) {
+            return Err(bad(
+                "regions.subgraph_every",
+                "must be at least 1 (or \"auto\")",
             ));
         }
         if let Radius::Fixed(r) = self.regions.coverage_radius {

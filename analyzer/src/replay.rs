@@ -44,6 +44,8 @@ struct State {
     nodes: Vec<NodeRow>,
     first_solved: BTreeMap<String, Option<u64>>,
     regions: Option<Regions>,
+    diameter_every: crate::config::Every,
+    diameter_bin: u64,
     /// Class and E(v) of each node once decided (for region statistics and groups).
     class_of: Vec<Option<NodeClass>>,
     expansion_of: Vec<Option<f64>>,
@@ -64,8 +66,14 @@ impl State {
         self.class_of[c.node as usize] = Some(c.class);
         self.expansion_of[c.node as usize] = Some(c.expansion);
         if let Some(r) = &mut self.regions {
-            r.touch(c.node);
-            r.regroup(c.node, &self.visibility, &self.expansion_of);
+            r.classify(c.node, c.class);
+            r.regroup(
+                c.node,
+                &self.visibility,
+                &self.expansion_of,
+                &self.configs,
+                &self.class_of,
+            );
         }
         // The node belongs to the bin it arrived in, which may already be closed only at
         // the very end (finish), where the current bin is still open.
@@ -82,10 +90,17 @@ impl State {
         let first = self.visibility.attempt(node, success);
         if let Some(r) = &mut self.regions {
             if first {
-                r.growth_site(node, &self.configs);
+                r.growth_site(node, &self.configs, &self.class_of);
             }
-            r.touch(node);
-            r.regroup(node, &self.visibility, &self.expansion_of);
+            // V_g moves a node between feature groups (regroup marks both); the other
+            // families' statistics do not depend on it.
+            r.regroup(
+                node,
+                &self.visibility,
+                &self.expansion_of,
+                &self.configs,
+                &self.class_of,
+            );
         }
     }
 
@@ -101,8 +116,13 @@ impl State {
                 last,
             );
         }
-        self.diameters.update(&mut self.g);
+        let every = self.diameter_every.at(self.g.len() as u64, 5000);
+        if last || self.cur.bin.is_multiple_of(every) {
+            self.diameters.update(&mut self.g);
+            self.diameter_bin = self.cur.bin;
+        }
         let (max, sum) = self.diameters.max_and_sum(&mut self.g);
+        self.cur.diameter_bin = self.diameter_bin;
         let c = &mut self.cur;
         c.components = self.g.components();
         c.largest_component = match self.g.largest_root() {
@@ -174,6 +194,8 @@ pub fn analyze_with(path: &Path, config: &Config, progress: &mut dyn Progress) -
         nodes: Vec::new(),
         first_solved: BTreeMap::new(),
         regions,
+        diameter_every: config.global.diameter_every,
+        diameter_bin: 0,
         class_of: Vec::new(),
         expansion_of: Vec::new(),
     };

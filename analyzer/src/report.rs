@@ -40,6 +40,8 @@ pub struct Bin {
     pub max_diameter: f64,
     /// Sum of all components' diameters.
     pub sum_diameter: f64,
+    /// Bin whose end the diameters were measured at (`global.diameter_every`).
+    pub diameter_bin: u64,
     /// Rate of change of `max_diameter` (equation 6.1).
     pub delta_max_diameter: f64,
     /// Rate of change of `sum_diameter`.
@@ -319,7 +321,7 @@ impl Report {
     pub fn bins_csv(&self) -> String {
         let mut s = String::from(
             "bin,nodes,samples,valid_samples,valid_ratio,checks,edges_tried,edges_added,time_s,log_time,\
-             components,largest_component,max_diameter,sum_diameter,delta_max_diameter,delta_sum_diameter,stage,\
+             components,largest_component,max_diameter,sum_diameter,diameter_bin,delta_max_diameter,delta_sum_diameter,stage,\
              new_cc_create,new_cc_merge,new_cc_expand,new_cc_oversample,\
              pop_cc_create,pop_cc_merge,pop_cc_expand,pop_cc_oversample,\
              growth_sites,growth_site_fraction,vis_low,vis_mid,vis_high,queries_solved,\
@@ -333,7 +335,7 @@ impl Report {
             };
             let _ = write!(
                 s,
-                "{},{},{},{},{:.6},{},{},{},{},{},{},{},{},{},{:.6},{:.6},{}",
+                "{},{},{},{},{:.6},{},{},{},{},{},{},{},{},{},{},{:.6},{:.6},{}",
                 b.bin,
                 b.nodes,
                 b.samples,
@@ -348,6 +350,7 @@ impl Report {
                 b.largest_component,
                 num(b.max_diameter),
                 num(b.sum_diameter),
+                b.diameter_bin,
                 b.delta_max_diameter,
                 b.delta_sum_diameter,
                 b.stage
@@ -414,14 +417,14 @@ impl Report {
     pub fn regions_csv(&self) -> String {
         let mut s = String::from(
             "bin,family,region,nodes,share,cc_create,cc_merge,cc_expand,cc_oversample,samples,entropy,\
-             components,max_diameter,sum_diameter,dof_std,constrained,recent_nodes,recent_cc_create,\
+             components,max_diameter,sum_diameter,subgraph_bin,dof_std,constrained,recent_nodes,recent_cc_create,\
              recent_cc_merge,recent_cc_expand,recent_cc_oversample,recent_samples,recent_entropy\n",
         );
         for r in &self.regions {
             let stds: Vec<String> = r.dof_std.iter().map(|v| format!("{v:.6}")).collect();
             let _ = write!(
                 s,
-                "{},{},{},{},{:.6},{},{},{},{},{},{:.6},{},{},{},{},{},{}",
+                "{},{},{},{},{:.6},{},{},{},{},{},{:.6},{},{},{},{},{},{},{}",
                 r.bin,
                 r.family,
                 csv_field(&r.region),
@@ -436,6 +439,7 @@ impl Report {
                 r.components,
                 num(r.max_diameter),
                 num(r.sum_diameter),
+                r.subgraph_bin.map(|b| b.to_string()).unwrap_or_default(),
                 stds.join(";"),
                 r.constrained.join(";"),
                 r.recent_nodes

@@ -38,7 +38,7 @@ pub fn k_nearest(
 }
 
 /// Below this many points, or above this many coordinates, the index scans linearly.
-const MIN_TREE_POINTS: usize = 256;
+const MIN_TREE_POINTS: usize = 64;
 const MAX_TREE_COORDS: usize = 16;
 /// Points waiting for a tree.
 const BUFFER: usize = 64;

@@ -3,8 +3,8 @@
 //! gain on valid vs invalid samples (C4.5-style: the candidate cuts are the midpoints between
 //! consecutive values where the label changes, the best gain wins).
 //!
-//! The splits are rebuilt from all samples so far whenever the sample count has grown by a
-//! quarter since the last build (and at the end of the log), so rebuilding costs a constant
+//! The splits are rebuilt from all samples so far whenever the sample count has grown by
+//! half since the last build (and at the end of the log), so rebuilding costs a constant
 //! factor over one build of the final set; between rebuilds new samples and nodes are placed in
 //! the current boxes.
 

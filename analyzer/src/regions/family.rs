@@ -1,10 +1,16 @@
-//! A family of regions (one construction rule) with memberships kept per node, so that only the
-//! regions whose members, classes or internal edges changed are re-measured at a bin's end.
+//! A family of regions (one construction rule). Counts, class populations and per-coordinate
+//! sums are kept incrementally as nodes join, leave and get classified, so a bin costs only
+//! what changed; the restricted roadmap's components and diameters are re-walked only for
+//! regions whose members or internal edges changed, on the schedule `regions.subgraph_every`.
 
-use super::stats::{node_stats, RegionStats, Scratch};
+use super::stats::{subgraph, Scratch};
 use crate::graph::Roadmap;
 use crate::metrics::node_class::NodeClass;
 use std::collections::BTreeSet;
+
+fn class_index(c: NodeClass) -> usize {
+    NodeClass::ALL.iter().position(|&k| k == c).unwrap_or(0)
+}
 
 /// One region.
 #[derive(Debug, Clone, Default)]
@@ -13,6 +19,11 @@ pub struct Region {
     pub name: String,
     /// Member nodes.
     pub members: BTreeSet<u32>,
+    /// Members per class (create, merge, expand, oversample); unclassified ones in none.
+    pub classes: [u64; 4],
+    /// Per-coordinate sums and sums of squares of the members' configurations.
+    sum: Vec<f64>,
+    sq: Vec<f64>,
     /// Samples located in it (spatial families).
     pub samples: u64,
     /// Valid ones.
@@ -21,9 +32,40 @@ pub struct Region {
     pub recent_nodes: Vec<u32>,
     /// Samples located in it in the current bin, and the valid ones.
     pub recent_samples: (u64, u64),
-    /// Statistics as of its last change.
-    pub stats: RegionStats,
+    /// Components, max and sum diameter of the restricted roadmap, and the bin they are from.
+    pub subgraph: (u64, f64, f64),
+    /// Bin of the last subgraph walk (none: never walked).
+    pub subgraph_bin: Option<u64>,
     dirty: bool,
+}
+
+impl Region {
+    /// Standard deviation of each coordinate over the members.
+    pub fn dof_std(&self) -> Vec<f64> {
+        let n = self.members.len() as f64;
+        if n == 0.0 {
+            return vec![];
+        }
+        self.sum
+            .iter()
+            .zip(&self.sq)
+            .map(|(s, q)| {
+                let mean = s / n;
+                (q / n - mean * mean).max(0.0).sqrt()
+            })
+            .collect()
+    }
+
+    fn add(&mut self, q: &[f64], sign: f64) {
+        if self.sum.len() < q.len() {
+            self.sum.resize(q.len(), 0.0);
+            self.sq.resize(q.len(), 0.0);
+        }
+        for (i, v) in q.iter().enumerate() {
+            self.sum[i] += sign * v;
+            self.sq[i] += sign * v * v;
+        }
+    }
 }
 
 /// Regions of one construction rule.
@@ -64,23 +106,40 @@ impl Family {
         &mut self.of_node[n]
     }
 
-    /// Puts `node` in region `r`.
-    pub fn join(&mut self, node: u32, r: u32) {
+    /// Puts `node` (at `q`, of class `class` if known) in region `r`.
+    pub fn join(&mut self, node: u32, r: u32, q: &[f64], class: Option<NodeClass>) {
         let region = &mut self.regions[r as usize];
         if region.members.insert(node) {
             region.recent_nodes.push(node);
             region.dirty = true;
+            region.add(q, 1.0);
+            if let Some(c) = class {
+                region.classes[class_index(c)] += 1;
+            }
             self.slot(node).push(r);
         }
     }
 
     /// Takes `node` out of region `r`.
-    pub fn leave(&mut self, node: u32, r: u32) {
+    pub fn leave(&mut self, node: u32, r: u32, q: &[f64], class: Option<NodeClass>) {
         let region = &mut self.regions[r as usize];
         if region.members.remove(&node) {
             region.recent_nodes.retain(|&x| x != node);
             region.dirty = true;
+            region.add(q, -1.0);
+            if let Some(c) = class {
+                region.classes[class_index(c)] -= 1;
+            }
             self.slot(node).retain(|&x| x != r);
+        }
+    }
+
+    /// `node` was classified.
+    pub fn classify(&mut self, node: u32, class: NodeClass) {
+        if let Some(rs) = self.of_node.get(node as usize) {
+            for &r in rs {
+                self.regions[r as usize].classes[class_index(class)] += 1;
+            }
         }
     }
 
@@ -93,7 +152,7 @@ impl Family {
         region.recent_samples.1 += valid as u64;
     }
 
-    /// Something about `node` changed (its class, or an edge at it): its regions are re-measured.
+    /// An edge at `node` was added: its regions' restricted roadmaps changed.
     pub fn touch(&mut self, node: u32) {
         if let Some(rs) = self.of_node.get(node as usize) {
             for &r in rs {
@@ -108,20 +167,12 @@ impl Family {
         self.of_node.iter_mut().for_each(Vec::clear);
     }
 
-    /// Re-measures changed regions.
-    pub fn measure(
-        &mut self,
-        g: &Roadmap,
-        classes: &[Option<NodeClass>],
-        configs: &[Vec<f64>],
-        scratch: &mut Scratch,
-    ) {
-        let mut members = Vec::new();
+    /// Re-walks the restricted roadmaps of changed regions.
+    pub fn measure(&mut self, g: &Roadmap, scratch: &mut Scratch, bin: u64) {
         for region in &mut self.regions {
             if region.dirty {
-                members.clear();
-                members.extend(region.members.iter().copied());
-                region.stats = node_stats(&members, g, classes, configs, scratch);
+                region.subgraph = subgraph(region.members.iter().copied(), g, scratch);
+                region.subgraph_bin = Some(bin);
                 region.dirty = false;
             }
         }

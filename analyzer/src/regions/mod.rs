@@ -25,6 +25,9 @@ use planscope_recorder::nn::NnIndex;
 use serde::Serialize;
 use stats::{entropy, Scratch};
 
+/// Nodes per walk interval under `subgraph_every = "auto"`.
+const AUTO_NODES: u64 = 1000;
+
 /// Names of the simple-feature groups.
 pub const GROUPS: [&str; 4] = ["low", "medium", "high", "none"];
 
@@ -53,6 +56,8 @@ pub struct RegionRow {
     pub max_diameter: f64,
     /// Sum of its components' diameters.
     pub sum_diameter: f64,
+    /// Bin the three subgraph figures are from (they are re-walked on `subgraph_every`).
+    pub subgraph_bin: Option<u64>,
     /// Standard deviation per coordinate.
     pub dof_std: Vec<f64>,
     /// Coordinates from the most constrained (smallest spread relative to its bounds) on.
@@ -187,24 +192,24 @@ impl Regions {
 
     /// Node `id` was added at `configs[id]`.
     pub fn node(&mut self, id: u32, configs: &[Vec<f64>]) {
-        self.group_of.push(3);
-        self.feature.join(id, 3);
         let q = &configs[id as usize];
+        self.group_of.push(3);
+        self.feature.join(id, 3, q, None);
         for (_, fam, tree) in &mut self.axes {
             if let Some(t) = tree {
-                fam.join(id, t.locate(q));
+                fam.join(id, t.locate(q), q, None);
             }
         }
         if let Some(c) = &mut self.coverage {
             c.node_index.insert(&c.cs, configs, id as usize);
             for r in c.centre_index.within(&c.cs, &c.centre_configs, q, c.radius) {
-                c.family.join(id, r as u32);
+                c.family.join(id, r as u32, q, None);
             }
         }
     }
 
     /// Node `id` was used as a growth site for the first time.
-    pub fn growth_site(&mut self, id: u32, configs: &[Vec<f64>]) {
+    pub fn growth_site(&mut self, id: u32, configs: &[Vec<f64>], classes: &[Option<NodeClass>]) {
         let Some(c) = &mut self.coverage else { return };
         let q = &configs[id as usize];
         if !c
@@ -219,7 +224,7 @@ impl Regions {
         c.centre_configs.push(q.clone());
         c.centre_index.insert(&c.cs, &c.centre_configs, r as usize);
         for m in c.node_index.within(&c.cs, configs, q, c.radius) {
-            c.family.join(m as u32, r);
+            c.family.join(m as u32, r, &configs[m], classes[m]);
         }
         // Samples drawn before the region existed are counted too, but not as recent.
         let inside = c.sample_index.within(&c.cs, &c.sample_configs, q, c.radius);
@@ -230,7 +235,18 @@ impl Regions {
         }
     }
 
-    /// Something about node `id` changed (its class, an edge, its visibility).
+    /// Node `id` was classified.
+    pub fn classify(&mut self, id: u32, class: NodeClass) {
+        self.feature.classify(id, class);
+        for (_, fam, _) in &mut self.axes {
+            fam.classify(id, class);
+        }
+        if let Some(c) = &mut self.coverage {
+            c.family.classify(id, class);
+        }
+    }
+
+    /// An edge at node `id` was added.
     pub fn touch(&mut self, id: u32) {
         self.feature.touch(id);
         for (_, fam, _) in &mut self.axes {
@@ -256,17 +272,25 @@ impl Regions {
     }
 
     /// Re-places node `id` among the feature groups (after its feature changed).
-    pub fn regroup(&mut self, id: u32, vis: &Visibility, expansion: &[Option<f64>]) {
+    pub fn regroup(
+        &mut self,
+        id: u32,
+        vis: &Visibility,
+        expansion: &[Option<f64>],
+        configs: &[Vec<f64>],
+        classes: &[Option<NodeClass>],
+    ) {
         let g = self.group(id, vis, expansion);
         let old = self.group_of[id as usize];
         if g != old {
-            self.feature.leave(id, old as u32);
-            self.feature.join(id, g as u32);
+            let (q, c) = (&configs[id as usize], classes[id as usize]);
+            self.feature.leave(id, old as u32, q, c);
+            self.feature.join(id, g as u32, q, c);
             self.group_of[id as usize] = g;
         }
     }
 
-    fn rebuild_axes(&mut self, configs: &[Vec<f64>]) {
+    fn rebuild_axes(&mut self, configs: &[Vec<f64>], classes: &[Option<NodeClass>]) {
         for (split, fam, tree) in &mut self.axes {
             let t = axis::build(
                 &self.samples,
@@ -287,7 +311,7 @@ impl Regions {
                 r.valid += *valid as u64;
             }
             for (id, q) in configs.iter().enumerate() {
-                fam.join(id as u32, t.locate(q));
+                fam.join(id as u32, t.locate(q), q, classes[id]);
             }
             // A rebuild is not news: the bin's recent counts start from it.
             fam.new_bin();
@@ -307,19 +331,23 @@ impl Regions {
         last: bool,
     ) {
         let n = self.samples.len();
-        let grown = n != self.built_at && (last || 4 * n >= 5 * self.built_at);
+        let grown = n != self.built_at && (last || 2 * n >= 3 * self.built_at);
         if n > 0 && (self.axes[0].2.is_none() || grown) {
-            self.rebuild_axes(configs);
+            self.rebuild_axes(configs, classes);
         }
+        let every = self.cfg.subgraph_every.at(g.len() as u64, AUTO_NODES);
+        let walk = last || bin.is_multiple_of(every);
         let total = g.len() as u64;
         let names = &self.names;
         let widths = &self.widths;
         let scratch = &mut self.scratch;
         let rows = &mut self.rows;
         let mut emit = |fam: &mut Family, spatial: bool| {
-            fam.measure(g, classes, configs, scratch);
+            if walk {
+                fam.measure(g, scratch, bin);
+            }
             for region in &fam.regions {
-                let s = &region.stats;
+                let dof_std = region.dof_std();
                 let mut recent_classes = [0; 4];
                 for &m in &region.recent_nodes {
                     if let Some(c) = classes.get(m as usize).copied().flatten() {
@@ -327,36 +355,37 @@ impl Regions {
                         recent_classes[i] += 1;
                     }
                 }
-                let mut order: Vec<usize> = (0..s.dof_std.len()).collect();
+                let mut order: Vec<usize> = (0..dof_std.len()).collect();
                 let rel = |i: usize| {
-                    s.dof_std[i] / widths.get(i).copied().filter(|w| *w > 0.0).unwrap_or(1.0)
+                    dof_std[i] / widths.get(i).copied().filter(|w| *w > 0.0).unwrap_or(1.0)
                 };
                 order.sort_by(|&a, &b| rel(a).total_cmp(&rel(b)).then(a.cmp(&b)));
                 rows.push(RegionRow {
                     bin,
                     family: fam.name,
                     region: region.name.clone(),
-                    nodes: s.nodes,
+                    nodes: region.members.len() as u64,
                     share: if total > 0 {
-                        s.nodes as f64 / total as f64
+                        region.members.len() as f64 / total as f64
                     } else {
                         0.0
                     },
-                    classes: s.classes,
+                    classes: region.classes,
                     samples: if spatial { region.samples } else { 0 },
                     entropy: if spatial {
                         entropy(region.valid, region.samples)
                     } else {
                         0.0
                     },
-                    components: s.components,
-                    max_diameter: s.max_diameter,
-                    sum_diameter: s.sum_diameter,
-                    dof_std: s.dof_std.clone(),
+                    components: region.subgraph.0,
+                    max_diameter: region.subgraph.1,
+                    sum_diameter: region.subgraph.2,
+                    subgraph_bin: region.subgraph_bin,
                     constrained: order
                         .iter()
                         .map(|&i| names.get(i).cloned().unwrap_or_else(|| format!("q{i}")))
                         .collect(),
+                    dof_std,
                     recent_nodes: region.recent_nodes.len() as u64,
                     recent_classes,
                     recent_samples: if spatial { region.recent_samples.0 } else { 0 },

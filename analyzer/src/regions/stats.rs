@@ -1,31 +1,7 @@
 //! Statistics of one region: population, node classes, valid/invalid entropy of its samples,
 //! per-DOF spread of its nodes, and the components and diameters of the roadmap restricted to it.
 
-use crate::config::{DiameterMode, DiameterWeight};
-use crate::diameter::{diameter, Traversal};
 use crate::graph::Roadmap;
-use crate::metrics::node_class::NodeClass;
-
-/// Statistics of a set of nodes (and samples) at the end of a bin.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct RegionStats {
-    /// Nodes in the region.
-    pub nodes: u64,
-    /// Of those, per class (create, merge, expand, oversample); unclassified ones are in none.
-    pub classes: [u64; 4],
-    /// Samples located in the region (spatial regions only).
-    pub samples: u64,
-    /// Valid ones.
-    pub valid: u64,
-    /// Standard deviation of each coordinate over the region's nodes.
-    pub dof_std: Vec<f64>,
-    /// Components of the roadmap restricted to the region.
-    pub components: u64,
-    /// Diameter (hops) of its largest component, and the sum over its components.
-    pub max_diameter: f64,
-    /// Sum of the components' diameters.
-    pub sum_diameter: f64,
-}
 
 /// Binary entropy (bits) of valid vs invalid samples; 0 for no samples.
 pub fn entropy(valid: u64, total: u64) -> f64 {
@@ -36,98 +12,112 @@ pub fn entropy(valid: u64, total: u64) -> f64 {
     -(p * p.log2() + (1.0 - p) * (1.0 - p).log2())
 }
 
-/// Scratch space reused across regions: a node -> local index map as flat epoch-stamped
-/// arrays (regions are recomputed every bin they change; hash maps were the cost).
+/// Scratch space reused across regions: membership and BFS state as flat stamped arrays over
+/// the whole roadmap, so a region's subgraph is walked in place, never built.
 #[derive(Debug, Default)]
 pub struct Scratch {
-    local: Vec<u32>,
-    stamp: Vec<u32>,
-    epoch: u32,
-    t: Traversal,
+    /// Region stamp per node (member of the current region).
+    member: Vec<u32>,
+    /// Component-discovery stamp per node.
+    found: Vec<u32>,
+    /// Sweep stamp per node.
+    swept: Vec<u32>,
+    dist: Vec<u32>,
+    region: u32,
+    sweep: u32,
+    queue: Vec<u32>,
 }
 
-/// Node-side statistics of `members` (sorted node ids).
-pub fn node_stats(
-    members: &[u32],
-    g: &Roadmap,
-    classes: &[Option<NodeClass>],
-    configs: &[Vec<f64>],
-    scratch: &mut Scratch,
-) -> RegionStats {
-    let mut s = RegionStats {
-        nodes: members.len() as u64,
-        ..RegionStats::default()
-    };
-    for &m in members {
-        if let Some(c) = classes.get(m as usize).copied().flatten() {
-            let i = NodeClass::ALL.iter().position(|&k| k == c).unwrap_or(0);
-            s.classes[i] += 1;
+fn bump(counter: &mut u32, arrays: &mut [&mut Vec<u32>]) -> u32 {
+    *counter = counter.wrapping_add(1);
+    if *counter == 0 {
+        for a in arrays.iter_mut() {
+            a.iter_mut().for_each(|x| *x = 0);
         }
+        *counter = 1;
     }
-    if let Some(first) = members.first().and_then(|&m| configs.get(m as usize)) {
-        let d = first.len();
-        let (mut sum, mut sq) = (vec![0.0; d], vec![0.0; d]);
-        for &m in members {
-            for (i, v) in configs[m as usize].iter().enumerate().take(d) {
-                sum[i] += v;
-                sq[i] += v * v;
+    *counter
+}
+
+impl Scratch {
+    fn start_region(&mut self, n: usize) -> u32 {
+        if self.member.len() < n {
+            self.member.resize(n, 0);
+            self.found.resize(n, 0);
+            self.swept.resize(n, 0);
+            self.dist.resize(n, 0);
+        }
+        bump(&mut self.region, &mut [&mut self.member, &mut self.found])
+    }
+
+    /// BFS from `src` over the region's members; `sweep` false marks `found` (component
+    /// discovery), true marks `swept` with a fresh stamp. Returns (farthest node, its hops,
+    /// nodes reached).
+    fn bfs(&mut self, g: &Roadmap, src: u32, sweep: bool) -> (u32, u32, usize) {
+        let region = self.region;
+        let mark = if sweep {
+            bump(&mut self.sweep, &mut [&mut self.swept])
+        } else {
+            region
+        };
+        let seen = if sweep {
+            &mut self.swept
+        } else {
+            &mut self.found
+        };
+        self.queue.clear();
+        self.queue.push(src);
+        seen[src as usize] = mark;
+        self.dist[src as usize] = 0;
+        let mut far = (src, 0);
+        let mut head = 0;
+        while head < self.queue.len() {
+            let u = self.queue[head];
+            head += 1;
+            let du = self.dist[u as usize];
+            if du > far.1 || (du == far.1 && u < far.0) {
+                far = (u, du);
             }
-        }
-        let n = members.len() as f64;
-        s.dof_std = (0..d)
-            .map(|i| {
-                let mean = sum[i] / n;
-                (sq[i] / n - mean * mean).max(0.0).sqrt()
-            })
-            .collect();
-    }
-    // The induced subgraph, relabelled 0..n.
-    if scratch.stamp.len() < g.len() {
-        scratch.stamp.resize(g.len(), 0);
-        scratch.local.resize(g.len(), 0);
-    }
-    scratch.epoch = scratch.epoch.wrapping_add(1);
-    if scratch.epoch == 0 {
-        scratch.stamp.iter_mut().for_each(|x| *x = 0);
-        scratch.epoch = 1;
-    }
-    let ep = scratch.epoch;
-    for (i, &m) in members.iter().enumerate() {
-        scratch.stamp[m as usize] = ep;
-        scratch.local[m as usize] = i as u32;
-    }
-    let mut sub = Roadmap::default();
-    for _ in members {
-        sub.add_node();
-    }
-    for (i, &m) in members.iter().enumerate() {
-        for &(k, w) in &g.adj[m as usize] {
-            if scratch.stamp[k as usize] == ep {
-                let j = scratch.local[k as usize];
-                if (i as u32) < j {
-                    sub.add_edge(i as u32, j, w);
+            for &(v, _) in &g.adj[u as usize] {
+                let vi = v as usize;
+                if self.member[vi] == region && seen[vi] != mark {
+                    seen[vi] = mark;
+                    self.dist[vi] = du + 1;
+                    self.queue.push(v);
                 }
             }
         }
+        (far.0, far.1, self.queue.len())
     }
-    s.components = sub.components();
-    let (roots, _) = sub.take_dirty();
-    let largest = sub.largest_root();
-    for r in roots {
-        let d = diameter(
-            &sub,
-            r,
-            DiameterMode::Sweep,
-            DiameterWeight::Hops,
-            &mut scratch.t,
-        )
-        .value;
-        s.sum_diameter += d;
-        if Some(r) == largest {
-            s.max_diameter = d;
+}
+
+/// Components of the roadmap restricted to `members`, with the diameter (hops) of the largest
+/// and the sum over all: components exact, diameters double-sweep lower bounds (exact on
+/// trees).
+pub fn subgraph(
+    members: impl Iterator<Item = u32> + Clone,
+    g: &Roadmap,
+    scratch: &mut Scratch,
+) -> (u64, f64, f64) {
+    let region = scratch.start_region(g.len());
+    for m in members.clone() {
+        scratch.member[m as usize] = region;
+    }
+    let (mut components, mut sum) = (0u64, 0.0);
+    let mut largest = (0usize, 0u32);
+    for m in members {
+        if scratch.found[m as usize] == region {
+            continue;
+        }
+        let (a, _, size) = scratch.bfs(g, m, false);
+        components += 1;
+        let (_, ecc, _) = scratch.bfs(g, a, true);
+        sum += ecc as f64;
+        if size > largest.0 {
+            largest = (size, ecc);
         }
     }
-    s
+    (components, largest.1 as f64, sum)
 }
 
 #[cfg(test)]
@@ -147,26 +137,12 @@ mod tests {
         for (a, b) in [(0, 1), (1, 2), (2, 3)] {
             g.add_edge(a, b, 1.0);
         }
-        let configs: Vec<Vec<f64>> = (0..5).map(|i| vec![i as f64, 1.0]).collect();
-        let classes = vec![
-            Some(NodeClass::Create),
-            Some(NodeClass::Expand),
-            None,
-            None,
-            None,
-        ];
-        let s = node_stats(
-            &[0, 1, 3, 4],
-            &g,
-            &classes,
-            &configs,
-            &mut Scratch::default(),
+        let (c, max, sum) = subgraph([0u32, 1, 3, 4].into_iter(), &g, &mut Scratch::default());
+        assert_eq!((c, max, sum), (3, 1.0, 1.0));
+        // The whole path: one component of diameter 3.
+        assert_eq!(
+            subgraph(0u32..4, &g, &mut Scratch::default()),
+            (1, 3.0, 3.0)
         );
-        assert_eq!(s.nodes, 4);
-        assert_eq!(s.components, 3);
-        assert_eq!((s.max_diameter, s.sum_diameter), (1.0, 1.0));
-        assert_eq!(s.classes, [1, 0, 1, 0]);
-        assert_eq!(s.dof_std[1], 0.0);
-        assert!((s.dof_std[0] - 2.5f64.sqrt()).abs() < 1e-12);
     }
 }

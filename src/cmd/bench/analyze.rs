@@ -48,8 +48,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         "## Analysis against recording ({} nodes; analysis medians of {} runs)\n",
         a.nodes, a.runs
     );
-    println!("| planner | problem | events | record s | analyze p=0 s | analyze/record | bare read s | events/s analyze | events/s bare | analyze/bare |");
-    println!("|---|---|---|---|---|---|---|---|---|---|");
+    println!("| planner | problem | events | record s | analyze, no regions s | / record | regions alone s | / record | bare read s | events/s analyze (no regions) | events/s bare | analyze/bare |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
     let mut logs = vec![];
     for (planner, problem) in [("basic-prm", "rigid-maze"), ("rrt-connect", "rigid-walls")] {
         let p = Problem::open(problem)?;
@@ -63,22 +63,32 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         let log = dir.path().join(format!("{planner}-{problem}.mcap"));
         let (rec, r) = time(|| session::record(&p, info, &params, &cfg, Clock::Wall, Some(&log)));
         r?;
-        let (mut an, mut bare) = (vec![], vec![]);
+        let (mut an, mut full, mut bare) = (vec![], vec![], vec![]);
         let mut events = 0;
+        let no_regions = Config::load(None, &["regions.enabled=false".into()])?;
         let cfg0 = Config::default();
         for _ in 0..a.runs.max(1) {
             let (t, r) = time(|| bare_read(&log));
             events = r?;
             bare.push(t);
-            let (t, r) = time(|| analyze(&log, &cfg0));
+            let (t, r) = time(|| analyze(&log, &no_regions));
             r?;
             an.push(t);
+            let (t, r) = time(|| analyze(&log, &cfg0));
+            r?;
+            full.push(t);
         }
-        let (an, bare) = (median(an).as_secs_f64(), median(bare).as_secs_f64());
+        let (an, full, bare) = (
+            median(an).as_secs_f64(),
+            median(full).as_secs_f64(),
+            median(bare).as_secs_f64(),
+        );
         let rec = rec.as_secs_f64();
         println!(
-            "| {planner} | {problem} | {events} | {rec:.3} | {an:.3} | {:.2} % | {bare:.3} | {:.0} | {:.0} | {:.2} |",
+            "| {planner} | {problem} | {events} | {rec:.3} | {an:.3} | {:.2} % | {:.3} | {:.2} % | {bare:.3} | {:.0} | {:.0} | {:.2} |",
             100.0 * an / rec,
+            full - an,
+            100.0 * (full - an) / rec,
             events as f64 / an,
             events as f64 / bare,
             bare / an
@@ -91,6 +101,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     for (planner, problem, log, rec, _) in &logs {
         for p in ["0", "0.1", "0.5", "1", "inverse-degree"] {
             let (t, r) = time(|| analyze(log, &with_p(p)?).map_err(anyhow::Error::from));
+            // (region metrics are off here: this table isolates the node-level cost)
             let r = r?;
             println!(
                 "| {planner} | {problem} | {p} | {:.3} | {:.2} | {} | {} |",

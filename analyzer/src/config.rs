@@ -75,8 +75,8 @@ pub struct GlobalConfig {
     pub diameter: DiameterMode,
     /// `hops` or `length`.
     pub diameter_weight: DiameterWeight,
-    /// Bins between diameter updates, or `auto`: every bin up to 10000 nodes, then every
-    /// nodes / 5000 bins. Each update walks every changed component, and in a roadmap the giant
+    /// Bins between diameter updates, or `auto`: every bin up to 5000 nodes, then every
+    /// nodes / 2500 bins. Each update walks every changed component, and in a roadmap the giant
     /// component changes every bin, so on very big logs this is the analysis' cost; skipped
     /// bins repeat the last values (`diameter_bin` in bins.csv says which bin they are from).
     pub diameter_every: Every,
@@ -155,7 +155,7 @@ pub struct RegionsConfig {
     /// A box is split only if it holds at least twice this many samples.
     pub axis_min_samples: u64,
     /// Bins between walks of the regions' restricted roadmaps (components, diameters), or
-    /// `auto`: every bin up to 2000 nodes, then every nodes / 1000 bins. Rows say which bin
+    /// `auto`: every bin up to 1000 nodes, then every nodes / 500 bins. Rows say which bin
     /// their subgraph figures are from.
     pub subgraph_every: Every,
 }

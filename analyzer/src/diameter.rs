@@ -152,7 +152,7 @@ pub fn diameter(
     match mode {
         DiameterMode::Sweep => {
             let (a1, _) = t.run(g, start, weight);
-            sweep_from(g, a1, weight, t)
+            sweep_from(g, a1, weight, PROOF_BUDGET, t)
         }
         DiameterMode::Exact => {
             t.run(g, start, weight);
@@ -175,7 +175,13 @@ pub fn diameter(
 
 /// The sweep from a node `a1` already known to be peripheral (the first BFS of the 4-sweep
 /// done): the rest of the 4-sweep, then the iFUB proof.
-pub fn sweep_from(g: &Roadmap, a1: u32, weight: DiameterWeight, t: &mut Traversal) -> Found {
+pub fn sweep_from(
+    g: &Roadmap,
+    a1: u32,
+    weight: DiameterWeight,
+    budget: usize,
+    t: &mut Traversal,
+) -> Found {
     let (b1, e1) = t.run(g, a1, weight);
     let u = t.midpoint(b1);
     t.run(g, u, weight);
@@ -189,7 +195,7 @@ pub fn sweep_from(g: &Roadmap, a1: u32, weight: DiameterWeight, t: &mut Traversa
     // Nodes by decreasing distance from u: the first is the 4-sweep's a2, the rest the proof.
     let mut best = (e1, b1);
     let mut exact = false;
-    let mut budget = PROOF_BUDGET + 1;
+    let mut budget = budget + 1;
     for &(x, d) in &fringe {
         if 2.0 * d <= best.0 {
             exact = true;

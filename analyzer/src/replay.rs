@@ -116,7 +116,7 @@ impl State {
                 last,
             );
         }
-        let every = self.diameter_every.at(self.g.len() as u64, 5000);
+        let every = self.diameter_every.at(self.g.len() as u64, 2500);
         if last || self.cur.bin.is_multiple_of(every) {
             self.diameters.update(&mut self.g);
             self.diameter_bin = self.cur.bin;

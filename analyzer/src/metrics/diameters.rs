@@ -3,9 +3,12 @@
 //! changed components only.
 
 use crate::config::{DiameterMode, DiameterWeight};
-use crate::diameter::{diameter, sweep_from, Found, Traversal};
+use crate::diameter::{diameter, sweep_from, Found, Traversal, PROOF_BUDGET};
 use crate::graph::Roadmap;
 use std::collections::BTreeMap;
+
+/// Components at least this big retry a failed proof only when they have doubled.
+const BIG_COMPONENT: u32 = 4096;
 
 /// Diameters by component root, with the peripheral node each was found from.
 #[derive(Debug)]
@@ -13,6 +16,8 @@ pub struct Diameters {
     mode: DiameterMode,
     weight: DiameterWeight,
     cache: BTreeMap<u32, Found>,
+    /// Component size at the last proof attempt, per root.
+    proof_tried: BTreeMap<u32, u32>,
     t: Traversal,
     /// Component diameters computed so far (a measure of the work done).
     pub recomputed: u64,
@@ -27,6 +32,7 @@ impl Diameters {
             mode,
             weight,
             cache: BTreeMap::new(),
+            proof_tried: BTreeMap::new(),
             t: Traversal::default(),
             recomputed: 0,
             unproven: 0,
@@ -38,13 +44,25 @@ impl Diameters {
         let (dirty, absorbed) = g.take_dirty();
         for r in absorbed {
             self.cache.remove(&r);
+            self.proof_tried.remove(&r);
         }
         for r in dirty {
             // Components only grow, so last bin's peripheral node is still inside: the sweep
             // can start there and skip its first traversal.
+            let size = g.component_size(r);
             let d = match (self.cache.get(&r), self.mode) {
                 (Some(f), DiameterMode::Sweep) => {
-                    sweep_from(g, f.endpoint, self.weight, &mut self.t)
+                    // On a big component, a proof that ran out of budget is retried only once
+                    // the component has doubled: dense roadmaps' giant components rarely admit
+                    // one, and each failed try costs PROOF_BUDGET traversals of it.
+                    let retry = f.exact
+                        || size < BIG_COMPONENT
+                        || self.proof_tried.get(&r).is_none_or(|&s| size >= 2 * s);
+                    let budget = if retry { PROOF_BUDGET } else { 0 };
+                    if retry {
+                        self.proof_tried.insert(r, size);
+                    }
+                    sweep_from(g, f.endpoint, self.weight, budget, &mut self.t)
                 }
                 _ => diameter(g, r, self.mode, self.weight, &mut self.t),
             };

@@ -26,7 +26,7 @@ use serde::Serialize;
 use stats::{entropy, Scratch};
 
 /// Nodes per walk interval under `subgraph_every = "auto"`.
-const AUTO_NODES: u64 = 1000;
+const AUTO_NODES: u64 = 500;
 
 /// Names of the simple-feature groups.
 pub const GROUPS: [&str; 4] = ["low", "medium", "high", "none"];

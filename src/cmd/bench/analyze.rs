@@ -38,7 +38,10 @@ fn bare_read(log: &Path) -> anyhow::Result<u64> {
 fn with_p(p: &str) -> anyhow::Result<Config> {
     Ok(Config::load(
         None,
-        &[format!("node.expansion_probability={p}")],
+        &[
+            format!("node.expansion_probability={p}"),
+            "regions.enabled=false".into(),
+        ],
     )?)
 }
 

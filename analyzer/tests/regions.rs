@@ -31,7 +31,7 @@ fn visibility_groups_follow_v_g() {
         edge(3, 0, false),
         node(4, [8.0, 8.0]),
     ];
-    let r = run(ev, &[]);
+    let r = run(ev.clone(), &[]);
     let groups: Vec<&str> = r.nodes.iter().map(|n| n.regions[0].as_str()).collect();
     assert_eq!(groups, ["medium", "high", "low", "low", "none"]);
     assert_eq!(last(&r, "visibility", "low").nodes, 2);
@@ -41,15 +41,7 @@ fn visibility_groups_follow_v_g() {
     let high = last(&r, "visibility", "high");
     assert_eq!((high.components, high.max_diameter), (1, 0.0));
     // Cut points are settable: with cuts [0.5, 0.9] node 0 (1/3) is low.
-    let ev2 = vec![
-        node(0, [1.0, 1.0]),
-        node(1, [1.0, 2.0]),
-        edge(1, 0, true),
-        node(2, [2.0, 1.0]),
-        edge(2, 0, false),
-        node(3, [2.0, 2.0]),
-        edge(3, 0, false),
-    ];
+    let ev2 = ev[..7].to_vec();
     let r = run(ev2, &["regions.cuts=[0.5, 0.9]"]);
     assert_eq!(r.nodes[0].regions[0], "low");
 }

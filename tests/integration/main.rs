@@ -270,3 +270,50 @@ fn lists() {
         assert!(p.contains(&format!("{n}:")), "{p}");
     }
 }
+
+#[cfg(unix)]
+#[test]
+fn ctrl_c_stops_planning_and_finishes_the_log() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("interrupted.mcap");
+    let mut child = bin()
+        .args([
+            "record",
+            "--problem",
+            "planar-point",
+            "--planner",
+            "basic-prm",
+        ])
+        .args(["--nodes", "100000000", "-o"])
+        .arg(&log)
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    // Wait until the run is under way (the header and first chunk are on disk).
+    let t = std::time::Instant::now();
+    while std::fs::metadata(&log).map(|m| m.len()).unwrap_or(0) < 1000 {
+        assert!(t.elapsed().as_secs() < 60, "the recorder wrote nothing");
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    let kill = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let status = child.wait().unwrap();
+    assert!(status.success(), "{status:?}");
+    // The log is complete (summary and footer written) and says why it stopped.
+    let j: serde_json::Value = serde_json::from_str(&ok(&[
+        "analyze",
+        log.to_str().unwrap(),
+        "--format",
+        "json",
+        "--set",
+        "regions.enabled=false",
+    ]))
+    .unwrap();
+    assert_eq!(j["truncated"], false);
+    assert_eq!(j["run_end"]["stop_reason"], "interrupted");
+    assert!(j["nodes"].as_u64().unwrap() > 0);
+}

@@ -55,14 +55,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
     let mut logs = vec![];
     for (planner, problem) in [("basic-prm", "rigid-maze"), ("rrt-connect", "rigid-walls")] {
-        let p = Problem::open(problem)?;
-        let info = planners::planner(planner)?;
-        let params = Params::resolve(info.name, info.params, &p, &[])?;
-        let cfg = RunConfig {
-            seed: 1,
-            max_nodes: Some(a.nodes),
-            ..RunConfig::default()
-        };
+        let (p, info, params, cfg) = super::setup(planner, problem, a.nodes)?;
         let log = dir.path().join(format!("{planner}-{problem}.mcap"));
         let (rec, r) = time(|| session::record(&p, info, &params, &cfg, Clock::Wall, Some(&log)));
         r?;

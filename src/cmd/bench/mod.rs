@@ -5,7 +5,26 @@ mod analyze;
 mod collision;
 mod record;
 
+use planscope_recorder::planners::{self, Params, PlannerInfo, RunConfig};
+use planscope_recorder::Problem;
 use std::time::{Duration, Instant};
+
+/// A bundled problem, a planner with its defaults, and a run to `nodes` nodes with seed 1.
+fn setup(
+    planner: &str,
+    problem: &str,
+    nodes: u64,
+) -> anyhow::Result<(Problem, &'static PlannerInfo, Params, RunConfig)> {
+    let p = Problem::open(problem)?;
+    let info = planners::planner(planner)?;
+    let params = Params::resolve(info.name, info.params, &p, &[])?;
+    let cfg = RunConfig {
+        seed: 1,
+        max_nodes: Some(nodes),
+        ..RunConfig::default()
+    };
+    Ok((p, info, params, cfg))
+}
 
 #[derive(clap::Args)]
 pub struct Args {

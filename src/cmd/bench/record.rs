@@ -43,14 +43,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     println!("| planner | problem | --no-record s | build-only s | MCAP s | overhead (median) | overhead (min) | messages | bytes |");
     println!("|---|---|---|---|---|---|---|---|---|");
     for (planner, problem) in [("basic-prm", "rigid-maze"), ("rrt-connect", "rigid-walls")] {
-        let p = Problem::open(problem)?;
-        let info = planners::planner(planner)?;
-        let params = Params::resolve(info.name, info.params, &p, &[])?;
-        let cfg = RunConfig {
-            seed: 1,
-            max_nodes: Some(a.nodes),
-            ..RunConfig::default()
-        };
+        let (p, info, params, cfg) = super::setup(planner, problem, a.nodes)?;
         let log = dir.path().join("o.mcap");
         let (mut null, mut build, mut mcap) = (vec![], vec![], vec![]);
         let mut summary = None;

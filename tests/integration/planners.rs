@@ -61,14 +61,43 @@ fn read(path: &Path) -> Log {
 
 fn check(problem: &str, planner: &str, nodes: u64) -> Log {
     let dir = tempfile::tempdir().unwrap();
-    let log = read(&record(
+    let path = record(
         dir.path(),
         problem,
         planner,
         nodes,
         &["--clock", "logical", "--iterations", "3000"],
-    ));
+    );
+    let log = read(&path);
     let n = log.nodes.len() as u64;
+    // The analyzer, defaults (regions included), agrees with a direct read of the log.
+    let report = planscope_analyzer::replay::analyze(&path, &Default::default()).unwrap();
+    let s = &report.summary;
+    assert_eq!(s.nodes, n, "{planner}");
+    assert_eq!(s.edges, log.edges.len() as u64, "{planner}");
+    let classified: u64 = s.classes.values().map(|c| c.count).sum();
+    assert_eq!(classified, n, "{planner}: every node classified");
+    let mut uf: Vec<u64> = (0..n).collect();
+    fn root(uf: &mut [u64], mut x: u64) -> u64 {
+        while uf[x as usize] != x {
+            x = uf[x as usize];
+        }
+        x
+    }
+    for (a, b) in &log.edges {
+        let (ra, rb) = (root(&mut uf, *a), root(&mut uf, *b));
+        uf[ra as usize] = rb;
+    }
+    let comps = (0..n).filter(|&x| root(&mut uf, x) == x).count() as u64;
+    assert_eq!(s.components, comps, "{planner}: components");
+    let last = report.bins.last().unwrap().bin;
+    let grouped: u64 = report
+        .regions
+        .iter()
+        .filter(|r| r.bin == last && r.family == "visibility")
+        .map(|r| r.nodes)
+        .sum();
+    assert_eq!(grouped, n, "{planner}: every node in one visibility group");
     assert!(n > 1, "{planner} on {problem}: {n} nodes");
     for (i, node) in log.nodes.iter().enumerate() {
         assert_eq!(node.node, i as u64, "node ids are dense and in order");

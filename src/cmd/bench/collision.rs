@@ -1,8 +1,9 @@
 //! Collision checks and local-planner calls per second through `Problem` (bounds, forward
 //! kinematics, world, containment in closed meshes, self-collision with its bounding-sphere
-//! prefilter, check counting), beside the bare parry `intersection_test` of every link against
-//! the same world shapes at the same precomputed poses. The raw side does less (no kinematics,
-//! containment or self-collision), so the ratio is a floor on the wrapper's efficiency.
+//! prefilter, check counting), beside bare parry `intersection_test`s of the same shapes at the
+//! same poses, computed beforehand: every link against the world, and the link pairs the
+//! checker tests for self-collision (without its prefilter). The raw side does no kinematics,
+//! interpolation or containment test.
 
 use super::{median, time};
 use parry3d_f64::math::Pose;
@@ -32,7 +33,9 @@ pub struct Args {
     problem: Vec<String>,
 }
 
-/// The world query alone, as parry answers it.
+/// The same question asked of parry directly: every link against the world's shapes, then (if
+/// the problem checks self-collision) every link pair the checker considers, without its
+/// bounding-sphere prefilter.
 fn raw_collides(p: &Problem, poses: &[Pose]) -> bool {
     let id = Pose::IDENTITY;
     let w = &p.checker.world;
@@ -52,6 +55,22 @@ fn raw_collides(p: &Problem, poses: &[Pose]) -> bool {
                 .unwrap_or(true)
             {
                 return true;
+            }
+        }
+    }
+    if p.checker.self_collision {
+        let links = &p.checker.robot.links;
+        for i in 0..links.len() {
+            for j in i + 2..links.len() {
+                let hit = query::intersection_test(
+                    &poses[i],
+                    links[i].shape.as_ref(),
+                    &poses[j],
+                    links[j].shape.as_ref(),
+                );
+                if hit.map(|i| i.intersecting).unwrap_or(true) {
+                    return true;
+                }
             }
         }
     }

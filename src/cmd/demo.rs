@@ -45,7 +45,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     print!("{}", report.summary_text());
     println!("log:      {}", log.display());
     println!(
-        "analysis: {} (bins.csv, nodes.csv, summary.json)",
+        "analysis: {} (bins.csv, nodes.csv, regions.csv, summary.json)",
         out.display()
     );
     println!("next:     planscope info {}", log.display());

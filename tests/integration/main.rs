@@ -61,8 +61,9 @@ fn demo_records_and_analyzes() {
     let dir = tempfile::tempdir().unwrap();
     let out = ok(&["demo", "--out", dir.path().to_str().unwrap()]);
     assert!(out.contains("nodes 300"), "{out}");
-    assert!(dir.path().join("analysis/bins.csv").exists());
-    assert!(dir.path().join("analysis/summary.json").exists());
+    for f in ["bins.csv", "nodes.csv", "regions.csv", "summary.json"] {
+        assert!(dir.path().join("analysis").join(f).exists(), "{f}");
+    }
 }
 
 #[test]

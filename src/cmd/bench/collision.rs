@@ -16,10 +16,10 @@ use std::path::PathBuf;
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// Configurations checked per problem and round.
+    /// Configurations checked per problem and round (divided by the robot's link count).
     #[arg(long, default_value_t = 20000)]
     checks: usize,
-    /// Motions checked per problem and round.
+    /// Motions checked per problem and round (divided by the robot's link count).
     #[arg(long, default_value_t = 500)]
     motions: usize,
     /// Rounds (alternating wrapper and raw); medians are reported.
@@ -115,7 +115,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     for name in &names {
         let p = Problem::open(name)?;
         let mut rng = ChaCha8Rng::seed_from_u64(1);
-        let qs: Vec<Vec<f64>> = (0..a.checks).map(|_| p.sample(&mut rng)).collect();
+        // Long chains cost ~links^2 per raw check: fewer configurations keep the run short.
+        let links = p.checker.robot.links.len().max(1);
+        let n_checks = (a.checks / links).max(200);
+        let n_motions = (a.motions / links).max(20);
+        let qs: Vec<Vec<f64>> = (0..n_checks).map(|_| p.sample(&mut rng)).collect();
         let poses: Vec<Vec<Pose>> = qs
             .iter()
             .map(|q| {
@@ -137,7 +141,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         let mut pairs = Vec::new();
         // Keep the raw side's precomputed poses under ~4 million.
         let mut budget: usize = 4_000_000;
-        for (i, q) in valid.iter().enumerate().take(a.motions) {
+        for (i, q) in valid.iter().enumerate().take(n_motions) {
             let b = p.cspace.random_near(q, 0.1 * diag, &mut rng);
             let cfgs = motion_configs(&p, &lp, q, &b);
             let cost = cfgs.len() * p.checker.robot.links.len();

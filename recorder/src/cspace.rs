@@ -237,6 +237,22 @@ impl CSpace {
         out.extend((j..a.len()).map(|i| a[i] + s * (b[i] - a[i])));
     }
 
+    /// The straight motion from `a` to `b`, set up once so that each point along it costs no
+    /// inverse trigonometry (same values as [`CSpace::interpolate`], bit for bit).
+    pub fn interpolator<'a>(&self, a: &'a [f64], b: &'a [f64]) -> Interpolator<'a> {
+        let t = self.translation.len();
+        let quat =
+            (self.rotation == Rotation::So3).then(|| SlerpSetup::new(&a[t..t + 4], &b[t..t + 4]));
+        Interpolator {
+            a,
+            b,
+            t,
+            rotation: self.rotation,
+            joints: self.joint_start(),
+            quat,
+        }
+    }
+
     /// Brings a configuration back into canonical form: angles wrapped, quaternion normalised,
     /// translations and joints clamped to their bounds.
     pub fn normalize(&self, q: &mut [f64]) {
@@ -368,6 +384,69 @@ fn random_quaternion(rng: &mut impl Rng) -> [f64; 4] {
     [a * u2.sin(), a * u2.cos(), b * u3.sin(), b * u3.cos()]
 }
 
+/// A straight C-space motion ready to be sampled (see [`CSpace::interpolator`]).
+#[derive(Debug, Clone)]
+pub struct Interpolator<'a> {
+    a: &'a [f64],
+    b: &'a [f64],
+    t: usize,
+    rotation: Rotation,
+    joints: usize,
+    quat: Option<SlerpSetup>,
+}
+
+impl Interpolator<'_> {
+    /// Writes into `out` the configuration a fraction `s` of the way.
+    pub fn at(&self, s: f64, out: &mut Vec<f64>) {
+        let (a, b, t) = (self.a, self.b, self.t);
+        out.clear();
+        out.extend((0..t).map(|i| a[i] + s * (b[i] - a[i])));
+        match (self.rotation, &self.quat) {
+            (Rotation::So2, _) => out.push(wrap_angle(a[t] + s * angle_diff(b[t], a[t]))),
+            (Rotation::So3, Some(q)) => out.extend(q.at(&a[t..t + 4], s)),
+            _ => {}
+        }
+        out.extend((self.joints..a.len()).map(|i| a[i] + s * (b[i] - a[i])));
+    }
+}
+
+/// Slerp between two quaternions with the angle worked out once.
+#[derive(Debug, Clone)]
+struct SlerpSetup {
+    b: [f64; 4],
+    /// (theta, sin theta), or none when the two are so close that slerp is a lerp.
+    angle: Option<(f64, f64)>,
+}
+
+impl SlerpSetup {
+    fn new(a: &[f64], b: &[f64]) -> Self {
+        let mut dot: f64 = a.iter().zip(b).map(|(x, y)| x * y).sum();
+        let mut b = [b[0], b[1], b[2], b[3]];
+        if dot < 0.0 {
+            dot = -dot;
+            b.iter_mut().for_each(|v| *v = -*v);
+        }
+        let angle = (dot <= 0.9995).then(|| {
+            let th = dot.acos();
+            (th, th.sin())
+        });
+        SlerpSetup { b, angle }
+    }
+
+    fn at(&self, a: &[f64], s: f64) -> [f64; 4] {
+        let (wa, wb) = match self.angle {
+            None => (1.0 - s, s),
+            Some((th, sin)) => (((1.0 - s) * th).sin() / sin, (s * th).sin() / sin),
+        };
+        let mut q = [0.0; 4];
+        for i in 0..4 {
+            q[i] = wa * a[i] + wb * self.b[i];
+        }
+        let n = q.iter().map(|v| v * v).sum::<f64>().sqrt();
+        q.map(|v| v / n)
+    }
+}
+
 fn slerp(a: &[f64], b: &[f64], s: f64) -> [f64; 4] {
     let mut dot: f64 = a.iter().zip(b).map(|(x, y)| x * y).sum();
     let mut b = [b[0], b[1], b[2], b[3]];
@@ -423,6 +502,34 @@ mod tests {
             joints: vec![[-1.0, 1.0]],
             metric: Metric::SCALED_DEFAULT,
             robot_radius: 1.0,
+        }
+    }
+
+    #[test]
+    fn interpolator_equals_interpolate_bit_for_bit() {
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        for cs in [
+            se3(),
+            CSpace {
+                rotation: Rotation::So2,
+                translation: vec![[-1.0, 1.0]; 2],
+                ..se3()
+            },
+        ] {
+            for _ in 0..200 {
+                let (a, mut b) = (cs.sample(&mut rng), cs.sample(&mut rng));
+                if rng.random::<f64>() < 0.2 {
+                    b = a.clone(); // identical endpoints: the lerp branch
+                }
+                let it = cs.interpolator(&a, &b);
+                let (mut x, mut y) = (Vec::new(), Vec::new());
+                for k in 0..=16 {
+                    let s = k as f64 / 16.0;
+                    cs.interpolate(&a, &b, s, &mut x);
+                    it.at(s, &mut y);
+                    assert_eq!(x, y);
+                }
+            }
         }
     }
 

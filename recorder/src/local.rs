@@ -41,16 +41,23 @@ impl LocalPlanner {
         let mut queue = std::collections::VecDeque::new();
         queue.push_back((0usize, n));
         let mut q = Vec::with_capacity(a.len());
+        let path = problem.cspace.interpolator(a, b);
+        // Between in-bounds endpoints every point is in bounds too (boxes are convex, slerp
+        // stays unit), so only collisions need checking.
+        let inside = problem.cspace.in_bounds(a) && problem.cspace.in_bounds(b);
         while let Some((lo, hi)) = queue.pop_front() {
             if hi - lo < 2 {
                 continue;
             }
             let mid = (lo + hi) / 2;
-            problem
-                .cspace
-                .interpolate(a, b, mid as f64 / n as f64, &mut q);
+            path.at(mid as f64 / n as f64, &mut q);
             checks += 1;
-            if !problem.is_valid(&q) {
+            let ok = if inside {
+                problem.collision_free(&q)
+            } else {
+                problem.is_valid(&q)
+            };
+            if !ok {
                 return Motion {
                     success: false,
                     checks,

@@ -217,9 +217,11 @@ impl Problem {
 
     /// Whether `q` is within bounds and collision-free (one collision check when in bounds).
     pub fn is_valid(&self, q: &[f64]) -> bool {
-        if !self.cspace.in_bounds(q) {
-            return false;
-        }
+        self.cspace.in_bounds(q) && self.collision_free(q)
+    }
+
+    /// Whether the robot at `q` (taken as within bounds) is collision-free: one check.
+    pub fn collision_free(&self, q: &[f64]) -> bool {
         if self.checker.robot.joints.is_empty() {
             // Rigid bodies, the common case: no kinematic chain, no scratch buffer.
             let (base, _) = self.base_pose(q);

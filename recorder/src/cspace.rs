@@ -448,25 +448,7 @@ impl SlerpSetup {
 }
 
 fn slerp(a: &[f64], b: &[f64], s: f64) -> [f64; 4] {
-    let mut dot: f64 = a.iter().zip(b).map(|(x, y)| x * y).sum();
-    let mut b = [b[0], b[1], b[2], b[3]];
-    if dot < 0.0 {
-        dot = -dot;
-        b.iter_mut().for_each(|v| *v = -*v);
-    }
-    let (wa, wb) = if dot > 0.9995 {
-        (1.0 - s, s)
-    } else {
-        let th = dot.acos();
-        let sin = th.sin();
-        (((1.0 - s) * th).sin() / sin, (s * th).sin() / sin)
-    };
-    let mut q = [0.0; 4];
-    for i in 0..4 {
-        q[i] = wa * a[i] + wb * b[i];
-    }
-    let n = q.iter().map(|v| v * v).sum::<f64>().sqrt();
-    q.map(|v| v / n)
+    SlerpSetup::new(a, b).at(a, s)
 }
 
 fn quat_from_rotvec(w: [f64; 3]) -> [f64; 4] {

@@ -112,6 +112,9 @@ impl McapOptions {
             .library(concat!("planscope ", env!("CARGO_PKG_VERSION")))
             .compression(Some(mcap::Compression::Zstd))
             .compression_level(self.compression_level)
+            // zstd's own worker threads (one per CPU by default) competed with the planner for
+            // the cores; compressing on our writer thread alone leaves the planner its core.
+            .compression_threads(0)
             // Byte-size cut as a backstop; it depends only on content, so it stays deterministic.
             .chunk_size(Some(8 << 20))
             .create(BufWriter::new(file))

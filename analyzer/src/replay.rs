@@ -231,134 +231,130 @@ pub fn analyze_with(path: &Path, config: &Config, progress: &mut dyn Progress) -
             }
         }
     });
-    let items = rx.into_iter().flat_map(|b| match b {
-        Ok((items, read)) => {
-            progress.update(read, file_len);
-            items.into_iter().map(Ok).collect::<Vec<_>>()
-        }
-        Err(e) => vec![Err(e)],
-    });
-    for item in items {
-        let item = item?;
-        let (sequence, log_time, event) = match item {
-            Item::End(e) => {
-                run_end = Some(e);
-                continue;
-            }
-            Item::Event {
-                sequence,
-                log_time,
-                event,
-            } => (sequence, log_time, event),
-        };
-        st.cur.log_time = log_time;
-        let n = st.g.len() as u64;
-        let known = |id: u64, what: &str| {
-            if id < n {
-                Ok(id as u32)
-            } else {
-                Err(log_err(format!(
-                    "message {sequence}: {what} names node {id}, which the log has not added"
-                )))
-            }
-        };
-        match event {
-            Event::Sample(s) => {
-                st.cur.samples += 1;
-                st.cur.valid_samples += s.valid as u64;
-                st.cur.checks += s.checks;
-                if let Some(r) = &mut st.regions {
-                    r.sample(&s.config, s.valid);
+    for batch in rx {
+        let (items, read) = batch?;
+        progress.update(read, file_len);
+        for item in items {
+            let (sequence, log_time, event) = match item {
+                Item::End(e) => {
+                    run_end = Some(e);
+                    continue;
                 }
-            }
-            Event::Node(node) => {
-                if node.node != n {
-                    return Err(log_err(format!(
+                Item::Event {
+                    sequence,
+                    log_time,
+                    event,
+                } => (sequence, log_time, event),
+            };
+            st.cur.log_time = log_time;
+            let n = st.g.len() as u64;
+            let known = |id: u64, what: &str| {
+                if id < n {
+                    Ok(id as u32)
+                } else {
+                    Err(log_err(format!(
+                        "message {sequence}: {what} names node {id}, which the log has not added"
+                    )))
+                }
+            };
+            match event {
+                Event::Sample(s) => {
+                    st.cur.samples += 1;
+                    st.cur.valid_samples += s.valid as u64;
+                    st.cur.checks += s.checks;
+                    if let Some(r) = &mut st.regions {
+                        r.sample(&s.config, s.valid);
+                    }
+                }
+                Event::Node(node) => {
+                    if node.node != n {
+                        return Err(log_err(format!(
                         "message {sequence}: node {} arrives where node {n} was expected (ids must count up from 0)",
                         node.node
                     )));
-                }
-                if let Some(p) = node.parent {
-                    known(p, "the node's parent")?;
-                }
-                let v = node.node as u32;
-                if let Some(c) = st.classifier.node(&mut st.g, v, &st.configs) {
-                    st.classified(c);
-                }
-                if since_bin == config.bin_size {
-                    since_bin = 0;
-                    st.close_bin(false);
-                }
-                let tree = node.tree.is_some();
-                match st.tree_mode {
-                    None => st.tree_mode = Some(tree),
-                    Some(t) if t != tree => {
-                        return Err(log_err(format!(
+                    }
+                    if let Some(p) = node.parent {
+                        known(p, "the node's parent")?;
+                    }
+                    let v = node.node as u32;
+                    if let Some(c) = st.classifier.node(&mut st.g, v, &st.configs) {
+                        st.classified(c);
+                    }
+                    if since_bin == config.bin_size {
+                        since_bin = 0;
+                        st.close_bin(false);
+                    }
+                    let tree = node.tree.is_some();
+                    match st.tree_mode {
+                        None => st.tree_mode = Some(tree),
+                        Some(t) if t != tree => {
+                            return Err(log_err(format!(
                             "message {sequence}: node {v} {} a tree, unlike the nodes before it",
                             if tree { "names" } else { "does not name" }
                         )))
+                        }
+                        _ => {}
                     }
-                    _ => {}
+                    st.g.add_node();
+                    st.visibility.add_node();
+                    if st.keep_configs {
+                        st.configs.push(node.config);
+                    }
+                    st.class_of.push(None);
+                    st.expansion_of.push(None);
+                    if let Some(r) = &mut st.regions {
+                        r.node(v, &st.configs);
+                    }
+                    st.nodes.push(NodeRow {
+                        node: node.node,
+                        bin: st.cur.bin,
+                        iteration: node.iteration,
+                        tree: node.tree,
+                        ..NodeRow::default()
+                    });
+                    st.cur.nodes += 1;
+                    since_bin += 1;
                 }
-                st.g.add_node();
-                st.visibility.add_node();
-                if st.keep_configs {
-                    st.configs.push(node.config);
-                }
-                st.class_of.push(None);
-                st.expansion_of.push(None);
-                if let Some(r) = &mut st.regions {
-                    r.node(v, &st.configs);
-                }
-                st.nodes.push(NodeRow {
-                    node: node.node,
-                    bin: st.cur.bin,
-                    iteration: node.iteration,
-                    tree: node.tree,
-                    ..NodeRow::default()
-                });
-                st.cur.nodes += 1;
-                since_bin += 1;
-            }
-            Event::Edge(e) => {
-                st.cur.edges_tried += 1;
-                st.cur.checks += e.checks;
-                let from = known(e.from, "the edge's 'from'")?;
-                let Some(to) = e.to else {
-                    if e.added {
+                Event::Edge(e) => {
+                    st.cur.edges_tried += 1;
+                    st.cur.checks += e.checks;
+                    let from = known(e.from, "the edge's 'from'")?;
+                    let Some(to) = e.to else {
+                        if e.added {
+                            return Err(log_err(format!(
+                                "message {sequence}: edge marked added but has no 'to' node"
+                            )));
+                        }
+                        continue;
+                    };
+                    let to = known(to, "the edge's 'to'")?;
+                    if e.added && !e.success {
                         return Err(log_err(format!(
-                            "message {sequence}: edge marked added but has no 'to' node"
+                            "message {sequence}: edge marked added but not successful"
                         )));
                     }
-                    continue;
-                };
-                let to = known(to, "the edge's 'to'")?;
-                if e.added && !e.success {
-                    return Err(log_err(format!(
-                        "message {sequence}: edge marked added but not successful"
-                    )));
-                }
-                st.classifier.edge(&st.g, from, to, e.success, e.added);
-                if st.tree_mode == Some(false) {
-                    st.attempt(from, e.success);
-                    st.attempt(to, e.success);
-                }
-                if e.added {
-                    st.g.add_edge(from, to, e.weight);
-                    if let Some(r) = &mut st.regions {
-                        r.touch(from);
-                        r.touch(to);
+                    st.classifier.edge(&st.g, from, to, e.success, e.added);
+                    if st.tree_mode == Some(false) {
+                        st.attempt(from, e.success);
+                        st.attempt(to, e.success);
+                    }
+                    if e.added {
+                        st.g.add_edge(from, to, e.weight);
+                        if let Some(r) = &mut st.regions {
+                            r.touch(from);
+                            r.touch(to);
+                        }
                     }
                 }
-            }
-            Event::Growth(gr) => {
-                let site = known(gr.site, "the growth's site")?;
-                st.attempt(site, gr.outcome != GrowthOutcome::Trapped);
-            }
-            Event::Query(q) => {
-                let e = st.first_solved.entry(q.name.clone()).or_insert(None);
-                if q.solved && e.is_none() {
-                    *e = Some(q.nodes);
+                Event::Growth(gr) => {
+                    let site = known(gr.site, "the growth's site")?;
+                    st.attempt(site, gr.outcome != GrowthOutcome::Trapped);
+                }
+                Event::Query(q) => {
+                    let e = st.first_solved.entry(q.name.clone()).or_insert(None);
+                    if q.solved && e.is_none() {
+                        *e = Some(q.nodes);
+                    }
                 }
             }
         }

@@ -270,6 +270,8 @@ impl Classifier {
         self.epoch = self.epoch.wrapping_add(1);
         let mut degree = 0usize;
         let (mut ok, mut counted) = (0u32, 0u32);
+        // Untried neighbours matter only to offline tests (p > 0).
+        let collect = self.offline.is_some();
         let mut untried = Vec::new();
         for &(u, _) in &g.adj[vp as usize][..n] {
             let ui = u as usize;
@@ -281,7 +283,7 @@ impl Classifier {
             if self.tried_by[ui] == w.v + 1 {
                 counted += 1;
                 ok += self.tried_ok[ui] as u32;
-            } else {
+            } else if collect {
                 untried.push(u);
             }
         }

@@ -66,9 +66,27 @@ impl Tree {
     }
 }
 
-/// Builds the tree over `samples` (configuration, valid).
+/// Samples as two parallel slices: configurations and validity.
+#[derive(Debug, Clone, Copy)]
+pub struct Samples<'a> {
+    /// Configurations.
+    pub configs: &'a [Vec<f64>],
+    /// Whether each was valid.
+    pub valid: &'a [bool],
+}
+
+impl Samples<'_> {
+    fn q(&self, i: u32) -> &[f64] {
+        &self.configs[i as usize]
+    }
+    fn ok(&self, i: u32) -> bool {
+        self.valid[i as usize]
+    }
+}
+
+/// Builds the tree over `samples`.
 pub fn build(
-    samples: &[(Vec<f64>, bool)],
+    samples: Samples<'_>,
     split: Split,
     names: &[String],
     widths: &[f64],
@@ -79,7 +97,7 @@ pub fn build(
         cells: Vec::new(),
         leaves: Vec::new(),
     };
-    let all: Vec<u32> = (0..samples.len() as u32).collect();
+    let all: Vec<u32> = (0..samples.configs.len() as u32).collect();
     grow(
         &mut t,
         samples,
@@ -97,7 +115,7 @@ pub fn build(
 #[allow(clippy::too_many_arguments)]
 fn grow(
     t: &mut Tree,
-    samples: &[(Vec<f64>, bool)],
+    samples: Samples<'_>,
     ids: Vec<u32>,
     split: Split,
     names: &[String],
@@ -127,9 +145,7 @@ fn grow(
         t.cells[me] = Cell::Leaf(leaf, name);
         return me;
     };
-    let (l, r): (Vec<u32>, Vec<u32>) = ids
-        .into_iter()
-        .partition(|&i| samples[i as usize].0[coord] < cut);
+    let (l, r): (Vec<u32>, Vec<u32>) = ids.into_iter().partition(|&i| samples.q(i)[coord] < cut);
     let join = |extra: String| {
         if name.is_empty() {
             extra
@@ -172,21 +188,21 @@ fn grow(
     me
 }
 
-fn coords(samples: &[(Vec<f64>, bool)]) -> usize {
-    samples.first().map(|s| s.0.len()).unwrap_or(0)
+fn coords(samples: Samples<'_>) -> usize {
+    samples.configs.first().map(Vec::len).unwrap_or(0)
 }
 
 /// The coordinate with the largest gap between consecutive valid values (relative to the
 /// coordinate's bounds), and the gap's middle.
-fn gap_cut(samples: &[(Vec<f64>, bool)], ids: &[u32], widths: &[f64]) -> Option<(usize, f64)> {
+fn gap_cut(samples: Samples<'_>, ids: &[u32], widths: &[f64]) -> Option<(usize, f64)> {
     let mut best: Option<(f64, usize, f64)> = None;
     let mut vals = Vec::new();
     for c in 0..coords(samples) {
         vals.clear();
         vals.extend(
             ids.iter()
-                .filter(|&&i| samples[i as usize].1)
-                .map(|&i| samples[i as usize].0[c]),
+                .filter(|&&i| samples.ok(i))
+                .map(|&i| samples.q(i)[c]),
         );
         if vals.len() < 2 {
             continue;
@@ -204,9 +220,9 @@ fn gap_cut(samples: &[(Vec<f64>, bool)], ids: &[u32], widths: &[f64]) -> Option<
 }
 
 /// The cut with the largest information gain, with at least `min` samples on each side.
-fn gain_cut(samples: &[(Vec<f64>, bool)], ids: &[u32], min: u64) -> Option<(usize, f64)> {
+fn gain_cut(samples: Samples<'_>, ids: &[u32], min: u64) -> Option<(usize, f64)> {
     let n = ids.len() as u64;
-    let valid = ids.iter().filter(|&&i| samples[i as usize].1).count() as u64;
+    let valid = ids.iter().filter(|&&i| samples.ok(i)).count() as u64;
     let h = entropy(valid, n);
     if h == 0.0 {
         return None;
@@ -215,10 +231,7 @@ fn gain_cut(samples: &[(Vec<f64>, bool)], ids: &[u32], min: u64) -> Option<(usiz
     let mut vals: Vec<(f64, bool)> = Vec::new();
     for c in 0..coords(samples) {
         vals.clear();
-        vals.extend(
-            ids.iter()
-                .map(|&i| (samples[i as usize].0[c], samples[i as usize].1)),
-        );
+        vals.extend(ids.iter().map(|&i| (samples.q(i)[c], samples.ok(i))));
         vals.sort_by(|a, b| a.0.total_cmp(&b.0));
         let mut left_valid = 0u64;
         for k in 0..vals.len() - 1 {
@@ -247,6 +260,26 @@ fn gain_cut(samples: &[(Vec<f64>, bool)], ids: &[u32], min: u64) -> Option<(usiz
 mod tests {
     use super::*;
 
+    /// Splits (configuration, valid) pairs into the two slices `build` takes.
+    fn split(s: &[(Vec<f64>, bool)]) -> (Vec<Vec<f64>>, Vec<bool>) {
+        s.iter().cloned().unzip()
+    }
+
+    fn tree(s: &[(Vec<f64>, bool)], split_by: Split, depth: u32, min: u64) -> Tree {
+        let (configs, valid) = split(s);
+        build(
+            Samples {
+                configs: &configs,
+                valid: &valid,
+            },
+            split_by,
+            &names(),
+            &[10.0, 10.0],
+            depth,
+            min,
+        )
+    }
+
     fn names() -> Vec<String> {
         vec!["x".into(), "y".into()]
     }
@@ -263,7 +296,7 @@ mod tests {
             };
             s.push((vec![x, (i % 10) as f64], true));
         }
-        let t = build(&s, Split::Gap, &names(), &[10.0, 10.0], 1, 5);
+        let t = tree(&s, Split::Gap, 1, 5);
         assert_eq!(
             t.leaves,
             vec!["x<5.0000".to_string(), "x>=5.0000".to_string()]
@@ -281,7 +314,7 @@ mod tests {
                 (vec![x, y], y < 4.0)
             })
             .collect();
-        let t = build(&s, Split::Gain, &names(), &[10.0, 10.0], 2, 5);
+        let t = tree(&s, Split::Gain, 2, 5);
         match &t.cells[0] {
             Cell::Split { coord, cut, .. } => assert_eq!((*coord, *cut), (1, 4.0)),
             other => panic!("{other:?}"),
@@ -289,7 +322,7 @@ mod tests {
         // Both sides are pure, so neither splits again.
         assert_eq!(t.leaves.len(), 2);
         // One sample or all one label: no split at all.
-        let one = build(&s[..1], Split::Gain, &names(), &[10.0, 10.0], 3, 1);
+        let one = tree(&s[..1], Split::Gain, 3, 1);
         assert_eq!(one.leaves, vec!["all".to_string()]);
     }
 }

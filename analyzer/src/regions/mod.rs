@@ -81,7 +81,10 @@ pub struct Regions {
     group_of: Vec<u8>,
     coverage: Option<Coverage>,
     axes: [(axis::Split, Family, Option<axis::Tree>); 2],
-    samples: Vec<(Vec<f64>, bool)>,
+    /// Every sample so far (configurations and validity), shared by the box and coverage
+    /// families.
+    sample_configs: Vec<Vec<f64>>,
+    sample_valid: Vec<bool>,
     built_at: usize,
     scratch: Scratch,
     /// Rows, bin by bin.
@@ -99,8 +102,6 @@ struct Coverage {
     centre_index: NnIndex,
     node_index: NnIndex,
     sample_index: NnIndex,
-    sample_configs: Vec<Vec<f64>>,
-    sample_valid: Vec<bool>,
 }
 
 impl Regions {
@@ -140,8 +141,6 @@ impl Regions {
                 centre_index: NnIndex::new(),
                 node_index: NnIndex::new(),
                 sample_index: NnIndex::new(),
-                sample_configs: Vec::new(),
-                sample_valid: Vec::new(),
             }
         });
         Regions {
@@ -155,7 +154,8 @@ impl Regions {
                 (axis::Split::Gap, Family::new("gap"), None),
                 (axis::Split::Gain, Family::new("gain"), None),
             ],
-            samples: Vec::new(),
+            sample_configs: Vec::new(),
+            sample_valid: Vec::new(),
             built_at: 0,
             scratch: Scratch::default(),
             rows: Vec::new(),
@@ -175,11 +175,11 @@ impl Regions {
                 fam.sample(t.locate(config), valid);
             }
         }
+        let id = self.sample_configs.len();
+        self.sample_configs.push(config.to_vec());
+        self.sample_valid.push(valid);
         if let Some(c) = &mut self.coverage {
-            let id = c.sample_configs.len();
-            c.sample_configs.push(config.to_vec());
-            c.sample_valid.push(valid);
-            c.sample_index.insert(&c.cs, &c.sample_configs, id);
+            c.sample_index.insert(&c.cs, &self.sample_configs, id);
             for r in c
                 .centre_index
                 .within(&c.cs, &c.centre_configs, config, c.radius)
@@ -187,7 +187,6 @@ impl Regions {
                 c.family.sample(r as u32, valid);
             }
         }
-        self.samples.push((config.to_vec(), valid));
     }
 
     /// Node `id` was added at `configs[id]`.
@@ -227,11 +226,13 @@ impl Regions {
             c.family.join(m as u32, r, &configs[m], classes[m]);
         }
         // Samples drawn before the region existed are counted too, but not as recent.
-        let inside = c.sample_index.within(&c.cs, &c.sample_configs, q, c.radius);
+        let inside = c
+            .sample_index
+            .within(&c.cs, &self.sample_configs, q, c.radius);
         let reg = &mut c.family.regions[r as usize];
         for s in inside {
             reg.samples += 1;
-            reg.valid += c.sample_valid[s] as u64;
+            reg.valid += self.sample_valid[s] as u64;
         }
     }
 
@@ -293,7 +294,10 @@ impl Regions {
     fn rebuild_axes(&mut self, configs: &[Vec<f64>], classes: &[Option<NodeClass>]) {
         for (split, fam, tree) in &mut self.axes {
             let t = axis::build(
-                &self.samples,
+                axis::Samples {
+                    configs: &self.sample_configs,
+                    valid: &self.sample_valid,
+                },
                 *split,
                 &self.names,
                 &self.widths,
@@ -304,7 +308,7 @@ impl Regions {
             for name in &t.leaves {
                 fam.add_region(name.clone());
             }
-            for (q, valid) in &self.samples {
+            for (q, valid) in self.sample_configs.iter().zip(&self.sample_valid) {
                 let l = t.locate(q);
                 let r = &mut fam.regions[l as usize];
                 r.samples += 1;
@@ -317,7 +321,7 @@ impl Regions {
             fam.new_bin();
             *tree = Some(t);
         }
-        self.built_at = self.samples.len();
+        self.built_at = self.sample_configs.len();
     }
 
     /// Closes bin `bin`: rebuilds the boxes if due, re-measures changed regions, writes rows.
@@ -330,7 +334,7 @@ impl Regions {
         sites: u64,
         last: bool,
     ) {
-        let n = self.samples.len();
+        let n = self.sample_configs.len();
         let grown = n != self.built_at && (last || 2 * n >= 3 * self.built_at);
         if n > 0 && (self.axes[0].2.is_none() || grown) {
             self.rebuild_axes(configs, classes);

@@ -46,6 +46,8 @@ struct State {
     regions: Option<Regions>,
     diameter_every: crate::config::Every,
     diameter_bin: u64,
+    /// First node inside the goal region: (samples drawn so far, nodes, log time).
+    goal_reached: Option<(u64, u64, u64)>,
     /// Class and E(v) of each node once decided (for region statistics and groups).
     class_of: Vec<Option<NodeClass>>,
     expansion_of: Vec<Option<f64>>,
@@ -157,8 +159,14 @@ pub fn analyze_with(path: &Path, config: &Config, progress: &mut dyn Progress) -
         // Coverage regions need the metric; without the problem they are skipped.
         embedded_problem(&r, "coverage regions").ok()
     } else {
-        None
+        // The goal region (samples to reach it) is read from the problem when it loads.
+        embedded_problem(&r, "the goal region").ok()
     };
+    let goal = problem.as_ref().and_then(|p| {
+        p.goal_region
+            .as_ref()
+            .map(|g| (g.center.clone(), g.radius))
+    });
     let regions = config.regions.enabled.then(|| {
         Regions::new(
             &config.regions,
@@ -198,6 +206,7 @@ pub fn analyze_with(path: &Path, config: &Config, progress: &mut dyn Progress) -
         diameter_bin: 0,
         class_of: Vec::new(),
         expansion_of: Vec::new(),
+        goal_reached: None,
     };
     let mut run_end = None;
     let mut since_bin = 0;
@@ -294,6 +303,19 @@ pub fn analyze_with(path: &Path, config: &Config, progress: &mut dyn Progress) -
                         )))
                         }
                         _ => {}
+                    }
+                    // Trees other than the start tree (RRT-Connect's goal tree) start in the
+                    // goal region: only the start tree, or a roadmap, reaching it counts.
+                    let from_start = node.tree.is_none_or(|t| t == 0);
+                    if let (None, Some((center, radius)), true) = (st.goal_reached, &goal, from_start) {
+                        let d2: f64 = center
+                            .iter()
+                            .zip(&node.config)
+                            .map(|(c, x)| (c - x) * (c - x))
+                            .sum();
+                        if d2 <= radius * radius {
+                            st.goal_reached = Some((st.cur.samples, n + 1, log_time));
+                        }
                     }
                     st.g.add_node();
                     st.visibility.add_node();
@@ -414,5 +436,16 @@ pub fn analyze_with(path: &Path, config: &Config, progress: &mut dyn Progress) -
         (st.diameters.recomputed, st.diameters.unproven),
         r.start.clock == Clock::Wall,
         st.regions,
+        goal.map(|(center, radius)| crate::report::GoalRegionSummary {
+            center,
+            radius,
+            reached: st.goal_reached.map(|(samples, nodes, log_time)| {
+                crate::report::GoalReached {
+                    samples,
+                    nodes,
+                    log_time,
+                }
+            }),
+        }),
     )
 }

@@ -142,6 +142,28 @@ pub struct RegionsSummary {
     pub last_bin: Vec<RegionRow>,
 }
 
+/// The goal region of the problem and when the roadmap first reached it (seed Table X).
+#[derive(Debug, Clone, Serialize)]
+pub struct GoalRegionSummary {
+    /// Centre (translation coordinates).
+    pub center: Vec<f64>,
+    /// Radius.
+    pub radius: f64,
+    /// The first node inside it (null: never).
+    pub reached: Option<GoalReached>,
+}
+
+/// The first node whose translation lies in the goal region.
+#[derive(Debug, Clone, Serialize)]
+pub struct GoalReached {
+    /// Samples drawn up to and including the node's.
+    pub samples: u64,
+    /// Nodes then (the node included).
+    pub nodes: u64,
+    /// Log time of the node.
+    pub log_time: u64,
+}
+
 /// `summary.json`.
 #[derive(Debug, Clone, Serialize)]
 pub struct Summary {
@@ -155,10 +177,14 @@ pub struct Summary {
     pub analyzer_version: String,
     /// Planner name.
     pub planner: String,
+    /// The planner's parameters as recorded (runs are grouped on them).
+    pub params: BTreeMap<String, serde_json::Value>,
     /// Problem name.
     pub problem: String,
     /// Seed of the run.
     pub seed: u64,
+    /// How the log's times were stamped (modeling times need `wall`).
+    pub clock: planscope_schemas::Clock,
     /// The log ended without its footer or `/run/end`.
     pub truncated: bool,
     /// Nodes.
@@ -179,6 +205,8 @@ pub struct Summary {
     pub visibility: VisibilityTotal,
     /// Transitions for t_hg, t_md, t_lw.
     pub stages: Vec<Crossing>,
+    /// Goal region reached (null: the problem has none, or is not embedded).
+    pub goal_region: Option<GoalRegionSummary>,
     /// Node count at which each witness query was first solved (null: never).
     pub queries_first_solved: BTreeMap<String, Option<u64>>,
     /// Local-planner calls made offline for node classes (p > 0), and their collision checks.
@@ -230,6 +258,7 @@ impl Report {
         (diameter_computations, diameter_lower_bounds): (u64, u64),
         wall: bool,
         regions: Option<Regions>,
+        goal_region: Option<GoalRegionSummary>,
     ) -> Result<Report> {
         let last = bins.last().cloned().unwrap_or_default();
         let n = last.nodes;
@@ -289,8 +318,10 @@ impl Report {
             config,
             analyzer_version: env!("CARGO_PKG_VERSION").into(),
             planner: r.start.planner.name.clone(),
+            params: r.start.planner.params.clone(),
             problem: r.start.problem.name.clone(),
             seed: r.start.seed,
+            clock: r.start.clock,
             truncated: r.truncated,
             nodes: n,
             edges: last.edges_added,
@@ -301,6 +332,7 @@ impl Report {
             classes,
             visibility,
             stages,
+            goal_region,
             queries_first_solved,
             offline_tests,
             diameter_computations,

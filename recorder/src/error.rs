@@ -24,6 +24,9 @@ pub enum Error {
     /// A planner name, parameter or value is not accepted.
     #[error("{0}")]
     Planner(String),
+    /// A sweep manifest has errors; all of them are listed.
+    #[error("{}: {} error{}:\n  {}", .0.display(), .1.len(), if .1.len() == 1 { "" } else { "s" }, .1.join("\n  "))]
+    Manifest(PathBuf, Vec<String>),
     /// Writing the MCAP log failed.
     #[error("writing {path}: {message}")]
     Log {

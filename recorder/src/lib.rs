@@ -18,3 +18,4 @@ pub use problem::Problem;
 pub mod nn;
 pub mod planners;
 pub mod session;
+pub mod sweep;

@@ -30,6 +30,12 @@ pub struct Args {
     /// Summary format on stdout.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
+    /// Also draw the figures (node types, diameters, Delta, components, visibility regions,
+    /// coverage, V_g histogram, roadmap projection) into OUT/plots.
+    #[arg(long)]
+    pub plots: bool,
+    #[command(flatten)]
+    pub plot: super::plot_args::PlotArgs,
     /// Print each analysis' time and the process' peak memory (Linux) on stderr.
     #[arg(long)]
     pub stats: bool,
@@ -72,6 +78,9 @@ fn bar(log: &std::path::Path) -> Bar {
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
+    if a.plots && a.out.is_none() {
+        anyhow::bail!("--plots needs --out DIR for the figures");
+    }
     let cfg = Config::load(a.config.as_deref(), &a.set)?;
     let many = a.logs.len() > 1;
     let mut failed = 0;
@@ -117,6 +126,10 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                 out.clone()
             };
             report.write(&dir)?;
+            if a.plots {
+                let n = planscope_analyzer::plots::report(&dir.join("plots"), &report, log, &a.plot.options())?;
+                eprintln!("wrote {n} plots to {}", dir.join("plots").display());
+            }
             eprintln!("wrote {}", dir.display());
         }
     }

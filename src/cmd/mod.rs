@@ -3,10 +3,13 @@
 mod analyze;
 mod bench;
 mod check;
+mod compare;
+mod plot_args;
 mod demo;
 mod info;
 mod list;
 mod record;
+mod sweep;
 
 use clap::{Parser, Subcommand};
 
@@ -24,6 +27,10 @@ enum Command {
     Record(record::Args),
     /// Replay logs and compute metrics.
     Analyze(analyze::Args),
+    /// Record every run of a sweep manifest (problems x planners x seeds), in parallel.
+    Sweep(sweep::Args),
+    /// Analyze many logs (or sweep folders) and compare them per problem, planner and parameters.
+    Compare(compare::Args),
     /// Show what a log holds: planner, problem, seed, counts per topic, attachments.
     Info(info::Args),
     /// Record a bundled problem with a default planner, analyze it, and say where the outputs are.
@@ -43,6 +50,8 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Record(a) => record::run(a),
         Command::Analyze(a) => analyze::run(a),
+        Command::Sweep(a) => sweep::run(a),
+        Command::Compare(a) => compare::run(a),
         Command::Info(a) => info::run(a),
         Command::Demo(a) => demo::run(a),
         Command::Bench(a) => bench::run(a),

@@ -1,0 +1,342 @@
+//! `planscope sweep`: every run of a manifest, in parallel, resumable, shardable for Slurm.
+
+use anyhow::{bail, Context};
+use indicatif::{ProgressBar, ProgressStyle};
+use planscope_recorder::planners::{self, params::parse_assignment, Params, RunConfig};
+use planscope_recorder::{session, Problem};
+use std::collections::BTreeMap;
+use planscope_recorder::sweep::{parse_shard, Manifest, SweepRun};
+use planscope_schemas::{Clock, StopReason};
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// Sweep manifest (TOML; see samples/sweeps/).
+    pub manifest: PathBuf,
+    /// Folder for the logs and manifest.json.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Runs at a time (default: the number of cores).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Run only shard I of N (0-based), e.g. `--shard 3/16`; with no value, read
+    /// SLURM_ARRAY_TASK_ID and SLURM_ARRAY_TASK_COUNT.
+    #[arg(long, value_name = "I/N", num_args = 0..=1, default_missing_value = "slurm")]
+    pub shard: Option<String>,
+    /// Write Slurm scripts into OUT/slurm (an array job for the runs, then an `afterok` job that
+    /// runs `planscope compare`) instead of running anything.
+    #[arg(long)]
+    pub emit_slurm: bool,
+    /// Array tasks of the Slurm job (default: one per run, at most 100).
+    #[arg(long, value_name = "N")]
+    pub slurm_tasks: Option<usize>,
+    /// Cores per array task (each runs that many runs at a time).
+    #[arg(long, value_name = "N", default_value_t = 1)]
+    pub slurm_cpus: usize,
+    /// Time limit per array task.
+    #[arg(long, value_name = "HH:MM:SS", default_value = "04:00:00")]
+    pub slurm_time: String,
+    /// Extra `#SBATCH` line for both jobs, e.g. `--partition=short` (repeatable).
+    #[arg(long, value_name = "OPTION")]
+    pub sbatch: Vec<String>,
+    /// List the runs (with shard and state) and exit.
+    #[arg(long)]
+    pub dry_run: bool,
+}
+
+/// The MCAP magic that ends every finished log.
+const MAGIC: &[u8] = b"\x89MCAP0\r\n";
+
+/// A log is complete when it was renamed from its `.part` file, which happens only after its
+/// writer finished; the trailing magic guards against a copy cut short.
+fn complete(path: &Path) -> bool {
+    use std::io::{Read, Seek, SeekFrom};
+    let Ok(mut f) = std::fs::File::open(path) else {
+        return false;
+    };
+    let mut tail = [0u8; 8];
+    f.seek(SeekFrom::End(-8)).is_ok() && f.read_exact(&mut tail).is_ok() && tail == MAGIC
+}
+
+fn shard_of(arg: Option<&str>) -> anyhow::Result<(usize, usize)> {
+    match arg {
+        None => Ok((0, 1)),
+        Some("slurm") => {
+            let var = |k: &str| -> anyhow::Result<usize> {
+                let v = std::env::var(k)
+                    .with_context(|| format!("--shard without I/N reads {k}, which is not set"))?;
+                v.trim()
+                    .parse()
+                    .with_context(|| format!("{k}={v}: not a whole number"))
+            };
+            let id = var("SLURM_ARRAY_TASK_ID")?;
+            let count = var("SLURM_ARRAY_TASK_COUNT")?;
+            // Arrays may start at 1 (`--array=1-N`): count from the array's first index.
+            let min = std::env::var("SLURM_ARRAY_TASK_MIN")
+                .ok()
+                .and_then(|v| v.trim().parse().ok())
+                .unwrap_or(0);
+            Ok(parse_shard(&format!("{}/{count}", id.saturating_sub(min)))?)
+        }
+        Some(s) => Ok(parse_shard(s)?),
+    }
+}
+
+/// Writes `text` to `path` through a temporary file, so readers never see half a file.
+fn write_atomic(path: &Path, text: &str) -> anyhow::Result<()> {
+    let tmp = path.with_extension(format!("tmp{}", std::process::id()));
+    std::fs::write(&tmp, text).with_context(|| format!("writing {}", tmp.display()))?;
+    std::fs::rename(&tmp, path).with_context(|| format!("writing {}", path.display()))
+}
+
+pub fn run(a: Args) -> anyhow::Result<()> {
+    let m = Manifest::load(&a.manifest)?;
+    std::fs::create_dir_all(&a.out)
+        .with_context(|| format!("creating output folder {}", a.out.display()))?;
+    if a.emit_slurm {
+        return emit_slurm(&a, &m);
+    }
+    let (shard, shards) = shard_of(a.shard.as_deref())?;
+    write_atomic(&a.out.join("manifest.json"), &m.to_json(&a.out))?;
+    let mine: Vec<&SweepRun> = m.shard(shard, shards).collect();
+    let (done, todo): (Vec<&SweepRun>, Vec<&SweepRun>) = mine
+        .iter()
+        .partition(|r| complete(&a.out.join(r.log_name())));
+    if a.dry_run {
+        for r in &mine {
+            let state = if done.contains(r) { "done" } else { "to run" };
+            println!("{:>5} {} seed {} ({state})", r.index, r.id, r.seed);
+        }
+        return Ok(());
+    }
+    let jobs = a
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .max(1);
+    eprintln!(
+        "sweep {}: {} runs{}, {} already complete, {} to run, {} at a time",
+        m.name,
+        mine.len(),
+        if shards > 1 {
+            format!(" in shard {shard}/{shards} (of {})", m.runs.len())
+        } else {
+            String::new()
+        },
+        done.len(),
+        todo.len(),
+        jobs
+    );
+    let interrupt = Arc::new(AtomicBool::new(false));
+    {
+        let flag = interrupt.clone();
+        let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
+    }
+    let bar = if std::io::stderr().is_terminal() {
+        let b = ProgressBar::new(todo.len() as u64);
+        if let Ok(s) = ProgressStyle::with_template("{pos}/{len} runs [{wide_bar}] {elapsed} (eta {eta}) {msg}") {
+            b.set_style(s);
+        }
+        b
+    } else {
+        ProgressBar::hidden()
+    };
+    // A problem's checker counts its queries in a Cell: each worker gets its own copy.
+    let todo: Vec<SweepRun> = todo.into_iter().cloned().collect();
+    let next = AtomicUsize::new(0);
+    let finished = AtomicUsize::new(0);
+    let failures = Mutex::new(Vec::new());
+    std::thread::scope(|s| {
+        for _ in 0..jobs.min(todo.len()) {
+            let problems = m.problems.clone();
+            let (todo, next, finished, failures, interrupt, bar, out) =
+                (&todo, &next, &finished, &failures, &interrupt, &bar, &a.out);
+            s.spawn(move || loop {
+                if interrupt.load(Ordering::Relaxed) {
+                    break;
+                }
+                let i = next.fetch_add(1, Ordering::Relaxed);
+                let Some(run) = todo.get(i) else { break };
+                let started = Instant::now();
+                let outcome = one_run(&problems, run, out, interrupt);
+                let k = finished.fetch_add(1, Ordering::Relaxed) + 1;
+                let line = match &outcome {
+                    Ok(nodes) => format!(
+                        "[{k}/{}] {}: {nodes} nodes, {:.1} s",
+                        todo.len(),
+                        run.id,
+                        started.elapsed().as_secs_f64()
+                    ),
+                    Err(e) => format!("[{k}/{}] {}: failed: {e:#}", todo.len(), run.id),
+                };
+                if bar.is_hidden() {
+                    eprintln!("{line}");
+                } else {
+                    bar.println(line);
+                    bar.inc(1);
+                }
+                if let Err(e) = outcome {
+                    if let Ok(mut f) = failures.lock() {
+                        f.push(format!("{}: {e:#}", run.id));
+                    }
+                }
+            });
+        }
+    });
+    bar.finish_and_clear();
+    let failures = failures.into_inner().unwrap_or_default();
+    if interrupt.load(Ordering::Relaxed) {
+        bail!(
+            "interrupted: {} of {} runs finished; run the same command again to resume",
+            finished.load(Ordering::Relaxed),
+            todo.len()
+        );
+    }
+    if !failures.is_empty() {
+        bail!(
+            "{} of {} runs failed:\n  {}",
+            failures.len(),
+            todo.len(),
+            failures.join("\n  ")
+        );
+    }
+    eprintln!(
+        "sweep {}: wrote {} logs and manifest.json to {}",
+        m.name,
+        todo.len(),
+        a.out.display()
+    );
+    Ok(())
+}
+
+/// Records one run to `<id>.mcap.part`, renamed to `<id>.mcap` once the log is finished; an
+/// interrupted run keeps its `.part` file, which the next invocation overwrites.
+fn one_run(
+    problems: &BTreeMap<String, (String, Problem)>,
+    run: &SweepRun,
+    out: &Path,
+    interrupt: &Arc<AtomicBool>,
+) -> anyhow::Result<u64> {
+    let (_, problem) = problems
+        .get(&run.problem)
+        .with_context(|| format!("problem {} was not loaded", run.problem))?;
+    let info = planners::planner(&run.planner)?;
+    let set = run
+        .set
+        .iter()
+        .map(|s| parse_assignment(s))
+        .collect::<Result<Vec<_>, _>>()?;
+    let params = Params::resolve(info.name, info.params, problem, &set)?;
+    let clock = if run.logical_clock {
+        Clock::Logical
+    } else {
+        Clock::Wall
+    };
+    let cfg = RunConfig {
+        seed: run.seed,
+        max_nodes: run.stop.nodes,
+        max_iterations: run.stop.iterations,
+        max_time: run.stop.time.map(Duration::from_secs_f64),
+        stop_when_solved: run.stop.until_solved,
+        query_every: run.query_every,
+        interrupt: Some(interrupt.clone()),
+        timing: clock == Clock::Wall,
+        progress: None,
+    };
+    let fin = out.join(run.log_name());
+    let part = out.join(format!("{}.part", run.log_name()));
+    let (end, _) = session::record(problem, info, &params, &cfg, clock, Some(&part))?;
+    if end.stop_reason == StopReason::Interrupted {
+        bail!("interrupted; {} kept", part.display());
+    }
+    std::fs::rename(&part, &fin).with_context(|| format!("renaming {} to {}", part.display(), fin.display()))?;
+    Ok(end.counts.nodes)
+}
+
+/// Shell-quotes `s` for the scripts.
+fn quote(s: &str) -> String {
+    format!("'{}'", s.replace('\'', r"'\''"))
+}
+
+fn emit_slurm(a: &Args, m: &Manifest) -> anyhow::Result<()> {
+    let abs = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf());
+    let exe = std::env::current_exe().unwrap_or_else(|_| PathBuf::from("planscope"));
+    let manifest = abs(&a.manifest);
+    let out = abs(&a.out);
+    let tasks = a
+        .slurm_tasks
+        .unwrap_or(m.runs.len().min(100))
+        .clamp(1, m.runs.len().max(1));
+    let dir = a.out.join("slurm");
+    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+    let extra: String = a.sbatch.iter().map(|o| format!("#SBATCH {o}\n")).collect();
+    let runs = format!(
+        "#!/bin/bash\n\
+         # Runs of sweep '{name}' ({n} runs in {tasks} array tasks); written by planscope sweep --emit-slurm.\n\
+         #SBATCH --job-name={name}-runs\n\
+         #SBATCH --array=0-{last}\n\
+         #SBATCH --cpus-per-task={cpus}\n\
+         #SBATCH --time={time}\n\
+         #SBATCH --output={logs}/runs-%A_%a.out\n\
+         {extra}\
+         set -euo pipefail\n\
+         # --shard with no value reads SLURM_ARRAY_TASK_ID / SLURM_ARRAY_TASK_COUNT.\n\
+         exec {exe} sweep {manifest} --out {out} --shard --jobs \"${{SLURM_CPUS_PER_TASK:-1}}\"\n",
+        name = m.name,
+        n = m.runs.len(),
+        last = tasks - 1,
+        cpus = a.slurm_cpus.max(1),
+        time = a.slurm_time,
+        logs = quote(&abs(&dir).display().to_string()),
+        exe = quote(&exe.display().to_string()),
+        manifest = quote(&manifest.display().to_string()),
+        out = quote(&out.display().to_string()),
+    );
+    let compare = format!(
+        "#!/bin/bash\n\
+         # Comparison of sweep '{name}', after every array task succeeded.\n\
+         #SBATCH --job-name={name}-compare\n\
+         #SBATCH --cpus-per-task={cpus}\n\
+         #SBATCH --time={time}\n\
+         #SBATCH --output={logs}/compare-%j.out\n\
+         {extra}\
+         set -euo pipefail\n\
+         exec {exe} compare {out} --out {cmp} --plots --jobs \"${{SLURM_CPUS_PER_TASK:-1}}\"\n",
+        name = m.name,
+        cpus = a.slurm_cpus.max(1),
+        time = a.slurm_time,
+        logs = quote(&abs(&dir).display().to_string()),
+        exe = quote(&exe.display().to_string()),
+        out = quote(&out.display().to_string()),
+        cmp = quote(&out.join("compare").display().to_string()),
+    );
+    let submit = format!(
+        "#!/bin/bash\n\
+         # Submits the runs as an array job, then the comparison once all of them succeeded.\n\
+         set -euo pipefail\n\
+         cd {dir}\n\
+         runs=$(sbatch --parsable runs.sbatch)\n\
+         sbatch --dependency=afterok:\"${{runs%%;*}}\" compare.sbatch\n",
+        dir = quote(&abs(&dir).display().to_string()),
+    );
+    for (name, text) in [("runs.sbatch", runs), ("compare.sbatch", compare), ("submit.sh", submit)] {
+        let p = dir.join(name);
+        std::fs::write(&p, text).with_context(|| format!("writing {}", p.display()))?;
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            let _ = std::fs::set_permissions(&p, std::fs::Permissions::from_mode(0o755));
+        }
+    }
+    write_atomic(&a.out.join("manifest.json"), &m.to_json(&out))?;
+    eprintln!(
+        "wrote {0}/runs.sbatch ({1} runs in {tasks} array tasks), {0}/compare.sbatch and {0}/submit.sh; \
+         submit with: bash {0}/submit.sh",
+        dir.display(),
+        m.runs.len()
+    );
+    Ok(())
+}

@@ -162,11 +162,9 @@ pub fn analyze_with(path: &Path, config: &Config, progress: &mut dyn Progress) -
         // The goal region (samples to reach it) is read from the problem when it loads.
         embedded_problem(&r, "the goal region").ok()
     };
-    let goal = problem.as_ref().and_then(|p| {
-        p.goal_region
-            .as_ref()
-            .map(|g| (g.center.clone(), g.radius))
-    });
+    let goal = problem
+        .as_ref()
+        .and_then(|p| p.goal_region.as_ref().map(|g| (g.center.clone(), g.radius)));
     let regions = config.regions.enabled.then(|| {
         Regions::new(
             &config.regions,
@@ -307,7 +305,9 @@ pub fn analyze_with(path: &Path, config: &Config, progress: &mut dyn Progress) -
                     // Trees other than the start tree (RRT-Connect's goal tree) start in the
                     // goal region: only the start tree, or a roadmap, reaching it counts.
                     let from_start = node.tree.is_none_or(|t| t == 0);
-                    if let (None, Some((center, radius)), true) = (st.goal_reached, &goal, from_start) {
+                    if let (None, Some((center, radius)), true) =
+                        (st.goal_reached, &goal, from_start)
+                    {
                         let d2: f64 = center
                             .iter()
                             .zip(&node.config)
@@ -439,13 +439,13 @@ pub fn analyze_with(path: &Path, config: &Config, progress: &mut dyn Progress) -
         goal.map(|(center, radius)| crate::report::GoalRegionSummary {
             center,
             radius,
-            reached: st.goal_reached.map(|(samples, nodes, log_time)| {
-                crate::report::GoalReached {
+            reached: st
+                .goal_reached
+                .map(|(samples, nodes, log_time)| crate::report::GoalReached {
                     samples,
                     nodes,
                     log_time,
-                }
-            }),
+                }),
         }),
     )
 }

@@ -6,11 +6,14 @@
 //! name = "windows"
 //! seeds = 4                 # runs per (problem, planner, parameters)
 //! seed = 1                  # base the run seeds are derived from
+//! query_every = 20          # witness queries every this many nodes
+//! logical_clock = false     # true: byte-identical reruns, no modeling times
 //! [stop]
 //! nodes = 1000
 //! [[group]]
 //! problems = ["rigid-windows"]
 //! planners = ["basic-prm", { name = "obprm", label = "d2", set = { d = 2.0 } }]
+//! # seeds, stop and query_every may be set per group too
 //! ```
 
 use crate::error::{Error, Result};
@@ -38,7 +41,10 @@ pub struct Stop {
 
 impl Stop {
     fn is_empty(&self) -> bool {
-        self.nodes.is_none() && self.iterations.is_none() && self.time.is_none() && !self.until_solved
+        self.nodes.is_none()
+            && self.iterations.is_none()
+            && self.time.is_none()
+            && !self.until_solved
     }
 }
 
@@ -66,6 +72,7 @@ struct GroupSpec {
     planners: Vec<PlannerEntry>,
     seeds: Option<u32>,
     stop: Option<Stop>,
+    query_every: Option<u64>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -198,7 +205,11 @@ impl Manifest {
             if seeds == 0 {
                 errors.push(format!("{at}: seeds = 0: no runs"));
             }
-            let stop = g.stop.clone().or_else(|| spec.stop.clone()).unwrap_or_default();
+            let stop = g
+                .stop
+                .clone()
+                .or_else(|| spec.stop.clone())
+                .unwrap_or_default();
             if stop.is_empty() {
                 errors.push(format!(
                     "{at}: no stop rule (give [stop] nodes, iterations, time or until_solved)"
@@ -214,8 +225,7 @@ impl Manifest {
             }
             for pname in &g.problems {
                 if !problems.contains_key(pname) {
-                    let shown = if crate::problem::bundled_names().contains(&pname.as_str())
-                    {
+                    let shown = if crate::problem::bundled_names().contains(&pname.as_str()) {
                         pname.clone()
                     } else {
                         dir.join(pname).display().to_string()
@@ -285,7 +295,7 @@ impl Manifest {
                             set: set.iter().map(|(k, v)| format!("{k}={v}")).collect(),
                             seed_index: s,
                             stop: stop.clone(),
-                            query_every: spec.query_every.unwrap_or(20).max(1),
+                            query_every: g.query_every.or(spec.query_every).unwrap_or(20).max(1),
                             logical_clock: spec.logical_clock,
                         });
                     }
@@ -311,7 +321,9 @@ impl Manifest {
 
     /// The problem of `run`, and its path as a command line names it.
     pub fn problem(&self, run: &SweepRun) -> Option<(&str, &Problem)> {
-        self.problems.get(&run.problem).map(|(s, p)| (s.as_str(), p))
+        self.problems
+            .get(&run.problem)
+            .map(|(s, p)| (s.as_str(), p))
     }
 
     /// `manifest.json`: every run with its seed and the command that repeats it. It holds
@@ -468,8 +480,12 @@ mod tests {
 
     #[test]
     fn rejects_missing_stop_unknown_keys_and_bad_shards() {
-        let (_d, p) = write("name = \"t\"\n[[group]]\nproblems = [\"planar-point\"]\nplanners = [\"est\"]\n");
-        assert!(Manifest::load(&p).unwrap_err().to_string().contains("no stop rule"));
+        let (_d, p) =
+            write("name = \"t\"\n[[group]]\nproblems = [\"planar-point\"]\nplanners = [\"est\"]\n");
+        assert!(Manifest::load(&p)
+            .unwrap_err()
+            .to_string()
+            .contains("no stop rule"));
         let (_d, p) = write("name = \"t\"\nsede = 3\n[[group]]\nproblems = []\nplanners = []\n");
         assert!(Manifest::load(&p).unwrap_err().to_string().contains("sede"));
         assert_eq!(parse_shard("1/4").unwrap(), (1, 4));

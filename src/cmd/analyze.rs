@@ -81,6 +81,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     if a.plots && a.out.is_none() {
         anyhow::bail!("--plots needs --out DIR for the figures");
     }
+    let plot_opts = a.plot.options()?;
     let cfg = Config::load(a.config.as_deref(), &a.set)?;
     let many = a.logs.len() > 1;
     let mut failed = 0;
@@ -127,7 +128,12 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             };
             report.write(&dir)?;
             if a.plots {
-                let n = planscope_analyzer::plots::report(&dir.join("plots"), &report, log, &a.plot.options())?;
+                let n = planscope_analyzer::plots::report(
+                    &dir.join("plots"),
+                    &report,
+                    log,
+                    &plot_opts,
+                )?;
                 eprintln!("wrote {n} plots to {}", dir.join("plots").display());
             }
             eprintln!("wrote {}", dir.display());

@@ -36,10 +36,18 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     if a.plots && a.out.is_none() {
         bail!("--plots needs --out DIR for the figures");
     }
+    let plot_opts = a.plot.options()?;
     let cfg = Config::load(a.config.as_deref(), &a.set)?;
     let logs = compare::collect_logs(&a.inputs)?;
     if logs.is_empty() {
-        bail!("no .mcap logs in {}", a.inputs.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", "));
+        bail!(
+            "no .mcap logs in {}",
+            a.inputs
+                .iter()
+                .map(|p| p.display().to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
     }
     let jobs = a
         .jobs
@@ -47,7 +55,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         .max(1);
     let bar = if std::io::stderr().is_terminal() {
         let b = ProgressBar::new(logs.len() as u64);
-        if let Ok(s) = ProgressStyle::with_template("analyzing {pos}/{len} logs [{wide_bar}] {elapsed} (eta {eta})") {
+        if let Ok(s) = ProgressStyle::with_template(
+            "analyzing {pos}/{len} logs [{wide_bar}] {elapsed} (eta {eta})",
+        ) {
             b.set_style(s);
         }
         b
@@ -72,7 +82,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         compare::write(out, &tables)?;
         if a.plots {
             let dir = out.join("plots");
-            let n = planscope_analyzer::plots::groups(&dir, &tables.groups, &a.plot.options())?;
+            let n = planscope_analyzer::plots::groups(&dir, &tables.groups, &plot_opts)?;
             eprintln!("wrote {n} plots to {}", dir.display());
         }
         eprintln!("wrote {}", out.display());

@@ -4,10 +4,10 @@ mod analyze;
 mod bench;
 mod check;
 mod compare;
-mod plot_args;
 mod demo;
 mod info;
 mod list;
+mod plot_args;
 mod record;
 mod sweep;
 

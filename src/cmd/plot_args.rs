@@ -27,7 +27,7 @@ pub struct PlotArgs {
     #[arg(long)]
     pub log_x: bool,
     /// Two coordinates (0-based indices) for the roadmap projection, e.g. `--dofs 0,1`.
-    #[arg(long, value_name = "I,J", value_delimiter = ',', num_args = 2, default_values_t = [0, 1])]
+    #[arg(long, value_name = "I,J", value_delimiter = ',', default_values_t = [0, 1])]
     pub dofs: Vec<usize>,
     /// What colours the roadmap projection's nodes.
     #[arg(long, value_enum, default_value_t = Colour::Class)]
@@ -35,22 +35,22 @@ pub struct PlotArgs {
 }
 
 impl PlotArgs {
-    pub fn options(&self) -> Options {
-        Options {
+    pub fn options(&self) -> anyhow::Result<Options> {
+        if self.dofs.len() != 2 {
+            anyhow::bail!("--dofs: give two coordinate indices, e.g. --dofs 0,1");
+        }
+        Ok(Options {
             format: match self.plot_format {
                 PlotFormat::Png => Format::Png,
                 PlotFormat::Svg => Format::Svg,
                 PlotFormat::Both => Format::Both,
             },
             log_x: self.log_x,
-            dofs: [
-                self.dofs.first().copied().unwrap_or(0),
-                self.dofs.get(1).copied().unwrap_or(1),
-            ],
+            dofs: [self.dofs[0], self.dofs[1]],
             color_by: match self.color_by {
                 Colour::Class => ColorBy::Class,
                 Colour::Region => ColorBy::Region,
             },
-        }
+        })
     }
 }

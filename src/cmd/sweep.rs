@@ -3,10 +3,10 @@
 use anyhow::{bail, Context};
 use indicatif::{ProgressBar, ProgressStyle};
 use planscope_recorder::planners::{self, params::parse_assignment, Params, RunConfig};
-use planscope_recorder::{session, Problem};
-use std::collections::BTreeMap;
 use planscope_recorder::sweep::{parse_shard, Manifest, SweepRun};
+use planscope_recorder::{session, Problem};
 use planscope_schemas::{Clock, StopReason};
+use std::collections::BTreeMap;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -41,7 +41,7 @@ pub struct Args {
     #[arg(long, value_name = "HH:MM:SS", default_value = "04:00:00")]
     pub slurm_time: String,
     /// Extra `#SBATCH` line for both jobs, e.g. `--partition=short` (repeatable).
-    #[arg(long, value_name = "OPTION")]
+    #[arg(long, value_name = "OPTION", allow_hyphen_values = true)]
     pub sbatch: Vec<String>,
     /// List the runs (with shard and state) and exit.
     #[arg(long)]
@@ -135,63 +135,12 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         let flag = interrupt.clone();
         let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
     }
-    let bar = if std::io::stderr().is_terminal() {
-        let b = ProgressBar::new(todo.len() as u64);
-        if let Ok(s) = ProgressStyle::with_template("{pos}/{len} runs [{wide_bar}] {elapsed} (eta {eta}) {msg}") {
-            b.set_style(s);
-        }
-        b
-    } else {
-        ProgressBar::hidden()
-    };
-    // A problem's checker counts its queries in a Cell: each worker gets its own copy.
     let todo: Vec<SweepRun> = todo.into_iter().cloned().collect();
-    let next = AtomicUsize::new(0);
-    let finished = AtomicUsize::new(0);
-    let failures = Mutex::new(Vec::new());
-    std::thread::scope(|s| {
-        for _ in 0..jobs.min(todo.len()) {
-            let problems = m.problems.clone();
-            let (todo, next, finished, failures, interrupt, bar, out) =
-                (&todo, &next, &finished, &failures, &interrupt, &bar, &a.out);
-            s.spawn(move || loop {
-                if interrupt.load(Ordering::Relaxed) {
-                    break;
-                }
-                let i = next.fetch_add(1, Ordering::Relaxed);
-                let Some(run) = todo.get(i) else { break };
-                let started = Instant::now();
-                let outcome = one_run(&problems, run, out, interrupt);
-                let k = finished.fetch_add(1, Ordering::Relaxed) + 1;
-                let line = match &outcome {
-                    Ok(nodes) => format!(
-                        "[{k}/{}] {}: {nodes} nodes, {:.1} s",
-                        todo.len(),
-                        run.id,
-                        started.elapsed().as_secs_f64()
-                    ),
-                    Err(e) => format!("[{k}/{}] {}: failed: {e:#}", todo.len(), run.id),
-                };
-                if bar.is_hidden() {
-                    eprintln!("{line}");
-                } else {
-                    bar.println(line);
-                    bar.inc(1);
-                }
-                if let Err(e) = outcome {
-                    if let Ok(mut f) = failures.lock() {
-                        f.push(format!("{}: {e:#}", run.id));
-                    }
-                }
-            });
-        }
-    });
-    bar.finish_and_clear();
-    let failures = failures.into_inner().unwrap_or_default();
+    let (finished, failures) = execute(&m, &todo, &a.out, jobs, &interrupt, true);
     if interrupt.load(Ordering::Relaxed) {
         bail!(
             "interrupted: {} of {} runs finished; run the same command again to resume",
-            finished.load(Ordering::Relaxed),
+            finished,
             todo.len()
         );
     }
@@ -210,6 +159,75 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         a.out.display()
     );
     Ok(())
+}
+
+/// Runs `todo` on `jobs` threads until done or interrupted; returns the runs finished and the
+/// failures. `verbose` prints a line per run (and a progress bar on a terminal).
+pub fn execute(
+    m: &Manifest,
+    todo: &[SweepRun],
+    out: &Path,
+    jobs: usize,
+    interrupt: &Arc<AtomicBool>,
+    verbose: bool,
+) -> (usize, Vec<String>) {
+    let bar = if verbose && std::io::stderr().is_terminal() {
+        let b = ProgressBar::new(todo.len() as u64);
+        if let Ok(s) = ProgressStyle::with_template(
+            "{pos}/{len} runs [{wide_bar}] {elapsed} (eta {eta}) {msg}",
+        ) {
+            b.set_style(s);
+        }
+        b
+    } else {
+        ProgressBar::hidden()
+    };
+    // A problem's checker counts its queries in a Cell: each worker gets its own copy.
+    let next = AtomicUsize::new(0);
+    let finished = AtomicUsize::new(0);
+    let failures = Mutex::new(Vec::new());
+    std::thread::scope(|s| {
+        for _ in 0..jobs.min(todo.len()) {
+            let problems = m.problems.clone();
+            let (todo, next, finished, failures, interrupt, bar, out) =
+                (todo, &next, &finished, &failures, interrupt, &bar, out);
+            s.spawn(move || loop {
+                if interrupt.load(Ordering::Relaxed) {
+                    break;
+                }
+                let i = next.fetch_add(1, Ordering::Relaxed);
+                let Some(run) = todo.get(i) else { break };
+                let started = Instant::now();
+                let outcome = one_run(&problems, run, out, interrupt);
+                let k = finished.fetch_add(1, Ordering::Relaxed) + 1;
+                let line = match &outcome {
+                    Ok(nodes) => format!(
+                        "[{k}/{}] {}: {nodes} nodes, {:.1} s",
+                        todo.len(),
+                        run.id,
+                        started.elapsed().as_secs_f64()
+                    ),
+                    Err(e) => format!("[{k}/{}] {}: failed: {e:#}", todo.len(), run.id),
+                };
+                if verbose && bar.is_hidden() {
+                    eprintln!("{line}");
+                } else if verbose {
+                    bar.println(line);
+                    bar.inc(1);
+                }
+                if let Err(e) = outcome {
+                    if let Ok(mut f) = failures.lock() {
+                        f.push(format!("{}: {e:#}", run.id));
+                    }
+                }
+            });
+        }
+    });
+    bar.finish_and_clear();
+    (
+        finished.into_inner(),
+        failures.into_inner().unwrap_or_default(),
+    )
 }
 
 /// Records one run to `<id>.mcap.part`, renamed to `<id>.mcap` once the log is finished; an
@@ -252,7 +270,8 @@ fn one_run(
     if end.stop_reason == StopReason::Interrupted {
         bail!("interrupted; {} kept", part.display());
     }
-    std::fs::rename(&part, &fin).with_context(|| format!("renaming {} to {}", part.display(), fin.display()))?;
+    std::fs::rename(&part, &fin)
+        .with_context(|| format!("renaming {} to {}", part.display(), fin.display()))?;
     Ok(end.counts.nodes)
 }
 
@@ -322,7 +341,11 @@ fn emit_slurm(a: &Args, m: &Manifest) -> anyhow::Result<()> {
          sbatch --dependency=afterok:\"${{runs%%;*}}\" compare.sbatch\n",
         dir = quote(&abs(&dir).display().to_string()),
     );
-    for (name, text) in [("runs.sbatch", runs), ("compare.sbatch", compare), ("submit.sh", submit)] {
+    for (name, text) in [
+        ("runs.sbatch", runs),
+        ("compare.sbatch", compare),
+        ("submit.sh", submit),
+    ] {
         let p = dir.join(name);
         std::fs::write(&p, text).with_context(|| format!("writing {}", p.display()))?;
         #[cfg(unix)]

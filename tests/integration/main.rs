@@ -2,6 +2,7 @@
 
 mod analysis;
 mod bad_input;
+mod experiments;
 mod planners;
 
 use std::path::{Path, PathBuf};

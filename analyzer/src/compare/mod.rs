@@ -291,7 +291,9 @@ pub fn compare(runs: &[Run]) -> Vec<Group> {
         BTreeMap::new();
     for rs in by.values() {
         let s = &rs[0].summary;
-        same.entry((&s.problem, &s.planner)).or_default().push(&s.params);
+        same.entry((&s.problem, &s.planner))
+            .or_default()
+            .push(&s.params);
     }
     by.values()
         .map(|rs| {
@@ -389,7 +391,11 @@ fn decay(rs: &[&Run]) -> Decay {
         max_diameter: stat(&|_, b| b.max_diameter),
         sum_diameter: stat(&|_, b| b.sum_diameter),
         queries_solved_percent: stat(&|r, b| {
-            100.0 * share(b.queries_solved, r.summary.queries_first_solved.len() as u64)
+            100.0
+                * share(
+                    b.queries_solved,
+                    r.summary.queries_first_solved.len() as u64,
+                )
         }),
         classes: [0, 1, 2, 3].map(|k| stat(&|_, b| share(b.classified[k], b.nodes))),
     }

@@ -209,7 +209,10 @@ impl Chart {
                 let mut poly: Vec<(f64, f64)> = band.iter().map(|p| (self.x(p.0), p.2)).collect();
                 poly.extend(band.iter().rev().map(|p| (self.x(p.0), p.1)));
                 chart
-                    .draw_series(std::iter::once(Polygon::new(poly, color.mix(0.18).filled())))
+                    .draw_series(std::iter::once(Polygon::new(
+                        poly,
+                        color.mix(0.18).filled(),
+                    )))
                     .map_err(e)?;
             }
             chart

@@ -143,21 +143,33 @@ pub fn report(dir: &Path, r: &Report, log: &Path, o: &Options) -> Result<usize> 
     n += c.write(&dir.join("node_types"), o.format)?;
 
     let mut c = chart(format!("Diameters: {who}"), "diameter", o);
-    c.lines.push(line("max-diameter", PALETTE[3], b, |x| x.max_diameter));
-    c.lines.push(line("sum-diameter", PALETTE[0], b, |x| x.sum_diameter));
+    c.lines
+        .push(line("max-diameter", PALETTE[3], b, |x| x.max_diameter));
+    c.lines
+        .push(line("sum-diameter", PALETTE[0], b, |x| x.sum_diameter));
     add_query_marks(&mut c, r);
     n += c.write(&dir.join("diameters"), o.format)?;
 
     let mut c = chart(
-        format!("Rate of change of the diameters (k = {}): {who}", s.config.global.window),
+        format!(
+            "Rate of change of the diameters (k = {}): {who}",
+            s.config.global.window
+        ),
         "Delta",
         o,
     );
-    c.lines.push(line("Delta max-diameter", PALETTE[3], b, |x| x.delta_max_diameter));
-    c.lines.push(line("Delta sum-diameter", PALETTE[0], b, |x| x.delta_sum_diameter));
+    c.lines.push(line("Delta max-diameter", PALETTE[3], b, |x| {
+        x.delta_max_diameter
+    }));
+    c.lines.push(line("Delta sum-diameter", PALETTE[0], b, |x| {
+        x.delta_sum_diameter
+    }));
     let names = ["t_hg", "t_md", "t_lw"];
     for (i, cr) in s.stages.iter().enumerate() {
-        c.hlines.push((cr.threshold, format!("{} = {}", names[i.min(2)], cr.threshold)));
+        c.hlines.push((
+            cr.threshold,
+            format!("{} = {}", names[i.min(2)], cr.threshold),
+        ));
         if let Some(nodes) = cr.nodes {
             c.vlines.push((nodes as f64, names[i.min(2)].into()));
         }
@@ -171,11 +183,16 @@ pub fn report(dir: &Path, r: &Report, log: &Path, o: &Options) -> Result<usize> 
     n += c.write(&dir.join("delta"), o.format)?;
 
     let mut c = chart(format!("Connected components: {who}"), "components", o);
-    c.lines.push(line("components", PALETTE[0], b, |x| x.components as f64));
+    c.lines
+        .push(line("components", PALETTE[0], b, |x| x.components as f64));
     add_query_marks(&mut c, r);
     n += c.write(&dir.join("components"), o.format)?;
 
-    let mut c = chart(format!("Visibility regions: {who}"), "share of growth sites", o);
+    let mut c = chart(
+        format!("Visibility regions: {who}"),
+        "share of growth sites",
+        o,
+    );
     c.y_range = Some((0.0, 1.0));
     for k in 0..3 {
         c.lines.push(line(VIS_NAMES[k], VIS_COLORS[k], b, |x| {
@@ -185,7 +202,11 @@ pub fn report(dir: &Path, r: &Report, log: &Path, o: &Options) -> Result<usize> 
     n += c.write(&dir.join("visibility_regions"), o.format)?;
 
     if b.iter().any(|x| x.coverage.is_some()) {
-        let mut c = chart(format!("Coverage rate: {who}"), "coverage regions / growth sites", o);
+        let mut c = chart(
+            format!("Coverage rate: {who}"),
+            "coverage regions / growth sites",
+            o,
+        );
         c.lines.push(line("coverage rate", PALETTE[4], b, |x| {
             x.coverage.map_or(0.0, |(c, s)| share(c, s))
         }));
@@ -205,7 +226,13 @@ pub fn report(dir: &Path, r: &Report, log: &Path, o: &Options) -> Result<usize> 
         }
     }
     c.bars = (0..10)
-        .map(|i| (i as f64 / 10.0 + 0.005, (i + 1) as f64 / 10.0 - 0.005, hist[i] as f64))
+        .map(|i| {
+            (
+                i as f64 / 10.0 + 0.005,
+                (i + 1) as f64 / 10.0 - 0.005,
+                hist[i] as f64,
+            )
+        })
         .collect();
     n += c.write(&dir.join("visibility_histogram"), o.format)?;
 
@@ -277,7 +304,10 @@ fn roadmap(dir: &Path, r: &Report, log: &Path, o: &Options, who: &str) -> Result
                 .iter()
                 .zip(CLASS_COLORS)
                 .map(|(n, col)| (n.to_string(), col))
-                .chain(std::iter::once(("unclassified".to_string(), RGBColor(0, 0, 0))))
+                .chain(std::iter::once((
+                    "unclassified".to_string(),
+                    RGBColor(0, 0, 0),
+                )))
                 .collect();
             for (row, &(x, y)) in r.nodes.iter().zip(&xy) {
                 let k = row
@@ -327,7 +357,10 @@ fn mean_line(g: &Group, k: usize, name: &str, color: RGBColor) -> Line {
     Line {
         name: name.into(),
         color,
-        points: pts.iter().map(|p| (p.nodes as f64, p.stats[k].mean)).collect(),
+        points: pts
+            .iter()
+            .map(|p| (p.nodes as f64, p.stats[k].mean))
+            .collect(),
         band: Some(
             pts.iter()
                 .map(|p| {
@@ -351,40 +384,81 @@ pub fn groups(dir: &Path, groups: &[Group], o: &Options) -> Result<usize> {
         let mut c = chart(format!("Node types: {who}"), "share of nodes", o);
         c.y_range = Some((0.0, 1.0));
         for k in 0..4 {
-            c.lines.push(mean_line(g, k, CLASS_NAMES[k], CLASS_COLORS[k]));
+            c.lines
+                .push(mean_line(g, k, CLASS_NAMES[k], CLASS_COLORS[k]));
         }
         n += c.write(&d.join("node_types"), o.format)?;
 
         let mut c = chart(format!("Diameters: {who}"), "diameter", o);
-        c.lines.push(mean_line(g, column("max_diameter"), "max-diameter", PALETTE[3]));
-        c.lines.push(mean_line(g, column("sum_diameter"), "sum-diameter", PALETTE[0]));
+        c.lines.push(mean_line(
+            g,
+            column("max_diameter"),
+            "max-diameter",
+            PALETTE[3],
+        ));
+        c.lines.push(mean_line(
+            g,
+            column("sum_diameter"),
+            "sum-diameter",
+            PALETTE[0],
+        ));
         n += c.write(&d.join("diameters"), o.format)?;
 
-        let mut c = chart(format!("Rate of change of the diameters: {who}"), "Delta", o);
-        c.lines.push(mean_line(g, column("delta_max_diameter"), "Delta max-diameter", PALETTE[3]));
-        c.lines.push(mean_line(g, column("delta_sum_diameter"), "Delta sum-diameter", PALETTE[0]));
+        let mut c = chart(
+            format!("Rate of change of the diameters: {who}"),
+            "Delta",
+            o,
+        );
+        c.lines.push(mean_line(
+            g,
+            column("delta_max_diameter"),
+            "Delta max-diameter",
+            PALETTE[3],
+        ));
+        c.lines.push(mean_line(
+            g,
+            column("delta_sum_diameter"),
+            "Delta sum-diameter",
+            PALETTE[0],
+        ));
         if g.decay.reached > 0 {
-            c.vlines.push((g.decay.nodes.mean, "learning decay (mean)".into()));
+            c.vlines
+                .push((g.decay.nodes.mean, "learning decay (mean)".into()));
         }
         c.y_range = Some((0.0, 1.0));
         n += c.write(&d.join("delta"), o.format)?;
 
         let mut c = chart(format!("Connected components: {who}"), "components", o);
-        c.lines.push(mean_line(g, column("components"), "components", PALETTE[0]));
+        c.lines
+            .push(mean_line(g, column("components"), "components", PALETTE[0]));
         n += c.write(&d.join("components"), o.format)?;
 
-        let mut c = chart(format!("Visibility regions: {who}"), "share of growth sites", o);
+        let mut c = chart(
+            format!("Visibility regions: {who}"),
+            "share of growth sites",
+            o,
+        );
         c.y_range = Some((0.0, 1.0));
         for (k, name) in ["visibility_low", "visibility_mid", "visibility_high"]
             .iter()
             .enumerate()
         {
-            c.lines.push(mean_line(g, column(name), VIS_NAMES[k], VIS_COLORS[k]));
+            c.lines
+                .push(mean_line(g, column(name), VIS_NAMES[k], VIS_COLORS[k]));
         }
         n += c.write(&d.join("visibility_regions"), o.format)?;
 
-        let mut c = chart(format!("Coverage rate: {who}"), "coverage regions / growth sites", o);
-        c.lines.push(mean_line(g, column("coverage_rate"), "coverage rate", PALETTE[4]));
+        let mut c = chart(
+            format!("Coverage rate: {who}"),
+            "coverage regions / growth sites",
+            o,
+        );
+        c.lines.push(mean_line(
+            g,
+            column("coverage_rate"),
+            "coverage rate",
+            PALETTE[4],
+        ));
         n += c.write(&d.join("coverage"), o.format)?;
     }
     let mut by_problem: BTreeMap<&str, Vec<&Group>> = BTreeMap::new();
@@ -393,12 +467,21 @@ pub fn groups(dir: &Path, groups: &[Group], o: &Options) -> Result<usize> {
     }
     for (problem, gs) in by_problem {
         for (col, title, y) in [
-            ("coverage_rate", "Coverage rate", "coverage regions / growth sites"),
+            (
+                "coverage_rate",
+                "Coverage rate",
+                "coverage regions / growth sites",
+            ),
             ("max_diameter", "Max-diameter", "max-diameter"),
         ] {
             let mut c = chart(format!("{title} on {problem} (mean and std)"), y, o);
             for (i, g) in gs.iter().enumerate() {
-                c.lines.push(mean_line(g, column(col), &g.name, PALETTE[i % PALETTE.len()]));
+                c.lines.push(mean_line(
+                    g,
+                    column(col),
+                    &g.name,
+                    PALETTE[i % PALETTE.len()],
+                ));
             }
             n += c.write(&dir.join(format!("{}_{col}", slug(problem))), o.format)?;
         }

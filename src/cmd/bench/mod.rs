@@ -4,6 +4,7 @@
 mod analyze;
 mod collision;
 mod record;
+mod sweep;
 
 use planscope_recorder::planners::{self, Params, PlannerInfo, RunConfig};
 use planscope_recorder::Problem;
@@ -40,6 +41,8 @@ enum What {
     Record(record::Args),
     /// Analysis cost against recording, events per second against a bare read, p costs, big logs.
     Analyze(analyze::Args),
+    /// Sweep throughput with --jobs 2 against --jobs 1, and compare over many logs.
+    Sweep(sweep::Args),
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
@@ -47,6 +50,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         What::Collision(a) => collision::run(a),
         What::Record(a) => record::run(a),
         What::Analyze(a) => analyze::run(a),
+        What::Sweep(a) => sweep::run(a),
     }
 }
 

@@ -1,0 +1,46 @@
+#!/usr/bin/env python3
+"""Table III of the seed: the node count at which the roadmap first gets an edge through each
+window of rigid-windows, read straight from a planscope log with the Python `mcap` reader.
+
+The wall is the plane z = 0 (one cube thick); an added edge whose endpoints lie on opposite
+sides of it crosses at the x where its straight line meets z = 0, and that x names the window.
+
+Usage: python3 samples/experiments/windows.py LOG.mcap   (pip install mcap)
+"""
+import json
+import sys
+
+from mcap.reader import make_reader
+
+# Window openings along x (from problems/rigid-windows.toml: wall boxes at x = -10, -5, -1.5,
+# 1.625, 5.5 with half-widths 1, 0.5, 0.5, 0.875, 1.5).
+WINDOWS = [("3.50", -9.0, -5.5), ("2.50", -4.5, -2.0), ("1.75", -1.0, 0.75), ("1.50", 2.5, 4.0)]
+
+
+def main(path):
+    nodes = []
+    first = {}
+    with open(path, "rb") as f:
+        for _, channel, message in make_reader(f).iter_messages(log_time_order=False):
+            if channel.topic == "/nodes":
+                nodes.append(json.loads(message.data)["config"])
+            elif channel.topic == "/edges":
+                e = json.loads(message.data)
+                if not e.get("added"):
+                    continue
+                a, b = nodes[e["from"]], nodes[e["to"]]
+                if (a[2] < 0) == (b[2] < 0):
+                    continue
+                t = a[2] / (a[2] - b[2])
+                x = a[0] + t * (b[0] - a[0])
+                for name, lo, hi in WINDOWS:
+                    if lo <= x <= hi and name not in first:
+                        first[name] = len(nodes)
+    print("window width | nodes to model passage")
+    print("---|---")
+    for name, _, _ in WINDOWS[::-1]:
+        print(f"{name} | {first.get(name, 'never')}")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1])

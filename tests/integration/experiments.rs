@@ -1,0 +1,365 @@
+//! Sweeps, comparisons and plots.
+
+use super::{bin, fails, ok, run};
+use std::path::Path;
+
+const MANIFEST: &str = r#"
+name = "t"
+seeds = 2
+logical_clock = true
+[stop]
+nodes = 40
+[[group]]
+problems = ["planar-point"]
+planners = ["basic-prm", { name = "rrt-expand", label = "big", set = { q = 0.2 } }]
+"#;
+
+fn manifest(dir: &Path, text: &str) -> String {
+    let p = dir.join("sweep.toml");
+    std::fs::write(&p, text).unwrap();
+    p.to_str().unwrap().to_string()
+}
+
+fn stderr_of(args: &[&str]) -> String {
+    let o = run(args);
+    assert!(
+        o.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn json(path: &Path) -> serde_json::Value {
+    serde_json::from_slice(&std::fs::read(path).unwrap()).unwrap()
+}
+
+#[test]
+fn sweep_runs_resumes_shards_and_each_run_repeats_alone() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = manifest(dir.path(), MANIFEST);
+    let out = dir.path().join("out");
+    let o = out.to_str().unwrap();
+    let err = stderr_of(&["sweep", &m, "--out", o, "--jobs", "2"]);
+    assert!(
+        err.contains("4 runs, 0 already complete, 4 to run"),
+        "{err}"
+    );
+    let man = json(&out.join("manifest.json"));
+    let runs = man["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 4);
+    for r in runs {
+        assert!(out.join(r["log"].as_str().unwrap()).exists(), "{r}");
+    }
+    assert_eq!(runs[2]["id"], "planar-point__rrt-expand-big__s00");
+    assert_eq!(runs[2]["set"][0], "q=0.2");
+
+    // Resume: complete logs are skipped; a missing one (with a stale .part) is redone, the same.
+    let err = stderr_of(&["sweep", &m, "--out", o]);
+    assert!(err.contains("4 already complete, 0 to run"), "{err}");
+    let victim = out.join(runs[3]["log"].as_str().unwrap());
+    let before = std::fs::read(&victim).unwrap();
+    std::fs::remove_file(&victim).unwrap();
+    std::fs::write(
+        out.join(format!("{}.part", runs[3]["log"].as_str().unwrap())),
+        b"junk",
+    )
+    .unwrap();
+    let err = stderr_of(&["sweep", &m, "--out", o]);
+    assert!(err.contains("3 already complete, 1 to run"), "{err}");
+    assert_eq!(
+        std::fs::read(&victim).unwrap(),
+        before,
+        "a rerun gives the same log"
+    );
+
+    // The command in manifest.json repeats a run alone, byte for byte.
+    let cmd = runs[1]["command"]
+        .as_str()
+        .unwrap()
+        .replace(o, dir.path().to_str().unwrap());
+    let args: Vec<&str> = cmd.split_whitespace().skip(1).collect();
+    ok(&args);
+    let alone = dir.path().join(runs[1]["log"].as_str().unwrap());
+    assert_eq!(
+        std::fs::read(alone).unwrap(),
+        std::fs::read(out.join(runs[1]["log"].as_str().unwrap())).unwrap()
+    );
+
+    // Shards: every second run, from the flag or from Slurm's variables.
+    let listed = ok(&["sweep", &m, "--out", o, "--shard", "1/2", "--dry-run"]);
+    let idx: Vec<&str> = listed
+        .lines()
+        .map(|l| l.split_whitespace().next().unwrap())
+        .collect();
+    assert_eq!(idx, ["1", "3"], "{listed}");
+    let out2 = bin()
+        .args(["sweep", &m, "--out", o, "--shard", "--dry-run"])
+        .env("SLURM_ARRAY_TASK_ID", "0")
+        .env("SLURM_ARRAY_TASK_COUNT", "3")
+        .output()
+        .unwrap();
+    let listed = String::from_utf8_lossy(&out2.stdout);
+    let idx: Vec<&str> = listed
+        .lines()
+        .map(|l| l.split_whitespace().next().unwrap())
+        .collect();
+    assert_eq!(idx, ["0", "3"], "{listed}");
+    fails(
+        &["sweep", &m, "--out", o, "--shard", "2/2"],
+        &["--shard '2/2'"],
+    );
+    let o3 = bin()
+        .args(["sweep", &m, "--out", o, "--shard"])
+        .env_remove("SLURM_ARRAY_TASK_ID")
+        .output()
+        .unwrap();
+    assert!(!o3.status.success());
+    assert!(String::from_utf8_lossy(&o3.stderr).contains("SLURM_ARRAY_TASK_ID"));
+}
+
+#[test]
+fn bad_manifests_list_every_error_and_run_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = manifest(
+        dir.path(),
+        "name = \"t\"\n[stop]\nnodes = 10\n[[group]]\nproblems = [\"planar-point\", \"atlantis\"]\n\
+         planners = [\"basic-prm\", \"warp-drive\", { name = \"est\", set = { k = 0 } }, { name = \"rrt-expand\", set = { speed = 2 } }]\n",
+    );
+    let out = dir.path().join("out");
+    let err = fails(
+        &["sweep", &m, "--out", out.to_str().unwrap()],
+        &[
+            "sweep.toml",
+            "4 errors",
+            "atlantis",
+            "unknown planner 'warp-drive'",
+            "k=0 is out of range",
+            "no parameter 'speed'",
+        ],
+    );
+    assert!(!err.contains("panicked"));
+    assert!(
+        !out.exists() || std::fs::read_dir(&out).unwrap().next().is_none(),
+        "nothing ran"
+    );
+    let m = manifest(dir.path(), "name = \"t\"\n[stop\nnodes = 1\n");
+    fails(
+        &["sweep", &m, "--out", out.to_str().unwrap()],
+        &["sweep.toml", "line 2"],
+    );
+    fails(
+        &[
+            "sweep",
+            "/nonexistent/s.toml",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        &["s.toml"],
+    );
+}
+
+#[test]
+fn emit_slurm_writes_an_array_job_and_an_afterok_comparison() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = manifest(dir.path(), MANIFEST);
+    let out = dir.path().join("out");
+    let o = out.to_str().unwrap();
+    stderr_of(&[
+        "sweep",
+        &m,
+        "--out",
+        o,
+        "--emit-slurm",
+        "--slurm-tasks",
+        "3",
+        "--sbatch",
+        "--partition=short",
+    ]);
+    let runs = std::fs::read_to_string(out.join("slurm/runs.sbatch")).unwrap();
+    assert!(runs.contains("#SBATCH --array=0-2"), "{runs}");
+    assert!(runs.contains("--shard --jobs"), "{runs}");
+    assert!(runs.contains("#SBATCH --partition=short"), "{runs}");
+    let cmp = std::fs::read_to_string(out.join("slurm/compare.sbatch")).unwrap();
+    assert!(
+        cmp.contains(" compare ") && cmp.contains("--plots"),
+        "{cmp}"
+    );
+    let submit = std::fs::read_to_string(out.join("slurm/submit.sh")).unwrap();
+    assert!(submit.contains("--dependency=afterok:"), "{submit}");
+    assert!(
+        !out.join("planar-point__basic-prm__s00.mcap").exists(),
+        "nothing ran"
+    );
+}
+
+#[test]
+fn compare_groups_runs_and_reports_bad_logs() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = manifest(dir.path(), &MANIFEST.replace("nodes = 40", "nodes = 300"));
+    let out = dir.path().join("out");
+    let o = out.to_str().unwrap();
+    stderr_of(&["sweep", &m, "--out", o]);
+    // A corrupt log and a cut one sit among the good ones.
+    std::fs::write(out.join("junk.mcap"), b"not a log").unwrap();
+    let good = std::fs::read(out.join("planar-point__basic-prm__s00.mcap")).unwrap();
+    std::fs::write(out.join("zcut.mcap"), &good[..good.len() * 2 / 3]).unwrap();
+    let cmp = dir.path().join("cmp");
+    let o2 = run(&["compare", o, "--out", cmp.to_str().unwrap(), "--jobs", "2"]);
+    assert!(
+        o2.status.success(),
+        "{}",
+        String::from_utf8_lossy(&o2.stderr)
+    );
+    let text = String::from_utf8_lossy(&o2.stdout);
+    assert!(text.contains("4 logs in 2 groups, 2 skipped"), "{text}");
+    assert!(
+        text.contains("planar-point/basic-prm") && text.contains("planar-point/rrt-expand"),
+        "{text}"
+    );
+    let err = String::from_utf8_lossy(&o2.stderr);
+    assert!(
+        err.contains("junk.mcap") && err.contains("zcut.mcap") && err.contains("truncated"),
+        "{err}"
+    );
+
+    // The group's final node-type shares are the means of the runs' own.
+    let c = json(&cmp.join("compare.json"));
+    let g = &c["groups"][0];
+    assert_eq!(g["planner"], "basic-prm");
+    assert_eq!(g["seeds"].as_array().unwrap().len(), 2);
+    let mut shares = Vec::new();
+    for log in g["logs"].as_array().unwrap() {
+        let s: serde_json::Value =
+            serde_json::from_str(&ok(&["analyze", log.as_str().unwrap(), "--format", "json"]))
+                .unwrap();
+        shares.push(
+            s["classes"]["cc-oversample"]["proportion"]
+                .as_f64()
+                .unwrap(),
+        );
+    }
+    let last = g["series"].as_array().unwrap().last().unwrap();
+    assert_eq!(last["nodes"], 300);
+    let mean = (shares[0] + shares[1]) / 2.0;
+    let got = last["stats"][3]["mean"].as_f64().unwrap();
+    assert!((got - mean).abs() < 1e-12, "{got} vs {mean}");
+    let std = last["stats"][3]["std"].as_f64().unwrap();
+    assert!((std - (shares[0] - shares[1]).abs() / 2.0).abs() < 1e-12);
+    for f in [
+        "series.csv",
+        "std_thresholds.csv",
+        "learning_decay.csv",
+        "goal_region.csv",
+    ] {
+        let t = std::fs::read_to_string(cmp.join(f)).unwrap();
+        assert_eq!(
+            t.lines().next().unwrap().split(',').next(),
+            Some("group"),
+            "{f}"
+        );
+        assert!(t.lines().count() >= 3, "{f}: {t}");
+    }
+    // Goal region: PRM samples are at least its nodes; a node count, never before node 1.
+    for g in c["groups"].as_array().unwrap() {
+        let gs = &g["goal"];
+        assert_eq!(gs["runs"], 2, "{g}");
+        if gs["reached"].as_u64().unwrap() > 0 {
+            assert!(
+                gs["samples"]["mean"].as_f64().unwrap() >= gs["nodes"]["mean"].as_f64().unwrap()
+            );
+        }
+    }
+    fails(
+        &["compare", dir.path().join("nothing").to_str().unwrap()],
+        &["nothing"],
+    );
+    let empty = dir.path().join("empty");
+    std::fs::create_dir(&empty).unwrap();
+    fails(&["compare", empty.to_str().unwrap()], &["no .mcap logs"]);
+}
+
+fn check_image(p: &Path) {
+    let b = std::fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+    match p.extension().and_then(|e| e.to_str()) {
+        Some("png") => assert_eq!(&b[..8], b"\x89PNG\r\n\x1a\n", "{}", p.display()),
+        Some("svg") => {
+            let t = String::from_utf8_lossy(&b);
+            assert!(t.contains("<svg") && t.contains("<text"), "{}", p.display());
+        }
+        _ => panic!("{}", p.display()),
+    }
+}
+
+#[test]
+fn plots_for_one_log_and_for_groups() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = super::record(dir.path(), "planar-point", "basic-prm", 100, &[]);
+    let out = dir.path().join("a");
+    let l = log.to_str().unwrap();
+    ok(&[
+        "analyze",
+        l,
+        "--out",
+        out.to_str().unwrap(),
+        "--plots",
+        "--plot-format",
+        "both",
+        "--log-x",
+        "--color-by",
+        "region",
+    ]);
+    for f in [
+        "node_types",
+        "diameters",
+        "delta",
+        "components",
+        "visibility_regions",
+        "coverage",
+        "visibility_histogram",
+        "roadmap",
+    ] {
+        check_image(&out.join("plots").join(format!("{f}.png")));
+        check_image(&out.join("plots").join(format!("{f}.svg")));
+    }
+    fails(
+        &[
+            "analyze",
+            l,
+            "--out",
+            out.to_str().unwrap(),
+            "--plots",
+            "--dofs",
+            "0,5",
+        ],
+        &["--dofs 0,5", "2 coordinates"],
+    );
+    fails(&["analyze", l, "--plots"], &["--plots needs --out"]);
+
+    let m = manifest(dir.path(), MANIFEST);
+    let sw = dir.path().join("sw");
+    stderr_of(&["sweep", &m, "--out", sw.to_str().unwrap()]);
+    let cmp = dir.path().join("cmp");
+    ok(&[
+        "compare",
+        sw.to_str().unwrap(),
+        "--out",
+        cmp.to_str().unwrap(),
+        "--plots",
+        "--plot-format",
+        "svg",
+    ]);
+    let g = cmp.join("plots/planar-point_basic-prm");
+    for f in [
+        "node_types",
+        "diameters",
+        "delta",
+        "components",
+        "visibility_regions",
+        "coverage",
+    ] {
+        check_image(&g.join(format!("{f}.svg")));
+    }
+    check_image(&cmp.join("plots/planar-point_coverage_rate.svg"));
+    assert!(!g.join("node_types.png").exists(), "svg only");
+}

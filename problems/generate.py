@@ -168,7 +168,7 @@ write("rigid-walls",
        "workspace = 3", 'rotation = "so3"', f"start = {fmt([2.0, 2.0, -3.5] + ID)}", f"goal = {fmt([2.0, 2.0, 12.5] + ID)}",
        "", "[bounds]", "x = [0.0, 4.0]", "y = [0.0, 4.0]", "z = [-5.0, 14.0]",
        "", "[local_planner]", "resolution = 0.02",
-       "", "[goal_region]", "center = [2.0, 2.0, 12.5]", "radius = 0.5"],
+       "", "[goal_region]", "center = [2.0, 2.0, 12.15]", "radius = 1.8"],
       [{"shapes": ["{ box = [0.25, 0.25, 0.5] }"]}], walls,
       queries=[("second-chamber", [2.0, 2.0, -3.5] + ID, [2.0, 2.0, 0.7] + ID)],
       planner={"d": 0.2, "q": 0.06})

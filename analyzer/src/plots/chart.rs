@@ -162,7 +162,7 @@ impl Chart {
         root.fill(&WHITE).map_err(e)?;
         let ((x0, x1), (y0, y1)) = self.ranges();
         let mut chart = ChartBuilder::on(root)
-            .caption(&self.title, ("sans-serif", 20))
+            .caption(&self.title, ("sans-serif", if self.title.len() > 64 { 15 } else { 20 }))
             .margin(14)
             .x_label_area_size(44)
             .y_label_area_size(64)
@@ -247,8 +247,10 @@ impl Chart {
                 None => vlines.push((*x, label.clone())),
             }
         }
-        for (x, label) in &vlines {
+        for (i, (x, label)) in vlines.iter().enumerate() {
             let x = self.x(*x);
+            // Labels of nearby markers are staggered downwards so they do not overprint.
+            let drop = 0.02 + 0.05 * (i % 4) as f64;
             chart
                 .draw_series(std::iter::once(PathElement::new(
                     vec![(x, y0), (x, y1)],
@@ -258,12 +260,14 @@ impl Chart {
             chart
                 .draw_series(std::iter::once(Text::new(
                     label.clone(),
-                    (x, y1 - (y1 - y0) * 0.02),
+                    (x, y1 - (y1 - y0) * drop),
                     ("sans-serif", 13),
                 )))
                 .map_err(e)?;
         }
-        for (y, label) in &self.hlines {
+        for (i, (y, label)) in self.hlines.iter().enumerate() {
+            // Close thresholds (0.1, 0.05, 0.02) get their labels side by side.
+            let along = 0.01 + 0.14 * i as f64;
             chart
                 .draw_series(std::iter::once(PathElement::new(
                     vec![(x0, *y), (x1, *y)],
@@ -273,7 +277,7 @@ impl Chart {
             chart
                 .draw_series(std::iter::once(Text::new(
                     label.clone(),
-                    (x0 + (x1 - x0) * 0.01, *y),
+                    (x0 + (x1 - x0) * along, *y),
                     ("sans-serif", 12),
                 )))
                 .map_err(e)?;

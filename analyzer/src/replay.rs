@@ -151,6 +151,99 @@ pub fn analyze(path: &Path, config: &Config) -> Result<Report> {
 
 /// [`analyze`], reporting progress.
 pub fn analyze_with(path: &Path, config: &Config, progress: &mut dyn Progress) -> Result<Report> {
+    analyze_on(path, config, progress, Reading::Thread)
+}
+
+/// Where the log is read and decoded.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Reading {
+    /// On a thread of its own, a batch ahead of the fold: fastest for one log.
+    Thread,
+    /// In the calling thread: for many logs analyzed in parallel, where the cores are already
+    /// busy and a second thread per log only adds hand-overs.
+    Inline,
+}
+
+/// Batches of read items, from a reading thread or read in place.
+enum Source {
+    Thread {
+        rx: std::sync::mpsc::Receiver<Result<(Vec<Item>, u64)>>,
+        handle: std::thread::JoinHandle<LogReader>,
+    },
+    Inline {
+        r: Box<LogReader>,
+        done: bool,
+    },
+}
+
+/// Reads up to [`READ_BATCH`] items; `true` once the log is exhausted.
+fn read_batch(r: &mut LogReader) -> Result<(Vec<Item>, bool)> {
+    let mut batch = Vec::with_capacity(READ_BATCH);
+    while batch.len() < READ_BATCH {
+        match r.next_item()? {
+            Some(item) => batch.push(item),
+            None => return Ok((batch, true)),
+        }
+    }
+    Ok((batch, false))
+}
+
+impl Source {
+    fn new(r: LogReader, reading: Reading) -> Source {
+        match reading {
+            Reading::Inline => Source::Inline {
+                r: Box::new(r),
+                done: false,
+            },
+            Reading::Thread => {
+                let (tx, rx) = std::sync::mpsc::sync_channel(4);
+                let handle = std::thread::spawn(move || {
+                    let mut r = r;
+                    loop {
+                        let (out, stop) = match read_batch(&mut r) {
+                            Ok((b, done)) => (Ok((b, r.bytes_read)), done),
+                            Err(e) => (Err(e), true),
+                        };
+                        if tx.send(out).is_err() || stop {
+                            return r;
+                        }
+                    }
+                });
+                Source::Thread { rx, handle }
+            }
+        }
+    }
+
+    fn next(&mut self) -> Option<Result<(Vec<Item>, u64)>> {
+        match self {
+            Source::Thread { rx, .. } => rx.recv().ok(),
+            Source::Inline { done: true, .. } => None,
+            Source::Inline { r, done } => Some(read_batch(r).map(|(b, end)| {
+                *done = end;
+                (b, r.bytes_read)
+            })),
+        }
+    }
+
+    /// The reader back, once every batch was taken (None: the reading thread panicked).
+    fn finish(self) -> Option<LogReader> {
+        match self {
+            Source::Thread { rx, handle } => {
+                drop(rx);
+                handle.join().ok()
+            }
+            Source::Inline { r, .. } => Some(*r),
+        }
+    }
+}
+
+/// [`analyze_with`], choosing where the log is read.
+pub fn analyze_on(
+    path: &Path,
+    config: &Config,
+    progress: &mut dyn Progress,
+    reading: Reading,
+) -> Result<Report> {
     let r = LogReader::open(path)?;
     let problem = if config.needs_problem() {
         let why = format!("node.expansion_probability = {}", config.probability_text());
@@ -212,33 +305,9 @@ pub fn analyze_with(path: &Path, config: &Config, progress: &mut dyn Progress) -
         path: path.into(),
         message,
     };
-    // Reading (decompression, CRCs, JSON) runs on its own thread, a batch ahead of the fold.
     let file_len = r.file_len;
-    let (tx, rx) = std::sync::mpsc::sync_channel::<Result<(Vec<Item>, u64)>>(4);
-    let reader = std::thread::spawn(move || {
-        let mut r = r;
-        loop {
-            let mut batch = Vec::with_capacity(READ_BATCH);
-            let mut done = false;
-            while batch.len() < READ_BATCH {
-                match r.next_item() {
-                    Ok(Some(item)) => batch.push(item),
-                    Ok(None) => {
-                        done = true;
-                        break;
-                    }
-                    Err(e) => {
-                        let _ = tx.send(Err(e));
-                        return r;
-                    }
-                }
-            }
-            if tx.send(Ok((batch, r.bytes_read))).is_err() || done {
-                return r;
-            }
-        }
-    });
-    for batch in rx {
+    let mut src = Source::new(r, reading);
+    while let Some(batch) = src.next() {
         let (items, read) = batch?;
         progress.update(read, file_len);
         for item in items {
@@ -381,9 +450,9 @@ pub fn analyze_with(path: &Path, config: &Config, progress: &mut dyn Progress) -
             }
         }
     }
-    let r = reader
-        .join()
-        .map_err(|_| log_err("the reading thread panicked".into()))?;
+    let r = src
+        .finish()
+        .ok_or_else(|| log_err("the reading thread panicked".into()))?;
     if let Some(c) = st.classifier.finish(&mut st.g, &st.configs) {
         st.classified(c);
     }

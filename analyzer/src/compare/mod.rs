@@ -8,7 +8,7 @@ mod tables;
 
 use crate::config::Config;
 use crate::error::{Error, Result};
-use crate::replay::analyze;
+use crate::replay::{analyze_on, Reading};
 use crate::report::{Bin, Summary};
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -82,12 +82,19 @@ pub fn analyze_all(
     let count = AtomicUsize::new(0);
     let slots: Mutex<Vec<Option<std::result::Result<Run, String>>>> =
         Mutex::new(vec![None; logs.len()]);
+    let workers = jobs.clamp(1, logs.len().max(1));
+    // One log per core: each reads its own log inline rather than with a second thread.
+    let reading = if workers > 1 {
+        Reading::Inline
+    } else {
+        Reading::Thread
+    };
     std::thread::scope(|s| {
-        for _ in 0..jobs.clamp(1, logs.len().max(1)) {
+        for _ in 0..workers {
             s.spawn(|| loop {
                 let i = next.fetch_add(1, Ordering::Relaxed);
                 let Some(log) = logs.get(i) else { break };
-                let r = match analyze(log, config) {
+                let r = match analyze_on(log, config, &mut (), reading) {
                     Ok(rep) if rep.summary.truncated => Err(
                         "truncated (no footer or /run/end): a partial run is left out of the groups"
                             .to_string(),
@@ -142,7 +149,9 @@ impl Stat {
             return Stat::default();
         }
         let n = v.len() as f64;
-        let mean = v.iter().sum::<f64>() / n;
+        let rough = v.iter().sum::<f64>() / n;
+        // Corrected two-pass mean: equal values give exactly that value and a zero std.
+        let mean = rough + v.iter().map(|x| x - rough).sum::<f64>() / n;
         let var = v.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / n;
         Stat {
             mean,

@@ -162,7 +162,10 @@ impl Chart {
         root.fill(&WHITE).map_err(e)?;
         let ((x0, x1), (y0, y1)) = self.ranges();
         let mut chart = ChartBuilder::on(root)
-            .caption(&self.title, ("sans-serif", if self.title.len() > 64 { 15 } else { 20 }))
+            .caption(
+                &self.title,
+                ("sans-serif", if self.title.len() > 64 { 15 } else { 20 }),
+            )
             .margin(14)
             .x_label_area_size(44)
             .y_label_area_size(64)

@@ -156,6 +156,8 @@ impl McapOptions {
         };
         w.write_to_known_channel(&header, &data).map_err(log_err)?;
         let (tx, rx) = sync_channel::<Batch>(8);
+        // Emptied batches travel back, so their memory is reused rather than freshly faulted in.
+        let (free_tx, free_rx) = sync_channel::<Vec<Stamped>>(8);
         let writer = WriterThread {
             w,
             channels,
@@ -172,10 +174,11 @@ impl McapOptions {
         };
         let handle = std::thread::Builder::new()
             .name("planscope-mcap".into())
-            .spawn(move || writer.run(rx))
+            .spawn(move || writer.run(rx, free_tx))
             .map_err(|e| Error::io(path, e))?;
         Ok(McapRecorder {
             tx: Some(tx),
+            free: free_rx,
             handle: Some(handle),
             batch: Vec::with_capacity(self.batch),
             batch_size: self.batch,
@@ -205,6 +208,7 @@ enum Batch {
 /// (readable up to its last chunk).
 pub struct McapRecorder {
     tx: Option<SyncSender<Batch>>,
+    free: Receiver<Vec<Stamped>>,
     handle: Option<JoinHandle<Result<RecordSummary>>>,
     batch: Vec<Stamped>,
     batch_size: usize,
@@ -233,7 +237,11 @@ impl McapRecorder {
             self.batch.clear();
             return;
         }
-        let batch = std::mem::replace(&mut self.batch, Vec::with_capacity(self.batch_size));
+        let next = self
+            .free
+            .try_recv()
+            .unwrap_or_else(|_| Vec::with_capacity(self.batch_size));
+        let batch = std::mem::replace(&mut self.batch, next);
         if let Some(tx) = &self.tx {
             // A closed channel means the writer thread stopped on an error it reports at finish.
             if tx.send(Batch::Events(batch)).is_err() {
@@ -344,7 +352,7 @@ impl WriterThread {
         Ok(())
     }
 
-    fn run(mut self, rx: Receiver<Batch>) -> Result<RecordSummary> {
+    fn run(mut self, rx: Receiver<Batch>, free: SyncSender<Vec<Stamped>>) -> Result<RecordSummary> {
         let mut buf = Vec::with_capacity(1024);
         let mut last_flush = Instant::now();
         loop {
@@ -367,12 +375,14 @@ impl WriterThread {
                 },
             };
             match next {
-                Some(Batch::Events(events)) => {
-                    for s in events {
+                Some(Batch::Events(mut events)) => {
+                    for s in events.drain(..) {
                         buf.clear();
                         s.event.write_json(&mut buf).map_err(|e| self.err(e))?;
                         self.write(s.event.topic(), s.sequence, s.log_time, &buf)?;
                     }
+                    // A full return channel (or a recorder gone) just drops the vector.
+                    let _ = free.try_send(events);
                 }
                 Some(Batch::End(seq, t, end)) => {
                     buf.clear();

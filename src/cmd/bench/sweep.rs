@@ -5,6 +5,7 @@ use super::{median, time};
 use crate::cmd::sweep::execute;
 use planscope_analyzer::compare::{self, Tables};
 use planscope_analyzer::config::Config;
+use planscope_analyzer::replay::{analyze_on, Reading};
 use planscope_recorder::sweep::Manifest;
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
@@ -20,7 +21,7 @@ pub struct Args {
     /// Nodes per run of the benchmark sweep.
     #[arg(long, default_value_t = 2000)]
     nodes: u64,
-    /// Logs for the compare benchmark.
+    /// Logs for the compare benchmark (0: skip it).
     #[arg(long, default_value_t = 100)]
     logs: usize,
     /// Nodes per log for the compare benchmark.
@@ -75,6 +76,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         t1.as_secs_f64() / t2.as_secs_f64()
     );
 
+    if a.logs == 0 {
+        return Ok(());
+    }
     let m = manifest(dir.path(), a.logs, a.log_nodes)?;
     let logs_dir = dir.path().join("logs");
     std::fs::create_dir_all(&logs_dir)?;
@@ -88,7 +92,14 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         a.log_nodes,
         tr.as_secs_f64()
     );
-    let (serial, _) = time(|| compare::analyze_all(&logs, &cfg, 1, &|_| {}));
+    // A single core's time: every log read and folded in one thread, one after the other.
+    let (serial, ok) = time(|| {
+        logs.iter()
+            .all(|l| analyze_on(l, &cfg, &mut (), Reading::Inline).is_ok())
+    });
+    anyhow::ensure!(ok, "a benchmark log did not analyze");
+    // What `planscope analyze` does per log: a reading thread beside the fold.
+    let (threaded, _) = time(|| compare::analyze_all(&logs, &cfg, 1, &|_| {}));
     let cmp_dir = dir.path().join("cmp");
     let (whole, n) = time(|| -> anyhow::Result<usize> {
         let (runs, skipped) = compare::analyze_all(&logs, &cfg, cores, &|_| {});
@@ -103,12 +114,13 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     });
     let n = n?;
     anyhow::ensure!(n == logs.len(), "only {n} of {} logs compared", logs.len());
-    println!("| one by one on 1 thread s | compare --jobs {cores} s | target (serial / cores) s | compare / target |");
-    println!("|---|---|---|---|");
+    println!("| one by one, 1 thread s | one by one, reader thread s | compare --jobs {cores} s | target (1 thread / cores) s | compare / target |");
+    println!("|---|---|---|---|---|");
     let target = serial.as_secs_f64() / cores as f64;
     println!(
-        "| {:.2} | {:.2} | {:.2} | {:.2} |",
+        "| {:.2} | {:.2} | {:.2} | {:.2} | {:.2} |",
         serial.as_secs_f64(),
+        threaded.as_secs_f64(),
         whole.as_secs_f64(),
         target,
         whole.as_secs_f64() / target

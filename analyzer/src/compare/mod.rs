@@ -279,6 +279,9 @@ pub struct Group {
     pub node_types_std_below: [Option<u64>; 2],
     /// The same for the visibility-region shares.
     pub regions_std_below: [Option<u64>; 2],
+    /// Per stage threshold (t_hg, t_md, t_lw): the threshold, the runs that cross it, and the
+    /// node count at the crossing over those runs.
+    pub crossings: Vec<(f64, usize, Stat)>,
     /// Start of learning decay.
     pub decay: Decay,
     /// Samples to the goal region (null: no run's problem has one).
@@ -359,6 +362,7 @@ fn group(rs: &[&Run], name: String) -> Group {
         final_nodes: Stat::of(rs.iter().map(|r| r.summary.nodes as f64)),
         node_types_std_below: STD_THRESHOLDS.map(|t| below(0..4, t)),
         regions_std_below: STD_THRESHOLDS.map(|t| below(9..12, t)),
+        crossings: crossings(rs),
         decay: decay(rs),
         goal: goal(rs),
         series,
@@ -378,6 +382,23 @@ fn stays_below(series: &Series, runs: usize, cols: std::ops::Range<usize>, t: f6
         }
     }
     from
+}
+
+fn crossings(rs: &[&Run]) -> Vec<(f64, usize, Stat)> {
+    let n = rs.iter().map(|r| r.summary.stages.len()).max().unwrap_or(0);
+    (0..n)
+        .map(|k| {
+            let t = rs
+                .iter()
+                .find_map(|r| r.summary.stages.get(k).map(|c| c.threshold))
+                .unwrap_or(f64::NAN);
+            let at: Vec<f64> = rs
+                .iter()
+                .filter_map(|r| r.summary.stages.get(k)?.nodes.map(|x| x as f64))
+                .collect();
+            (t, at.len(), Stat::of(at))
+        })
+        .collect()
 }
 
 fn decay(rs: &[&Run]) -> Decay {

@@ -238,6 +238,17 @@ impl Chart {
                 .label(name.as_str())
                 .legend(move |(x, y)| Circle::new((x + 10, y), 4, color.filled()));
         }
+        // The legend goes under the markers, whose labels must stay readable.
+        if !self.lines.is_empty() || !self.legend.is_empty() {
+            chart
+                .configure_series_labels()
+                .label_font(("sans-serif", 13))
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK.mix(0.4))
+                .position(SeriesLabelPosition::UpperRight)
+                .draw()
+                .map_err(e)?;
+        }
         let marker = RGBColor(60, 60, 60);
         // Markers at the same x share one line and one label.
         let mut vlines: Vec<(f64, String)> = Vec::new();
@@ -283,16 +294,6 @@ impl Chart {
                     (x0 + (x1 - x0) * along, *y),
                     ("sans-serif", 12),
                 )))
-                .map_err(e)?;
-        }
-        if !self.lines.is_empty() || !self.legend.is_empty() {
-            chart
-                .configure_series_labels()
-                .label_font(("sans-serif", 13))
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK.mix(0.4))
-                .position(SeriesLabelPosition::UpperRight)
-                .draw()
                 .map_err(e)?;
         }
         root.present().map_err(e)?;

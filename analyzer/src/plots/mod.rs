@@ -421,9 +421,14 @@ pub fn groups(dir: &Path, groups: &[Group], o: &Options) -> Result<usize> {
             "Delta sum-diameter",
             PALETTE[0],
         ));
-        if g.decay.reached > 0 {
-            c.vlines
-                .push((g.decay.nodes.mean, "learning decay (mean)".into()));
+        let names = ["t_hg", "t_md", "t_lw"];
+        for (k, (t, reached, at)) in g.crossings.iter().enumerate() {
+            let name = names[k.min(2)];
+            c.hlines.push((*t, format!("{name} = {t}")));
+            if *reached > 0 {
+                c.vlines
+                    .push((at.mean, format!("{name} ({reached}/{})", g.logs.len())));
+            }
         }
         c.y_range = Some((0.0, 1.0));
         n += c.write(&d.join("delta"), o.format)?;

@@ -18,4 +18,5 @@ pub use problem::Problem;
 pub mod nn;
 pub mod planners;
 pub mod session;
+pub mod steps;
 pub mod sweep;

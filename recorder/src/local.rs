@@ -1,6 +1,7 @@
 //! The straight-line local planner, checked by binary subdivision.
 
 use crate::problem::Problem;
+use crate::steps::RigidSteps;
 
 /// Result of checking one straight motion.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -41,21 +42,29 @@ impl LocalPlanner {
         let mut queue = std::collections::VecDeque::new();
         queue.push_back((0usize, n));
         let mut q = Vec::with_capacity(a.len());
-        let path = problem.cspace.interpolator(a, b);
         // Between in-bounds endpoints every point is in bounds too (boxes are convex, slerp
         // stays unit), so only collisions need checking.
         let inside = problem.cspace.in_bounds(a) && problem.cspace.in_bounds(b);
+        // A rigid robot between in-bounds endpoints is placed straight from a table of steps.
+        let steps =
+            (inside && problem.is_rigid()).then(|| RigidSteps::new(&problem.cspace, a, b, n));
+        let path = problem.cspace.interpolator(a, b);
         while let Some((lo, hi)) = queue.pop_front() {
             if hi - lo < 2 {
                 continue;
             }
             let mid = (lo + hi) / 2;
-            path.at(mid as f64 / n as f64, &mut q);
             checks += 1;
-            let ok = if inside {
-                problem.collision_free(&q)
-            } else {
-                problem.is_valid(&q)
+            let ok = match &steps {
+                Some(st) => problem.rigid_free(&st.pose(mid)),
+                None => {
+                    path.at(mid as f64 / n as f64, &mut q);
+                    if inside {
+                        problem.collision_free(&q)
+                    } else {
+                        problem.is_valid(&q)
+                    }
+                }
             };
             if !ok {
                 return Motion {

@@ -215,6 +215,21 @@ impl Problem {
         (Pose::from_parts(tr, rot), rest)
     }
 
+    /// Whether the robot is one rigid body (no joints).
+    pub(crate) fn is_rigid(&self) -> bool {
+        self.checker.robot.joints.is_empty()
+    }
+
+    /// The pose of a rigid robot at `q`.
+    pub(crate) fn rigid_pose(&self, q: &[f64]) -> Pose {
+        self.base_pose(q).0
+    }
+
+    /// Whether a rigid robot placed at `pose` is collision-free: one check.
+    pub(crate) fn rigid_free(&self, pose: &Pose) -> bool {
+        !self.checker.collides(std::slice::from_ref(pose))
+    }
+
     /// Whether `q` is within bounds and collision-free (one collision check when in bounds).
     pub fn is_valid(&self, q: &[f64]) -> bool {
         self.cspace.in_bounds(q) && self.collision_free(q)
@@ -222,10 +237,9 @@ impl Problem {
 
     /// Whether the robot at `q` (taken as within bounds) is collision-free: one check.
     pub fn collision_free(&self, q: &[f64]) -> bool {
-        if self.checker.robot.joints.is_empty() {
+        if self.is_rigid() {
             // Rigid bodies, the common case: no kinematic chain, no scratch buffer.
-            let (base, _) = self.base_pose(q);
-            return !self.checker.collides(std::slice::from_ref(&base));
+            return self.rigid_free(&self.rigid_pose(q));
         }
         POSES.with(|p| {
             let mut p = p.borrow_mut();

@@ -207,7 +207,7 @@ fn gap_cut(samples: Samples<'_>, ids: &[u32], widths: &[f64]) -> Option<(usize, 
         if vals.len() < 2 {
             continue;
         }
-        vals.sort_by(f64::total_cmp);
+        vals.sort_unstable_by(f64::total_cmp);
         let w = widths.get(c).copied().filter(|w| *w > 0.0).unwrap_or(1.0);
         for p in vals.windows(2) {
             let gap = (p[1] - p[0]) / w;
@@ -232,7 +232,9 @@ fn gain_cut(samples: Samples<'_>, ids: &[u32], min: u64) -> Option<(usize, f64)>
     for c in 0..coords(samples) {
         vals.clear();
         vals.extend(ids.iter().map(|&i| (samples.q(i)[c], samples.ok(i))));
-        vals.sort_by(|a, b| a.0.total_cmp(&b.0));
+        // Order within equal values does not matter (no cut is placed between them), so the
+        // in-place unstable sort gives the same cuts without a scratch allocation.
+        vals.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
         let mut left_valid = 0u64;
         for k in 0..vals.len() - 1 {
             left_valid += vals[k].1 as u64;

@@ -357,6 +357,7 @@ fn plots_for_one_log_and_for_groups() {
         "components",
         "visibility_regions",
         "coverage",
+        "visibility_histogram",
     ] {
         check_image(&g.join(format!("{f}.svg")));
     }

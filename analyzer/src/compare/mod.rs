@@ -30,6 +30,17 @@ pub struct Run {
     pub summary: Summary,
     /// Its bins.
     pub bins: Vec<Bin>,
+    /// Growth sites per tenth of V_g ([0, 0.1), ..., [0.9, 1]) at the end.
+    pub vg_histogram: [u64; 10],
+}
+
+/// Growth sites per tenth of V_g.
+pub fn vg_histogram(nodes: &[crate::report::NodeRow]) -> [u64; 10] {
+    let mut h = [0u64; 10];
+    for v in nodes.iter().filter_map(|r| r.visibility) {
+        h[((v * 10.0) as usize).min(9)] += 1;
+    }
+    h
 }
 
 /// A log left out of the comparison, and why.
@@ -101,6 +112,7 @@ pub fn analyze_all(
                     ),
                     Ok(rep) => Ok(Run {
                         log: log.clone(),
+                        vg_histogram: vg_histogram(&rep.nodes),
                         summary: rep.summary,
                         bins: rep.bins,
                     }),
@@ -272,6 +284,8 @@ pub struct Group {
     pub seeds: Vec<u64>,
     /// Final node count per run.
     pub final_nodes: Stat,
+    /// Growth sites per tenth of V_g at the end, over the runs.
+    pub vg_histogram: Vec<Stat>,
     /// Per node count.
     pub series: Series,
     /// Node count after which the standard deviation of every node-type share stays below each
@@ -360,6 +374,9 @@ fn group(rs: &[&Run], name: String) -> Group {
         logs: rs.iter().map(|r| r.log.display().to_string()).collect(),
         seeds: rs.iter().map(|r| r.summary.seed).collect(),
         final_nodes: Stat::of(rs.iter().map(|r| r.summary.nodes as f64)),
+        vg_histogram: (0..10)
+            .map(|k| Stat::of(rs.iter().map(|r| r.vg_histogram[k] as f64)))
+            .collect(),
         node_types_std_below: STD_THRESHOLDS.map(|t| below(0..4, t)),
         regions_std_below: STD_THRESHOLDS.map(|t| below(9..12, t)),
         crossings: crossings(rs),

@@ -219,25 +219,19 @@ pub fn report(dir: &Path, r: &Report, log: &Path, o: &Options) -> Result<usize> 
         y_label: "growth sites".into(),
         ..Chart::default()
     };
-    let mut hist = [0u64; 10];
-    for row in &r.nodes {
-        if let Some(v) = row.visibility {
-            hist[((v * 10.0) as usize).min(9)] += 1;
-        }
-    }
-    c.bars = (0..10)
-        .map(|i| {
-            (
-                i as f64 / 10.0 + 0.005,
-                (i + 1) as f64 / 10.0 - 0.005,
-                hist[i] as f64,
-            )
-        })
-        .collect();
+    let hist = crate::compare::vg_histogram(&r.nodes);
+    c.bars = bars(hist.map(|h| h as f64));
     n += c.write(&dir.join("visibility_histogram"), o.format)?;
 
     n += roadmap(dir, r, log, o, &who)?;
     Ok(n)
+}
+
+/// One bar per tenth of V_g.
+fn bars(h: [f64; 10]) -> Vec<(f64, f64, f64)> {
+    (0..10)
+        .map(|i| (i as f64 / 10.0 + 0.005, (i + 1) as f64 / 10.0 - 0.005, h[i]))
+        .collect()
 }
 
 /// Marks the node counts at which witness queries were first solved.
@@ -465,6 +459,19 @@ pub fn groups(dir: &Path, groups: &[Group], o: &Options) -> Result<usize> {
             PALETTE[4],
         ));
         n += c.write(&d.join("coverage"), o.format)?;
+
+        let mut c = Chart {
+            title: format!("Growth-site visibility V_g at the end: {who}"),
+            x_label: "V_g".into(),
+            y_label: "growth sites (mean over runs)".into(),
+            ..Chart::default()
+        };
+        let mut h = [0.0; 10];
+        for (k, s) in g.vg_histogram.iter().enumerate().take(10) {
+            h[k] = s.mean;
+        }
+        c.bars = bars(h);
+        n += c.write(&d.join("visibility_histogram"), o.format)?;
     }
     let mut by_problem: BTreeMap<&str, Vec<&Group>> = BTreeMap::new();
     for g in groups {

@@ -13,6 +13,7 @@
 
 pub mod axis;
 pub mod family;
+mod grid;
 pub mod stats;
 
 use crate::config::{Feature, Radius, RegionsConfig};
@@ -20,6 +21,7 @@ use crate::graph::Roadmap;
 use crate::metrics::node_class::NodeClass;
 use crate::metrics::visibility::Visibility;
 use family::Family;
+use grid::Grid;
 use planscope_recorder::cspace::CSpace;
 use planscope_recorder::nn::NnIndex;
 use serde::Serialize;
@@ -101,6 +103,9 @@ struct Coverage {
     centre_configs: Vec<Vec<f64>>,
     centre_index: NnIndex,
     node_index: NnIndex,
+    /// Samples for counts, by translation cell (metrics that bound translation) ...
+    sample_grid: Option<Grid>,
+    /// ... or in a metric tree (the rest).
     sample_index: NnIndex,
 }
 
@@ -133,6 +138,7 @@ impl Regions {
                 Radius::Auto(_) => 1.15 * step.unwrap_or(0.05 * diag),
             };
             Coverage {
+                sample_grid: Grid::new(&cs, radius),
                 cs,
                 radius,
                 family: Family::new("coverage"),
@@ -179,7 +185,10 @@ impl Regions {
         self.sample_configs.push(config.to_vec());
         self.sample_valid.push(valid);
         if let Some(c) = &mut self.coverage {
-            c.sample_index.insert(&c.cs, &self.sample_configs, id);
+            match &mut c.sample_grid {
+                Some(g) => g.insert(config, id as u32),
+                None => c.sample_index.insert(&c.cs, &self.sample_configs, id),
+            }
             for r in c
                 .centre_index
                 .within(&c.cs, &c.centre_configs, config, c.radius)
@@ -226,14 +235,19 @@ impl Regions {
             c.family.join(m as u32, r, &configs[m], classes[m]);
         }
         // Samples drawn before the region existed are counted too, but not as recent.
-        let inside = c
-            .sample_index
-            .within(&c.cs, &self.sample_configs, q, c.radius);
+        let (samples, valid) = match &c.sample_grid {
+            Some(g) => g.count_within(&c.cs, &self.sample_configs, &self.sample_valid, q, c.radius),
+            None => {
+                let inside = c
+                    .sample_index
+                    .within(&c.cs, &self.sample_configs, q, c.radius);
+                let ok = inside.iter().filter(|&&s| self.sample_valid[s]).count();
+                (inside.len() as u64, ok as u64)
+            }
+        };
         let reg = &mut c.family.regions[r as usize];
-        for s in inside {
-            reg.samples += 1;
-            reg.valid += self.sample_valid[s] as u64;
-        }
+        reg.samples += samples;
+        reg.valid += valid;
     }
 
     /// Node `id` was classified.

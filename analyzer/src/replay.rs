@@ -151,7 +151,7 @@ pub fn analyze(path: &Path, config: &Config) -> Result<Report> {
 
 /// [`analyze`], reporting progress.
 pub fn analyze_with(path: &Path, config: &Config, progress: &mut dyn Progress) -> Result<Report> {
-    analyze_on(path, config, progress, Reading::Thread)
+    analyze_on(path, config, progress, Reading::Thread, true)
 }
 
 /// Where the log is read and decoded.
@@ -237,12 +237,15 @@ impl Source {
     }
 }
 
-/// [`analyze_with`], choosing where the log is read.
+/// [`analyze_with`], choosing where the log is read, and whether per-region statistics (the
+/// rows of `regions.csv`, box splits, memberships) are computed; without them the report still
+/// has every bin, node class, visibility group count and coverage rate.
 pub fn analyze_on(
     path: &Path,
     config: &Config,
     progress: &mut dyn Progress,
     reading: Reading,
+    region_rows: bool,
 ) -> Result<Report> {
     let r = LogReader::open(path)?;
     let problem = if config.needs_problem() {
@@ -259,13 +262,15 @@ pub fn analyze_on(
         .as_ref()
         .and_then(|p| p.goal_region.as_ref().map(|g| (g.center.clone(), g.radius)));
     let regions = config.regions.enabled.then(|| {
-        Regions::new(
+        let mut regions = Regions::new(
             &config.regions,
             problem.as_ref().map(|p| p.cspace.clone()),
             r.start.planner.expansion_step,
             r.start.problem.dof_names.clone(),
             &r.start.problem.bounds,
-        )
+        );
+        regions.with_rows = region_rows;
+        regions
     });
     let offline = if config.needs_problem() {
         problem.map(|problem| {
@@ -481,7 +486,7 @@ pub fn analyze_on(
         row.growth_attempts = a;
         row.growth_successes = s;
         row.visibility = v;
-        if let Some(r) = &st.regions {
+        if let Some(r) = st.regions.as_ref().filter(|r| r.with_rows) {
             let (f, c, gap, gain) = r.membership(row.node as u32);
             row.regions = [f, c, gap, gain];
         }

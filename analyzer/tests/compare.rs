@@ -12,12 +12,23 @@ fn sample() -> PathBuf {
 #[test]
 fn inline_and_threaded_reading_give_the_same_report() {
     let cfg = Config::default();
-    let a = analyze_on(&sample(), &cfg, &mut (), Reading::Thread).unwrap();
-    let b = analyze_on(&sample(), &cfg, &mut (), Reading::Inline).unwrap();
+    let a = analyze_on(&sample(), &cfg, &mut (), Reading::Thread, true).unwrap();
+    let b = analyze_on(&sample(), &cfg, &mut (), Reading::Inline, true).unwrap();
     assert_eq!(a.bins, b.bins);
     assert_eq!(a.nodes, b.nodes);
     assert_eq!(a.summary_json(), b.summary_json());
     assert!(a.bins.len() > 5);
+    // Without per-region rows: the same bins (coverage rates included) and node classes.
+    let c = analyze_on(&sample(), &cfg, &mut (), Reading::Inline, false).unwrap();
+    assert_eq!(a.bins, c.bins);
+    assert!(a.bins.iter().all(|b| b.coverage.is_some()));
+    for (x, y) in a.nodes.iter().zip(&c.nodes) {
+        assert_eq!(
+            (x.class, x.visibility, x.component),
+            (y.class, y.visibility, y.component)
+        );
+    }
+    assert!(c.regions.is_empty() && !a.regions.is_empty());
 }
 
 #[test]

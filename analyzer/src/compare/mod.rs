@@ -105,7 +105,8 @@ pub fn analyze_all(
             s.spawn(|| loop {
                 let i = next.fetch_add(1, Ordering::Relaxed);
                 let Some(log) = logs.get(i) else { break };
-                let r = match analyze_on(log, config, &mut (), reading) {
+                // Only coverage counts of the regions reach the comparison: per-region rows are skipped.
+                let r = match analyze_on(log, config, &mut (), reading, false) {
                     Ok(rep) if rep.summary.truncated => Err(
                         "truncated (no footer or /run/end): a partial run is left out of the groups"
                             .to_string(),

@@ -93,6 +93,9 @@ pub struct Regions {
     pub rows: Vec<RegionRow>,
     /// Coverage regions and growth sites at each bin's end.
     pub coverage_per_bin: Vec<(u64, u64)>,
+    /// Per-region statistics and rows are computed (false: only the coverage counts, for
+    /// comparisons that report nothing else of the regions).
+    pub with_rows: bool,
 }
 
 struct Coverage {
@@ -166,6 +169,7 @@ impl Regions {
             scratch: Scratch::default(),
             rows: Vec::new(),
             coverage_per_bin: Vec::new(),
+            with_rows: true,
         }
     }
 
@@ -348,6 +352,16 @@ impl Regions {
         sites: u64,
         last: bool,
     ) {
+        if !self.with_rows {
+            // Families keep their incremental state; nothing is measured or written.
+            self.feature.new_bin();
+            if let Some(c) = &mut self.coverage {
+                c.family.new_bin();
+                self.coverage_per_bin
+                    .push((c.family.regions.len() as u64, sites));
+            }
+            return;
+        }
         let n = self.sample_configs.len();
         let grown = n != self.built_at && (last || 2 * n >= 3 * self.built_at);
         if n > 0 && (self.axes[0].2.is_none() || grown) {

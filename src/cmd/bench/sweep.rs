@@ -18,7 +18,7 @@ pub struct Args {
     /// Runs in the benchmark sweep.
     #[arg(long, default_value_t = 8)]
     runs: usize,
-    /// Nodes per run of the benchmark sweep.
+    /// Nodes per run of the benchmark sweep on rigid-walls (a fifth of it on serial-hook-5).
     #[arg(long, default_value_t = 2000)]
     nodes: u64,
     /// Logs for the compare benchmark (0: skip it).
@@ -29,13 +29,18 @@ pub struct Args {
     log_nodes: u64,
 }
 
-fn manifest(dir: &std::path::Path, runs: usize, nodes: u64) -> anyhow::Result<Manifest> {
+fn manifest(
+    dir: &std::path::Path,
+    problem: &str,
+    runs: usize,
+    nodes: u64,
+) -> anyhow::Result<Manifest> {
     let p = dir.join("bench.toml");
     std::fs::write(
         &p,
         format!(
             "name = \"bench\"\nseeds = {runs}\n[stop]\nnodes = {nodes}\n[[group]]\n\
-             problems = [\"rigid-walls\"]\nplanners = [\"basic-prm\"]\n"
+             problems = [\"{problem}\"]\nplanners = [\"basic-prm\"]\n"
         ),
     )?;
     Ok(Manifest::load(&p)?)
@@ -45,41 +50,46 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let dir = tempfile::tempdir()?;
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let stop = Arc::new(AtomicBool::new(false));
-    let m = manifest(dir.path(), a.runs, a.nodes)?;
     println!(
-        "## Sweep throughput ({} runs of basic-prm on rigid-walls, {} nodes; median of {} rounds per side, alternating; {cores} cores)\n",
-        a.runs, a.nodes, a.rounds
+        "## Sweep throughput (Basic-PRM, {} runs per sweep; median of {} rounds per side, alternating; {cores} cores)\n",
+        a.runs, a.rounds
     );
-    let (mut one, mut two) = (Vec::new(), Vec::new());
-    for round in 0..a.rounds.max(1) {
-        for side in 0..2 {
-            let jobs = if (round + side) % 2 == 0 { 1 } else { 2 };
-            let out = dir.path().join(format!("r{round}j{jobs}"));
-            std::fs::create_dir_all(&out)?;
-            let (t, (_, failed)) = time(|| execute(&m, &m.runs, &out, jobs, &stop, false));
-            anyhow::ensure!(failed.is_empty(), "benchmark runs failed: {failed:?}");
-            if jobs == 1 {
-                one.push(t)
-            } else {
-                two.push(t)
+    println!("| problem | nodes per run | --jobs 1 s | --jobs 2 s | throughput ratio |");
+    println!("|---|---|---|---|---|");
+    // Rigid-walls writes many cheap events (the writer thread's worst case); serial-hook-5
+    // spends its time in collision checks, as most of a real sweep's runs do.
+    for (problem, nodes) in [("rigid-walls", a.nodes), ("serial-hook-5", a.nodes / 5)] {
+        let m = manifest(dir.path(), problem, a.runs, nodes)?;
+        let (mut one, mut two) = (Vec::new(), Vec::new());
+        for round in 0..a.rounds.max(1) {
+            for side in 0..2 {
+                let jobs = if (round + side) % 2 == 0 { 1 } else { 2 };
+                let out = dir.path().join(format!("r{round}j{jobs}"));
+                std::fs::create_dir_all(&out)?;
+                let (t, (_, failed)) = time(|| execute(&m, &m.runs, &out, jobs, &stop, false));
+                anyhow::ensure!(failed.is_empty(), "benchmark runs failed: {failed:?}");
+                if jobs == 1 {
+                    one.push(t)
+                } else {
+                    two.push(t)
+                }
+                std::fs::remove_dir_all(&out)?;
             }
-            std::fs::remove_dir_all(&out)?;
         }
+        let (t1, t2) = (median(one), median(two));
+        println!(
+            "| {problem} | {nodes} | {:.2} | {:.2} | {:.2}x |",
+            t1.as_secs_f64(),
+            t2.as_secs_f64(),
+            t1.as_secs_f64() / t2.as_secs_f64()
+        );
     }
-    let (t1, t2) = (median(one), median(two));
-    println!("| --jobs 1 s | --jobs 2 s | throughput ratio |");
-    println!("|---|---|---|");
-    println!(
-        "| {:.2} | {:.2} | {:.2}x |\n",
-        t1.as_secs_f64(),
-        t2.as_secs_f64(),
-        t1.as_secs_f64() / t2.as_secs_f64()
-    );
+    println!();
 
     if a.logs == 0 {
         return Ok(());
     }
-    let m = manifest(dir.path(), a.logs, a.log_nodes)?;
+    let m = manifest(dir.path(), "rigid-walls", a.logs, a.log_nodes)?;
     let logs_dir = dir.path().join("logs");
     std::fs::create_dir_all(&logs_dir)?;
     let (tr, (_, failed)) = time(|| execute(&m, &m.runs, &logs_dir, cores, &stop, false));
@@ -95,11 +105,14 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     // A single core's time: every log read and folded in one thread, one after the other.
     let (serial, ok) = time(|| {
         logs.iter()
-            .all(|l| analyze_on(l, &cfg, &mut (), Reading::Inline).is_ok())
+            .all(|l| analyze_on(l, &cfg, &mut (), Reading::Inline, true).is_ok())
     });
     anyhow::ensure!(ok, "a benchmark log did not analyze");
     // What `planscope analyze` does per log: a reading thread beside the fold.
-    let (threaded, _) = time(|| compare::analyze_all(&logs, &cfg, 1, &|_| {}));
+    let (threaded, _) = time(|| {
+        logs.iter()
+            .all(|l| analyze_on(l, &cfg, &mut (), Reading::Thread, true).is_ok())
+    });
     let cmp_dir = dir.path().join("cmp");
     let (whole, n) = time(|| -> anyhow::Result<usize> {
         let (runs, skipped) = compare::analyze_all(&logs, &cfg, cores, &|_| {});
@@ -114,7 +127,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     });
     let n = n?;
     anyhow::ensure!(n == logs.len(), "only {n} of {} logs compared", logs.len());
-    println!("| one by one, 1 thread s | one by one, reader thread s | compare --jobs {cores} s | target (1 thread / cores) s | compare / target |");
+    println!("| analyze one by one, 1 thread s | analyze one by one, reader thread s | compare --jobs {cores} s | target (1 thread / cores) s | compare / target |");
     println!("|---|---|---|---|---|");
     let target = serial.as_secs_f64() / cores as f64;
     println!(

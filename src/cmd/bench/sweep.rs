@@ -6,7 +6,9 @@ use crate::cmd::sweep::execute;
 use planscope_analyzer::compare::{self, Tables};
 use planscope_analyzer::config::Config;
 use planscope_analyzer::replay::{analyze_on, Reading};
+use planscope_recorder::session;
 use planscope_recorder::sweep::Manifest;
+use planscope_schemas::Clock;
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
@@ -85,6 +87,40 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         );
     }
     println!();
+    // The machine's own ceiling: the same planning, unrecorded, once alone and twice at once.
+    let (p, info, params, cfg) = super::setup("basic-prm", "serial-hook-5", a.nodes / 5)?;
+    let run = || session::record(&p, info, &params, &cfg, Clock::Wall, None).map(|_| ());
+    let (mut alone, mut pair) = (Vec::new(), Vec::new());
+    for _ in 0..a.rounds.max(1) {
+        let (t, r) = time(run);
+        r?;
+        alone.push(t);
+        let (t, r) = time(|| {
+            std::thread::scope(|s| {
+                let h = s.spawn(|| {
+                    let (p2, info2, params2, cfg2) =
+                        super::setup("basic-prm", "serial-hook-5", a.nodes / 5)?;
+                    session::record(&p2, info2, &params2, &cfg2, Clock::Wall, None)?;
+                    anyhow::Ok(())
+                });
+                let mine = run();
+                let theirs = h
+                    .join()
+                    .map_err(|_| anyhow::anyhow!("benchmark thread panicked"))?;
+                mine?;
+                theirs
+            })
+        });
+        r?;
+        pair.push(t);
+    }
+    let (ta, tp) = (median(alone), median(pair));
+    println!(
+        "Machine ceiling: one unrecorded serial-hook-5 run alone {:.2} s, two at once {:.2} s: {:.2}x\n",
+        ta.as_secs_f64(),
+        tp.as_secs_f64(),
+        2.0 * ta.as_secs_f64() / tp.as_secs_f64()
+    );
 
     if a.logs == 0 {
         return Ok(());

@@ -235,13 +235,17 @@ pub struct Report {
     wall: bool,
 }
 
-fn share(a: u64, b: u64) -> f64 {
+/// `a / b`, or 0 when `b` is 0 (shares of empty totals).
+pub(crate) fn share(a: u64, b: u64) -> f64 {
     if b == 0 {
         0.0
     } else {
         a as f64 / b as f64
     }
 }
+
+/// Names of the three stage thresholds of `stages.thresholds`, in order.
+pub(crate) const STAGE_NAMES: [&str; 3] = ["t_hg", "t_md", "t_lw"];
 
 impl Report {
     #[allow(clippy::too_many_arguments)]
@@ -554,7 +558,7 @@ impl Report {
             100.0 * v.high
         );
         let _ = write!(t, "  stages:");
-        for (name, c) in ["t_hg", "t_md", "t_lw"].iter().zip(&s.stages) {
+        for (name, c) in STAGE_NAMES.iter().zip(&s.stages) {
             match c.nodes {
                 Some(n) => {
                     let _ = write!(

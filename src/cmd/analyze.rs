@@ -2,7 +2,6 @@
 
 use clap::ValueEnum;
 use indicatif::{ProgressBar, ProgressStyle};
-use planscope_analyzer::config::Config;
 use planscope_analyzer::replay::{analyze_with, Progress};
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -18,12 +17,8 @@ pub struct Args {
     /// Logs to analyze.
     #[arg(required = true)]
     pub logs: Vec<PathBuf>,
-    /// Analysis config (TOML; see samples/analysis.toml). Defaults apply to keys it omits.
-    #[arg(long)]
-    pub config: Option<PathBuf>,
-    /// Override one config key, e.g. `--set node.expansion_threshold=0.6` (repeatable).
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    pub set: Vec<String>,
+    #[command(flatten)]
+    pub cfg: super::common::ConfigArgs,
     /// Output folder for bins.csv, nodes.csv and summary.json (one subfolder per log when several).
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -35,7 +30,7 @@ pub struct Args {
     #[arg(long)]
     pub plots: bool,
     #[command(flatten)]
-    pub plot: super::plot_args::PlotArgs,
+    pub plot: super::common::PlotArgs,
     /// Print each analysis' time and the process' peak memory (Linux) on stderr.
     #[arg(long)]
     pub stats: bool,
@@ -82,7 +77,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         anyhow::bail!("--plots needs --out DIR for the figures");
     }
     let plot_opts = a.plot.options()?;
-    let cfg = Config::load(a.config.as_deref(), &a.set)?;
+    let cfg = a.cfg.load()?;
     let many = a.logs.len() > 1;
     let mut failed = 0;
     for log in &a.logs {

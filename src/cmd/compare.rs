@@ -1,10 +1,7 @@
 //! `planscope compare`: analyze many logs and aggregate them per (problem, planner, parameters).
 
 use anyhow::bail;
-use indicatif::{ProgressBar, ProgressStyle};
 use planscope_analyzer::compare::{self, Tables};
-use planscope_analyzer::config::Config;
-use std::io::IsTerminal;
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
@@ -12,12 +9,8 @@ pub struct Args {
     /// Logs, or folders whose `.mcap` files are compared (a sweep's output folder).
     #[arg(required = true)]
     pub inputs: Vec<PathBuf>,
-    /// Analysis config (TOML; see samples/analysis.toml).
-    #[arg(long)]
-    pub config: Option<PathBuf>,
-    /// Override one config key (repeatable).
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    pub set: Vec<String>,
+    #[command(flatten)]
+    pub cfg: super::common::ConfigArgs,
     /// Output folder for series.csv, std_thresholds.csv, learning_decay.csv, goal_region.csv,
     /// compare.json (and plots/).
     #[arg(long)]
@@ -29,7 +22,7 @@ pub struct Args {
     #[arg(long)]
     pub plots: bool,
     #[command(flatten)]
-    pub plot: super::plot_args::PlotArgs,
+    pub plot: super::common::PlotArgs,
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
@@ -37,7 +30,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         bail!("--plots needs --out DIR for the figures");
     }
     let plot_opts = a.plot.options()?;
-    let cfg = Config::load(a.config.as_deref(), &a.set)?;
+    let cfg = a.cfg.load()?;
     let logs = compare::collect_logs(&a.inputs)?;
     if logs.is_empty() {
         bail!(
@@ -49,21 +42,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                 .join(", ")
         );
     }
-    let jobs = a
-        .jobs
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
-        .max(1);
-    let bar = if std::io::stderr().is_terminal() {
-        let b = ProgressBar::new(logs.len() as u64);
-        if let Ok(s) = ProgressStyle::with_template(
-            "analyzing {pos}/{len} logs [{wide_bar}] {elapsed} (eta {eta})",
-        ) {
-            b.set_style(s);
-        }
-        b
-    } else {
-        ProgressBar::hidden()
-    };
+    let jobs = super::common::jobs(a.jobs);
+    let bar = super::common::counted_bar(
+        logs.len(),
+        "analyzing {pos}/{len} logs [{wide_bar}] {elapsed} (eta {eta})",
+    );
     let (runs, skipped) = compare::analyze_all(&logs, &cfg, jobs, &|n| bar.set_position(n as u64));
     bar.finish_and_clear();
     for s in &skipped {

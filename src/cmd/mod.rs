@@ -3,11 +3,11 @@
 mod analyze;
 mod bench;
 mod check;
+mod common;
 mod compare;
 mod demo;
 mod info;
 mod list;
-mod plot_args;
 mod record;
 mod sweep;
 

@@ -1,13 +1,12 @@
 //! `planscope sweep`: every run of a manifest, in parallel, resumable, shardable for Slurm.
 
 use anyhow::{bail, Context};
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::ProgressBar;
 use planscope_recorder::planners::{self, params::parse_assignment, Params, RunConfig};
 use planscope_recorder::sweep::{parse_shard, Manifest, SweepRun};
 use planscope_recorder::{session, Problem};
 use planscope_schemas::{Clock, StopReason};
 use std::collections::BTreeMap;
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
@@ -113,10 +112,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         }
         return Ok(());
     }
-    let jobs = a
-        .jobs
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
-        .max(1);
+    let jobs = super::common::jobs(a.jobs);
     eprintln!(
         "sweep {}: {} runs{}, {} already complete, {} to run, {} at a time",
         m.name,
@@ -171,14 +167,11 @@ pub fn execute(
     interrupt: &Arc<AtomicBool>,
     verbose: bool,
 ) -> (usize, Vec<String>) {
-    let bar = if verbose && std::io::stderr().is_terminal() {
-        let b = ProgressBar::new(todo.len() as u64);
-        if let Ok(s) = ProgressStyle::with_template(
+    let bar = if verbose {
+        super::common::counted_bar(
+            todo.len(),
             "{pos}/{len} runs [{wide_bar}] {elapsed} (eta {eta}) {msg}",
-        ) {
-            b.set_style(s);
-        }
-        b
+        )
     } else {
         ProgressBar::hidden()
     };

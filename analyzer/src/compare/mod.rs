@@ -9,7 +9,7 @@ mod tables;
 use crate::config::Config;
 use crate::error::{Error, Result};
 use crate::replay::{analyze_on, Reading};
-use crate::report::{Bin, Summary};
+use crate::report::{share, Bin, Summary};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -190,14 +190,6 @@ pub const SERIES: [&str; 14] = [
     "coverage_rate",
     "queries_solved",
 ];
-
-fn share(a: u64, b: u64) -> f64 {
-    if b == 0 {
-        0.0
-    } else {
-        a as f64 / b as f64
-    }
-}
 
 /// The [`SERIES`] values of one bin; `queries` is the run's witness-query count.
 fn values(b: &Bin, queries: usize) -> [f64; 14] {

@@ -29,6 +29,11 @@ fn q(s: &str) -> String {
     }
 }
 
+/// The columns every per-group row starts with: group, problem, planner.
+fn key(g: &Group) -> String {
+    format!("{},{},{}", q(&g.name), q(&g.problem), q(&g.planner))
+}
+
 impl Tables {
     /// `series.csv`: per group and node count, mean and std of every [`SERIES`] quantity.
     pub fn series_csv(&self) -> String {
@@ -39,15 +44,7 @@ impl Tables {
         s.push('\n');
         for g in &self.groups {
             for p in &g.series {
-                let _ = write!(
-                    s,
-                    "{},{},{},{},{}",
-                    q(&g.name),
-                    q(&g.problem),
-                    q(&g.planner),
-                    p.nodes,
-                    p.runs
-                );
+                let _ = write!(s, "{},{},{}", key(g), p.nodes, p.runs);
                 for st in &p.stats {
                     let _ = write!(s, ",{},{}", st.mean, st.std);
                 }
@@ -65,10 +62,8 @@ impl Tables {
         for g in &self.groups {
             let _ = writeln!(
                 s,
-                "{},{},{},{},{},{},{},{}",
-                q(&g.name),
-                q(&g.problem),
-                q(&g.planner),
+                "{},{},{},{},{},{}",
+                key(g),
                 g.logs.len(),
                 opt(g.node_types_std_below[0]),
                 opt(g.node_types_std_below[1]),
@@ -92,10 +87,8 @@ impl Tables {
                 .unwrap_or_default();
             let _ = writeln!(
                 s,
-                "{},{},{},{},{},{},{},{sm},{ss},{},{},{},{},{},{},{}",
-                q(&g.name),
-                q(&g.problem),
-                q(&g.planner),
+                "{},{},{},{},{},{sm},{ss},{},{},{},{},{},{},{}",
+                key(g),
                 g.logs.len(),
                 d.reached,
                 d.nodes.mean,
@@ -121,10 +114,8 @@ impl Tables {
             if let Some(r) = &g.goal {
                 let _ = writeln!(
                     s,
-                    "{},{},{},{},{},{},{},{},{}",
-                    q(&g.name),
-                    q(&g.problem),
-                    q(&g.planner),
+                    "{},{},{},{},{},{},{}",
+                    key(g),
                     r.runs,
                     r.reached,
                     r.samples.mean,

@@ -10,7 +10,7 @@ pub use chart::{Chart, Format, Line};
 use crate::compare::{Group, SERIES};
 use crate::error::{Error, Result};
 use crate::reader::{Item, LogReader};
-use crate::report::{Bin, Report};
+use crate::report::{share, Bin, Report, STAGE_NAMES};
 use planscope_schemas::Event;
 use plotters::style::RGBColor;
 use std::collections::BTreeMap;
@@ -80,14 +80,6 @@ fn mkdir(dir: &Path) -> Result<()> {
         path: dir.into(),
         message: e.to_string(),
     })
-}
-
-fn share(a: u64, b: u64) -> f64 {
-    if b == 0 {
-        0.0
-    } else {
-        a as f64 / b as f64
-    }
 }
 
 /// A file-name-safe form of a group name.
@@ -164,14 +156,11 @@ pub fn report(dir: &Path, r: &Report, log: &Path, o: &Options) -> Result<usize> 
     c.lines.push(line("Delta sum-diameter", PALETTE[0], b, |x| {
         x.delta_sum_diameter
     }));
-    let names = ["t_hg", "t_md", "t_lw"];
-    for (i, cr) in s.stages.iter().enumerate() {
-        c.hlines.push((
-            cr.threshold,
-            format!("{} = {}", names[i.min(2)], cr.threshold),
-        ));
+    for (name, cr) in STAGE_NAMES.iter().zip(&s.stages) {
+        c.hlines
+            .push((cr.threshold, format!("{name} = {}", cr.threshold)));
         if let Some(nodes) = cr.nodes {
-            c.vlines.push((nodes as f64, names[i.min(2)].into()));
+            c.vlines.push((nodes as f64, name.to_string()));
         }
     }
     let top = b
@@ -415,9 +404,7 @@ pub fn groups(dir: &Path, groups: &[Group], o: &Options) -> Result<usize> {
             "Delta sum-diameter",
             PALETTE[0],
         ));
-        let names = ["t_hg", "t_md", "t_lw"];
-        for (k, (t, reached, at)) in g.crossings.iter().enumerate() {
-            let name = names[k.min(2)];
+        for (name, (t, reached, at)) in STAGE_NAMES.iter().zip(&g.crossings) {
             c.hlines.push((*t, format!("{name} = {t}")));
             if *reached > 0 {
                 c.vlines

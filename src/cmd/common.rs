@@ -1,7 +1,13 @@
-//! Plot flags shared by `analyze --plots` and `compare --plots`.
+//! Flags and helpers shared by subcommands: the analysis configuration and plot flags of
+//! `analyze` and `compare`, the worker count and the counted progress bar of `sweep` and
+//! `compare`.
 
 use clap::ValueEnum;
+use indicatif::{ProgressBar, ProgressStyle};
+use planscope_analyzer::config::Config;
 use planscope_analyzer::plots::{ColorBy, Format, Options};
+use std::io::IsTerminal;
+use std::path::PathBuf;
 
 #[derive(Clone, Copy, ValueEnum)]
 pub enum PlotFormat {
@@ -53,4 +59,40 @@ impl PlotArgs {
             },
         })
     }
+}
+
+/// `--config` and `--set`.
+#[derive(clap::Args)]
+pub struct ConfigArgs {
+    /// Analysis config (TOML; see samples/analysis.toml). Defaults apply to keys it omits.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Override one config key, e.g. `--set node.expansion_threshold=0.6` (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+}
+
+impl ConfigArgs {
+    pub fn load(&self) -> anyhow::Result<Config> {
+        Ok(Config::load(self.config.as_deref(), &self.set)?)
+    }
+}
+
+/// `--jobs`, or every core.
+pub fn jobs(given: Option<usize>) -> usize {
+    given
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .max(1)
+}
+
+/// A bar counting `len` items on stderr, hidden when stderr is not a terminal.
+pub fn counted_bar(len: usize, template: &str) -> ProgressBar {
+    if !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let b = ProgressBar::new(len as u64);
+    if let Ok(s) = ProgressStyle::with_template(template) {
+        b.set_style(s);
+    }
+    b
 }

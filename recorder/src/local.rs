@@ -1,5 +1,6 @@
 //! The straight-line local planner, checked by binary subdivision.
 
+use crate::cspace::Interpolator;
 use crate::problem::Problem;
 use crate::steps::RigidSteps;
 
@@ -12,6 +13,14 @@ pub struct Motion {
     pub checks: u64,
     /// Length of the motion in the C-space metric.
     pub length: f64,
+}
+
+/// How the configurations along a motion are produced.
+enum Walk<'a> {
+    /// A rigid robot between in-bounds endpoints: placed straight from the step index.
+    Rigid(RigidSteps),
+    /// Anything else: configurations interpolated, then placed by the checker.
+    Path(Interpolator<'a>),
 }
 
 /// Straight line in C-space, intermediate configurations checked midpoint first
@@ -46,18 +55,20 @@ impl LocalPlanner {
         // stays unit), so only collisions need checking.
         let inside = problem.cspace.in_bounds(a) && problem.cspace.in_bounds(b);
         // A rigid robot between in-bounds endpoints is placed straight from a table of steps.
-        let steps =
-            (inside && problem.is_rigid()).then(|| RigidSteps::new(&problem.cspace, a, b, n));
-        let path = problem.cspace.interpolator(a, b);
+        let mut walk = if inside && problem.is_rigid() {
+            Walk::Rigid(RigidSteps::new(&problem.cspace, a, b, n))
+        } else {
+            Walk::Path(problem.cspace.interpolator(a, b))
+        };
         while let Some((lo, hi)) = queue.pop_front() {
             if hi - lo < 2 {
                 continue;
             }
             let mid = (lo + hi) / 2;
             checks += 1;
-            let ok = match &steps {
-                Some(st) => problem.rigid_free(&st.pose(mid)),
-                None => {
+            let ok = match &mut walk {
+                Walk::Rigid(st) => problem.rigid_free(&st.pose(mid)),
+                Walk::Path(path) => {
                     path.at(mid as f64 / n as f64, &mut q);
                     if inside {
                         problem.collision_free(&q)

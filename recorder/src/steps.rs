@@ -1,74 +1,105 @@
-//! Robot poses at the points k/n of a straight rigid-body motion, by index: the rotation part
-//! comes from a table of sines filled by recurrence once per motion, so a step costs a few
-//! multiplications instead of the two sines of a slerp (SO(3)) or the sine and cosine of an
-//! angle (SO(2)), and no configuration vector is built. Values agree with
+//! Robot poses at the points k/n of a straight rigid-body motion, by index, without building a
+//! configuration vector. The rotation at step k needs cos and sin of k times one angle (half
+//! the SO(2) turn per step, or the SO(3) slerp angle per step): a motion that is blocked after a
+//! few checks computes them with one `sin_cos` a step, and once a motion has asked for a
+//! sixteenth of its steps they come from a table filled by recurrence (a few multiplications a
+//! step). Paying for the table only when it has nearly paid for itself keeps both the short
+//! blocked motions and the long free ones cheap. Values agree with
 //! [`crate::cspace::CSpace::interpolate`] followed by the pose of that configuration to ~1e-12
 //! (tested); the recurrence's rounding grows with n, far below any collision margin.
 
 use crate::cspace::{angle_diff, CSpace, Rotation};
 use parry3d_f64::math::{Pose, Rotation as Rot3, Vector};
 
+/// A `sin_cos` costs about as many instructions as sixteen table entries filled by recurrence.
+const TABLE_AFTER: usize = 16;
+
+/// cos and sin of `k * d` for k in 0..=n: one `sin_cos` at a time until a sixteenth of the
+/// steps have been asked for, then from a table filled by recurrence (ski rental: never more
+/// than twice the cheaper of the two).
+struct Phasor {
+    d: f64,
+    n: usize,
+    asked: usize,
+    table: Vec<(f64, f64)>,
+}
+
+impl Phasor {
+    fn new(d: f64, n: usize) -> Self {
+        Phasor {
+            d,
+            n,
+            asked: 0,
+            table: Vec::new(),
+        }
+    }
+
+    #[inline(always)]
+    fn at(&mut self, k: usize) -> (f64, f64) {
+        if self.table.is_empty() {
+            self.asked += 1;
+            if self.asked * TABLE_AFTER < self.n {
+                let (s, c) = (k as f64 * self.d).sin_cos();
+                return (c, s);
+            }
+            self.fill();
+        }
+        self.table[k]
+    }
+
+    fn fill(&mut self) {
+        let (sd, cd) = self.d.sin_cos();
+        self.table.reserve_exact(self.n + 1);
+        let (mut c, mut s) = (1.0, 0.0);
+        for _ in 0..=self.n {
+            self.table.push((c, s));
+            (c, s) = (c * cd - s * sd, s * cd + c * sd);
+        }
+    }
+}
+
 /// How the rotation moves along the motion.
 enum Turn {
     /// No rotational DOF.
     Fixed,
-    /// SO(2): cos and sin of half the angle at each step (the quaternion about z).
-    Planar(Vec<(f64, f64)>),
-    /// SO(3): slerp weights from sin(k theta / n); `None` when the two rotations are so close
-    /// that slerp is a lerp.
+    /// SO(2): the quaternion about z at step k is (0, 0, sin, cos) of `start + k * step`
+    /// (half angles), from the start's (cos, sin) turned by the phasor's.
+    Planar { c0: f64, s0: f64, steps: Phasor },
+    /// SO(3): slerp weights sin((n - k) d) / sin(n d) = cos(k d) - cot(n d) sin(k d) and
+    /// sin(k d) / sin(n d); `None` when the two rotations are so close that slerp is a lerp.
     Spatial {
         a: [f64; 4],
         b: [f64; 4],
-        sines: Option<(Vec<f64>, f64)>,
+        /// Phasor of d, cot(n d), 1 / sin(n d).
+        slerp: Option<(Phasor, f64, f64)>,
     },
 }
 
 /// The poses of a rigid robot along a straight motion cut into `n` segments.
-pub struct RigidSteps<'a> {
-    a: &'a [f64],
-    b: &'a [f64],
-    t: usize,
-    n: usize,
+pub struct RigidSteps {
+    /// Start translation (z = 0 in the plane).
+    origin: [f64; 3],
+    /// Translation from start to goal.
+    delta: [f64; 3],
+    inv_n: f64,
     turn: Turn,
 }
 
-/// Fills `out[k] = sin(k * d)` for k = 0..=n by the three-term recurrence.
-fn sine_table(d: f64, n: usize) -> Vec<f64> {
-    let mut out = Vec::with_capacity(n + 1);
-    out.push(0.0);
-    if n == 0 {
-        return out;
-    }
-    let (s1, c1) = d.sin_cos();
-    out.push(s1);
-    let two_c = 2.0 * c1;
-    for k in 2..=n {
-        let next = two_c * out[k - 1] - out[k - 2];
-        out.push(next);
-    }
-    out
-}
-
-impl<'a> RigidSteps<'a> {
+impl RigidSteps {
     /// Sets up the motion from `a` to `b` in `cs`; `n` >= 1.
-    pub fn new(cs: &CSpace, a: &'a [f64], b: &'a [f64], n: usize) -> Self {
+    pub fn new(cs: &CSpace, a: &[f64], b: &[f64], n: usize) -> Self {
         let t = cs.translation.len();
         let n = n.max(1);
         let turn = match cs.rotation {
             Rotation::None => Turn::Fixed,
             Rotation::So2 => {
-                // Half angles: the quaternion of a rotation by phi about z is (0, 0, sin, cos)(phi/2).
-                let start = a[t] / 2.0;
+                let (s0, c0) = (a[t] / 2.0).sin_cos();
                 let step = angle_diff(b[t], a[t]) / (2.0 * n as f64);
-                let (s0, c0) = start.sin_cos();
-                let (sd, cd) = step.sin_cos();
-                let mut v = Vec::with_capacity(n + 1);
-                let (mut c, mut s) = (c0, s0);
-                for _ in 0..=n {
-                    v.push((c, s));
-                    (c, s) = (c * cd - s * sd, s * cd + c * sd);
+                Turn::Planar {
+                    c0,
+                    s0,
+                    steps: Phasor::new(step, n),
                 }
-                Turn::Planar(v)
             }
             Rotation::So3 => {
                 let qa = [a[t], a[t + 1], a[t + 2], a[t + 3]];
@@ -78,39 +109,64 @@ impl<'a> RigidSteps<'a> {
                     dot = -dot;
                     qb.iter_mut().for_each(|v| *v = -*v);
                 }
-                let sines = (dot <= 0.9995).then(|| {
+                let slerp = (dot <= 0.9995).then(|| {
                     let th = dot.acos();
-                    (sine_table(th / n as f64, n), th.sin())
+                    let (sin_th, cos_th) = th.sin_cos();
+                    (Phasor::new(th / n as f64, n), cos_th / sin_th, 1.0 / sin_th)
                 });
                 Turn::Spatial {
                     a: qa,
                     b: qb,
-                    sines,
+                    slerp,
                 }
             }
         };
-        RigidSteps { a, b, t, n, turn }
+        let mut origin = [0.0; 3];
+        let mut delta = [0.0; 3];
+        for i in 0..t.min(3) {
+            origin[i] = a[i];
+            delta[i] = b[i] - a[i];
+        }
+        RigidSteps {
+            origin,
+            delta,
+            inv_n: 1.0 / n as f64,
+            turn,
+        }
     }
 
     /// The pose at point `k / n` (0 <= k <= n).
-    pub fn pose(&self, k: usize) -> Pose {
-        let (a, b, t) = (self.a, self.b, self.t);
-        let s = k as f64 / self.n as f64;
-        let p = |i: usize| a[i] + s * (b[i] - a[i]);
-        let tr = Vector::new(p(0), p(1), if t > 2 { p(2) } else { 0.0 });
-        let rot = match &self.turn {
+    pub fn pose(&mut self, k: usize) -> Pose {
+        let s = k as f64 * self.inv_n;
+        let [o, d] = [self.origin, self.delta];
+        let tr = Vector::new(o[0] + s * d[0], o[1] + s * d[1], o[2] + s * d[2]);
+        let rot = match &mut self.turn {
             Turn::Fixed => Rot3::IDENTITY,
-            Turn::Planar(v) => {
-                let (c, s) = v[k];
+            Turn::Planar { c0, s0, steps } => {
+                let (ck, sk) = steps.at(k);
+                let (c, s) = (*c0 * ck - *s0 * sk, *s0 * ck + *c0 * sk);
                 Rot3::from_xyzw(0.0, 0.0, s, c)
             }
-            Turn::Spatial { a, b, sines } => {
-                let (wa, wb) = match sines {
+            Turn::Spatial { a, b, slerp } => {
+                let (wa, wb) = match slerp {
                     None => (1.0 - s, s),
-                    Some((sin, sin_th)) => (sin[self.n - k] / sin_th, sin[k] / sin_th),
+                    Some((ph, cot_th, inv_sin_th)) => {
+                        let (ck, sk) = ph.at(k);
+                        (ck - *cot_th * sk, sk * *inv_sin_th)
+                    }
                 };
-                let q = [0, 1, 2, 3].map(|i| wa * a[i] + wb * b[i]);
-                Rot3::from_xyzw(q[0], q[1], q[2], q[3]).normalize()
+                let r = Rot3::from_xyzw(
+                    wa * a[0] + wb * b[0],
+                    wa * a[1] + wb * b[1],
+                    wa * a[2] + wb * b[2],
+                    wa * a[3] + wb * b[3],
+                );
+                // Slerp of unit quaternions is unit up to rounding; the near-lerp is not.
+                if slerp.is_some() {
+                    r
+                } else {
+                    r.normalize()
+                }
             }
         };
         Pose::from_parts(tr, rot)
@@ -136,8 +192,9 @@ mod tests {
                 let a = p.cspace.sample(&mut rng);
                 let b = p.cspace.sample(&mut rng);
                 for n in [1, 2, 7, 100, 1000] {
-                    let steps = RigidSteps::new(&p.cspace, &a, &b, n);
-                    for k in [0, 1, n / 3, n / 2, n - 1, n] {
+                    let mut steps = RigidSteps::new(&p.cspace, &a, &b, n);
+                    // Every step: the first sixteenth by `sin_cos`, the rest from the table.
+                    for k in (0..=n).rev() {
                         let mut q = Vec::new();
                         p.cspace.interpolate(&a, &b, k as f64 / n as f64, &mut q);
                         let want = p.rigid_pose(&q);

@@ -61,6 +61,9 @@ pub struct RecordSummary {
     pub chunks: u64,
     /// File size in bytes.
     pub bytes: u64,
+    /// How long `finish` kept the caller waiting for the writer thread to drain its queue and
+    /// close the file: the part of recording that does not overlap the planner.
+    pub finish_wait: Duration,
 }
 
 impl McapOptions {
@@ -254,6 +257,7 @@ impl McapRecorder {
     /// Writes `/run/end`, the summary and the footer, and reports the first error met while
     /// recording, if any.
     pub fn finish(mut self, end: RunEnd) -> Result<RecordSummary> {
+        let began = Instant::now();
         self.send();
         let (seq, t) = self.stamp();
         if let Some(tx) = self.tx.take() {
@@ -263,10 +267,12 @@ impl McapRecorder {
             path: self.path.clone(),
             message: "already finished".into(),
         })?;
-        handle.join().map_err(|_| Error::Log {
+        let mut summary = handle.join().map_err(|_| Error::Log {
             path: self.path.clone(),
             message: "writer thread panicked".into(),
-        })?
+        })??;
+        summary.finish_wait = began.elapsed();
+        Ok(summary)
     }
 }
 
@@ -395,6 +401,7 @@ impl WriterThread {
                         messages: self.messages,
                         chunks: self.chunks,
                         bytes,
+                        finish_wait: Duration::ZERO,
                     });
                 }
                 None => {}

@@ -1,5 +1,6 @@
 //! Recording overhead: the same planner, seed and problem run with the null recorder and with
-//! the MCAP recorder, alternately, `--runs` times each; medians compared. Then nodes per second
+//! the MCAP recorder, alternately, `--runs` times each; medians compared, in wall time and in
+//! the planner thread's CPU time plus the wait at `finish`. Then nodes per second
 //! and log bytes per event for every planner on rigid-maze.
 
 use super::{median, time};
@@ -7,6 +8,16 @@ use planscope_recorder::planners::{self, Params, RunConfig, PLANNERS};
 use planscope_recorder::record::Recorder;
 use planscope_recorder::{session, Problem};
 use planscope_schemas::{Clock, Event};
+use std::time::Duration;
+
+/// Wall time and the calling thread's CPU time of `f`. The planner runs on the calling thread
+/// and the MCAP writer on its own, so CPU time separates the planner's share of recording from
+/// the writer's, and is not inflated when the VM takes the core away.
+fn timed<T>(f: impl FnOnce() -> T) -> (Duration, Duration, T) {
+    let cpu = cpu_time::ThreadTime::now();
+    let (t, out) = time(f);
+    (t, cpu.elapsed(), out)
+}
 
 /// Builds every event and drops it: the planner-thread share of recording.
 struct Discard(u64);
@@ -40,45 +51,57 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         "## Recording overhead ({} nodes, median of {} runs per side, alternating)\n",
         a.nodes, a.runs
     );
-    println!("| planner | problem | --no-record s | build-only s | MCAP s | overhead (median) | overhead (min) | messages | bytes |");
-    println!("|---|---|---|---|---|---|---|---|---|");
+    println!("| planner | problem | --no-record s | build-only s | MCAP s | overhead (median) | overhead (min) | CPU --no-record s | CPU MCAP s | finish wait ms | CPU overhead (median) | messages | bytes |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for (planner, problem) in [("basic-prm", "rigid-maze"), ("rrt-connect", "rigid-walls")] {
         let (p, info, params, cfg) = super::setup(planner, problem, a.nodes)?;
         let log = dir.path().join("o.mcap");
         let (mut null, mut build, mut mcap) = (vec![], vec![], vec![]);
+        let (mut null_cpu, mut mcap_cpu, mut waits) = (vec![], vec![], vec![]);
         let mut summary = None;
         for round in 0..a.runs.max(1) {
             // Rotate which side goes first, so warm-up and drift fall on all sides alike.
             for side in 0..3 {
                 match (round + side) % 3 {
-                    0 => null.push(
-                        time(|| session::record(&p, info, &params, &cfg, Clock::Wall, None)).0,
-                    ),
+                    0 => {
+                        let (t, c, _) =
+                            timed(|| session::record(&p, info, &params, &cfg, Clock::Wall, None));
+                        null.push(t);
+                        null_cpu.push(c);
+                    }
                     1 => build.push(time(|| planners::run(info, &params, &p, &cfg, Discard(0))).0),
                     _ => {
-                        let (t, r) = time(|| {
+                        let (t, c, r) = timed(|| {
                             session::record(&p, info, &params, &cfg, Clock::Wall, Some(&log))
                         });
+                        let s = r?.1.unwrap_or_default();
                         mcap.push(t);
-                        summary = r?.1;
+                        // The planner thread's own CPU plus the time finish kept it waiting.
+                        mcap_cpu.push(c + s.finish_wait);
+                        waits.push(s.finish_wait);
+                        summary = Some(s);
                     }
                 }
             }
         }
-        let min = |v: &Vec<std::time::Duration>| {
-            v.iter().min().copied().unwrap_or_default().as_secs_f64()
-        };
+        let min = |v: &Vec<Duration>| v.iter().min().copied().unwrap_or_default().as_secs_f64();
         let (nm, mm) = (min(&null), min(&mcap));
         let (n, b, m) = (
             median(null).as_secs_f64(),
             median(build).as_secs_f64(),
             median(mcap).as_secs_f64(),
         );
+        let (nc, mc) = (
+            median(null_cpu).as_secs_f64(),
+            median(mcap_cpu).as_secs_f64(),
+        );
+        let wait = median(waits).as_secs_f64() * 1e3;
         let s = summary.unwrap_or_default();
         println!(
-            "| {planner} | {problem} | {n:.3} | {b:.3} | {m:.3} | {:+.2} % | {:+.2} % | {} | {} |",
+            "| {planner} | {problem} | {n:.3} | {b:.3} | {m:.3} | {:+.2} % | {:+.2} % | {nc:.3} | {mc:.3} | {wait:.1} | {:+.2} % | {} | {} |",
             100.0 * (m - n) / n,
             100.0 * (mm - nm) / nm,
+            100.0 * (mc - nc) / nc,
             s.messages,
             s.bytes
         );

@@ -161,30 +161,30 @@ impl CSpace {
 
     /// Whether every coordinate is finite and within its bounds (a quaternion must be unit).
     pub fn in_bounds(&self, q: &[f64]) -> bool {
-        if q.len() != self.coords() || q.iter().any(|v| !v.is_finite()) {
-            return false;
-        }
         let t = self.translation.len();
-        if self
-            .translation
-            .iter()
-            .zip(q)
-            .any(|([lo, hi], v)| v < lo || v > hi)
-        {
+        let j = self.joint_start();
+        if q.len() != j + self.joints.len() {
             return false;
         }
-        if self.rotation == Rotation::So3 {
-            let n: f64 = q[t..t + 4].iter().map(|v| v * v).sum();
-            if (n - 1.0).abs() > 1e-6 {
-                return false;
+        // One pass per block; a NaN fails the comparisons, so only infinities need is_finite.
+        let within = |bounds: &[[f64; 2]], v: &[f64]| {
+            bounds
+                .iter()
+                .zip(v)
+                .all(|([lo, hi], v)| *lo <= *v && *v <= *hi && v.is_finite())
+        };
+        if !within(&self.translation, &q[..t]) || !within(&self.joints, &q[j..]) {
+            return false;
+        }
+        match self.rotation {
+            Rotation::None => true,
+            Rotation::So2 => q[t].is_finite(),
+            Rotation::So3 => {
+                let n: f64 = q[t..j].iter().map(|v| v * v).sum();
+                // Written so that a NaN norm is out of bounds too.
+                (n - 1.0).abs() <= 1e-6
             }
         }
-        let j = self.joint_start();
-        !self
-            .joints
-            .iter()
-            .zip(&q[j..])
-            .any(|([lo, hi], v)| v < lo || v > hi)
     }
 
     /// Squared translational and rotational parts of the distance.
@@ -513,6 +513,37 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn in_bounds_rejects_each_kind_of_bad_coordinate() {
+        let cs = se3();
+        let good = [0.5, -0.5, 1.0, 0.0, 0.0, 0.0, 1.0, -1.0];
+        assert!(cs.in_bounds(&good));
+        let mut bad = Vec::new();
+        for (i, v) in [(0, 1.5), (2, -1.01), (7, 1.2), (1, f64::NAN), (7, f64::NAN)] {
+            let mut q = good;
+            q[i] = v;
+            bad.push(q.to_vec());
+        }
+        // A quaternion off unit, a NaN in it, wrong lengths.
+        bad.push(vec![0.5, -0.5, 1.0, 0.0, 0.0, 0.1, 1.0, 0.0]);
+        bad.push(vec![0.5, -0.5, 1.0, f64::NAN, 0.0, 0.0, 1.0, 0.0]);
+        bad.push(good[..7].to_vec());
+        bad.push([&good[..], &[0.0]].concat());
+        for q in &bad {
+            assert!(!cs.in_bounds(q), "{q:?}");
+        }
+        let planar = CSpace {
+            rotation: Rotation::So2,
+            translation: vec![[f64::NEG_INFINITY, f64::INFINITY]; 2],
+            joints: vec![],
+            ..se3()
+        };
+        assert!(planar.in_bounds(&[1e300, 0.0, 3.0]));
+        assert!(!planar.in_bounds(&[f64::INFINITY, 0.0, 3.0]));
+        assert!(!planar.in_bounds(&[0.0, 0.0, f64::INFINITY]));
+        assert!(!planar.in_bounds(&[0.0, 0.0, f64::NAN]));
     }
 
     #[test]

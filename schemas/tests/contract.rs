@@ -349,3 +349,91 @@ fn major_version_parses() {
     assert_eq!(major_version("2.0.1"), Some(2));
     assert_eq!(major_version("x"), None);
 }
+
+/// splitmix64: a fixed stream of test bits, no RNG dependency needed.
+fn mix(mut z: u64) -> u64 {
+    z = z.wrapping_add(0x9e37_79b9_7f4a_7c15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
+#[test]
+fn configurations_survive_the_log_bit_for_bit() {
+    // serde_json's default float parser is off by an ulp on values like the first one (a
+    // rigid-maze sample's y); the analyzer must read back exactly what the planner recorded.
+    let mut values = vec![
+        -13.847337605317199,
+        0.1 + 0.2,
+        f64::MIN_POSITIVE,
+        5e-324,
+        f64::MAX,
+    ];
+    for i in 0..20_000u64 {
+        let bits = mix(i);
+        // Half of them uniform in a planner's typical range, half any finite double.
+        let v = if i % 2 == 0 {
+            (bits >> 11) as f64 / (1u64 << 53) as f64 * 40.0 - 20.0
+        } else {
+            f64::from_bits(bits)
+        };
+        if v.is_finite() {
+            values.push(v);
+        }
+    }
+    for chunk in values.chunks(7) {
+        let sample = Event::Sample(Sample {
+            id: 1,
+            iteration: 1,
+            config: chunk.to_vec(),
+            valid: true,
+            purpose: "node".into(),
+            checks: 1,
+            node: None,
+        });
+        let mut out = Vec::new();
+        sample.write_json(&mut out).unwrap();
+        let back = Event::from_json(topics::SAMPLES, &out).unwrap().unwrap();
+        let Event::Sample(back) = back else {
+            panic!("not a sample")
+        };
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(
+            bits(&back.config),
+            bits(chunk),
+            "{}",
+            String::from_utf8_lossy(&out)
+        );
+    }
+}
+
+#[test]
+fn shipped_builds_parse_floats_exactly() {
+    // The test above runs with jsonschema's features, which include float_roundtrip; this one
+    // checks that the binary users build gets it without any dev-dependency.
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let out = std::process::Command::new(cargo)
+        .current_dir(root)
+        .args([
+            "tree",
+            "--frozen",
+            "-p",
+            "planscope",
+            "-e",
+            "normal,features",
+        ])
+        .args(["-i", "serde_json"])
+        .output()
+        .expect("cargo runs");
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        text.contains("serde_json feature \"float_roundtrip\""),
+        "serde_json without float_roundtrip in normal builds:\n{text}"
+    );
+}

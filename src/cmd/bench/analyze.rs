@@ -1,5 +1,6 @@
 //! Analysis speed: p = 0 analysis time against the time the run took to record (same log),
-//! analyzer events per second against a bare read + JSON decode of the same file, the cost of
+//! analyzer events per second against a bare read + JSON decode of the same file, the JSON
+//! decode alone (messages already in memory: the floor under any analysis), the cost of
 //! p > 0 (the seed's Table II), and optionally a big Basic-PRM log analyzed in a child process
 //! whose peak memory is reported.
 
@@ -35,6 +36,29 @@ fn bare_read(log: &Path) -> anyhow::Result<u64> {
     Ok(n)
 }
 
+/// Every message's topic and payload, held in memory, so decoding can be timed alone.
+fn payloads(log: &Path) -> anyhow::Result<Vec<(String, Vec<u8>)>> {
+    let bytes = std::fs::read(log)?;
+    let mut out = vec![];
+    for m in mcap::MessageStream::new(&bytes)? {
+        let m = m?;
+        out.push((m.channel.topic.clone(), m.data.into_owned()));
+    }
+    Ok(out)
+}
+
+/// The JSON decode of every event message: the floor under any reading of a log.
+fn decode_all(msgs: &[(String, Vec<u8>)]) -> anyhow::Result<usize> {
+    let mut n = 0;
+    for (topic, data) in msgs {
+        if let Some(ev) = planscope_schemas::Event::from_json(topic, data) {
+            ev?;
+            n += 1;
+        }
+    }
+    Ok(n)
+}
+
 fn with_p(p: &str) -> anyhow::Result<Config> {
     Ok(Config::load(
         None,
@@ -51,22 +75,26 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         "## Analysis against recording ({} nodes; analysis medians of {} runs)\n",
         a.nodes, a.runs
     );
-    println!("| planner | problem | events | record s | analyze, no regions s | / record | regions alone s | / record | bare read s | events/s analyze (no regions) | events/s bare | analyze/bare |");
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("| planner | problem | events | record s | analyze, no regions s | / record | regions alone s | / record | bare read s | JSON decode alone s | / record | events/s analyze (no regions) | events/s bare | analyze/bare |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     let mut logs = vec![];
     for (planner, problem) in [("basic-prm", "rigid-maze"), ("rrt-connect", "rigid-walls")] {
         let (p, info, params, cfg) = super::setup(planner, problem, a.nodes)?;
         let log = dir.path().join(format!("{planner}-{problem}.mcap"));
         let (rec, r) = time(|| session::record(&p, info, &params, &cfg, Clock::Wall, Some(&log)));
         r?;
-        let (mut an, mut full, mut bare) = (vec![], vec![], vec![]);
+        let (mut an, mut full, mut bare, mut dec) = (vec![], vec![], vec![], vec![]);
         let mut events = 0;
+        let msgs = payloads(&log)?;
         let no_regions = Config::load(None, &["regions.enabled=false".into()])?;
         let cfg0 = Config::default();
         for _ in 0..a.runs.max(1) {
             let (t, r) = time(|| bare_read(&log));
             events = r?;
             bare.push(t);
+            let (t, r) = time(|| decode_all(&msgs));
+            r?;
+            dec.push(t);
             let (t, r) = time(|| analyze(&log, &no_regions));
             r?;
             an.push(t);
@@ -74,17 +102,19 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             r?;
             full.push(t);
         }
-        let (an, full, bare) = (
+        let (an, full, bare, dec) = (
             median(an).as_secs_f64(),
             median(full).as_secs_f64(),
             median(bare).as_secs_f64(),
+            median(dec).as_secs_f64(),
         );
         let rec = rec.as_secs_f64();
         println!(
-            "| {planner} | {problem} | {events} | {rec:.3} | {an:.3} | {:.2} % | {:.3} | {:.2} % | {bare:.3} | {:.0} | {:.0} | {:.2} |",
+            "| {planner} | {problem} | {events} | {rec:.3} | {an:.3} | {:.2} % | {:.3} | {:.2} % | {bare:.3} | {dec:.3} | {:.2} % | {:.0} | {:.0} | {:.2} |",
             100.0 * an / rec,
             full - an,
             100.0 * (full - an) / rec,
+            100.0 * dec / rec,
             events as f64 / an,
             events as f64 / bare,
             bare / an

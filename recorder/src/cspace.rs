@@ -207,6 +207,30 @@ impl CSpace {
         (self.metric.translation_weight * dt + self.metric.rotation_weight * dr).sqrt()
     }
 
+    /// Whether `distance(a, b) <= r`, with exactly that answer, but without the rotational part
+    /// (an `acos` in SO(3)) when the translation alone is already clearly too far: range
+    /// queries reject most candidates that way.
+    pub fn within(&self, a: &[f64], b: &[f64], r: f64) -> bool {
+        // The full sum only adds non-negative terms, so it is at least the translational one;
+        // the margin covers the rounding of r * r.
+        if self.weighted_translation_sq(a, b) > r * r * (1.0 + 1e-12) {
+            return false;
+        }
+        self.distance(a, b) <= r
+    }
+
+    /// A lower bound of `distance(a, b)`, also in floating point: the translational part alone.
+    pub fn translation_bound(&self, a: &[f64], b: &[f64]) -> f64 {
+        self.weighted_translation_sq(a, b).sqrt()
+    }
+
+    /// The weighted translational term of the squared distance, computed as `distance` does.
+    fn weighted_translation_sq(&self, a: &[f64], b: &[f64]) -> f64 {
+        let t = self.translation.len();
+        let dt: f64 = (0..t).map(|i| (a[i] - b[i]).powi(2)).sum();
+        self.metric.translation_weight * dt
+    }
+
     /// Upper bound of how far any robot point moves along the straight motion from `a` to `b`
     /// (translation plus robot radius times the summed rotation angles).
     pub fn motion_extent(&self, a: &[f64], b: &[f64]) -> f64 {
@@ -511,6 +535,28 @@ mod tests {
                     it.at(s, &mut y);
                     assert_eq!(x, y);
                 }
+            }
+        }
+    }
+
+    #[test]
+    fn within_answers_exactly_as_distance_does() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let planar = CSpace {
+            rotation: Rotation::So2,
+            translation: vec![[-1.0, 1.0]; 2],
+            ..se3()
+        };
+        for cs in [se3(), planar] {
+            for _ in 0..2000 {
+                let a = cs.sample(&mut rng);
+                let b = cs.sample(&mut rng);
+                let d = cs.distance(&a, &b);
+                // Radii around the distance itself, where rounding would show, and far off.
+                for r in [d, d.next_up(), d.next_down(), 0.5 * d, 2.0 * d, 0.0, -1.0] {
+                    assert_eq!(cs.within(&a, &b, r), d <= r, "d={d} r={r}");
+                }
+                assert!(cs.translation_bound(&a, &b) <= d);
             }
         }
     }

@@ -204,7 +204,17 @@ fn within_tree(
         return;
     }
     let node = &t.nodes[n as usize];
-    let d = cs.distance(&points[node.point as usize], q);
+    let p = &points[node.point as usize];
+    // When even the translational lower bound puts q's ball beyond the inner one, the node and
+    // its inner side are out (as the exact test below would find, which is increasing in d;
+    // the margin covers rounding), and only the outer side is left, without the rotation's acos.
+    let lb = cs.translation_bound(p, q);
+    let margin = 1e-12 * (1.0 + node.mu.abs() + lb + r.abs());
+    if lb - r > node.mu + 1e-9 * (1.0 + node.mu.abs() + lb) + margin {
+        within_tree(cs, points, q, r, t, node.outer, out);
+        return;
+    }
+    let d = cs.distance(p, q);
     if d <= r {
         out.push(node.point as usize);
     }
@@ -257,11 +267,11 @@ impl NnIndex {
         let indexed = &points[..self.len.min(points.len())];
         let mut out = Vec::new();
         if self.len < MIN_TREE_POINTS || cs.coords() > MAX_TREE_COORDS {
-            out.extend((0..indexed.len()).filter(|&i| cs.distance(&indexed[i], q) <= r));
+            out.extend((0..indexed.len()).filter(|&i| cs.within(&indexed[i], q, r)));
             return out;
         }
         for &i in &self.buffer {
-            if cs.distance(&indexed[i as usize], q) <= r {
+            if cs.within(&indexed[i as usize], q, r) {
                 out.push(i as usize);
             }
         }

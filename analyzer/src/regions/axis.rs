@@ -84,54 +84,86 @@ impl Samples<'_> {
     }
 }
 
-/// Builds the tree over `samples`.
-pub fn build(
-    samples: Samples<'_>,
-    split: Split,
-    names: &[String],
-    widths: &[f64],
-    depth: u32,
-    min_samples: u64,
-) -> Tree {
+/// Every coordinate's sample order, sorted once per rebuild and shared by both split rules:
+/// splitting a box partitions each list stably, so every box sees its samples in order along
+/// every coordinate without sorting again (the C4.5 presort).
+#[derive(Debug, Clone)]
+pub struct Order(Vec<Vec<u32>>);
+
+impl Order {
+    /// Sorts the samples along each coordinate (ties by sample index).
+    pub fn new(samples: Samples<'_>) -> Self {
+        let n = samples.configs.len() as u32;
+        Order(
+            (0..coords(samples))
+                .map(|c| {
+                    // Values copied beside their indices: comparisons stay in one array.
+                    let mut v: Vec<(f64, u32)> = (0..n).map(|i| (samples.q(i)[c], i)).collect();
+                    v.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                    v.into_iter().map(|(_, i)| i).collect()
+                })
+                .collect(),
+        )
+    }
+}
+
+/// The settings of one tree.
+#[derive(Debug, Clone, Copy)]
+pub struct Rule<'a> {
+    /// How boxes are split.
+    pub split: Split,
+    /// Coordinate names, for the box names.
+    pub names: &'a [String],
+    /// Coordinate ranges, for the gap rule.
+    pub widths: &'a [f64],
+    /// Most splits from the root to a box.
+    pub depth: u32,
+    /// Fewest samples on either side of a split.
+    pub min_samples: u64,
+}
+
+/// Builds the tree over `samples`, whose per-coordinate order is `order`.
+pub fn build(samples: Samples<'_>, order: &Order, rule: Rule<'_>) -> Tree {
     let mut t = Tree {
         cells: Vec::new(),
         leaves: Vec::new(),
     };
-    let all: Vec<u32> = (0..samples.configs.len() as u32).collect();
+    let mut side = vec![false; samples.configs.len()];
+    let min = rule.min_samples.max(1);
+    let rule = Rule {
+        min_samples: min,
+        ..rule
+    };
     grow(
         &mut t,
         samples,
-        all,
-        split,
-        names,
-        widths,
-        depth,
-        min_samples.max(1),
+        order.0.clone(),
+        &rule,
+        rule.depth,
         String::new(),
+        &mut side,
     );
     t
 }
 
-#[allow(clippy::too_many_arguments)]
 fn grow(
     t: &mut Tree,
     samples: Samples<'_>,
-    ids: Vec<u32>,
-    split: Split,
-    names: &[String],
-    widths: &[f64],
+    sorted: Vec<Vec<u32>>,
+    rule: &Rule<'_>,
     depth: u32,
-    min: u64,
     name: String,
+    side: &mut [bool],
 ) -> usize {
     let me = t.cells.len();
     t.cells.push(Cell::Leaf(0, String::new()));
-    let choice = if depth == 0 || (ids.len() as u64) < 2 * min {
+    let count = sorted.first().map_or(0, Vec::len) as u64;
+    let choice = if depth == 0 || count < 2 * rule.min_samples {
         None
     } else {
-        match split {
-            Split::Gap => gap_cut(samples, &ids, widths),
-            Split::Gain => gain_cut(samples, &ids, min),
+        match rule.split {
+            Split::Gap => gap_cut(samples, &sorted, rule.widths),
+            Split::Gain => gain_cut(samples, &sorted, rule.min_samples),
         }
     };
     let Some((coord, cut)) = choice else {
@@ -145,7 +177,13 @@ fn grow(
         t.cells[me] = Cell::Leaf(leaf, name);
         return me;
     };
-    let (l, r): (Vec<u32>, Vec<u32>) = ids.into_iter().partition(|&i| samples.q(i)[coord] < cut);
+    for &i in &sorted[0] {
+        side[i as usize] = samples.q(i)[coord] < cut;
+    }
+    let (l, r): (Vec<Vec<u32>>, Vec<Vec<u32>>) = sorted
+        .into_iter()
+        .map(|ids| ids.into_iter().partition(|&i| side[i as usize]))
+        .unzip();
     let join = |extra: String| {
         if name.is_empty() {
             extra
@@ -153,32 +191,15 @@ fn grow(
             format!("{name}&{extra}")
         }
     };
-    let coord_name = names
+    let coord_name = rule
+        .names
         .get(coord)
         .cloned()
         .unwrap_or_else(|| format!("q{coord}"));
-    let left = grow(
-        t,
-        samples,
-        l,
-        split,
-        names,
-        widths,
-        depth - 1,
-        min,
-        join(format!("{coord_name}<{cut:.4}")),
-    );
-    let right = grow(
-        t,
-        samples,
-        r,
-        split,
-        names,
-        widths,
-        depth - 1,
-        min,
-        join(format!("{coord_name}>={cut:.4}")),
-    );
+    let lname = join(format!("{coord_name}<{cut:.4}"));
+    let rname = join(format!("{coord_name}>={cut:.4}"));
+    let left = grow(t, samples, l, rule, depth - 1, lname, side);
+    let right = grow(t, samples, r, rule, depth - 1, rname, side);
     t.cells[me] = Cell::Split {
         coord,
         cut,
@@ -194,33 +215,31 @@ fn coords(samples: Samples<'_>) -> usize {
 
 /// The coordinate with the largest gap between consecutive valid values (relative to the
 /// coordinate's bounds), and the gap's middle.
-fn gap_cut(samples: Samples<'_>, ids: &[u32], widths: &[f64]) -> Option<(usize, f64)> {
+fn gap_cut(samples: Samples<'_>, sorted: &[Vec<u32>], widths: &[f64]) -> Option<(usize, f64)> {
     let mut best: Option<(f64, usize, f64)> = None;
-    let mut vals = Vec::new();
-    for c in 0..coords(samples) {
-        vals.clear();
-        vals.extend(
-            ids.iter()
-                .filter(|&&i| samples.ok(i))
-                .map(|&i| samples.q(i)[c]),
-        );
-        if vals.len() < 2 {
-            continue;
-        }
-        vals.sort_unstable_by(f64::total_cmp);
+    for (c, ids) in sorted.iter().enumerate() {
         let w = widths.get(c).copied().filter(|w| *w > 0.0).unwrap_or(1.0);
-        for p in vals.windows(2) {
-            let gap = (p[1] - p[0]) / w;
-            if gap > 0.0 && best.is_none_or(|b| gap > b.0) {
-                best = Some((gap, c, 0.5 * (p[0] + p[1])));
+        let mut prev: Option<f64> = None;
+        for &i in ids.iter().filter(|&&i| samples.ok(i)) {
+            let v = samples.q(i)[c];
+            if let Some(p) = prev {
+                let gap = (v - p) / w;
+                if gap > 0.0 && best.is_none_or(|b| gap > b.0) {
+                    best = Some((gap, c, 0.5 * (p + v)));
+                }
             }
+            prev = Some(v);
         }
     }
     best.map(|(_, c, cut)| (c, cut))
 }
 
 /// The cut with the largest information gain, with at least `min` samples on each side.
-fn gain_cut(samples: Samples<'_>, ids: &[u32], min: u64) -> Option<(usize, f64)> {
+/// Candidates are the boundaries between runs of equal values, except where both runs are pure
+/// with the same label (no such cut can be best, Fayyad and Irani); deciding that per run
+/// rather than per neighbouring pair makes the answer independent of the order within a run.
+fn gain_cut(samples: Samples<'_>, sorted: &[Vec<u32>], min: u64) -> Option<(usize, f64)> {
+    let ids = sorted.first()?;
     let n = ids.len() as u64;
     let valid = ids.iter().filter(|&&i| samples.ok(i)).count() as u64;
     let h = entropy(valid, n);
@@ -228,22 +247,27 @@ fn gain_cut(samples: Samples<'_>, ids: &[u32], min: u64) -> Option<(usize, f64)>
         return None;
     }
     let mut best: Option<(f64, usize, f64)> = None;
-    let mut vals: Vec<(f64, bool)> = Vec::new();
-    for c in 0..coords(samples) {
-        vals.clear();
-        vals.extend(ids.iter().map(|&i| (samples.q(i)[c], samples.ok(i))));
-        // Order within equal values does not matter (no cut is placed between them), so the
-        // in-place unstable sort gives the same cuts without a scratch allocation.
-        vals.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
-        let mut left_valid = 0u64;
-        for k in 0..vals.len() - 1 {
-            left_valid += vals[k].1 as u64;
-            let left = k as u64 + 1;
-            if vals[k].0 == vals[k + 1].0
-                || vals[k].1 == vals[k + 1].1
-                || left < min
-                || n - left < min
-            {
+    // Runs of equal values: (value, samples, valid samples).
+    let mut runs: Vec<(f64, u64, u64)> = Vec::new();
+    for (c, ids) in sorted.iter().enumerate() {
+        runs.clear();
+        for &i in ids {
+            let (v, ok) = (samples.q(i)[c], samples.ok(i) as u64);
+            match runs.last_mut() {
+                Some(run) if run.0 == v => {
+                    run.1 += 1;
+                    run.2 += ok;
+                }
+                _ => runs.push((v, 1, ok)),
+            }
+        }
+        let pure = |r: &(f64, u64, u64)| r.2 == 0 || r.2 == r.1;
+        let (mut left, mut left_valid) = (0u64, 0u64);
+        for k in 0..runs.len().saturating_sub(1) {
+            let (a, b) = (runs[k], runs[k + 1]);
+            left += a.1;
+            left_valid += a.2;
+            if (pure(&a) && pure(&b) && (a.2 == 0) == (b.2 == 0)) || left < min || n - left < min {
                 continue;
             }
             let after = (left as f64 * entropy(left_valid, left)
@@ -251,7 +275,7 @@ fn gain_cut(samples: Samples<'_>, ids: &[u32], min: u64) -> Option<(usize, f64)>
                 / n as f64;
             let gain = h - after;
             if gain > 1e-12 && best.is_none_or(|b| gain > b.0) {
-                best = Some((gain, c, 0.5 * (vals[k].0 + vals[k + 1].0)));
+                best = Some((gain, c, 0.5 * (a.0 + b.0)));
             }
         }
     }
@@ -269,16 +293,20 @@ mod tests {
 
     fn tree(s: &[(Vec<f64>, bool)], split_by: Split, depth: u32, min: u64) -> Tree {
         let (configs, valid) = split(s);
+        let samples = Samples {
+            configs: &configs,
+            valid: &valid,
+        };
         build(
-            Samples {
-                configs: &configs,
-                valid: &valid,
+            samples,
+            &Order::new(samples),
+            Rule {
+                split: split_by,
+                names: &names(),
+                widths: &[10.0, 10.0],
+                depth,
+                min_samples: min,
             },
-            split_by,
-            &names(),
-            &[10.0, 10.0],
-            depth,
-            min,
         )
     }
 
@@ -326,5 +354,98 @@ mod tests {
         // One sample or all one label: no split at all.
         let one = tree(&s[..1], Split::Gain, 3, 1);
         assert_eq!(one.leaves, vec!["all".to_string()]);
+    }
+
+    /// Sorts `ids` along every coordinate from scratch: what each box's lists must equal.
+    fn sorted_from_scratch(samples: Samples<'_>, ids: &[u32]) -> Vec<Vec<u32>> {
+        (0..coords(samples))
+            .map(|c| {
+                let mut v = ids.to_vec();
+                v.sort_by(|&i, &j| samples.q(i)[c].total_cmp(&samples.q(j)[c]).then(i.cmp(&j)));
+                v
+            })
+            .collect()
+    }
+
+    /// The cells a tree gets when every box sorts its own samples (no presort).
+    fn reference(
+        samples: Samples<'_>,
+        ids: Vec<u32>,
+        split: Split,
+        depth: u32,
+        out: &mut Vec<(usize, f64)>,
+    ) {
+        let sorted = sorted_from_scratch(samples, &ids);
+        if depth == 0 || (ids.len() as u64) < 2 {
+            return;
+        }
+        let cut = match split {
+            Split::Gap => gap_cut(samples, &sorted, &[10.0, 10.0]),
+            Split::Gain => gain_cut(samples, &sorted, 1),
+        };
+        let Some((c, v)) = cut else { return };
+        out.push((c, v));
+        let (l, r): (Vec<u32>, Vec<u32>) = ids.into_iter().partition(|&i| samples.q(i)[c] < v);
+        reference(samples, l, split, depth - 1, out);
+        reference(samples, r, split, depth - 1, out);
+    }
+
+    fn cuts(t: &Tree) -> Vec<(usize, f64)> {
+        t.cells
+            .iter()
+            .filter_map(|c| match c {
+                Cell::Split { coord, cut, .. } => Some((*coord, *cut)),
+                Cell::Leaf(..) => None,
+            })
+            .collect()
+    }
+
+    /// Samples on a coarse grid (many ties), valid by a noisy rule.
+    fn gridded(n: u64, seed: u64) -> Vec<(Vec<f64>, bool)> {
+        let mut z = seed;
+        let mut next = move || {
+            z = z
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            z >> 33
+        };
+        (0..n)
+            .map(|_| {
+                let (x, y) = ((next() % 11) as f64, (next() % 7) as f64 * 1.5);
+                let valid = (x + y > 8.0) ^ (next() % 9 == 0);
+                (vec![x, y], valid)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn presorted_boxes_match_boxes_sorted_from_scratch() {
+        for seed in 1..6 {
+            let s = gridded(400, seed);
+            for split in [Split::Gap, Split::Gain] {
+                let t = tree(&s, split, 4, 1);
+                let (configs, valid) = super::tests::split(&s);
+                let samples = Samples {
+                    configs: &configs,
+                    valid: &valid,
+                };
+                let mut want = Vec::new();
+                reference(samples, (0..s.len() as u32).collect(), split, 4, &mut want);
+                assert_eq!(cuts(&t), want, "seed {seed} {split:?}");
+                assert!(!want.is_empty());
+            }
+        }
+    }
+
+    #[test]
+    fn gain_cuts_do_not_depend_on_sample_order() {
+        for seed in 1..6 {
+            let s = gridded(300, seed);
+            let mut rev = s.clone();
+            rev.reverse();
+            let (a, b) = (tree(&s, Split::Gain, 3, 2), tree(&rev, Split::Gain, 3, 2));
+            assert_eq!(cuts(&a), cuts(&b), "seed {seed}");
+            assert_eq!(a.leaves, b.leaves);
+        }
     }
 }

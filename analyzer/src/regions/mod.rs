@@ -310,17 +310,22 @@ impl Regions {
     }
 
     fn rebuild_axes(&mut self, configs: &[Vec<f64>], classes: &[Option<NodeClass>]) {
+        let samples = axis::Samples {
+            configs: &self.sample_configs,
+            valid: &self.sample_valid,
+        };
+        let order = axis::Order::new(samples);
         for (split, fam, tree) in &mut self.axes {
             let t = axis::build(
-                axis::Samples {
-                    configs: &self.sample_configs,
-                    valid: &self.sample_valid,
+                samples,
+                &order,
+                axis::Rule {
+                    split: *split,
+                    names: &self.names,
+                    widths: &self.widths,
+                    depth: self.cfg.axis_depth,
+                    min_samples: self.cfg.axis_min_samples,
                 },
-                *split,
-                &self.names,
-                &self.widths,
-                self.cfg.axis_depth,
-                self.cfg.axis_min_samples,
             );
             fam.clear();
             for name in &t.leaves {

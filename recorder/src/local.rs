@@ -54,7 +54,7 @@ impl LocalPlanner {
         // Between in-bounds endpoints every point is in bounds too (boxes are convex, slerp
         // stays unit), so only collisions need checking.
         let inside = problem.cspace.in_bounds(a) && problem.cspace.in_bounds(b);
-        // A rigid robot between in-bounds endpoints is placed straight from a table of steps.
+        // A rigid robot between in-bounds endpoints is placed straight from the step index.
         let mut walk = if inside && problem.is_rigid() {
             Walk::Rigid(RigidSteps::new(&problem.cspace, a, b, n))
         } else {

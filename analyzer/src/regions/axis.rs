@@ -84,26 +84,60 @@ impl Samples<'_> {
     }
 }
 
-/// Every coordinate's sample order, sorted once per rebuild and shared by both split rules:
-/// splitting a box partitions each list stably, so every box sees its samples in order along
-/// every coordinate without sorting again (the C4.5 presort).
-#[derive(Debug, Clone)]
-pub struct Order(Vec<Vec<u32>>);
+/// Every coordinate's sample order, shared by both split rules: splitting a box partitions each
+/// list stably, so every box sees its samples in order along every coordinate without sorting
+/// again (the C4.5 presort). Kept across rebuilds: only the samples added since are sorted,
+/// then merged in.
+#[derive(Debug, Clone, Default)]
+pub struct Order {
+    lists: Vec<Vec<u32>>,
+    /// Samples `0..covered` are in the lists.
+    covered: usize,
+}
 
 impl Order {
     /// Sorts the samples along each coordinate (ties by sample index).
     pub fn new(samples: Samples<'_>) -> Self {
-        let n = samples.configs.len() as u32;
-        Order(
-            (0..coords(samples))
-                .map(|c| {
-                    // Values copied beside their indices: comparisons stay in one array.
-                    let mut v: Vec<(f64, u32)> = (0..n).map(|i| (samples.q(i)[c], i)).collect();
-                    v.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-                    v.into_iter().map(|(_, i)| i).collect()
-                })
-                .collect(),
-        )
+        let mut o = Order::default();
+        o.extend(samples);
+        o
+    }
+
+    /// Brings the lists up to every sample in `samples`, of which the first `covered` are
+    /// the ones already ordered.
+    pub fn extend(&mut self, samples: Samples<'_>) {
+        let n = samples.configs.len();
+        if n <= self.covered {
+            return;
+        }
+        let d = coords(samples);
+        self.lists.resize_with(d, Vec::new);
+        let from = self.covered as u32;
+        for (c, list) in self.lists.iter_mut().enumerate() {
+            // Values copied beside their indices: comparisons stay in one array.
+            let mut fresh: Vec<(f64, u32)> =
+                (from..n as u32).map(|i| (samples.q(i)[c], i)).collect();
+            fresh.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            let old = std::mem::take(list);
+            let mut merged = Vec::with_capacity(n);
+            let mut fresh = fresh.into_iter().peekable();
+            for i in old {
+                let v = samples.q(i)[c];
+                // Equal values: the older sample has the smaller index, so it goes first.
+                while let Some(&(fv, fi)) = fresh.peek() {
+                    if fv.total_cmp(&v).then(fi.cmp(&i)).is_lt() {
+                        merged.push(fi);
+                        fresh.next();
+                    } else {
+                        break;
+                    }
+                }
+                merged.push(i);
+            }
+            merged.extend(fresh.map(|(_, i)| i));
+            *list = merged;
+        }
+        self.covered = n;
     }
 }
 
@@ -137,7 +171,7 @@ pub fn build(samples: Samples<'_>, order: &Order, rule: Rule<'_>) -> Tree {
     grow(
         &mut t,
         samples,
-        order.0.clone(),
+        order.lists.clone(),
         &rule,
         rule.depth,
         String::new(),
@@ -434,6 +468,33 @@ mod tests {
                 assert_eq!(cuts(&t), want, "seed {seed} {split:?}");
                 assert!(!want.is_empty());
             }
+        }
+    }
+
+    #[test]
+    fn orders_extended_in_pieces_equal_one_sort() {
+        let s = gridded(500, 7);
+        let (configs, valid) = super::tests::split(&s);
+        let all = Samples {
+            configs: &configs,
+            valid: &valid,
+        };
+        let want = Order::new(all);
+        let mut o = Order::default();
+        for end in [0, 1, 40, 41, 200, 333, 500, 500] {
+            o.extend(Samples {
+                configs: &configs[..end],
+                valid: &valid[..end],
+            });
+        }
+        assert_eq!(o.lists, want.lists);
+        assert_eq!(o.covered, 500);
+        for (c, list) in want.lists.iter().enumerate() {
+            let key = |i: u32| (configs[i as usize][c], i);
+            assert!(list.windows(2).all(|w| {
+                let (a, b) = (key(w[0]), key(w[1]));
+                a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).is_lt()
+            }));
         }
     }
 

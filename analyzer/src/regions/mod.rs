@@ -87,6 +87,8 @@ pub struct Regions {
     /// families.
     sample_configs: Vec<Vec<f64>>,
     sample_valid: Vec<bool>,
+    /// The samples' order along each coordinate, extended at each box rebuild.
+    order: axis::Order,
     built_at: usize,
     scratch: Scratch,
     /// Rows, bin by bin.
@@ -165,6 +167,7 @@ impl Regions {
             ],
             sample_configs: Vec::new(),
             sample_valid: Vec::new(),
+            order: axis::Order::default(),
             built_at: 0,
             scratch: Scratch::default(),
             rows: Vec::new(),
@@ -314,11 +317,11 @@ impl Regions {
             configs: &self.sample_configs,
             valid: &self.sample_valid,
         };
-        let order = axis::Order::new(samples);
+        self.order.extend(samples);
         for (split, fam, tree) in &mut self.axes {
             let t = axis::build(
                 samples,
-                &order,
+                &self.order,
                 axis::Rule {
                     split: *split,
                     names: &self.names,

@@ -1,6 +1,6 @@
 //! Sweeps, comparisons and plots.
 
-use super::{bin, fails, ok, run};
+use super::{bin, fails, ok, run, succeeds};
 use std::path::Path;
 
 const MANIFEST: &str = r#"
@@ -20,15 +20,21 @@ fn manifest(dir: &Path, text: &str) -> String {
     p.to_str().unwrap().to_string()
 }
 
+/// Runs, expects success, returns stderr (where sweep reports progress).
 fn stderr_of(args: &[&str]) -> String {
-    let o = run(args);
-    assert!(
-        o.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    String::from_utf8_lossy(&o.stderr).into_owned()
+    String::from_utf8_lossy(&succeeds(args).stderr).into_owned()
 }
+
+/// The figures drawn for a group; one log also gets `roadmap`.
+const GROUP_FIGURES: [&str; 7] = [
+    "node_types",
+    "diameters",
+    "delta",
+    "components",
+    "visibility_regions",
+    "coverage",
+    "visibility_histogram",
+];
 
 fn json(path: &Path) -> serde_json::Value {
     serde_json::from_slice(&std::fs::read(path).unwrap()).unwrap()
@@ -309,16 +315,7 @@ fn plots_for_one_log_and_for_groups() {
         "--color-by",
         "region",
     ]);
-    for f in [
-        "node_types",
-        "diameters",
-        "delta",
-        "components",
-        "visibility_regions",
-        "coverage",
-        "visibility_histogram",
-        "roadmap",
-    ] {
+    for f in GROUP_FIGURES.iter().chain(&["roadmap"]) {
         check_image(&out.join("plots").join(format!("{f}.png")));
         check_image(&out.join("plots").join(format!("{f}.svg")));
     }
@@ -350,15 +347,7 @@ fn plots_for_one_log_and_for_groups() {
         "svg",
     ]);
     let g = cmp.join("plots/planar-point_basic-prm");
-    for f in [
-        "node_types",
-        "diameters",
-        "delta",
-        "components",
-        "visibility_regions",
-        "coverage",
-        "visibility_histogram",
-    ] {
+    for f in GROUP_FIGURES {
         check_image(&g.join(format!("{f}.svg")));
     }
     check_image(&cmp.join("plots/planar-point_coverage_rate.svg"));

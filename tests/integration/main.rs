@@ -16,14 +16,20 @@ pub fn run(args: &[&str]) -> Output {
     bin().args(args).output().expect("planscope runs")
 }
 
-pub fn ok(args: &[&str]) -> String {
+/// Runs and expects success.
+pub fn succeeds(args: &[&str]) -> Output {
     let o = run(args);
     assert!(
         o.status.success(),
         "{args:?} failed: {}",
         String::from_utf8_lossy(&o.stderr)
     );
-    String::from_utf8_lossy(&o.stdout).into_owned()
+    o
+}
+
+/// Runs, expects success, returns stdout.
+pub fn ok(args: &[&str]) -> String {
+    String::from_utf8_lossy(&succeeds(args).stdout).into_owned()
 }
 
 /// Runs and expects failure with a one-line message containing every `want`, and no panic.

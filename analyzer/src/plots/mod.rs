@@ -355,6 +355,19 @@ fn mean_line(g: &Group, k: usize, name: &str, color: RGBColor) -> Line {
     }
 }
 
+/// Mean lines of max- and sum-diameter, or of their Delta with `prefix = "delta_"`.
+fn diameter_lines(g: &Group, prefix: &str) -> [Line; 2] {
+    let label = if prefix.is_empty() { "" } else { "Delta " };
+    [("max", PALETTE[3]), ("sum", PALETTE[0])].map(|(which, color)| {
+        mean_line(
+            g,
+            column(&format!("{prefix}{which}_diameter")),
+            &format!("{label}{which}-diameter"),
+            color,
+        )
+    })
+}
+
 /// Every group figure into `dir/<group>/`, and per problem an overlay of the groups' coverage
 /// rate and max-diameter. Returns the number of files written.
 pub fn groups(dir: &Path, groups: &[Group], o: &Options) -> Result<usize> {
@@ -373,18 +386,7 @@ pub fn groups(dir: &Path, groups: &[Group], o: &Options) -> Result<usize> {
         n += c.write(&d.join("node_types"), o.format)?;
 
         let mut c = chart(format!("Diameters: {who}"), "diameter", o);
-        c.lines.push(mean_line(
-            g,
-            column("max_diameter"),
-            "max-diameter",
-            PALETTE[3],
-        ));
-        c.lines.push(mean_line(
-            g,
-            column("sum_diameter"),
-            "sum-diameter",
-            PALETTE[0],
-        ));
+        c.lines.extend(diameter_lines(g, ""));
         n += c.write(&d.join("diameters"), o.format)?;
 
         let mut c = chart(
@@ -392,18 +394,7 @@ pub fn groups(dir: &Path, groups: &[Group], o: &Options) -> Result<usize> {
             "Delta",
             o,
         );
-        c.lines.push(mean_line(
-            g,
-            column("delta_max_diameter"),
-            "Delta max-diameter",
-            PALETTE[3],
-        ));
-        c.lines.push(mean_line(
-            g,
-            column("delta_sum_diameter"),
-            "Delta sum-diameter",
-            PALETTE[0],
-        ));
+        c.lines.extend(diameter_lines(g, "delta_"));
         for (name, (t, reached, at)) in STAGE_NAMES.iter().zip(&g.crossings) {
             c.hlines.push((*t, format!("{name} = {t}")));
             if *reached > 0 {

@@ -187,36 +187,27 @@ impl CSpace {
         }
     }
 
-    /// Squared translational and rotational parts of the distance.
-    fn parts(&self, a: &[f64], b: &[f64]) -> (f64, f64) {
-        let t = self.translation.len();
-        let dt: f64 = (0..t).map(|i| (a[i] - b[i]).powi(2)).sum();
-        let mut dr = match self.rotation {
-            Rotation::None => 0.0,
-            Rotation::So2 => angle_diff(a[t], b[t]).powi(2),
-            Rotation::So3 => quat_angle(&a[t..t + 4], &b[t..t + 4]).powi(2),
-        };
-        let j = self.joint_start();
-        dr += (j..a.len()).map(|i| (a[i] - b[i]).powi(2)).sum::<f64>();
-        (dt, dr)
-    }
-
     /// Distance between two configurations in the space's metric.
     pub fn distance(&self, a: &[f64], b: &[f64]) -> f64 {
-        let (dt, dr) = self.parts(a, b);
-        (self.metric.translation_weight * dt + self.metric.rotation_weight * dr).sqrt()
+        self.distance_from(self.weighted_translation_sq(a, b), a, b)
+    }
+
+    /// The distance, given its weighted translational term `wt`.
+    fn distance_from(&self, wt: f64, a: &[f64], b: &[f64]) -> f64 {
+        (wt + self.metric.rotation_weight * self.rotation_sq(a, b)).sqrt()
     }
 
     /// Whether `distance(a, b) <= r`, with exactly that answer, but without the rotational part
     /// (an `acos` in SO(3)) when the translation alone is already clearly too far: range
     /// queries reject most candidates that way.
     pub fn within(&self, a: &[f64], b: &[f64], r: f64) -> bool {
+        let wt = self.weighted_translation_sq(a, b);
         // The full sum only adds non-negative terms, so it is at least the translational one;
         // the margin covers the rounding of r * r.
-        if self.weighted_translation_sq(a, b) > r * r * (1.0 + 1e-12) {
+        if wt > r * r * (1.0 + 1e-12) {
             return false;
         }
-        self.distance(a, b) <= r
+        self.distance_from(wt, a, b) <= r
     }
 
     /// A lower bound of `distance(a, b)`, also in floating point: the translational part alone.
@@ -224,11 +215,24 @@ impl CSpace {
         self.weighted_translation_sq(a, b).sqrt()
     }
 
-    /// The weighted translational term of the squared distance, computed as `distance` does.
+    /// The weighted translational term of the squared distance.
     fn weighted_translation_sq(&self, a: &[f64], b: &[f64]) -> f64 {
         let t = self.translation.len();
         let dt: f64 = (0..t).map(|i| (a[i] - b[i]).powi(2)).sum();
         self.metric.translation_weight * dt
+    }
+
+    /// The rotational and joint term of the squared distance, unweighted.
+    fn rotation_sq(&self, a: &[f64], b: &[f64]) -> f64 {
+        let t = self.translation.len();
+        let mut dr = match self.rotation {
+            Rotation::None => 0.0,
+            Rotation::So2 => angle_diff(a[t], b[t]).powi(2),
+            Rotation::So3 => quat_angle(&a[t..t + 4], &b[t..t + 4]).powi(2),
+        };
+        let j = self.joint_start();
+        dr += (j..a.len()).map(|i| (a[i] - b[i]).powi(2)).sum::<f64>();
+        dr
     }
 
     /// Upper bound of how far any robot point moves along the straight motion from `a` to `b`

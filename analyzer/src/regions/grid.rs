@@ -73,7 +73,7 @@ impl Grid {
                         continue;
                     };
                     for &s in ids {
-                        if cs.distance(&configs[s as usize], q) <= radius {
+                        if cs.within(&configs[s as usize], q, radius) {
                             n += 1;
                             ok += valid[s as usize] as u64;
                         }

@@ -192,8 +192,9 @@ impl CSpace {
         self.distance_from(self.weighted_translation_sq(a, b), a, b)
     }
 
-    /// The distance, given its weighted translational term `wt`.
-    fn distance_from(&self, wt: f64, a: &[f64], b: &[f64]) -> f64 {
+    /// The distance, given its weighted translational term `wt`
+    /// ([`CSpace::weighted_translation_sq`]), for callers that looked at that term first.
+    pub fn distance_from(&self, wt: f64, a: &[f64], b: &[f64]) -> f64 {
         (wt + self.metric.rotation_weight * self.rotation_sq(a, b)).sqrt()
     }
 
@@ -210,13 +211,10 @@ impl CSpace {
         self.distance_from(wt, a, b) <= r
     }
 
-    /// A lower bound of `distance(a, b)`, also in floating point: the translational part alone.
-    pub fn translation_bound(&self, a: &[f64], b: &[f64]) -> f64 {
-        self.weighted_translation_sq(a, b).sqrt()
-    }
-
-    /// The weighted translational term of the squared distance.
-    fn weighted_translation_sq(&self, a: &[f64], b: &[f64]) -> f64 {
+    /// The weighted translational term of the squared distance; its square root is a lower
+    /// bound of `distance(a, b)`, also in floating point (the full sum only adds non-negative
+    /// terms).
+    pub fn weighted_translation_sq(&self, a: &[f64], b: &[f64]) -> f64 {
         let t = self.translation.len();
         let dt: f64 = (0..t).map(|i| (a[i] - b[i]).powi(2)).sum();
         self.metric.translation_weight * dt
@@ -560,7 +558,7 @@ mod tests {
                 for r in [d, d.next_up(), d.next_down(), 0.5 * d, 2.0 * d, 0.0, -1.0] {
                     assert_eq!(cs.within(&a, &b, r), d <= r, "d={d} r={r}");
                 }
-                assert!(cs.translation_bound(&a, &b) <= d);
+                assert!(cs.weighted_translation_sq(&a, &b).sqrt() <= d);
             }
         }
     }

@@ -208,13 +208,14 @@ fn within_tree(
     // When even the translational lower bound puts q's ball beyond the inner one, the node and
     // its inner side are out (as the exact test below would find, which is increasing in d;
     // the margin covers rounding), and only the outer side is left, without the rotation's acos.
-    let lb = cs.translation_bound(p, q);
+    let wt = cs.weighted_translation_sq(p, q);
+    let lb = wt.sqrt();
     let margin = 1e-12 * (1.0 + node.mu.abs() + lb + r.abs());
     if lb - r > node.mu + 1e-9 * (1.0 + node.mu.abs() + lb) + margin {
         within_tree(cs, points, q, r, t, node.outer, out);
         return;
     }
-    let d = cs.distance(p, q);
+    let d = cs.distance_from(wt, p, q);
     if d <= r {
         out.push(node.point as usize);
     }

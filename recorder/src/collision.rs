@@ -9,9 +9,9 @@
 //! scenes) are surfaces only. An obstacle wholly inside a closed robot mesh is not detected.
 
 use crate::mesh::Mesh;
-use parry3d_f64::math::{Pose, Rotation, Vector};
-use parry3d_f64::query;
-use parry3d_f64::shape::{SharedShape, TriMesh, TriMeshFlags};
+use parry3d_f64::math::{Pose, Vector};
+use parry3d_f64::query::{self, DefaultQueryDispatcher};
+use parry3d_f64::shape::{Shape, SharedShape, TriMesh, TriMeshFlags, TypedCompositeShape};
 use std::cell::Cell;
 
 /// One rigid link of a robot.
@@ -87,6 +87,23 @@ pub fn trimesh_shape(mesh: &Mesh) -> Option<(SharedShape, bool)> {
     Some((SharedShape::new(tm), solid))
 }
 
+/// Whether `shape` at `pose` touches the composite obstacle `world` (placed at the origin).
+///
+/// This is parry's own query for a composite shape (BVH walk, then the pair tests through its
+/// default dispatcher), called directly: the world's type is known here, so there is no need to
+/// go through `query::intersection_test`, which would compose the two poses, try nine other
+/// shape pairs first and then invert the pose again (~400 instructions, a third of a box
+/// among boxes). Same answers (tested). For convex shapes only: see `link_hits_world`.
+fn world_hits<W: TypedCompositeShape>(world: &W, pose: &Pose, shape: &dyn Shape) -> bool {
+    query::details::intersection_test_composite_shape_shape(
+        &DefaultQueryDispatcher,
+        pose,
+        world,
+        shape,
+    )
+    .intersecting
+}
+
 /// An unsupported shape pair counts as a collision: an unknown answer must not pass as free.
 fn hit(r: Result<query::ShapeIntersection, query::Unsupported>) -> bool {
     r.map(|i| i.intersecting).unwrap_or(true)
@@ -128,37 +145,69 @@ impl Checker {
         for (j, a) in self.robot.joints.iter().zip(joints) {
             p = p
                 * Pose::from_translation(j.offset)
-                * Pose::from_rotation(Rotation::from_axis_angle(j.axis, *a));
+                * Pose::from_rotation(crate::trig::axis_angle(j.axis, *a));
             out.push(p);
         }
     }
 
     fn link_hits_world(&self, pose: &Pose, link: &Link) -> bool {
+        let shape = link.shape.as_ref();
+        let surfaces = if let Some(c) = shape.as_compound() {
+            // A compound's parts are convex (parry allows no nesting), so each goes the direct
+            // way; the generic query would walk the compound's BVH with the whole world's box,
+            // which keeps nearly every part, and dispatch each part again.
+            c.shapes()
+                .iter()
+                .any(|(at, part)| self.convex_hits(&(*pose * *at), part.as_ref()))
+        } else if shape.as_composite_shape().is_some() {
+            // A mesh link: parry's generic query walks the link's BVH outside and the world's
+            // inside; the other way round walks the link's BVH again for every world triangle
+            // near the link (5x slower on Twistycool).
+            self.generic_hits(pose, shape)
+        } else {
+            self.convex_hits(pose, shape)
+        };
         let id = Pose::IDENTITY;
-        if let Some(prims) = &self.world.primitives {
-            if hit(query::intersection_test(
+        surfaces
+            || self
+                .world
+                .meshes
+                .iter()
+                .any(|m| m.solid && m.shape.as_ref().contains_point(&id, pose * link.probe))
+    }
+
+    /// Whether the convex `shape` at `pose` touches an obstacle's surface.
+    fn convex_hits(&self, pose: &Pose, shape: &dyn Shape) -> bool {
+        let w = &self.world;
+        let direct = |s: &SharedShape| {
+            if let Some(c) = s.as_compound() {
+                world_hits(c, pose, shape)
+            } else if let Some(t) = s.as_trimesh() {
+                world_hits(t, pose, shape)
+            } else {
+                hit(query::intersection_test(
+                    pose,
+                    shape,
+                    &Pose::IDENTITY,
+                    s.as_ref(),
+                ))
+            }
+        };
+        w.primitives.iter().any(direct) || w.meshes.iter().any(|m| direct(&m.shape))
+    }
+
+    /// Whether `shape` at `pose` touches an obstacle's surface, by parry's generic query.
+    fn generic_hits(&self, pose: &Pose, shape: &dyn Shape) -> bool {
+        let w = &self.world;
+        let generic = |s: &SharedShape| {
+            hit(query::intersection_test(
                 pose,
-                link.shape.as_ref(),
-                &id,
-                prims.as_ref(),
-            )) {
-                return true;
-            }
-        }
-        for m in &self.world.meshes {
-            if hit(query::intersection_test(
-                pose,
-                link.shape.as_ref(),
-                &id,
-                m.shape.as_ref(),
-            )) {
-                return true;
-            }
-            if m.solid && m.shape.as_ref().contains_point(&id, pose * link.probe) {
-                return true;
-            }
-        }
-        false
+                shape,
+                &Pose::IDENTITY,
+                s.as_ref(),
+            ))
+        };
+        w.primitives.iter().any(generic) || w.meshes.iter().any(|m| generic(&m.shape))
     }
 
     /// Whether the robot placed at `poses` collides with the world or itself (one check).
@@ -345,5 +394,38 @@ mod tests {
             c.penetration(&[Pose::from_translation(Vector::new(3.0, 0.0, 0.0))]),
             0.0
         );
+    }
+
+    /// The direct composite query must give the generic `query::intersection_test`'s answer on
+    /// every bundled problem's shapes (boxes, balls, capsules and meshes, robots and worlds).
+    #[test]
+    fn world_query_agrees_with_the_generic_one() {
+        use rand::SeedableRng;
+        let id = Pose::IDENTITY;
+        for name in crate::problem::bundled_names() {
+            let p = crate::problem::Problem::open(name).unwrap();
+            let c = &p.checker;
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+            let (mut hits, mut poses) = (0, Vec::new());
+            for _ in 0..300 {
+                p.placement(&p.sample(&mut rng), &mut poses);
+                for (pose, link) in poses.iter().zip(&c.robot.links) {
+                    let s = link.shape.as_ref();
+                    let generic = c
+                        .world
+                        .primitives
+                        .iter()
+                        .any(|w| hit(query::intersection_test(pose, s, &id, w.as_ref())))
+                        || c.world.meshes.iter().any(|m| {
+                            hit(query::intersection_test(pose, s, &id, m.shape.as_ref()))
+                                || m.solid && m.shape.contains_point(&id, pose * link.probe)
+                        });
+                    assert_eq!(c.link_hits_world(pose, link), generic, "{name} {pose:?}");
+                    hits += generic as usize;
+                }
+            }
+            // Both answers occur, so the comparison means something.
+            assert!(hits > 0 && hits < 300 * poses.len(), "{name}: {hits} hits");
+        }
     }
 }

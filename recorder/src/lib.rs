@@ -20,3 +20,4 @@ pub mod planners;
 pub mod session;
 pub mod steps;
 pub mod sweep;
+mod trig;

@@ -9,9 +9,11 @@
 //! (tested); the recurrence's rounding grows with n, far below any collision margin.
 
 use crate::cspace::{angle_diff, CSpace, Rotation};
+use crate::trig::sin_cos;
 use parry3d_f64::math::{Pose, Rotation as Rot3, Vector};
 
-/// A `sin_cos` costs about as many instructions as sixteen table entries filled by recurrence.
+/// A `sin_cos` costs about as many instructions as eight (libm) to sixteen (glibc) table
+/// entries filled by recurrence; the larger figure favours the many short blocked motions.
 const TABLE_AFTER: usize = 16;
 
 /// cos and sin of `k * d` for k in 0..=n: one `sin_cos` at a time until a sixteenth of the
@@ -39,7 +41,7 @@ impl Phasor {
         if self.table.is_empty() {
             self.asked += 1;
             if self.asked * TABLE_AFTER < self.n {
-                let (s, c) = (k as f64 * self.d).sin_cos();
+                let (s, c) = sin_cos(k as f64 * self.d);
                 return (c, s);
             }
             self.fill();
@@ -48,7 +50,7 @@ impl Phasor {
     }
 
     fn fill(&mut self) {
-        let (sd, cd) = self.d.sin_cos();
+        let (sd, cd) = sin_cos(self.d);
         self.table.reserve_exact(self.n + 1);
         let (mut c, mut s) = (1.0, 0.0);
         for _ in 0..=self.n {
@@ -93,7 +95,7 @@ impl RigidSteps {
         let turn = match cs.rotation {
             Rotation::None => Turn::Fixed,
             Rotation::So2 => {
-                let (s0, c0) = (a[t] / 2.0).sin_cos();
+                let (s0, c0) = sin_cos(a[t] / 2.0);
                 let step = angle_diff(b[t], a[t]) / (2.0 * n as f64);
                 Turn::Planar {
                     c0,
@@ -111,7 +113,7 @@ impl RigidSteps {
                 }
                 let slerp = (dot <= 0.9995).then(|| {
                     let th = dot.acos();
-                    let (sin_th, cos_th) = th.sin_cos();
+                    let (sin_th, cos_th) = sin_cos(th);
                     (Phasor::new(th / n as f64, n), cos_th / sin_th, 1.0 / sin_th)
                 });
                 Turn::Spatial {

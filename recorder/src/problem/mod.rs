@@ -206,7 +206,7 @@ impl Problem {
         let tr = Vector::new(q[0], q[1], if t > 2 { q[2] } else { 0.0 });
         let (rot, rest) = match cs.rotation {
             Rotation::None => (Rot3::IDENTITY, t),
-            Rotation::So2 => (Rot3::from_axis_angle(Vector::Z, q[t]), t + 1),
+            Rotation::So2 => (crate::trig::axis_angle(Vector::Z, q[t]), t + 1),
             Rotation::So3 => (
                 Rot3::from_xyzw(q[t], q[t + 1], q[t + 2], q[t + 3]).normalize(),
                 t + 4,

@@ -240,10 +240,15 @@ impl McapRecorder {
             self.batch.clear();
             return;
         }
-        let next = self
-            .free
-            .try_recv()
-            .unwrap_or_else(|_| Vec::with_capacity(self.batch_size));
+        // Written batches come back full: their events are dropped here, on the thread that
+        // allocated them, so the allocator frees them locally and reuses the memory at once.
+        let next = match self.free.try_recv() {
+            Ok(mut v) => {
+                v.clear();
+                v
+            }
+            Err(_) => Vec::with_capacity(self.batch_size),
+        };
         let batch = std::mem::replace(&mut self.batch, next);
         if let Some(tx) = &self.tx {
             // A closed channel means the writer thread stopped on an error it reports at finish.
@@ -381,13 +386,14 @@ impl WriterThread {
                 },
             };
             match next {
-                Some(Batch::Events(mut events)) => {
-                    for s in events.drain(..) {
+                Some(Batch::Events(events)) => {
+                    for s in &events {
                         buf.clear();
                         s.event.write_json(&mut buf).map_err(|e| self.err(e))?;
                         self.write(s.event.topic(), s.sequence, s.log_time, &buf)?;
                     }
-                    // A full return channel (or a recorder gone) just drops the vector.
+                    // Back to the planner thread, events and all (see `send`); a full return
+                    // channel (or a recorder gone) drops them here instead.
                     let _ = free.try_send(events);
                 }
                 Some(Batch::End(seq, t, end)) => {

@@ -104,6 +104,16 @@ fn world_hits<W: TypedCompositeShape>(world: &W, pose: &Pose, shape: &dyn Shape)
     .intersecting
 }
 
+/// Whether `shape` at `pose` touches `obstacle` (placed at the origin), asked the generic way.
+fn generic_hit(pose: &Pose, shape: &dyn Shape, obstacle: &SharedShape) -> bool {
+    hit(query::intersection_test(
+        pose,
+        shape,
+        &Pose::IDENTITY,
+        obstacle.as_ref(),
+    ))
+}
+
 /// An unsupported shape pair counts as a collision: an unknown answer must not pass as free.
 fn hit(r: Result<query::ShapeIntersection, query::Unsupported>) -> bool {
     r.map(|i| i.intersecting).unwrap_or(true)
@@ -176,38 +186,28 @@ impl Checker {
                 .any(|m| m.solid && m.shape.as_ref().contains_point(&id, pose * link.probe))
     }
 
+    /// The obstacles' shapes: the primitives' compound, then the meshes.
+    fn obstacles(&self) -> impl Iterator<Item = &SharedShape> {
+        let w = &self.world;
+        w.primitives.iter().chain(w.meshes.iter().map(|m| &m.shape))
+    }
+
     /// Whether the convex `shape` at `pose` touches an obstacle's surface.
     fn convex_hits(&self, pose: &Pose, shape: &dyn Shape) -> bool {
-        let w = &self.world;
-        let direct = |s: &SharedShape| {
+        self.obstacles().any(|s| {
             if let Some(c) = s.as_compound() {
                 world_hits(c, pose, shape)
             } else if let Some(t) = s.as_trimesh() {
                 world_hits(t, pose, shape)
             } else {
-                hit(query::intersection_test(
-                    pose,
-                    shape,
-                    &Pose::IDENTITY,
-                    s.as_ref(),
-                ))
+                generic_hit(pose, shape, s)
             }
-        };
-        w.primitives.iter().any(direct) || w.meshes.iter().any(|m| direct(&m.shape))
+        })
     }
 
     /// Whether `shape` at `pose` touches an obstacle's surface, by parry's generic query.
     fn generic_hits(&self, pose: &Pose, shape: &dyn Shape) -> bool {
-        let w = &self.world;
-        let generic = |s: &SharedShape| {
-            hit(query::intersection_test(
-                pose,
-                shape,
-                &Pose::IDENTITY,
-                s.as_ref(),
-            ))
-        };
-        w.primitives.iter().any(generic) || w.meshes.iter().any(|m| generic(&m.shape))
+        self.obstacles().any(|s| generic_hit(pose, shape, s))
     }
 
     /// Whether the robot placed at `poses` collides with the world or itself (one check).

@@ -12,7 +12,7 @@ use crate::cspace::{angle_diff, CSpace, Rotation};
 use crate::trig::sin_cos;
 use parry3d_f64::math::{Pose, Rotation as Rot3, Vector};
 
-/// A `sin_cos` costs about as many instructions as eight (libm) to sixteen (glibc) table
+/// A `sin_cos` costs about as many instructions as eleven (libm) to sixteen (glibc) table
 /// entries filled by recurrence; the larger figure favours the many short blocked motions.
 const TABLE_AFTER: usize = 16;
 

@@ -1,10 +1,9 @@
 //! Sines and cosines of the angles that place a robot: every collision check of an SO(2)
 //! body or a chain's revolute joint needs one. glibc's `sincos` (what `f64::sin_cos` calls)
-//! spends ~165 instructions on an argument the size of a joint angle, more than a tenth of a
-//! cheap parry query; the `libm` crate's (FreeBSD msun, also < 1 ulp) goes straight to its
-//! polynomials when |x| <= pi/4 and needs one cheap reduction step up to 5pi/4, which covers the
-//! half angles of every sampled pose. It is also the same code on every platform, so poses do
-//! not depend on the system's C library.
+//! spends ~125 instructions on a half angle in [-pi/2, pi/2]; the `libm` crate's (FreeBSD
+//! msun, also < 1 ulp) ~90, as it goes straight to its polynomials when |x| <= pi/4 and needs
+//! one cheap reduction step up to 5pi/4 (callgrind, 100 000 such angles). It is also the same
+//! code on every platform, so poses do not depend on the system's C library.
 
 use parry3d_f64::math::{Rotation, Vector};
 

@@ -455,7 +455,7 @@ pub fn analyze_on(
             }
         }
     }
-    let r = src
+    let mut r = src
         .finish()
         .ok_or_else(|| log_err("the reading thread panicked".into()))?;
     if let Some(c) = st.classifier.finish(&mut st.g, &st.configs) {
@@ -497,9 +497,10 @@ pub fn analyze_on(
         }
     }
     let offline = st.classifier.offline().map(|o| (o.tests, o.checks));
+    let wall = r.start.clock == Clock::Wall;
     Report::new(
         path,
-        &r,
+        &mut r,
         config.clone(),
         st.bins,
         st.nodes,
@@ -508,7 +509,7 @@ pub fn analyze_on(
         run_end,
         offline,
         (st.diameters.recomputed, st.diameters.unproven),
-        r.start.clock == Clock::Wall,
+        wall,
         st.regions,
         goal.map(|(center, radius)| crate::report::GoalRegionSummary {
             center,

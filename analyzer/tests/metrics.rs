@@ -196,3 +196,33 @@ fn bins_and_diameters() {
     assert!((r.bins[2].delta_max_diameter - 1.7).abs() < 1e-12);
     assert_eq!(r.bins.last().unwrap().nodes, r.summary.nodes);
 }
+
+/// The report's `log_sha256` (hashed while the log is read) is the hash of the file's bytes,
+/// for a whole log and for one cut short.
+#[test]
+fn log_sha256_is_the_hash_of_the_file() {
+    use sha2::{Digest, Sha256};
+    let hex = |b: &[u8]| -> String {
+        Sha256::digest(b)
+            .iter()
+            .map(|x| format!("{x:02x}"))
+            .collect()
+    };
+    // Enough messages for several chunks, so that a cut log still has complete ones.
+    let events: Vec<Event> = (0..9000)
+        .map(|i| common::sample(i, [i as f64 * 1e-3, 0.5], i % 3 != 0))
+        .collect();
+    let l = log(events, true);
+    let cfg = Config::load(None, &[]).unwrap();
+    let bytes = std::fs::read(&l.path).unwrap();
+    let whole = analyze(&l.path, &cfg).unwrap();
+    assert!(!whole.summary.truncated);
+    assert_eq!(whole.summary.log_sha256, hex(&bytes));
+    let cut = l.path.with_file_name("cut.mcap");
+    let kept = &bytes[..bytes.len() * 2 / 3];
+    std::fs::write(&cut, kept).unwrap();
+    let part = analyze(&cut, &cfg).unwrap();
+    assert!(part.summary.truncated);
+    assert_eq!(part.summary.log_sha256, hex(kept));
+    assert_ne!(part.summary.log_sha256, whole.summary.log_sha256);
+}

@@ -10,7 +10,7 @@ use crate::regions::{RegionRow, Regions};
 use planscope_schemas::RunEnd;
 use serde::Serialize;
 use std::collections::BTreeMap;
-use std::fmt::Write as _;
+use std::fmt::{self, Write as _};
 use std::path::Path;
 
 /// One row of `bins.csv`; counts are cumulative unless named `new_`.
@@ -384,8 +384,8 @@ impl Report {
                 b.log_time,
                 b.components,
                 b.largest_component,
-                num(b.max_diameter),
-                num(b.sum_diameter),
+                Num(b.max_diameter),
+                Num(b.sum_diameter),
                 b.diameter_bin,
                 b.delta_max_diameter,
                 b.delta_sum_diameter,
@@ -440,10 +440,10 @@ impl Report {
                 n.growth_successes,
                 n.visibility.map(|v| format!("{v:.6}")).unwrap_or_default(),
                 n.offline_tests,
-                csv_field(&n.regions[0]),
-                csv_field(&n.regions[1]),
-                csv_field(&n.regions[2]),
-                csv_field(&n.regions[3])
+                CsvField(&n.regions[0]),
+                CsvField(&n.regions[1]),
+                CsvField(&n.regions[2]),
+                CsvField(&n.regions[3])
             );
         }
         s
@@ -457,13 +457,12 @@ impl Report {
              recent_cc_merge,recent_cc_expand,recent_cc_oversample,recent_samples,recent_entropy\n",
         );
         for r in &self.regions {
-            let stds: Vec<String> = r.dof_std.iter().map(|v| format!("{v:.6}")).collect();
             let _ = write!(
                 s,
-                "{},{},{},{},{:.6},{},{},{},{},{},{:.6},{},{},{},{},{},{},{}",
+                "{},{},{},{},{:.6},{},{},{},{},{},{:.6},{},{},{},{},{:.6},{},{}",
                 r.bin,
                 r.family,
-                csv_field(&r.region),
+                CsvField(&r.region),
                 r.nodes,
                 r.share,
                 r.classes[0],
@@ -473,11 +472,11 @@ impl Report {
                 r.samples,
                 r.entropy,
                 r.components,
-                num(r.max_diameter),
-                num(r.sum_diameter),
-                r.subgraph_bin.map(|b| b.to_string()).unwrap_or_default(),
-                stds.join(";"),
-                r.constrained.join(";"),
+                Num(r.max_diameter),
+                Num(r.sum_diameter),
+                Joined(|| r.subgraph_bin),
+                Joined(|| &r.dof_std),
+                Joined(|| &r.constrained),
                 r.recent_nodes
             );
             for k in r.recent_classes {
@@ -540,8 +539,8 @@ impl Report {
         let _ = writeln!(
             t,
             "  diameters: max {}  sum {}",
-            num(s.max_diameter),
-            num(s.sum_diameter)
+            Num(s.max_diameter),
+            Num(s.sum_diameter)
         );
         let _ = write!(t, "  node classes:");
         for (name, c) in &s.classes {
@@ -623,19 +622,50 @@ impl Report {
 }
 
 /// Quotes a CSV field when it holds a comma or quote (box names hold `<`, `&`, `;` only).
-fn csv_field(s: &str) -> String {
-    if s.contains([',', '"']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
+struct CsvField<'a>(&'a str);
+
+impl fmt::Display for CsvField<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.0.contains([',', '"']) {
+            write!(f, "\"{}\"", self.0.replace('"', "\"\""))
+        } else {
+            f.write_str(self.0)
+        }
     }
 }
 
 /// Integers print without a fraction, lengths with six digits.
-fn num(x: f64) -> String {
-    if x.fract() == 0.0 && x.abs() < 1e15 {
-        format!("{}", x as i64)
-    } else {
-        format!("{x:.6}")
+struct Num(f64);
+
+impl fmt::Display for Num {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let x = self.0;
+        if x.fract() == 0.0 && x.abs() < 1e15 {
+            write!(f, "{}", x as i64)
+        } else {
+            write!(f, "{x:.6}")
+        }
+    }
+}
+
+/// The items `0()` yields, separated by `;`, each formatted with the cell's own format spec
+/// (`{:.6}` applies to every item): a CSV cell holding a list, written straight into the output
+/// rather than joined into a String first (the region CSV has a row per region and bin).
+struct Joined<F>(F);
+
+impl<F, I> fmt::Display for Joined<F>
+where
+    F: Fn() -> I,
+    I: IntoIterator,
+    I::Item: fmt::Display,
+{
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for (i, x) in (self.0)().into_iter().enumerate() {
+            if i > 0 {
+                f.write_str(";")?;
+            }
+            x.fmt(f)?;
+        }
+        Ok(())
     }
 }

@@ -8,7 +8,6 @@ use crate::error::{Error, Result};
 use mcap::records::Record;
 use mcap::sans_io::linear_reader::{LinearReadEvent, LinearReader, LinearReaderOptions};
 use planscope_schemas::{major_version, topics, Event, RunEnd, RunStart, SCHEMA_MAJOR};
-use sha2::{Digest, Sha256};
 use std::collections::{BTreeMap, HashMap};
 use std::fs::File;
 use std::io::Read;
@@ -66,9 +65,6 @@ pub struct LogReader {
     pub bytes_read: u64,
     /// Size of the file.
     pub file_len: u64,
-    /// SHA-256 of the bytes read so far: the report's `log_sha256` comes from the one pass
-    /// that reads the log (hashing costs ~1 ms a megabyte) rather than from a second one.
-    hasher: Sha256,
 }
 
 enum Raw {
@@ -106,7 +102,6 @@ impl LogReader {
             saw_end: false,
             bytes_read: 0,
             file_len,
-            hasher: Sha256::new(),
         };
         let first = match r.next_raw() {
             Ok(x) => x,
@@ -196,7 +191,6 @@ impl LogReader {
                     if got == 0 {
                         self.at_eof = true;
                     }
-                    self.hasher.update(&buf[..got]);
                     self.bytes_read += got as u64;
                     self.reader.notify_read(got);
                 }
@@ -279,20 +273,6 @@ impl LogReader {
             }
             None => Err(self.err(format!("message {sequence} on unknown topic '{topic}'"))),
         }
-    }
-
-    /// SHA-256 of the whole file, hex. What the stream read was hashed as it came; the rest
-    /// (after the footer, or all of it after an early stop) is read and hashed here, so call
-    /// it once, when done reading.
-    pub fn sha256(&mut self) -> Result<String> {
-        let mut rest = Vec::new();
-        self.file.read_to_end(&mut rest).map_err(|e| Error::Io {
-            path: self.path.clone(),
-            source: e,
-        })?;
-        self.hasher.update(&rest);
-        let digest = std::mem::take(&mut self.hasher).finalize();
-        Ok(digest.iter().map(|b| format!("{b:02x}")).collect())
     }
 
     /// The embedded problem files (attachments under `problem/`), keyed by relative name, with

@@ -12,7 +12,7 @@ use crate::metrics::node_class::{embedded_problem, Classified, Classifier, NodeC
 use crate::metrics::visibility::Visibility;
 use crate::reader::{Item, LogReader};
 use crate::regions::Regions;
-use crate::report::{Bin, NodeRow, Report};
+use crate::report::{file_sha256, Bin, NodeRow, Report};
 use planscope_schemas::{Clock, Event, GrowthOutcome};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -248,6 +248,15 @@ pub fn analyze_on(
     region_rows: bool,
 ) -> Result<Report> {
     let r = LogReader::open(path)?;
+    // The log's hash for the report is a pass of its own over the file: on its own thread it
+    // runs beside the reading and the folds (one of which leaves a core mostly idle) instead
+    // of after them.
+    let sha = {
+        let path = path.to_path_buf();
+        std::thread::Builder::new()
+            .name("log-sha256".into())
+            .spawn(move || file_sha256(&path))
+    };
     let problem = if config.needs_problem() {
         let why = format!("node.expansion_probability = {}", config.probability_text());
         Some(embedded_problem(&r, &why)?)
@@ -455,7 +464,7 @@ pub fn analyze_on(
             }
         }
     }
-    let mut r = src
+    let r = src
         .finish()
         .ok_or_else(|| log_err("the reading thread panicked".into()))?;
     if let Some(c) = st.classifier.finish(&mut st.g, &st.configs) {
@@ -497,10 +506,17 @@ pub fn analyze_on(
         }
     }
     let offline = st.classifier.offline().map(|o| (o.tests, o.checks));
-    let wall = r.start.clock == Clock::Wall;
+    let log_sha256 = match sha {
+        Ok(handle) => handle
+            .join()
+            .map_err(|_| log_err("hashing thread panicked".into()))??,
+        // No thread to be had: hash here.
+        Err(_) => file_sha256(path)?,
+    };
     Report::new(
         path,
-        &mut r,
+        &r,
+        log_sha256,
         config.clone(),
         st.bins,
         st.nodes,
@@ -509,7 +525,7 @@ pub fn analyze_on(
         run_end,
         offline,
         (st.diameters.recomputed, st.diameters.unproven),
-        wall,
+        r.start.clock == Clock::Wall,
         st.regions,
         goal.map(|(center, radius)| crate::report::GoalRegionSummary {
             center,

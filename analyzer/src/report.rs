@@ -251,7 +251,8 @@ impl Report {
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn new(
         path: &Path,
-        r: &mut LogReader,
+        r: &LogReader,
+        log_sha256: String,
         config: Config,
         bins: Vec<Bin>,
         nodes: Vec<NodeRow>,
@@ -318,7 +319,7 @@ impl Report {
         };
         let summary = Summary {
             log: path.display().to_string(),
-            log_sha256: r.sha256()?,
+            log_sha256,
             config,
             analyzer_version: env!("CARGO_PKG_VERSION").into(),
             planner: r.start.planner.name.clone(),
@@ -668,4 +669,26 @@ where
         }
         Ok(())
     }
+}
+
+/// SHA-256 of a file, hex.
+pub fn file_sha256(path: &Path) -> Result<String> {
+    use sha2::{Digest, Sha256};
+    let mut f = std::fs::File::open(path).map_err(|e| Error::Io {
+        path: path.into(),
+        source: e,
+    })?;
+    let mut h = Sha256::new();
+    let mut buf = vec![0u8; 1 << 16];
+    loop {
+        let n = std::io::Read::read(&mut f, &mut buf).map_err(|e| Error::Io {
+            path: path.into(),
+            source: e,
+        })?;
+        if n == 0 {
+            break;
+        }
+        h.update(&buf[..n]);
+    }
+    Ok(h.finalize().iter().map(|b| format!("{b:02x}")).collect())
 }

@@ -67,6 +67,58 @@ pub struct LogReader {
     pub file_len: u64,
 }
 
+/// A message read, decoded or not yet ([`LogReader::next_message`]).
+pub(crate) enum Message {
+    Decoded(Item),
+    Raw(RawEvent),
+}
+
+/// An event message whose JSON is still to be decoded.
+pub(crate) struct RawEvent {
+    sequence: u32,
+    log_time: u64,
+    topic: String,
+    data: Vec<u8>,
+}
+
+impl RawEvent {
+    fn decode(self, path: &Path) -> Result<Item> {
+        let RawEvent {
+            sequence,
+            log_time,
+            topic,
+            data,
+        } = self;
+        let err = |message: String| Error::Log {
+            path: path.into(),
+            message,
+        };
+        match Event::from_json(&topic, &data) {
+            Some(Ok(event)) => Ok(Item::Event {
+                sequence,
+                log_time,
+                event,
+            }),
+            Some(Err(e)) => Err(err(format!(
+                "message {sequence} on {topic} does not parse: {e}"
+            ))),
+            None => Err(err(format!(
+                "message {sequence} on unknown topic '{topic}'"
+            ))),
+        }
+    }
+}
+
+impl Message {
+    /// The item, decoding it if the reader did not.
+    pub(crate) fn decode(self, path: &Path) -> Result<Item> {
+        match self {
+            Message::Decoded(item) => Ok(item),
+            Message::Raw(raw) => raw.decode(path),
+        }
+    }
+}
+
 enum Raw {
     Message {
         channel: u16,
@@ -233,6 +285,16 @@ impl LogReader {
 
     /// The next message after `/run/start`, `None` at the end of the log.
     pub fn next_item(&mut self) -> Result<Option<Item>> {
+        match self.next_message(true)? {
+            Some(m) => m.decode(&self.path).map(Some),
+            None => Ok(None),
+        }
+    }
+
+    /// The next message after `/run/start`, with its JSON decoded now (`decode`) or left for
+    /// the caller ([`Message::decode`]), so that a reading thread can leave part of the
+    /// decoding to a fold thread that has time for it. Order and counts are checked here.
+    pub(crate) fn next_message(&mut self, decode: bool) -> Result<Option<Message>> {
         let Raw::Message {
             channel,
             sequence,
@@ -260,19 +322,19 @@ impl LogReader {
                 self.err(format!("message {sequence} on {topic} does not parse: {e}"))
             })?;
             self.saw_end = true;
-            return Ok(Some(Item::End(end)));
+            return Ok(Some(Message::Decoded(Item::End(end))));
         }
-        match Event::from_json(&topic, &data) {
-            Some(Ok(event)) => Ok(Some(Item::Event {
-                sequence,
-                log_time,
-                event,
-            })),
-            Some(Err(e)) => {
-                Err(self.err(format!("message {sequence} on {topic} does not parse: {e}")))
-            }
-            None => Err(self.err(format!("message {sequence} on unknown topic '{topic}'"))),
-        }
+        let raw = RawEvent {
+            sequence,
+            log_time,
+            topic,
+            data,
+        };
+        Ok(Some(if decode {
+            Message::Decoded(raw.decode(&self.path)?)
+        } else {
+            Message::Raw(raw)
+        }))
     }
 
     /// The embedded problem files (attachments under `problem/`), keyed by relative name, with

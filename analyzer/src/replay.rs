@@ -10,7 +10,7 @@ use crate::metrics::change;
 use crate::metrics::diameters::Diameters;
 use crate::metrics::node_class::{embedded_problem, Classified, Classifier, NodeClass, Offline};
 use crate::metrics::visibility::Visibility;
-use crate::reader::{Item, LogReader};
+use crate::reader::{Item, LogReader, Message};
 use crate::regions::Regions;
 use crate::report::{file_sha256, Bin, NodeRow, Report};
 use planscope_schemas::{Clock, Event, GrowthOutcome};
@@ -164,10 +164,10 @@ pub enum Reading {
     Inline,
 }
 
-/// Batches of read items, from a reading thread or read in place.
+/// Batches of read messages, from a reading thread or read in place.
 enum Source {
     Thread {
-        rx: std::sync::mpsc::Receiver<Result<(Vec<Item>, u64)>>,
+        rx: std::sync::mpsc::Receiver<Result<(Vec<Message>, u64)>>,
         handle: std::thread::JoinHandle<LogReader>,
     },
     Inline {
@@ -176,12 +176,13 @@ enum Source {
     },
 }
 
-/// Reads up to [`READ_BATCH`] items; `true` once the log is exhausted.
-fn read_batch(r: &mut LogReader) -> Result<(Vec<Item>, bool)> {
+/// Reads up to [`READ_BATCH`] messages, their JSON decoded if `decode`; `true` once the log
+/// is exhausted.
+fn read_batch(r: &mut LogReader, decode: bool) -> Result<(Vec<Message>, bool)> {
     let mut batch = Vec::with_capacity(READ_BATCH);
     while batch.len() < READ_BATCH {
-        match r.next_item()? {
-            Some(item) => batch.push(item),
+        match r.next_message(decode)? {
+            Some(m) => batch.push(m),
             None => return Ok((batch, true)),
         }
     }
@@ -189,7 +190,11 @@ fn read_batch(r: &mut LogReader) -> Result<(Vec<Item>, bool)> {
 }
 
 impl Source {
-    fn new(r: LogReader, reading: Reading) -> Source {
+    /// `share_decoding`: the reading thread leaves every other batch's JSON to the fold
+    /// thread. Decoding is most of the reading thread's work, so when the folds are light
+    /// (no regions, no offline tests: the reader was the bottleneck, 1.35 G instructions
+    /// against the folds' 0.35 G on a 3000-node Basic-PRM log) this splits it across the two.
+    fn new(r: LogReader, reading: Reading, share_decoding: bool) -> Source {
         match reading {
             Reading::Inline => Source::Inline {
                 r: Box::new(r),
@@ -199,8 +204,11 @@ impl Source {
                 let (tx, rx) = std::sync::mpsc::sync_channel(4);
                 let handle = std::thread::spawn(move || {
                     let mut r = r;
+                    let mut batches = 0u64;
                     loop {
-                        let (out, stop) = match read_batch(&mut r) {
+                        batches += 1;
+                        let decode = !share_decoding || batches.is_multiple_of(2);
+                        let (out, stop) = match read_batch(&mut r, decode) {
                             Ok((b, done)) => (Ok((b, r.bytes_read)), done),
                             Err(e) => (Err(e), true),
                         };
@@ -214,11 +222,11 @@ impl Source {
         }
     }
 
-    fn next(&mut self) -> Option<Result<(Vec<Item>, u64)>> {
+    fn next(&mut self) -> Option<Result<(Vec<Message>, u64)>> {
         match self {
             Source::Thread { rx, .. } => rx.recv().ok(),
             Source::Inline { done: true, .. } => None,
-            Source::Inline { r, done } => Some(read_batch(r).map(|(b, end)| {
+            Source::Inline { r, done } => Some(read_batch(r, true).map(|(b, end)| {
                 *done = end;
                 (b, r.bytes_read)
             })),
@@ -320,12 +328,13 @@ pub fn analyze_on(
         message,
     };
     let file_len = r.file_len;
-    let mut src = Source::new(r, reading);
+    let share_decoding = !config.regions.enabled && !config.needs_problem();
+    let mut src = Source::new(r, reading, share_decoding);
     while let Some(batch) = src.next() {
         let (items, read) = batch?;
         progress.update(read, file_len);
         for item in items {
-            let (sequence, log_time, event) = match item {
+            let (sequence, log_time, event) = match item.decode(path)? {
                 Item::End(e) => {
                     run_end = Some(e);
                     continue;

@@ -133,6 +133,16 @@ fn unparsable_message_is_refused() {
         &["analyze", p.to_str().unwrap()],
         &["bad.mcap", "message 1 on /nodes does not parse"],
     );
+    // Without regions the fold thread decodes part of the messages: same message.
+    fails(
+        &[
+            "analyze",
+            p.to_str().unwrap(),
+            "--set",
+            "regions.enabled=false",
+        ],
+        &["bad.mcap", "message 1 on /nodes does not parse"],
+    );
 }
 
 #[test]

@@ -67,6 +67,14 @@ pub struct LogReader {
     pub file_len: u64,
 }
 
+/// An error in the log at `path`.
+fn log_error(path: &Path, message: impl Into<String>) -> Error {
+    Error::Log {
+        path: path.into(),
+        message: message.into(),
+    }
+}
+
 /// A message read, decoded or not yet ([`LogReader::next_message`]).
 pub(crate) enum Message {
     Decoded(Item),
@@ -89,10 +97,7 @@ impl RawEvent {
             topic,
             data,
         } = self;
-        let err = |message: String| Error::Log {
-            path: path.into(),
-            message,
-        };
+        let err = |message: String| log_error(path, message);
         match Event::from_json(&topic, &data) {
             Some(Ok(event)) => Ok(Item::Event {
                 sequence,
@@ -195,10 +200,7 @@ impl LogReader {
     }
 
     fn err(&self, m: impl Into<String>) -> Error {
-        Error::Log {
-            path: self.path.clone(),
-            message: m.into(),
-        }
+        log_error(&self.path, m)
     }
 
     fn topic(&self, channel: u16) -> &str {

@@ -365,14 +365,10 @@ impl Report {
              coverage_regions,coverage_rate\n",
         );
         for b in &self.bins {
-            let time = if self.wall {
-                format!("{:.6}", b.log_time as f64 * 1e-9)
-            } else {
-                String::new()
-            };
+            let time = Joined(|| self.wall.then_some(b.log_time as f64 * 1e-9));
             let _ = write!(
                 s,
-                "{},{},{},{},{:.6},{},{},{},{},{},{},{},{},{},{},{:.6},{:.6},{}",
+                "{},{},{},{},{:.6},{},{},{},{:.6},{},{},{},{},{},{},{:.6},{:.6},{}",
                 b.bin,
                 b.nodes,
                 b.samples,
@@ -429,17 +425,17 @@ impl Report {
         for n in &self.nodes {
             let _ = writeln!(
                 s,
-                "{},{},{},{},{},{:.6},{},{},{},{},{},{},{},{},{}",
+                "{},{},{},{},{},{:.6},{},{},{},{:.6},{},{},{},{},{}",
                 n.node,
                 n.bin,
                 n.iteration,
-                n.tree.map(|t| t.to_string()).unwrap_or_default(),
+                Joined(|| n.tree),
                 n.class.map(|c| c.name()).unwrap_or(""),
                 n.expansion,
                 n.component,
                 n.growth_attempts,
                 n.growth_successes,
-                n.visibility.map(|v| format!("{v:.6}")).unwrap_or_default(),
+                Joined(|| n.visibility),
                 n.offline_tests,
                 CsvField(&n.regions[0]),
                 CsvField(&n.regions[1]),
@@ -650,8 +646,9 @@ impl fmt::Display for Num {
 }
 
 /// The items `0()` yields, separated by `;`, each formatted with the cell's own format spec
-/// (`{:.6}` applies to every item): a CSV cell holding a list, written straight into the output
-/// rather than joined into a String first (the region CSV has a row per region and bin).
+/// (`{:.6}` applies to every item): a CSV cell holding a list or an optional value (empty when
+/// `None`), written straight into the output rather than into a String first (the node and
+/// region CSVs have a row per node, and per region and bin).
 struct Joined<F>(F);
 
 impl<F, I> fmt::Display for Joined<F>

@@ -7,13 +7,11 @@
 
 #![deny(missing_docs)]
 
-pub mod compare;
 pub mod config;
 pub mod diameter;
 pub mod error;
 pub mod graph;
 pub mod metrics;
-pub mod plots;
 pub mod reader;
 pub mod regions;
 pub mod replay;

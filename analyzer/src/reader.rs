@@ -395,5 +395,6 @@ fn placeholder_start() -> RunStart {
         },
         clock: Clock::Logical,
         started_at: None,
+        goal_region: None,
     }
 }

@@ -8,14 +8,91 @@ use crate::error::{Error, Result};
 use crate::graph::Roadmap;
 use crate::metrics::change;
 use crate::metrics::diameters::Diameters;
-use crate::metrics::node_class::{embedded_problem, Classified, Classifier, NodeClass, Offline};
+use crate::metrics::node_class::{Classified, Classifier, NodeClass};
+use crate::metrics::offline::Offline;
 use crate::metrics::visibility::Visibility;
 use crate::reader::{Item, LogReader, Message};
 use crate::regions::Regions;
 use crate::report::{file_sha256, Bin, NodeRow, Report};
+use planscope_problems::cspace::{CSpace, Metric};
 use planscope_schemas::{Clock, Event, GrowthOutcome};
 use std::collections::BTreeMap;
 use std::path::Path;
+
+/// The C-space the log's `/run/start` describes (coordinates, bounds, metric), for the region
+/// metrics' distances; `None` when the description is not one planscope knows.
+fn logged_cspace(start: &planscope_schemas::RunStart) -> Option<CSpace> {
+    let d = &start.distance;
+    let metric = Metric::from_log(&d.metric, d.translation_weight, d.rotation_weight);
+    CSpace::from_layout(&start.problem.dof_names, &start.problem.bounds, metric).ok()
+}
+
+/// The goal region (from `/run/start`; for 1.x logs, which do not carry it there, from the
+/// embedded problem) and the offline tester for p > 0.
+#[cfg(feature = "offline")]
+fn problem_parts(
+    r: &LogReader,
+    config: &Config,
+) -> Result<(Option<(Vec<f64>, f64)>, Option<Offline>)> {
+    use crate::metrics::offline::embedded_problem;
+    let logged_goal = r
+        .start
+        .goal_region
+        .as_ref()
+        .map(|g| (g.center.clone(), g.radius));
+    let problem = if config.needs_problem() {
+        let why = format!("node.expansion_probability = {}", config.probability_text());
+        Some(embedded_problem(r, &why)?)
+    } else if logged_goal.is_none() && old_major(&r.start) {
+        embedded_problem(r, "the goal region").ok()
+    } else {
+        None
+    };
+    let goal = logged_goal.or_else(|| {
+        problem
+            .as_ref()
+            .and_then(|p| p.goal_region.as_ref().map(|g| (g.center.clone(), g.radius)))
+    });
+    let offline = if config.needs_problem() {
+        problem.map(|problem| {
+            Offline::new(
+                problem,
+                r.start.local_planner.resolution,
+                config.node.expansion_probability,
+                config.node.seed,
+            )
+        })
+    } else {
+        None
+    };
+    Ok((goal, offline))
+}
+
+/// Without the `offline` feature: the goal region from `/run/start` only, and p > 0 refused.
+#[cfg(not(feature = "offline"))]
+fn problem_parts(
+    r: &LogReader,
+    config: &Config,
+) -> Result<(Option<(Vec<f64>, f64)>, Option<Offline>)> {
+    if config.needs_problem() {
+        return Err(Error::Config(format!(
+            "node.expansion_probability = {} needs offline tests, and this analyzer was built without its `offline` feature",
+            config.probability_text()
+        )));
+    }
+    let goal = r
+        .start
+        .goal_region
+        .as_ref()
+        .map(|g| (g.center.clone(), g.radius));
+    Ok((goal, None))
+}
+
+/// Whether the log is of a contract version before `goal_region` was in `/run/start`.
+#[cfg(feature = "offline")]
+fn old_major(start: &planscope_schemas::RunStart) -> bool {
+    planscope_schemas::major_version(&start.schema_version).is_some_and(|m| m < 2)
+}
 
 /// Messages handed from the reading thread to the fold at a time.
 const READ_BATCH: usize = 1024;
@@ -265,23 +342,11 @@ pub fn analyze_on(
             .name("log-sha256".into())
             .spawn(move || file_sha256(&path))
     };
-    let problem = if config.needs_problem() {
-        let why = format!("node.expansion_probability = {}", config.probability_text());
-        Some(embedded_problem(&r, &why)?)
-    } else if config.regions.enabled {
-        // Coverage regions need the metric; without the problem they are skipped.
-        embedded_problem(&r, "coverage regions").ok()
-    } else {
-        // The goal region (samples to reach it) is read from the problem when it loads.
-        embedded_problem(&r, "the goal region").ok()
-    };
-    let goal = problem
-        .as_ref()
-        .and_then(|p| p.goal_region.as_ref().map(|g| (g.center.clone(), g.radius)));
+    let (goal, offline) = problem_parts(&r, config)?;
     let regions = config.regions.enabled.then(|| {
         let mut regions = Regions::new(
             &config.regions,
-            problem.as_ref().map(|p| p.cspace.clone()),
+            logged_cspace(&r.start),
             r.start.planner.expansion_step,
             r.start.problem.dof_names.clone(),
             &r.start.problem.bounds,
@@ -289,18 +354,6 @@ pub fn analyze_on(
         regions.with_rows = region_rows;
         regions
     });
-    let offline = if config.needs_problem() {
-        problem.map(|problem| {
-            Offline::new(
-                problem,
-                r.start.local_planner.resolution,
-                config.node.expansion_probability,
-                config.node.seed,
-            )
-        })
-    } else {
-        None
-    };
     let mut st = State {
         g: Roadmap::default(),
         keep_configs: offline.is_some() || regions.is_some(),
@@ -453,7 +506,7 @@ pub fn analyze_on(
                         st.attempt(to, e.success);
                     }
                     if e.added {
-                        st.g.add_edge(from, to, e.weight);
+                        st.g.add_edge(from, to, e.length);
                         if let Some(r) = &mut st.regions {
                             r.touch(from);
                             r.touch(to);

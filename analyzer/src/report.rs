@@ -236,7 +236,7 @@ pub struct Report {
 }
 
 /// `a / b`, or 0 when `b` is 0 (shares of empty totals).
-pub(crate) fn share(a: u64, b: u64) -> f64 {
+pub fn share(a: u64, b: u64) -> f64 {
     if b == 0 {
         0.0
     } else {
@@ -245,7 +245,7 @@ pub(crate) fn share(a: u64, b: u64) -> f64 {
 }
 
 /// Names of the three stage thresholds of `stages.thresholds`, in order.
-pub(crate) const STAGE_NAMES: [&str; 3] = ["t_hg", "t_md", "t_lw"];
+pub const STAGE_NAMES: [&str; 3] = ["t_hg", "t_md", "t_lw"];
 
 impl Report {
     #[allow(clippy::too_many_arguments)]

@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 /// Everything that can go wrong loading a problem, planning or recording.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum Error {
     /// A file could not be read or written.
     #[error("{path}: {source}")]
@@ -13,20 +14,12 @@ pub enum Error {
         /// The OS error.
         source: std::io::Error,
     },
-    /// A problem file is malformed or describes an impossible problem.
-    #[error("{path}: {message}")]
-    Problem {
-        /// The problem file (or mesh file).
-        path: PathBuf,
-        /// What is wrong and where (key or line).
-        message: String,
-    },
+    /// The problem (or one of its meshes) does not load.
+    #[error(transparent)]
+    Problem(#[from] planscope_problems::Error),
     /// A planner name, parameter or value is not accepted.
     #[error("{0}")]
     Planner(String),
-    /// A sweep manifest has errors; all of them are listed.
-    #[error("{}: {} error{}:\n  {}", .0.display(), .1.len(), if .1.len() == 1 { "" } else { "s" }, .1.join("\n  "))]
-    Manifest(PathBuf, Vec<String>),
     /// Writing the MCAP log failed.
     #[error("writing {path}: {message}")]
     Log {
@@ -38,13 +31,6 @@ pub enum Error {
 }
 
 impl Error {
-    pub(crate) fn problem(path: impl Into<PathBuf>, message: impl Into<String>) -> Self {
-        Error::Problem {
-            path: path.into(),
-            message: message.into(),
-        }
-    }
-
     pub(crate) fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
         Error::Io {
             path: path.into(),

@@ -1,23 +1,17 @@
-//! planscope's recording side: problems and their C-spaces, collision checking with
-//! parry3d-f64, the straight-line local planner, the instrumented planners, and the
-//! [`record::Recorder`] hook with its MCAP sink.
+//! planscope's recording side: the [`record::Recorder`] hook and its sinks (null, memory, MCAP),
+//! the [`planners::Planner`] trait with its registry and the ten instrumented planners, and the
+//! run [`session`] that writes one log.
+//!
+//! Problems, C-spaces, collision and the local planner live in [`planscope_problems`], which the
+//! analyzer shares; this crate does not depend on the analyzer.
 
 #![deny(missing_docs)]
 
-pub mod collada;
-pub mod collision;
-pub mod cspace;
 pub mod error;
-pub mod local;
-pub mod mesh;
-pub mod problem;
+pub mod planners;
 pub mod record;
+pub mod session;
 
 pub use error::{Error, Result};
-pub use problem::Problem;
-pub mod nn;
-pub mod planners;
-pub mod session;
-pub mod steps;
-pub mod sweep;
-mod trig;
+pub use planscope_problems as problems;
+pub use planscope_problems::Problem;

@@ -2,7 +2,7 @@
 //! the log's finish.
 
 use crate::error::Result;
-use crate::planners::{self, Params, PlannerInfo, RunConfig};
+use crate::planners::{self, Params, Planner, PlannerInfo, RunConfig, WithPlanner};
 use crate::record::{Attachment, McapOptions, NullRecorder, RecordSummary};
 use crate::Problem;
 use planscope_schemas as s;
@@ -25,7 +25,7 @@ pub fn run_start(
     params: &Params,
     seed: u64,
     clock: s::Clock,
-) -> s::RunStart {
+) -> Result<s::RunStart> {
     let main = &problem.files.main;
     let text = problem
         .files
@@ -40,7 +40,11 @@ pub fn run_start(
         .map(|[lo, hi]| (hi - lo).powi(2))
         .sum::<f64>()
         .sqrt();
-    s::RunStart {
+    let expansion_step = match info.step_param {
+        Some(p) => Some(params.get(p)? * diag),
+        None => None,
+    };
+    Ok(s::RunStart {
         schema_version: s::SCHEMA_VERSION.into(),
         planner: s::PlannerInfo {
             name: info.name.into(),
@@ -49,7 +53,7 @@ pub fn run_start(
                 .iter()
                 .map(|(k, v)| (k.clone(), serde_json::json!(v)))
                 .collect(),
-            expansion_step: info.step_param.map(|p| params.get(p) * diag),
+            expansion_step,
         },
         problem: s::ProblemInfo {
             name: problem.name.clone(),
@@ -62,7 +66,7 @@ pub fn run_start(
         },
         seed,
         local_planner: s::LocalPlannerInfo {
-            name: crate::local::LocalPlanner::NAME.into(),
+            name: planscope_problems::local_planner::LocalPlanner::NAME.into(),
             resolution: problem.local_planner.resolution,
         },
         distance: s::DistanceInfo {
@@ -76,7 +80,11 @@ pub fn run_start(
         },
         clock,
         started_at: (clock == s::Clock::Wall).then(now_rfc3339),
-    }
+        goal_region: problem.goal_region.as_ref().map(|g| s::GoalRegion {
+            center: g.center.clone(),
+            radius: g.radius,
+        }),
+    })
 }
 
 /// The problem's files as attachments.
@@ -100,8 +108,8 @@ pub fn attachments(problem: &Problem) -> Vec<Attachment> {
         .collect()
 }
 
-/// Runs a planner and writes its log to `out` (or runs it with the null recorder when `out` is
-/// `None`).
+/// Runs the registered planner `info` and writes its log to `out` (or runs it with the null
+/// recorder when `out` is `None`).
 pub fn record(
     problem: &Problem,
     info: &PlannerInfo,
@@ -110,14 +118,59 @@ pub fn record(
     clock: s::Clock,
     out: Option<&Path>,
 ) -> Result<(s::RunEnd, Option<RecordSummary>)> {
+    struct Record<'a> {
+        problem: &'a Problem,
+        params: &'a Params,
+        cfg: &'a RunConfig,
+        clock: s::Clock,
+        out: Option<&'a Path>,
+    }
+    impl WithPlanner for Record<'_> {
+        type Output = (s::RunEnd, Option<RecordSummary>);
+        fn with<P: Planner>(self) -> Result<Self::Output> {
+            let mut planner = P::from_params(self.params)?;
+            record_planner(
+                self.problem,
+                &mut planner,
+                self.params,
+                self.cfg,
+                self.clock,
+                self.out,
+            )
+        }
+    }
+    planners::dispatch(
+        info.name,
+        Record {
+            problem,
+            params,
+            cfg,
+            clock,
+            out,
+        },
+    )
+}
+
+/// Runs `planner` (registered or not: any [`Planner`]) with its `params` and writes its log to
+/// `out`, or runs it with the null recorder when `out` is `None`. `params` are recorded in
+/// `/run/start` as the planner's parameters.
+pub fn record_planner<P: Planner>(
+    problem: &Problem,
+    planner: &mut P,
+    params: &Params,
+    cfg: &RunConfig,
+    clock: s::Clock,
+    out: Option<&Path>,
+) -> Result<(s::RunEnd, Option<RecordSummary>)> {
+    let info = &P::INFO;
     let Some(out) = out else {
         return Ok((
-            planners::run(info, params, problem, cfg, NullRecorder)?,
+            planners::run_planner(planner, problem, cfg, NullRecorder)?,
             None,
         ));
     };
     planners::check_applicable(info, problem)?;
-    let start = run_start(problem, info, params, cfg.seed, clock);
+    let start = run_start(problem, info, params, cfg.seed, clock)?;
     let mut meta = BTreeMap::new();
     meta.insert("schema_version".into(), s::SCHEMA_VERSION.into());
     meta.insert("planner".into(), info.name.into());
@@ -141,7 +194,7 @@ pub fn record(
         McapOptions::new()
             .clock(clock)
             .create(out, &start, &attachments(problem), meta)?;
-    let end = planners::run(info, params, problem, cfg, &mut rec)?;
+    let end = planners::run_planner(planner, problem, cfg, &mut rec)?;
     let summary = rec.finish(end.clone())?;
     Ok((end, Some(summary)))
 }

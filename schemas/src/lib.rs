@@ -1,10 +1,25 @@
 //! The planscope log contract.
 //!
-//! Every message a planscope log carries is a serde type in this crate, and every type has one
-//! JSON Schema file (draft 2020-12) under `schemas/schemas/`, embedded here with
-//! [`schema_for`]. The recorder writes these types, the analyzer reads them; neither knows the
-//! other. A change to a message is a change to its type, its schema, [`SCHEMA_VERSION`] and the
-//! tests, together.
+//! Every message a planscope log carries is a serde type in this crate. The types are the one
+//! source of truth: each has one JSON Schema file (draft 2020-12) under `schemas/schemas/`,
+//! generated from the type by [`generate`] (schemars; doc comments become descriptions), checked
+//! by a test to be exactly what the types generate, and embedded here with [`schema_for`]. The
+//! recorder writes these types, the analyzer reads them; neither knows the other.
+//!
+//! # Versions
+//! [`SCHEMA_VERSION`] is `MAJOR.MINOR.PATCH`:
+//! - a **minor** version only adds optional fields or topics; readers ignore fields and topics
+//!   they do not know, so a 2.0 reader reads a 2.1 log;
+//! - a **major** version removes, renames or retypes a field, or changes what one means; readers
+//!   refuse logs of a newer major and keep reading every older major they ever read;
+//! - every version has logs and their expected analysis in `schemas/golden/<version>/`, read by
+//!   the tests, so an old version stays readable.
+//!
+//! 2.0 (from 1.0): readers accept unknown fields; `Sample.node` (always null) and
+//! `EdgeAttempt.weight` (always `length`) are gone; `RunStart.goal_region` is new.
+//!
+//! To regenerate the schema files after changing a type:
+//! `PLANSCOPE_BLESS=1 cargo test -p planscope-schemas --test contract`.
 
 #![deny(missing_docs)]
 
@@ -14,10 +29,10 @@ pub use messages::*;
 
 /// Version of the log contract, `MAJOR.MINOR.PATCH`. Readers accept any log whose major version
 /// is not newer than [`SCHEMA_MAJOR`]; minor versions only add optional fields.
-pub const SCHEMA_VERSION: &str = "1.0.0";
+pub const SCHEMA_VERSION: &str = "2.0.0";
 
 /// Major part of [`SCHEMA_VERSION`].
-pub const SCHEMA_MAJOR: u64 = 1;
+pub const SCHEMA_MAJOR: u64 = 2;
 
 /// MCAP profile name written in the file header.
 pub const PROFILE: &str = "planscope";
@@ -84,6 +99,35 @@ pub const MESSAGE_SCHEMAS: [MessageSchema; 7] = [
 /// The schema of the messages on `topic`, if it is a planscope topic.
 pub fn schema_for(topic: &str) -> Option<&'static MessageSchema> {
     MESSAGE_SCHEMAS.iter().find(|s| s.topic == topic)
+}
+
+/// The JSON Schema (draft 2020-12) that the type of message `name` (`RunStart`, `Sample`, ...)
+/// generates, nested types inlined and titled `planscope.<name>`, as written to
+/// `schemas/schemas/<name>.json`; `None` for a name that is not a message type.
+pub fn generate(name: &str) -> Option<serde_json::Value> {
+    fn of<T: schemars::JsonSchema>() -> serde_json::Value {
+        let mut settings = schemars::generate::SchemaSettings::draft2020_12();
+        // One self-contained object per message, as Python's and Foxglove's readers expect.
+        settings.inline_subschemas = true;
+        let mut v = settings
+            .into_generator()
+            .into_root_schema_for::<T>()
+            .to_value();
+        if let Some(title) = v.get_mut("title") {
+            *title = format!("planscope.{}", T::schema_name()).into();
+        }
+        v
+    }
+    Some(match name {
+        "RunStart" => of::<RunStart>(),
+        "Sample" => of::<Sample>(),
+        "NodeAdded" => of::<NodeAdded>(),
+        "EdgeAttempt" => of::<EdgeAttempt>(),
+        "GrowthAttempt" => of::<GrowthAttempt>(),
+        "Query" => of::<Query>(),
+        "RunEnd" => of::<RunEnd>(),
+        _ => return None,
+    })
 }
 
 /// Parses the major part of a `MAJOR.MINOR.PATCH` version string.

@@ -1,13 +1,18 @@
-//! Serde types of the log messages. Field docs here and `description`s in the schema files say
-//! the same thing; the schema tests keep them in step structurally.
+//! Serde types of the log messages: the one source of truth of the contract. The JSON Schema
+//! files under `schemas/schemas/` are generated from these types (their doc comments become the
+//! `description`s), and a test fails when a file is not what the types generate.
+//!
+//! Readers are lenient: unknown fields are ignored (no `deny_unknown_fields`), so a reader of
+//! version 2.0 reads a 2.1 log whose messages carry fields added since. Writers are strict: the
+//! writer-side tests validate every message against the schema closed to its own fields.
 
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 use std::collections::BTreeMap;
 
 /// First message of every log: what ran, on what, with which settings.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct RunStart {
     /// [`crate::SCHEMA_VERSION`] of the writer.
     pub schema_version: String,
@@ -27,11 +32,23 @@ pub struct RunStart {
     pub clock: Clock,
     /// Wall-clock start, RFC 3339 UTC; null under the logical clock.
     pub started_at: Option<String>,
+    /// The problem's goal region (seed Table X: samples until the roadmap reaches it), if it has
+    /// one. Added in 2.0; a 1.x log has none here and its readers look in the embedded problem.
+    #[serde(default)]
+    pub goal_region: Option<GoalRegion>,
+}
+
+/// A ball in C-space around a goal configuration.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct GoalRegion {
+    /// Centre configuration.
+    pub center: Vec<f64>,
+    /// Radius in the run's distance metric.
+    pub radius: f64,
 }
 
 /// Planner identity and parameters.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct PlannerInfo {
     /// Command-line name of the planner, e.g. `basic-prm`.
     pub name: String,
@@ -42,8 +59,7 @@ pub struct PlannerInfo {
 }
 
 /// Problem identity and C-space description.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct ProblemInfo {
     /// Problem name.
     pub name: String,
@@ -62,8 +78,7 @@ pub struct ProblemInfo {
 }
 
 /// Local planner settings.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct LocalPlannerInfo {
     /// Local planner name, e.g. `straight-line`.
     pub name: String,
@@ -72,8 +87,7 @@ pub struct LocalPlannerInfo {
 }
 
 /// Distance metric settings.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct DistanceInfo {
     /// `scaled-euclidean` or `euclidean`.
     pub metric: String,
@@ -84,8 +98,7 @@ pub struct DistanceInfo {
 }
 
 /// The writing program.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct Software {
     /// Program name.
     pub name: String,
@@ -94,7 +107,7 @@ pub struct Software {
 }
 
 /// How `log_time` is stamped.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum Clock {
     /// Nanoseconds since the run started.
@@ -104,8 +117,7 @@ pub enum Clock {
 }
 
 /// A configuration the planner drew or derived, and whether it is valid.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct Sample {
     /// Unique in the run.
     pub id: u64,
@@ -119,13 +131,10 @@ pub struct Sample {
     pub purpose: String,
     /// Collision checks spent on it.
     pub checks: u64,
-    /// Node id if it became a node.
-    pub node: Option<u64>,
 }
 
 /// A node added to the roadmap or to a tree.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct NodeAdded {
     /// Node id, unique in the run.
     pub node: u64,
@@ -142,8 +151,7 @@ pub struct NodeAdded {
 }
 
 /// One local-planner call.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct EdgeAttempt {
     /// Node the motion starts from.
     pub from: u64,
@@ -157,10 +165,8 @@ pub struct EdgeAttempt {
     pub added: bool,
     /// Collision checks spent.
     pub checks: u64,
-    /// Length of the motion in the distance metric.
+    /// Length of the motion in the distance metric (the edge's weight when it is added).
     pub length: f64,
-    /// Weight of the edge (its length unless the planner says otherwise).
-    pub weight: f64,
     /// Planner iteration.
     pub iteration: u64,
     /// Why it was tried: `connect`, `extend`, `merge-trees`, `query`, ...
@@ -168,7 +174,7 @@ pub struct EdgeAttempt {
 }
 
 /// Outcome of a tree growth attempt.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum GrowthOutcome {
     /// The target was reached.
@@ -180,8 +186,7 @@ pub enum GrowthOutcome {
 }
 
 /// One tree growth attempt from a growth site.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct GrowthAttempt {
     /// The growth site.
     pub site: u64,
@@ -200,8 +205,7 @@ pub struct GrowthAttempt {
 }
 
 /// One witness-query attempt.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct Query {
     /// Query name from the problem file.
     pub name: String,
@@ -222,7 +226,7 @@ pub struct Query {
 }
 
 /// Why a run stopped.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum StopReason {
     /// Reached the node limit.
@@ -238,8 +242,7 @@ pub enum StopReason {
 }
 
 /// Totals of a run.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct Counts {
     /// Planner iterations.
     pub iterations: u64,
@@ -260,8 +263,7 @@ pub struct Counts {
 }
 
 /// Time per phase in nanoseconds; every field null under the logical clock.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct Timing {
     /// Drawing and checking samples.
     pub sampling_ns: Option<u64>,
@@ -274,8 +276,7 @@ pub struct Timing {
 }
 
 /// Last message of every complete log.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct RunEnd {
     /// Why the run stopped.
     pub stop_reason: StopReason,

@@ -37,6 +37,7 @@ fn run_start() -> RunStart {
         },
         clock: Clock::Logical,
         started_at: None,
+        goal_region: None,
     }
 }
 
@@ -45,6 +46,10 @@ fn examples() -> Vec<(&'static str, Value)> {
     wall.clock = Clock::Wall;
     wall.started_at = Some("2026-01-01T00:00:00Z".into());
     wall.planner.expansion_step = Some(0.05);
+    wall.goal_region = Some(GoalRegion {
+        center: vec![0.5, 0.5],
+        radius: 0.1,
+    });
     let v = |x: &dyn erased::Ser| x.value();
     vec![
         (topics::RUN_START, v(&run_start())),
@@ -58,7 +63,6 @@ fn examples() -> Vec<(&'static str, Value)> {
                 valid: true,
                 purpose: "node".into(),
                 checks: 1,
-                node: Some(0),
             }),
         ),
         (
@@ -70,7 +74,6 @@ fn examples() -> Vec<(&'static str, Value)> {
                 valid: false,
                 purpose: "gauss-pair".into(),
                 checks: 1,
-                node: None,
             }),
         ),
         (
@@ -105,7 +108,6 @@ fn examples() -> Vec<(&'static str, Value)> {
                 added: false,
                 checks: 7,
                 length: 0.25,
-                weight: 0.25,
                 iteration: 2,
                 purpose: "connect".into(),
             }),
@@ -120,7 +122,6 @@ fn examples() -> Vec<(&'static str, Value)> {
                 added: true,
                 checks: 2,
                 length: 1.0,
-                weight: 1.0,
                 iteration: 2,
                 purpose: "extend".into(),
             }),
@@ -246,42 +247,90 @@ fn value_fields(value: &Value, prefix: &str, out: &mut Vec<String>, open: &[&str
 
 #[test]
 fn schemas_and_types_name_the_same_fields() {
+    // Over all examples of a topic, so that an optional object (null in one example) is seen
+    // with its fields in another.
+    let mut by_topic: BTreeMap<&str, Vec<String>> = BTreeMap::new();
     for (topic, value) in examples() {
+        // Parameter maps are free-form by design.
+        value_fields(
+            &value,
+            "",
+            by_topic.entry(topic).or_default(),
+            &["planner.params"],
+        );
+    }
+    for (topic, mut b) in by_topic {
         let schema: Value = serde_json::from_str(schema_for(topic).unwrap().text).unwrap();
         let mut a = Vec::new();
         schema_fields(&schema, "", &mut a);
-        let mut b = Vec::new();
-        // Parameter maps are free-form by design.
-        value_fields(&value, "", &mut b, &["planner.params"]);
         a.sort();
         b.sort();
+        b.dedup();
         assert_eq!(a, b, "{topic}: schema fields vs serialized fields");
     }
 }
 
+/// The schema closed to its own fields: every property required, no other allowed. Writers are
+/// held to it; readers use the open schema, which lets newer minor versions add fields.
+fn closed(v: &Value) -> Value {
+    let mut v = v.clone();
+    fn walk(v: &mut Value) {
+        if let Some(obj) = v.as_object_mut() {
+            if let Some(props) = obj.get("properties").and_then(Value::as_object) {
+                let names: Vec<Value> = props.keys().map(|k| json!(k)).collect();
+                obj.insert("required".into(), Value::Array(names));
+                obj.insert("additionalProperties".into(), json!(false));
+            }
+            for (k, child) in obj.iter_mut() {
+                if k != "additionalProperties" {
+                    walk(child);
+                }
+            }
+        } else if let Some(items) = v.as_array_mut() {
+            items.iter_mut().for_each(walk);
+        }
+    }
+    walk(&mut v);
+    v
+}
+
+fn strict_validator(topic: &str) -> jsonschema::Validator {
+    let schema = schema_for(topic).expect("topic has a schema");
+    let value: Value = serde_json::from_str(schema.text).expect("schema is JSON");
+    jsonschema::draft202012::new(&closed(&value)).expect("closed schema compiles")
+}
+
 #[test]
-fn every_schema_requires_every_field_and_forbids_others() {
+fn schema_files_are_what_the_types_generate() {
+    let bless = std::env::var_os("PLANSCOPE_BLESS").is_some();
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("schemas");
+    for s in MESSAGE_SCHEMAS {
+        let name = s.name.trim_start_matches("planscope.");
+        let generated = generate(name).expect("every message type generates a schema");
+        let text = serde_json::to_string_pretty(&generated).unwrap() + "\n";
+        if bless {
+            std::fs::write(dir.join(s.file), &text).unwrap();
+        } else {
+            assert_eq!(
+                s.text, text,
+                "schemas/schemas/{} is not what {name} generates: rerun with PLANSCOPE_BLESS=1",
+                s.file
+            );
+        }
+    }
+}
+
+#[test]
+fn every_field_has_a_description() {
     fn walk(v: &Value, at: &str) {
         if let Some(props) = v.get("properties").and_then(Value::as_object) {
-            let req: Vec<&str> = v["required"]
-                .as_array()
-                .unwrap()
-                .iter()
-                .filter_map(Value::as_str)
-                .collect();
             for (k, p) in props {
-                assert!(req.contains(&k.as_str()), "{at}.{k} not required");
                 assert!(
                     p.get("description").is_some(),
                     "{at}.{k} has no description"
                 );
                 walk(p, &format!("{at}.{k}"));
             }
-            assert_eq!(
-                v["additionalProperties"],
-                Value::Bool(false),
-                "{at} allows extra fields"
-            );
         }
     }
     for s in MESSAGE_SCHEMAS {
@@ -290,8 +339,40 @@ fn every_schema_requires_every_field_and_forbids_others() {
 }
 
 #[test]
+fn writers_write_every_field_and_no_other() {
+    for (topic, value) in examples() {
+        let errors: Vec<String> = strict_validator(topic)
+            .iter_errors(&value)
+            .map(|e| e.to_string())
+            .collect();
+        assert!(errors.is_empty(), "{topic}: {errors:?} for {value}");
+    }
+}
+
+#[test]
+fn readers_accept_fields_of_newer_minor_versions() {
+    for (topic, mut value) in examples() {
+        value["added_in_a_later_minor"] = json!({"any": [1, 2]});
+        assert!(validator(topic).is_valid(&value), "{topic}: open schema");
+        assert!(!strict_validator(topic).is_valid(&value), "{topic}: closed");
+        let bytes = serde_json::to_vec(&value).unwrap();
+        match topic {
+            topics::RUN_START => {
+                serde_json::from_slice::<RunStart>(&bytes).unwrap();
+            }
+            topics::RUN_END => {
+                serde_json::from_slice::<RunEnd>(&bytes).unwrap();
+            }
+            _ => {
+                Event::from_json(topic, &bytes).unwrap().unwrap();
+            }
+        }
+    }
+}
+
+#[test]
 fn schemas_reject_wrong_messages() {
-    let v = validator(topics::SAMPLES);
+    let v = strict_validator(topics::SAMPLES);
     let good = examples()
         .into_iter()
         .find(|(t, _)| *t == topics::SAMPLES)
@@ -389,7 +470,6 @@ fn configurations_survive_the_log_bit_for_bit() {
             valid: true,
             purpose: "node".into(),
             checks: 1,
-            node: None,
         });
         let mut out = Vec::new();
         sample.write_json(&mut out).unwrap();

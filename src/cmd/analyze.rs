@@ -123,12 +123,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             };
             report.write(&dir)?;
             if a.plots {
-                let n = planscope_analyzer::plots::report(
-                    &dir.join("plots"),
-                    &report,
-                    log,
-                    &plot_opts,
-                )?;
+                let n =
+                    planscope_study::plots::report(&dir.join("plots"), &report, log, &plot_opts)?;
                 eprintln!("wrote {n} plots to {}", dir.join("plots").display());
             }
             eprintln!("wrote {}", dir.display());

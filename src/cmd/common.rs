@@ -5,7 +5,7 @@
 use clap::ValueEnum;
 use indicatif::{ProgressBar, ProgressStyle};
 use planscope_analyzer::config::Config;
-use planscope_analyzer::plots::{ColorBy, Format, Options};
+use planscope_study::plots::{ColorBy, Format, Options};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 

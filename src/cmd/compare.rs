@@ -1,7 +1,7 @@
 //! `planscope compare`: analyze many logs and aggregate them per (problem, planner, parameters).
 
 use anyhow::bail;
-use planscope_analyzer::compare::{self, Tables};
+use planscope_study::compare::{self, Tables};
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
@@ -65,7 +65,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         compare::write(out, &tables)?;
         if a.plots {
             let dir = out.join("plots");
-            let n = planscope_analyzer::plots::groups(&dir, &tables.groups, &plot_opts)?;
+            let n = planscope_study::plots::groups(&dir, &tables.groups, &plot_opts)?;
             eprintln!("wrote {n} plots to {}", dir.display());
         }
         eprintln!("wrote {}", out.display());

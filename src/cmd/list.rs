@@ -1,7 +1,7 @@
 //! `planscope problems` and `planscope planners`.
 
+use planscope_problems::problem::{bundled, bundled_names};
 use planscope_recorder::planners::PLANNERS;
-use planscope_recorder::problem::{bundled, bundled_names};
 
 pub fn problems() -> anyhow::Result<()> {
     println!(

@@ -1,7 +1,6 @@
 //! One module per subcommand.
 
 mod analyze;
-mod bench;
 mod check;
 mod common;
 mod compare;
@@ -35,8 +34,6 @@ enum Command {
     Info(info::Args),
     /// Record a bundled problem with a default planner, analyze it, and say where the outputs are.
     Demo(demo::Args),
-    /// Speed benchmarks (the figures of BENCHMARKS.md); build with --release.
-    Bench(bench::Args),
     /// List the bundled problems.
     Problems,
     /// List the planners with their parameters.
@@ -54,7 +51,6 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Compare(a) => compare::run(a),
         Command::Info(a) => info::run(a),
         Command::Demo(a) => demo::run(a),
-        Command::Bench(a) => bench::run(a),
         Command::Problems => list::problems(),
         Command::Planners => list::planners(),
         Command::Check(a) => check::run(a),

@@ -2,15 +2,10 @@
 
 use anyhow::{bail, Context};
 use indicatif::ProgressBar;
-use planscope_recorder::planners::{self, params::parse_assignment, Params, RunConfig};
-use planscope_recorder::sweep::{parse_shard, Manifest, SweepRun};
-use planscope_recorder::{session, Problem};
-use planscope_schemas::{Clock, StopReason};
-use std::collections::BTreeMap;
+use planscope_study::sweep::{parse_shard, Manifest, RunDone, SweepRun};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use std::sync::{Arc, Mutex};
-use std::time::{Duration, Instant};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -175,97 +170,30 @@ pub fn execute(
     } else {
         ProgressBar::hidden()
     };
-    // A problem's checker counts its queries in a Cell: each worker gets its own copy.
-    let next = AtomicUsize::new(0);
-    let finished = AtomicUsize::new(0);
-    let failures = Mutex::new(Vec::new());
-    std::thread::scope(|s| {
-        for _ in 0..jobs.min(todo.len()) {
-            let problems = m.problems.clone();
-            let (todo, next, finished, failures, interrupt, bar, out) =
-                (todo, &next, &finished, &failures, interrupt, &bar, out);
-            s.spawn(move || loop {
-                if interrupt.load(Ordering::Relaxed) {
-                    break;
-                }
-                let i = next.fetch_add(1, Ordering::Relaxed);
-                let Some(run) = todo.get(i) else { break };
-                let started = Instant::now();
-                let outcome = one_run(&problems, run, out, interrupt);
-                let k = finished.fetch_add(1, Ordering::Relaxed) + 1;
-                let line = match &outcome {
-                    Ok(nodes) => format!(
-                        "[{k}/{}] {}: {nodes} nodes, {:.1} s",
-                        todo.len(),
-                        run.id,
-                        started.elapsed().as_secs_f64()
-                    ),
-                    Err(e) => format!("[{k}/{}] {}: failed: {e:#}", todo.len(), run.id),
-                };
-                if verbose && bar.is_hidden() {
-                    eprintln!("{line}");
-                } else if verbose {
-                    bar.println(line);
-                    bar.inc(1);
-                }
-                if let Err(e) = outcome {
-                    if let Ok(mut f) = failures.lock() {
-                        f.push(format!("{}: {e:#}", run.id));
-                    }
-                }
-            });
+    let show = |d: RunDone<'_>| {
+        if !verbose {
+            return;
         }
-    });
+        let line = match d.outcome {
+            Ok(nodes) => format!(
+                "[{}/{}] {}: {nodes} nodes, {:.1} s",
+                d.finished,
+                d.total,
+                d.run.id,
+                d.elapsed.as_secs_f64()
+            ),
+            Err(e) => format!("[{}/{}] {}: failed: {e}", d.finished, d.total, d.run.id),
+        };
+        if bar.is_hidden() {
+            eprintln!("{line}");
+        } else {
+            bar.println(line);
+            bar.inc(1);
+        }
+    };
+    let done = planscope_study::sweep::execute(m, todo, out, jobs, interrupt, &show);
     bar.finish_and_clear();
-    (
-        finished.into_inner(),
-        failures.into_inner().unwrap_or_default(),
-    )
-}
-
-/// Records one run to `<id>.mcap.part`, renamed to `<id>.mcap` once the log is finished; an
-/// interrupted run keeps its `.part` file, which the next invocation overwrites.
-fn one_run(
-    problems: &BTreeMap<String, (String, Problem)>,
-    run: &SweepRun,
-    out: &Path,
-    interrupt: &Arc<AtomicBool>,
-) -> anyhow::Result<u64> {
-    let (_, problem) = problems
-        .get(&run.problem)
-        .with_context(|| format!("problem {} was not loaded", run.problem))?;
-    let info = planners::planner(&run.planner)?;
-    let set = run
-        .set
-        .iter()
-        .map(|s| parse_assignment(s))
-        .collect::<Result<Vec<_>, _>>()?;
-    let params = Params::resolve(info.name, info.params, problem, &set)?;
-    let clock = if run.logical_clock {
-        Clock::Logical
-    } else {
-        Clock::Wall
-    };
-    let cfg = RunConfig {
-        seed: run.seed,
-        max_nodes: run.stop.nodes,
-        max_iterations: run.stop.iterations,
-        max_time: run.stop.time.map(Duration::from_secs_f64),
-        stop_when_solved: run.stop.until_solved,
-        query_every: run.query_every,
-        interrupt: Some(interrupt.clone()),
-        timing: clock == Clock::Wall,
-        progress: None,
-    };
-    let fin = out.join(run.log_name());
-    let part = out.join(format!("{}.part", run.log_name()));
-    let (end, _) = session::record(problem, info, &params, &cfg, clock, Some(&part))?;
-    if end.stop_reason == StopReason::Interrupted {
-        bail!("interrupted; {} kept", part.display());
-    }
-    std::fs::rename(&part, &fin)
-        .with_context(|| format!("renaming {} to {}", part.display(), fin.display()))?;
-    Ok(end.counts.nodes)
+    done
 }
 
 /// Shell-quotes `s` for the scripts.

@@ -3,4 +3,5 @@
 pub mod change;
 pub mod diameters;
 pub mod node_class;
+pub mod offline;
 pub mod visibility;

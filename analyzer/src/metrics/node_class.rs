@@ -16,15 +16,11 @@
 //!   (with p = 0 a tree node, whose only attempt is its parent, is never cc-expand);
 //! - a v' with no neighbours at all was a component of its own, which v expands: E(v, v') = 1.
 
+use super::offline::Offline;
 use crate::config::Probability;
-use crate::error::{Error, Result};
 use crate::graph::Roadmap;
-use planscope_recorder::local::LocalPlanner;
-use planscope_recorder::problem::Problem;
-use rand::{RngExt, SeedableRng};
-use rand_chacha::ChaCha8Rng;
+use rand::RngExt;
 use serde::Serialize;
-use std::collections::HashMap;
 
 /// The four node types.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
@@ -76,48 +72,6 @@ pub struct Classified {
     pub component: u32,
     /// Neighbour pairs tested offline for it.
     pub offline_tests: u32,
-}
-
-/// Offline connection tests for p > 0.
-pub struct Offline {
-    problem: Problem,
-    local: LocalPlanner,
-    p: Probability,
-    rng: ChaCha8Rng,
-    cache: HashMap<(u32, u32), bool>,
-    /// Local-planner calls made (cache misses).
-    pub tests: u64,
-    /// Collision checks they spent.
-    pub checks: u64,
-}
-
-impl Offline {
-    /// Tests with `problem` (rebuilt from the log) and the logged local-planner resolution.
-    pub fn new(problem: Problem, resolution: f64, p: Probability, seed: u64) -> Self {
-        Offline {
-            problem,
-            local: LocalPlanner { resolution },
-            p,
-            rng: ChaCha8Rng::seed_from_u64(seed),
-            cache: HashMap::new(),
-            tests: 0,
-            checks: 0,
-        }
-    }
-
-    fn connects(&mut self, a: u32, b: u32, configs: &[Vec<f64>]) -> bool {
-        let key = (a.min(b), a.max(b));
-        if let Some(&ok) = self.cache.get(&key) {
-            return ok;
-        }
-        let m = self
-            .local
-            .check(&self.problem, &configs[a as usize], &configs[b as usize]);
-        self.tests += 1;
-        self.checks += m.checks;
-        self.cache.insert(key, m.success);
-        m.success
-    }
 }
 
 #[derive(Debug)]
@@ -316,21 +270,4 @@ impl Classifier {
             ((counted - ok) as f64 / counted as f64, tests)
         }
     }
-}
-
-/// Rebuilds the problem embedded in a log for offline tests.
-pub fn embedded_problem(reader: &crate::reader::LogReader, why: &str) -> Result<Problem> {
-    let path = reader.path().to_path_buf();
-    let (main, files) = reader.problem_files().ok_or_else(|| Error::Problem {
-        path: path.clone(),
-        message: format!(
-            "{why} needs the problem embedded in the log, but it has no '{}' attachment; analyze with node.expansion_probability=0",
-            reader.start.problem.attachment
-        ),
-    })?;
-    let files = planscope_recorder::problem::ProblemFiles { main, files };
-    Problem::from_files(&files).map_err(|e| Error::Problem {
-        path,
-        message: format!("the embedded problem does not load: {e}"),
-    })
 }

@@ -5,7 +5,7 @@
 //! cells within r / sqrt(w_t) of the centre's translation can hold such samples, and exact
 //! distances decide among those.
 
-use planscope_recorder::cspace::CSpace;
+use planscope_problems::cspace::CSpace;
 use std::collections::HashMap;
 
 /// Sample ids by translation cell.
@@ -88,7 +88,7 @@ impl Grid {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use planscope_recorder::Problem;
+    use planscope_problems::Problem;
     use rand::SeedableRng;
 
     #[test]

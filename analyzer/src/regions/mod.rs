@@ -22,8 +22,8 @@ use crate::metrics::node_class::NodeClass;
 use crate::metrics::visibility::Visibility;
 use family::Family;
 use grid::Grid;
-use planscope_recorder::cspace::CSpace;
-use planscope_recorder::nn::NnIndex;
+use planscope_problems::cspace::CSpace;
+use planscope_problems::nn::NnIndex;
 use serde::Serialize;
 use stats::{entropy, Scratch};
 

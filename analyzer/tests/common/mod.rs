@@ -22,7 +22,7 @@ pub fn log(events: Vec<Event>, attach: bool) -> Log {
     let problem = Problem::open("planar-point").unwrap();
     let info = planners::planner("basic-prm").unwrap();
     let params = Params::resolve(info.name, info.params, &problem, &[]).unwrap();
-    let start = session::run_start(&problem, info, &params, 1, Clock::Logical);
+    let start = session::run_start(&problem, info, &params, 1, Clock::Logical).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("hand.mcap");
     let att = if attach {
@@ -81,7 +81,6 @@ pub fn edge(from: u64, to: u64, success: bool) -> Event {
         added: success,
         checks: 1,
         length: 1.0,
-        weight: 1.0,
         iteration: 0,
         purpose: "connect".into(),
     })
@@ -102,7 +101,6 @@ pub fn sample(id: u64, config: [f64; 2], valid: bool) -> Event {
         valid,
         purpose: "node".into(),
         checks: 1,
-        node: None,
     })
 }
 

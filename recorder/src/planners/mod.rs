@@ -1,24 +1,45 @@
-//! The instrumented planners and the run loop they share.
+//! The [`Planner`] trait, the registry of the ten instrumented planners, and the run loop they
+//! share.
 //!
 //! Roadmap planners (incremental PRM framework) generate one node per iteration and connect it
 //! to its `k` nearest nodes; tree planners select a growth site per iteration and grow from it.
 //! Every sample, node, local-planner call, growth attempt and witness query goes to the
-//! [`Recorder`].
+//! [`Recorder`] through the [`Ctx`] calls that both act and record.
+//!
+//! # Adding a planner
+//! One file with a type that implements [`Planner`] (its [`PlannerInfo`], how it reads its
+//! [`Params`], and its loop), and one line in the `registry!` below; `planscope planners`,
+//! `record --planner`, sweeps and parameter checks pick it up from there. A planner outside this
+//! crate implements the same trait and runs with [`run_planner`] or
+//! [`crate::session::record_planner`] (see `examples/custom_planner.rs`).
 
-mod ctx;
+mod basic_prm;
+mod bridge_test;
+mod est;
+mod gauss_prm;
+mod maprm;
+mod obprm;
 pub mod params;
-mod prm;
+mod roadmap;
+mod rpp;
+mod rrt_connect;
+mod rrt_expand;
+mod run_context;
+mod stop_rules;
 mod tree;
+mod visibility_prm;
+mod witness_queries;
 
-pub use ctx::{Ctx, RunConfig};
 pub use params::{ParamSpec, Params};
+pub use run_context::{Ctx, Phase};
+pub use stop_rules::RunConfig;
 
 use crate::error::{Error, Result};
 use crate::record::Recorder;
 use crate::Problem;
-use planscope_schemas::RunEnd;
+use planscope_schemas::{RunEnd, StopReason};
 
-/// A planner known to planscope.
+/// What planscope knows of a planner before it runs: its name, meaning and parameters.
 #[derive(Debug, Clone, Copy)]
 pub struct PlannerInfo {
     /// Command-line name.
@@ -27,97 +48,88 @@ pub struct PlannerInfo {
     pub about: &'static str,
     /// Parameters.
     pub params: &'static [ParamSpec],
-    /// Parameter holding the expansion step of tree planners.
+    /// Parameter holding the expansion step of tree planners (a fraction of the workspace
+    /// diagonal), recorded in `/run/start` as `expansion_step`.
     pub step_param: Option<&'static str>,
     /// Needs the problem's goal.
     pub needs_goal: bool,
+    /// Grows trees from the start (and needs one).
+    pub grows_trees: bool,
 }
 
-macro_rules! p {
-    ($name:literal, $default:expr, $min:expr, $max:expr, $int:expr, $help:literal) => {
-        ParamSpec {
-            name: $name,
-            default: $default,
-            min: $min,
-            max: $max,
-            integer: $int,
-            help: $help,
+/// A sampling-based planner that records what it does through a [`Ctx`].
+///
+/// The contract with the analyzer is kept by [`Ctx`]: add nodes with [`Ctx::add_node`] or
+/// [`Ctx::extend_to`], try motions with [`Ctx::try_edge`] / [`Ctx::try_motion`], check
+/// configurations with [`Ctx::sample`], and stop when [`Ctx::should_stop`] says so.
+pub trait Planner {
+    /// Name, description and parameters.
+    const INFO: PlannerInfo;
+
+    /// The planner with `params` (resolved against [`PlannerInfo::params`]: every one is
+    /// there, in range).
+    fn from_params(params: &Params) -> Result<Self>
+    where
+        Self: Sized;
+
+    /// Plans until a stop rule holds ([`Ctx::should_stop`]) and returns it.
+    fn plan<R: Recorder>(&mut self, ctx: &mut Ctx<'_, R>) -> StopReason;
+}
+
+/// Something to do with a planner chosen by name: [`dispatch`] calls it with the registered
+/// planner's type (the trait has a generic method, so planners are not trait objects).
+pub trait WithPlanner {
+    /// What it gives.
+    type Output;
+    /// Does it with planner `P`.
+    fn with<P: Planner>(self) -> Result<Self::Output>;
+}
+
+macro_rules! registry {
+    ($($ty:ty),* $(,)?) => {
+        /// Every planner, in the order `planscope planners` lists them.
+        pub const PLANNERS: &[PlannerInfo] = &[$(<$ty as Planner>::INFO),*];
+
+        /// Calls `w` with the registered planner named `name`.
+        pub fn dispatch<W: WithPlanner>(name: &str, w: W) -> Result<W::Output> {
+            $(if name == <$ty as Planner>::INFO.name {
+                return w.with::<$ty>();
+            })*
+            Err(unknown(name))
         }
     };
 }
 
-const K: ParamSpec = p!(
-    "k",
-    20.0,
-    1.0,
-    1e6,
-    true,
-    "nearest nodes each new node is connected to"
-);
-const STRATEGY: ParamSpec = p!(
-    "components",
-    0.0,
-    0.0,
-    1.0,
-    true,
-    "1: only connect to nodes in other components (components strategy)"
-);
-const ATTEMPTS: ParamSpec = p!(
-    "attempts",
-    10.0,
-    1.0,
-    1e6,
-    true,
-    "node generation attempts per iteration"
-);
-const D: ParamSpec = p!(
-    "d",
-    1.0,
-    1e-9,
-    1e12,
-    false,
-    "distance for pairs (Gauss, Bridge) and pushes (OBPRM, MAPRM)"
-);
-const Q: ParamSpec = p!(
-    "q",
-    0.05,
-    1e-9,
-    1.0,
-    false,
-    "expansion step as a fraction of the workspace diagonal"
+registry!(
+    basic_prm::BasicPrm,
+    obprm::Obprm,
+    gauss_prm::GaussPrm,
+    bridge_test::BridgeTest,
+    maprm::Maprm,
+    visibility_prm::VisibilityPrm,
+    rrt_expand::RrtExpand,
+    rrt_connect::RrtConnect,
+    est::Est,
+    rpp::Rpp,
 );
 
-/// Every planner, in the order `planscope planners` lists them.
-pub const PLANNERS: &[PlannerInfo] = &[
-    PlannerInfo { name: "basic-prm", about: "uniform sampling PRM", params: &[K, STRATEGY, ATTEMPTS], step_param: None, needs_goal: false },
-    PlannerInfo { name: "obprm", about: "obstacle-based PRM: samples pushed to the obstacle boundary", params: &[K, STRATEGY, ATTEMPTS, D], step_param: None, needs_goal: false },
-    PlannerInfo { name: "gauss-prm", about: "Gaussian sampling: valid member of a valid/invalid pair at distance ~ d", params: &[K, STRATEGY, ATTEMPTS, D], step_param: None, needs_goal: false },
-    PlannerInfo { name: "bridge-test", about: "bridge test: valid midpoint of an invalid pair at distance ~ d", params: &[K, STRATEGY, ATTEMPTS, D], step_param: None, needs_goal: false },
-    PlannerInfo { name: "maprm", about: "approximate medial-axis PRM: samples retracted to locally maximal clearance", params: &[K, STRATEGY, ATTEMPTS, D,
-        p!("retractions", 20.0, 1.0, 1e6, true, "clearance-ascent steps per sample")], step_param: None, needs_goal: false },
-    PlannerInfo { name: "visibility-prm", about: "visibility PRM: keep guards (see no node) and connectors (join components)", params: &[ATTEMPTS], step_param: None, needs_goal: false },
-    PlannerInfo { name: "rrt-expand", about: "RRT from the start, one step of q towards each random target", params: &[Q,
-        p!("goal_bias", 0.05, 0.0, 1.0, false, "probability of growing towards the goal")], step_param: Some("q"), needs_goal: false },
-    PlannerInfo { name: "rrt-connect", about: "two RRTs (start, goal), alternating, with connect attempts", params: &[Q], step_param: Some("q"), needs_goal: true },
-    PlannerInfo { name: "est", about: "expansive-space tree: grow from sites of low density within radius q", params: &[Q,
-        p!("k", 5.0, 1.0, 1e6, true, "neighbours counted for the density")], step_param: Some("q"), needs_goal: false },
-    PlannerInfo { name: "rpp", about: "randomized path planner: descend the distance-to-goal potential, escape by Brownian motion", params: &[Q,
-        p!("t", 20.0, 1.0, 1e6, true, "escape trials before a Brownian escape"),
-        p!("walk", 10.0, 1.0, 1e6, true, "steps of a Brownian escape")], step_param: Some("q"), needs_goal: true },
-];
+fn unknown(name: &str) -> Error {
+    Error::Planner(format!(
+        "unknown planner '{name}' (planners: {})",
+        PLANNERS
+            .iter()
+            .map(|p| p.name)
+            .collect::<Vec<_>>()
+            .join(", ")
+    ))
+}
 
 /// The planner named `name`, or an error listing the valid names.
 pub fn planner(name: &str) -> Result<&'static PlannerInfo> {
-    PLANNERS.iter().find(|p| p.name == name).ok_or_else(|| {
-        Error::Planner(format!(
-            "unknown planner '{name}' (planners: {})",
-            PLANNERS
-                .iter()
-                .map(|p| p.name)
-                .collect::<Vec<_>>()
-                .join(", ")
-        ))
-    })
+    PLANNERS
+        .iter()
+        .find(|p| p.name == name)
+        .ok_or_else(|| unknown(name))
 }
 
 /// Checks that `info` can run on `problem`.
@@ -128,8 +140,7 @@ pub fn check_applicable(info: &PlannerInfo, problem: &Problem) -> Result<()> {
             info.name, problem.name
         )));
     }
-    // Tree planners grow from the start.
-    if info.step_param.is_some() && problem.start.is_none() {
+    if info.grows_trees && problem.start.is_none() {
         return Err(Error::Planner(format!(
             "{} needs a start, and problem '{}' has none",
             info.name, problem.name
@@ -138,7 +149,20 @@ pub fn check_applicable(info: &PlannerInfo, problem: &Problem) -> Result<()> {
     Ok(())
 }
 
-/// Runs planner `info` with `params` on `problem`, recording into `rec`.
+/// Runs `planner` on `problem`, recording into `rec`; the run's totals.
+pub fn run_planner<P: Planner, R: Recorder>(
+    planner: &mut P,
+    problem: &Problem,
+    cfg: &RunConfig,
+    rec: R,
+) -> Result<RunEnd> {
+    check_applicable(&P::INFO, problem)?;
+    let mut ctx = Ctx::new(problem, cfg, rec);
+    let reason = planner.plan(&mut ctx);
+    Ok(ctx.finish(reason))
+}
+
+/// Runs the registered planner `info` with `params` on `problem`, recording into `rec`.
 pub fn run<R: Recorder>(
     info: &PlannerInfo,
     params: &Params,
@@ -146,22 +170,30 @@ pub fn run<R: Recorder>(
     cfg: &RunConfig,
     rec: R,
 ) -> Result<RunEnd> {
-    check_applicable(info, problem)?;
-    let mut ctx = Ctx::new(problem, cfg, rec);
-    let reason = match info.name {
-        "basic-prm" | "obprm" | "gauss-prm" | "bridge-test" | "maprm" => {
-            prm::run(info.name, params, &mut ctx)
+    struct Run<'a, R> {
+        params: &'a Params,
+        problem: &'a Problem,
+        cfg: &'a RunConfig,
+        rec: R,
+    }
+    impl<R: Recorder> WithPlanner for Run<'_, R> {
+        type Output = RunEnd;
+        fn with<P: Planner>(self) -> Result<RunEnd> {
+            run_planner(
+                &mut P::from_params(self.params)?,
+                self.problem,
+                self.cfg,
+                self.rec,
+            )
         }
-        "visibility-prm" => prm::run_visibility(params, &mut ctx),
-        "rrt-expand" => tree::rrt_expand(params, &mut ctx),
-        "rrt-connect" => tree::rrt_connect(params, &mut ctx),
-        "est" => tree::est(params, &mut ctx),
-        "rpp" => tree::rpp(params, &mut ctx),
-        other => {
-            return Err(Error::Planner(format!(
-                "planner '{other}' has no implementation"
-            )))
-        }
-    };
-    Ok(ctx.finish(reason))
+    }
+    dispatch(
+        info.name,
+        Run {
+            params,
+            problem,
+            cfg,
+            rec,
+        },
+    )
 }

@@ -71,14 +71,24 @@ impl Params {
         Ok(Params(out))
     }
 
-    /// Value of a parameter (specs guarantee it exists).
-    pub fn get(&self, name: &str) -> f64 {
-        self.0.get(name).copied().unwrap_or(f64::NAN)
+    /// Value of parameter `name`; an error naming the parameters there are when it is not one.
+    pub fn get(&self, name: &str) -> Result<f64> {
+        self.0.get(name).copied().ok_or_else(|| {
+            Error::Planner(format!(
+                "no parameter '{name}' (parameters: {})",
+                self.0.keys().cloned().collect::<Vec<_>>().join(", ")
+            ))
+        })
     }
 
-    /// Value of an integer parameter.
-    pub fn int(&self, name: &str) -> usize {
-        self.get(name) as usize
+    /// Value of a whole-number parameter (its spec makes it one).
+    pub fn int(&self, name: &str) -> Result<usize> {
+        Ok(self.get(name)? as usize)
+    }
+
+    /// Value of a 0/1 parameter.
+    pub fn flag(&self, name: &str) -> Result<bool> {
+        Ok(self.get(name)? == 1.0)
     }
 }
 

@@ -1,0 +1,85 @@
+//! `planscope-bench`: the speed figures of BENCHMARKS.md, each measured side by side in one run
+//! (alternating the two sides, medians of several rounds), since the machines are noisy.
+//!
+//! A binary of its own so that the shipped `planscope` does not carry the benchmarks'
+//! dependencies; run it as `cargo run --release -p planscope-bench -- WHAT`.
+
+mod analyze;
+mod collision;
+mod record;
+mod sweep;
+
+use planscope_recorder::planners::{self, Params, PlannerInfo, RunConfig};
+use planscope_recorder::Problem;
+use std::time::{Duration, Instant};
+
+/// A bundled problem, a planner with its defaults, and a run to `nodes` nodes with seed 1.
+fn setup(
+    planner: &str,
+    problem: &str,
+    nodes: u64,
+) -> anyhow::Result<(Problem, &'static PlannerInfo, Params, RunConfig)> {
+    let p = Problem::open(problem)?;
+    let info = planners::planner(planner)?;
+    let params = Params::resolve(info.name, info.params, &p, &[])?;
+    let cfg = RunConfig {
+        seed: 1,
+        max_nodes: Some(nodes),
+        ..RunConfig::default()
+    };
+    Ok((p, info, params, cfg))
+}
+
+/// Speed benchmarks of planscope (the figures of BENCHMARKS.md); build with --release.
+#[derive(clap::Parser)]
+#[command(name = "planscope-bench", version, about)]
+struct Args {
+    #[command(subcommand)]
+    what: What,
+}
+
+// The same allocator as the shipped binary, so that the figures are the binary's.
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
+fn main() {
+    let a = <Args as clap::Parser>::parse();
+    if let Err(e) = run(a) {
+        eprintln!("error: {e:#}");
+        std::process::exit(2);
+    }
+}
+
+#[derive(clap::Subcommand)]
+enum What {
+    /// Collision checks and local-planner calls per second, ours beside raw parry queries.
+    Collision(collision::Args),
+    /// Recording overhead (MCAP vs --no-record), nodes per second and bytes per event.
+    Record(record::Args),
+    /// Analysis cost against recording, events per second against a bare read, p costs, big logs.
+    Analyze(analyze::Args),
+    /// Sweep throughput with --jobs 2 against --jobs 1, and compare over many logs.
+    Sweep(sweep::Args),
+}
+
+fn run(a: Args) -> anyhow::Result<()> {
+    match a.what {
+        What::Collision(a) => collision::run(a),
+        What::Record(a) => record::run(a),
+        What::Analyze(a) => analyze::run(a),
+        What::Sweep(a) => sweep::run(a),
+    }
+}
+
+/// Times `f`.
+fn time<T>(f: impl FnOnce() -> T) -> (Duration, T) {
+    let t = Instant::now();
+    let out = f();
+    (t.elapsed(), out)
+}
+
+/// Median of durations (upper median for even counts).
+fn median(mut v: Vec<Duration>) -> Duration {
+    v.sort();
+    v.get(v.len() / 2).copied().unwrap_or_default()
+}

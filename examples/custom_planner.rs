@@ -1,0 +1,127 @@
+//! A planner written outside planscope, recorded to an MCAP log through the public traits and
+//! analyzed like any other: `cargo run --example custom_planner [-- OUT.mcap]`.
+//!
+//! The planner, "sparse-prm", keeps a free sample only when no node lies within `delta` of it
+//! (a coarse version of SPARS' visibility criterion), and connects it to its `k` nearest nodes.
+//! Everything it does goes through [`Ctx`]: `sample` checks and records a configuration,
+//! `add_node` and `try_edge` change the roadmap and record it, `should_stop` applies the stop
+//! rules and runs the witness queries, so the log keeps the analyzer's invariants.
+
+use planscope_analyzer::config::Config;
+use planscope_analyzer::replay::analyze;
+use planscope_recorder::planners::{Ctx, ParamSpec, Params, Planner, PlannerInfo, RunConfig};
+use planscope_recorder::record::Recorder;
+use planscope_recorder::{session, Problem};
+use planscope_schemas::{Clock, StopReason};
+
+/// A PRM that keeps only samples at least `delta` from every node.
+struct SparsePrm {
+    k: usize,
+    delta: f64,
+}
+
+impl Planner for SparsePrm {
+    const INFO: PlannerInfo = PlannerInfo {
+        name: "sparse-prm",
+        about: "PRM that keeps a free sample only when no node is within delta",
+        params: &[
+            ParamSpec {
+                name: "k",
+                default: 8.0,
+                min: 1.0,
+                max: 1e6,
+                integer: true,
+                help: "nearest nodes each new node is connected to",
+            },
+            ParamSpec {
+                name: "delta",
+                default: 0.3,
+                min: 0.0,
+                max: 1e12,
+                integer: false,
+                help: "samples closer than this to a node are dropped",
+            },
+        ],
+        step_param: None,
+        needs_goal: false,
+        grows_trees: false,
+    };
+
+    fn from_params(p: &Params) -> planscope_recorder::Result<Self> {
+        Ok(SparsePrm {
+            k: p.int("k")?,
+            delta: p.get("delta")?,
+        })
+    }
+
+    fn plan<R: Recorder>(&mut self, ctx: &mut Ctx<'_, R>) -> StopReason {
+        loop {
+            if let Some(reason) = ctx.should_stop() {
+                return reason;
+            }
+            ctx.iteration += 1;
+            let q = ctx.problem.sample(&mut ctx.rng);
+            let (sample, valid) = ctx.sample(&q, "node");
+            if !valid {
+                continue;
+            }
+            let near = ctx.k_nearest(&q, self.k, |_| false);
+            if near.first().is_some_and(|(_, d)| *d < self.delta) {
+                continue;
+            }
+            let v = ctx.add_node(q, Some(sample), None, None);
+            for (u, _) in near {
+                ctx.try_edge(v, u, "connect", true);
+            }
+        }
+    }
+}
+
+fn main() -> anyhow::Result<()> {
+    let problem = Problem::open("rigid-windows")?;
+    let info = SparsePrm::INFO;
+    let params = Params::resolve(info.name, info.params, &problem, &[])?;
+    let mut planner = SparsePrm::from_params(&params)?;
+    let cfg = RunConfig {
+        seed: 7,
+        max_nodes: Some(100),
+        // A sparse roadmap can fill its space before it has 100 nodes: this bounds the run.
+        max_iterations: Some(20_000),
+        ..RunConfig::default()
+    };
+    let dir = tempfile::tempdir()?;
+    let log = match std::env::args_os().nth(1) {
+        Some(path) => path.into(),
+        None => dir.path().join("sparse-prm.mcap"),
+    };
+    let (end, _) = session::record_planner(
+        &problem,
+        &mut planner,
+        &params,
+        &cfg,
+        Clock::Logical,
+        Some(&log),
+    )?;
+    let report = analyze(&log, &Config::default())?;
+    let last = report
+        .bins
+        .last()
+        .ok_or_else(|| anyhow::anyhow!("the analysis has no bins"))?;
+    anyhow::ensure!(
+        last.nodes == end.counts.nodes,
+        "the analysis saw {} nodes, the planner added {}",
+        last.nodes,
+        end.counts.nodes
+    );
+    println!(
+        "sparse-prm on {}: {} nodes, {} edge attempts ({} added), stopped on {:?}",
+        problem.name, end.counts.nodes, end.counts.edges, end.counts.edges_added, end.stop_reason
+    );
+    println!(
+        "analysis: {} bins, {} components at the end; log {}",
+        report.bins.len(),
+        last.components,
+        log.display()
+    );
+    Ok(())
+}

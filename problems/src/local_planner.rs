@@ -1,0 +1,96 @@
+//! The straight-line local planner, checked by binary subdivision.
+
+use crate::cspace::Interpolator;
+use crate::problem::Problem;
+use crate::rigid_motion::RigidSteps;
+
+/// Result of checking one straight motion.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Motion {
+    /// Every checked intermediate configuration was valid.
+    pub success: bool,
+    /// Collision checks spent.
+    pub checks: u64,
+    /// Length of the motion in the C-space metric.
+    pub length: f64,
+}
+
+/// How the configurations along a motion are produced.
+enum Walk<'a> {
+    /// A rigid robot between in-bounds endpoints: placed straight from the step index.
+    Rigid(RigidSteps),
+    /// Anything else: configurations interpolated, then placed by the checker.
+    Path(Interpolator<'a>),
+}
+
+/// Straight line in C-space, intermediate configurations checked midpoint first
+/// (binary subdivision), so a blocked motion is usually found after few checks.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LocalPlanner {
+    /// Largest workspace displacement (bound from [`crate::cspace::CSpace::motion_extent`])
+    /// between two consecutive checked configurations.
+    pub resolution: f64,
+}
+
+impl LocalPlanner {
+    /// Name written to logs.
+    pub const NAME: &'static str = "straight-line";
+
+    /// Number of segments the motion from `a` to `b` is cut into.
+    pub fn segments(&self, problem: &Problem, a: &[f64], b: &[f64]) -> usize {
+        let ext = problem.cspace.motion_extent(a, b);
+        ((ext / self.resolution).ceil() as usize).max(1)
+    }
+
+    /// Checks the motion from `a` to `b`; the endpoints are taken as already checked.
+    pub fn check(&self, problem: &Problem, a: &[f64], b: &[f64]) -> Motion {
+        let length = problem.distance(a, b);
+        let n = self.segments(problem, a, b);
+        let mut checks = 0;
+        // Breadth-first over index intervals: midpoints of the coarsest intervals first.
+        let mut queue = std::collections::VecDeque::new();
+        queue.push_back((0usize, n));
+        let mut q = Vec::with_capacity(a.len());
+        // Between in-bounds endpoints every point is in bounds too (boxes are convex, slerp
+        // stays unit), so only collisions need checking.
+        let inside = problem.cspace.in_bounds(a) && problem.cspace.in_bounds(b);
+        // A rigid robot between in-bounds endpoints is placed straight from the step index.
+        let mut walk = if inside && problem.is_rigid() {
+            Walk::Rigid(RigidSteps::new(&problem.cspace, a, b, n))
+        } else {
+            Walk::Path(problem.cspace.interpolator(a, b))
+        };
+        while let Some((lo, hi)) = queue.pop_front() {
+            if hi - lo < 2 {
+                continue;
+            }
+            let mid = (lo + hi) / 2;
+            checks += 1;
+            let ok = match &mut walk {
+                Walk::Rigid(st) => problem.rigid_free(&st.pose(mid)),
+                Walk::Path(path) => {
+                    path.at(mid as f64 / n as f64, &mut q);
+                    if inside {
+                        problem.collision_free(&q)
+                    } else {
+                        problem.is_valid(&q)
+                    }
+                }
+            };
+            if !ok {
+                return Motion {
+                    success: false,
+                    checks,
+                    length,
+                };
+            }
+            queue.push_back((lo, mid));
+            queue.push_back((mid, hi));
+        }
+        Motion {
+            success: true,
+            checks,
+            length,
+        }
+    }
+}

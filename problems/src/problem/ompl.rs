@@ -1,0 +1,194 @@
+//! OMPL.app `.cfg` problems with their COLLADA meshes, under OMPL.app's conventions
+//! (see `../shared/ompl-resources/NOTES.md`): Z_UP files turned Y-up, the robot's origin moved to
+//! the mean of its distinct vertices (x and y only for 2D), SE(2) when only `theta` is given,
+//! else SE(3) from `theta` about `axis`.
+
+use super::{default_resolution, Problem, ProblemFiles, WitnessQuery};
+use crate::collision::{trimesh_shape, Checker, Link, Robot, World, WorldMesh};
+use crate::cspace::{CSpace, Metric, Rotation};
+use crate::error::{Error, Result};
+use crate::local_planner::LocalPlanner;
+use crate::mesh;
+use parry3d_f64::math::Vector;
+use std::collections::{BTreeMap, HashSet};
+use std::path::Path;
+
+/// `section.key` -> (value, line). Repeated keys keep the first value, as OMPL.app's reader
+/// tolerates repeats.
+fn parse_ini(path: &Path, text: &str) -> Result<BTreeMap<String, (String, usize)>> {
+    let mut out = BTreeMap::new();
+    let mut section = String::new();
+    for (i, raw) in text.lines().enumerate() {
+        let line = raw.trim();
+        if line.is_empty() || line.starts_with('#') || line.starts_with(';') {
+            continue;
+        }
+        if let Some(s) = line.strip_prefix('[') {
+            let name = s.strip_suffix(']').ok_or_else(|| {
+                Error::problem(path, format!("line {}: unclosed section header", i + 1))
+            })?;
+            section = name.trim().to_string();
+            continue;
+        }
+        let (k, v) = line
+            .split_once('=')
+            .ok_or_else(|| Error::problem(path, format!("line {}: expected key = value", i + 1)))?;
+        out.entry(format!("{section}.{}", k.trim()))
+            .or_insert((v.trim().to_string(), i + 1));
+    }
+    Ok(out)
+}
+
+pub(super) fn parse(
+    path: &Path,
+    text: &str,
+    read: &mut dyn FnMut(&str) -> Result<Vec<u8>>,
+) -> Result<Problem> {
+    let ini = parse_ini(path, text)?;
+    let get = |k: &str| ini.get(&format!("problem.{k}"));
+    let num = |k: &str| -> Result<Option<f64>> {
+        match get(k) {
+            None => Ok(None),
+            Some((v, line)) => v
+                .parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite())
+                .map(Some)
+                .ok_or_else(|| {
+                    Error::problem(
+                        path,
+                        format!("line {line}: problem.{k} = '{v}' is not a finite number"),
+                    )
+                }),
+        }
+    };
+    let need = |k: &str| -> Result<f64> {
+        num(k)?.ok_or_else(|| Error::problem(path, format!("[problem] {k}: missing")))
+    };
+    let file = |k: &str| -> Result<String> {
+        get(k)
+            .map(|(v, _)| v.clone())
+            .ok_or_else(|| Error::problem(path, format!("[problem] {k}: missing")))
+    };
+    let robot_file = file("robot")?;
+    let world_file = file("world")?;
+    let planar = num("start.z")?.is_none() && num("start.axis.x")?.is_none();
+    let mut robot_mesh = mesh::parse(Path::new(&robot_file), &read(&robot_file)?)?;
+    let world_mesh = mesh::parse(Path::new(&world_file), &read(&world_file)?)?;
+    // OMPL.app puts the robot's origin at the mean of its distinct vertices.
+    let distinct: HashSet<[u64; 3]> = robot_mesh
+        .triangles
+        .iter()
+        .flatten()
+        .map(|i| robot_mesh.vertices[*i as usize])
+        .map(|v| [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()])
+        .collect();
+    let mut mean = Vector::ZERO;
+    for k in &distinct {
+        mean += Vector::new(
+            f64::from_bits(k[0]),
+            f64::from_bits(k[1]),
+            f64::from_bits(k[2]),
+        );
+    }
+    mean /= distinct.len().max(1) as f64;
+    if planar {
+        mean.z = 0.0;
+    }
+    robot_mesh.vertices.iter_mut().for_each(|v| *v -= mean);
+    let robot_shape = trimesh_shape(&robot_mesh)
+        .ok_or_else(|| Error::problem(Path::new(&robot_file), "robot mesh could not be built"))?;
+    let world_shape = trimesh_shape(&world_mesh)
+        .ok_or_else(|| Error::problem(Path::new(&world_file), "world mesh could not be built"))?;
+    let robot = Robot {
+        links: vec![Link {
+            shape: robot_shape.0,
+            probe: robot_mesh.vertices[0],
+            radius: robot_mesh.radius(),
+        }],
+        joints: vec![],
+    };
+    let world = World {
+        primitives: None,
+        meshes: vec![WorldMesh {
+            shape: world_shape.0,
+            solid: world_shape.1,
+        }],
+        count: 1,
+    };
+    let axes: &[&str] = if planar {
+        &["x", "y"]
+    } else {
+        &["x", "y", "z"]
+    };
+    let mut translation = Vec::new();
+    for a in axes {
+        let (lo, hi) = (
+            need(&format!("volume.min.{a}"))?,
+            need(&format!("volume.max.{a}"))?,
+        );
+        if lo > hi {
+            return Err(Error::problem(
+                path,
+                format!("volume.{{min,max}}.{a}: bounds are inverted ([{lo}, {hi}])"),
+            ));
+        }
+        translation.push([lo, hi]);
+    }
+    let state = |which: &str| -> Result<Vec<f64>> {
+        let mut q: Vec<f64> = axes
+            .iter()
+            .map(|a| need(&format!("{which}.{a}")))
+            .collect::<Result<_>>()?;
+        let theta = num(&format!("{which}.theta"))?.unwrap_or(0.0);
+        if planar {
+            q.push(theta);
+        } else {
+            let axis = Vector::new(
+                num(&format!("{which}.axis.x"))?.unwrap_or(1.0),
+                num(&format!("{which}.axis.y"))?.unwrap_or(0.0),
+                num(&format!("{which}.axis.z"))?.unwrap_or(0.0),
+            );
+            let axis = if axis.length() > 0.0 {
+                axis.normalize()
+            } else {
+                Vector::X
+            };
+            let s = (theta / 2.0).sin();
+            q.extend([axis.x * s, axis.y * s, axis.z * s, (theta / 2.0).cos()]);
+        }
+        Ok(q)
+    };
+    let (start, goal) = (state("start")?, state("goal")?);
+    let cspace = CSpace {
+        translation,
+        rotation: if planar { Rotation::So2 } else { Rotation::So3 },
+        joints: vec![],
+        metric: Metric::SCALED_DEFAULT,
+        robot_radius: robot.radius(),
+    };
+    let resolution = default_resolution(&cspace);
+    let name = get("name").map(|(v, _)| v.clone()).unwrap_or_else(|| {
+        path.file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default()
+    });
+    Ok(Problem {
+        description: format!("OMPL.app problem {name}"),
+        name,
+        cspace,
+        checker: Checker::new(robot, world),
+        start: Some(start.clone()),
+        goal: Some(goal.clone()),
+        queries: vec![WitnessQuery {
+            name: "start-goal".into(),
+            start,
+            goal,
+        }],
+        planner_defaults: BTreeMap::new(),
+        local_planner: LocalPlanner { resolution },
+        goal_region: None,
+        files: ProblemFiles::default(),
+        planar,
+    })
+}

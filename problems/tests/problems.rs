@@ -1,0 +1,271 @@
+//! Bundled problems, OMPL.app problems and bad problem files.
+
+use planscope_problems::problem::{bundled, bundled_names};
+use planscope_problems::Problem;
+use std::path::{Path, PathBuf};
+
+fn ompl_dir() -> Option<PathBuf> {
+    let d = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/ompl-resources");
+    if d.is_dir() {
+        Some(d)
+    } else {
+        eprintln!("skipping: ../shared/ompl-resources is absent");
+        None
+    }
+}
+
+#[test]
+fn every_bundled_problem_loads_with_valid_endpoints() {
+    for name in bundled_names() {
+        let p = bundled(name)
+            .unwrap()
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!(p.name, name);
+        let (s, g) = (p.start.clone().unwrap(), p.goal.clone().unwrap());
+        assert!(p.is_valid(&s) && p.is_valid(&g), "{name}");
+        // The straight line between start and goal crosses an obstacle in every bundled problem.
+        // Every bundled start-goal line crosses an obstacle, except rigid-windows', whose start
+        // and goal face the narrowest window.
+        assert_eq!(p.motion(&s, &g).success, name == "rigid-windows", "{name}");
+    }
+}
+
+#[test]
+fn bundled_dof_counts_match_the_seed() {
+    let dof = |n: &str| bundled(n).unwrap().unwrap().cspace.dof();
+    assert_eq!(dof("rigid-windows"), 3);
+    assert_eq!(dof("rigid-maze"), 6);
+    assert_eq!(dof("rigid-hook"), 6);
+    assert_eq!(dof("rigid-walls"), 6);
+    assert_eq!(dof("serial-hook-5"), 10);
+    assert_eq!(dof("serial-spring-98"), 103);
+    assert_eq!(dof("planar-box"), 3);
+}
+
+#[test]
+fn rigid_windows_cube_fits_the_narrowest_window_only_when_aligned() {
+    let p = bundled("rigid-windows").unwrap().unwrap();
+    assert!(p.is_valid(&[3.25, 0.0, 0.0]), "centred in the 1.5 window");
+    assert!(
+        !p.is_valid(&[2.6, 0.0, 0.0]),
+        "overlapping the window's edge"
+    );
+    assert!(p.motion(&[3.25, 0.0, -1.5], &[3.25, 0.0, 1.5]).success);
+}
+
+fn read_path(p: &Path) -> Vec<Vec<f64>> {
+    std::fs::read_to_string(p)
+        .unwrap()
+        .lines()
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| l.split_whitespace().map(|v| v.parse().unwrap()).collect())
+        .collect()
+}
+
+#[test]
+fn ompl_solution_paths_are_valid_in_our_checker() {
+    let Some(dir) = ompl_dir() else { return };
+    let cases = [
+        "3D/Twistycool",
+        "3D/Easy",
+        "3D/cubicles",
+        "2D/Maze_planar",
+        "2D/BugTrap_planar",
+        "2D/RandomPolygons_planar",
+    ];
+    for c in cases {
+        let p = Problem::load(&dir.join(format!("{c}.cfg"))).unwrap_or_else(|e| panic!("{c}: {e}"));
+        let states = read_path(&dir.join(format!("{c}.path")));
+        assert!(!states.is_empty());
+        for (i, s) in states.iter().enumerate() {
+            assert!(p.is_valid(s), "{c}: state {i} {s:?} invalid");
+        }
+    }
+}
+
+#[test]
+fn ompl_barriers_loads_despite_repeated_keys() {
+    let Some(dir) = ompl_dir() else { return };
+    let p = Problem::load(&dir.join("2D/Barriers.cfg")).unwrap();
+    assert!(Problem::load(&dir.join("3D/bugtrap.cfg")).is_ok());
+    assert!(p.planar);
+    assert_eq!(p.cspace.dof(), 3);
+}
+
+#[test]
+fn an_ompl_state_inside_an_obstacle_is_invalid() {
+    let Some(dir) = ompl_dir() else { return };
+    let p = Problem::load(&dir.join("3D/Twistycool.cfg")).unwrap();
+    let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(7);
+    let invalid = (0..300)
+        .filter(|_| !p.is_valid(&p.sample(&mut rng)))
+        .count();
+    assert!(
+        invalid > 0,
+        "no random state collides: frames are probably wrong"
+    );
+}
+
+fn write_problem(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+const GOOD: &str = r#"
+name = "t"
+workspace = 2
+start = [1.0, 1.0]
+goal = [9.0, 9.0]
+obstacles = [{ box = [1.0, 1.0, 1.0], at = [5.0, 5.0, 0.0] }]
+[bounds]
+x = [0.0, 10.0]
+y = [0.0, 10.0]
+[[robot.links]]
+shapes = [{ sphere = 0.1 }]
+"#;
+
+fn load_err(text: &str) -> String {
+    let dir = tempfile::tempdir().unwrap();
+    let p = write_problem(dir.path(), "p.toml", text);
+    match Problem::load(&p) {
+        Ok(_) => panic!("loaded: {text}"),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn good_problem_loads() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = Problem::load(&write_problem(dir.path(), "p.toml", GOOD)).unwrap();
+    assert!(!p.is_valid(&[5.0, 5.0]));
+    assert!(p.is_valid(&[1.0, 1.0]));
+}
+
+#[test]
+fn bad_problem_files_get_clear_messages() {
+    let cases: Vec<(String, &str)> = vec![
+        (
+            GOOD.replace("name = \"t\"", "name = \"t\"\ncolour = 3"),
+            "unknown field `colour`",
+        ),
+        (
+            GOOD.replace("x = [0.0, 10.0]", "x = [10.0, 0.0]"),
+            "bounds.x: bounds are inverted",
+        ),
+        (
+            GOOD.replace("x = [0.0, 10.0]", "x = [nan, 10.0]"),
+            "bounds.x: bounds must be finite",
+        ),
+        (
+            GOOD.replace("start = [1.0, 1.0]", "start = [5.0, 5.0]"),
+            "start is in collision",
+        ),
+        (
+            GOOD.replace("start = [1.0, 1.0]", "start = [11.0, 1.0]"),
+            "start is out of bounds",
+        ),
+        (
+            GOOD.replace("start = [1.0, 1.0]", "start = [1.0]"),
+            "start has 1 coordinates",
+        ),
+        (
+            GOOD.replace("workspace = 2", "workspace = 4"),
+            "workspace: must be 2 or 3",
+        ),
+        (
+            GOOD.replace("{ sphere = 0.1 }", "{ mesh = \"robot.ply\" }"),
+            "robot.ply",
+        ),
+        (GOOD.replace("[bounds]", "[bounds"), "p.toml"),
+    ];
+    for (text, want) in cases {
+        let e = load_err(&text);
+        assert!(e.contains(want), "wanted '{want}' in: {e}");
+        assert!(
+            e.contains("p.toml") || e.contains("robot.ply"),
+            "no file named in: {e}"
+        );
+    }
+}
+
+#[test]
+fn mesh_problems_load_and_reject_bad_meshes() {
+    let dir = tempfile::tempdir().unwrap();
+    let cube = "v -1 -1 -1\nv 1 -1 -1\nv 1 1 -1\nv -1 1 -1\nv -1 -1 1\nv 1 -1 1\nv 1 1 1\nv -1 1 1\n\
+                f 1 3 2\nf 1 4 3\nf 5 6 7\nf 5 7 8\nf 1 2 6\nf 1 6 5\nf 2 3 7\nf 2 7 6\nf 3 4 8\nf 3 8 7\nf 4 1 5\nf 4 5 8\n";
+    std::fs::write(dir.path().join("cube.obj"), cube).unwrap();
+    std::fs::write(dir.path().join("empty.obj"), "# nothing\n").unwrap();
+    std::fs::write(
+        dir.path().join("line.obj"),
+        "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n",
+    )
+    .unwrap();
+    let with = |m: &str| {
+        GOOD.replace(
+            "{ box = [1.0, 1.0, 1.0], at = [5.0, 5.0, 0.0] }",
+            &format!("{{ mesh = \"{m}\", at = [5.0, 5.0, 0.0] }}"),
+        )
+    };
+    let p = Problem::load(&write_problem(dir.path(), "m.toml", &with("cube.obj"))).unwrap();
+    assert!(!p.is_valid(&[5.0, 5.0]), "inside a closed mesh obstacle");
+    assert!(p.is_valid(&[7.0, 7.0]));
+    for (m, want) in [
+        ("empty.obj", "no triangles"),
+        ("line.obj", "degenerate"),
+        ("missing.obj", "missing.obj"),
+    ] {
+        let e = Problem::load(&write_problem(dir.path(), "m.toml", &with(m)))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(want), "{m}: {e}");
+    }
+}
+
+#[test]
+fn bad_ompl_cfg_is_reported() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = write_problem(dir.path(), "x.cfg", "[problem]\nrobot = r.dae\n");
+    let e = Problem::load(&p).unwrap_err().to_string();
+    assert!(e.contains("world: missing"), "{e}");
+    let p = write_problem(dir.path(), "y.cfg", "[problem\n");
+    assert!(Problem::load(&p)
+        .unwrap_err()
+        .to_string()
+        .contains("line 1"));
+}
+
+/// Known discrepancy, kept visible: 4 of the 103 states of alpha-1.5's path penetrate the
+/// obstacle by 0.1-0.85 units in parry (FCL accepts them). Every other shipped path is valid.
+#[test]
+fn alpha_puzzle_path_is_nearly_valid() {
+    let Some(dir) = ompl_dir() else { return };
+    let p = Problem::load(&dir.join("3D/alpha-1.5.cfg")).unwrap();
+    let states = read_path(&dir.join("3D/alpha-1.5.path"));
+    let bad = states.iter().filter(|s| !p.is_valid(s)).count();
+    assert!(bad <= 4, "{bad} of {} states invalid", states.len());
+    assert!(p.is_valid(&states[0]) && p.is_valid(states.last().unwrap()));
+}
+
+#[test]
+fn the_cspace_a_log_describes_measures_as_the_problems_own() {
+    use planscope_problems::cspace::{CSpace, Metric};
+    let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(3);
+    for name in bundled_names() {
+        let p = bundled(name).unwrap().unwrap();
+        let cs = &p.cspace;
+        let m = &cs.metric;
+        let metric = Metric::from_log(m.name(), m.translation_weight, m.rotation_weight);
+        let back = CSpace::from_layout(&cs.coord_names(), &cs.coord_bounds(), metric).unwrap();
+        assert_eq!(back.coord_names(), cs.coord_names(), "{name}");
+        assert_eq!(back.coord_bounds(), cs.coord_bounds(), "{name}");
+        assert_eq!(back.metric, cs.metric, "{name}");
+        for _ in 0..50 {
+            let (a, b) = (cs.sample(&mut rng), cs.sample(&mut rng));
+            assert_eq!(back.distance(&a, &b), cs.distance(&a, &b), "{name}");
+        }
+    }
+    let names: Vec<String> = ["x", "y", "k"].map(String::from).into();
+    assert!(CSpace::from_layout(&names, &[[0.0, 1.0]; 3], Metric::EUCLIDEAN).is_err());
+    assert!(CSpace::from_layout(&names[..2], &[[0.0, 1.0]; 3], Metric::EUCLIDEAN).is_err());
+}

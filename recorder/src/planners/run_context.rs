@@ -1,0 +1,331 @@
+//! The state every planner shares during a run (the RNG, the graph, id counters, phase timers)
+//! and the calls that both act and record: a planner does nothing to the graph that the log
+//! does not see.
+
+use super::stop_rules::RunConfig;
+use super::witness_queries::WitnessQueries;
+use crate::record::Recorder;
+use crate::Problem;
+use planscope_problems::nn;
+use planscope_problems::union_find::UnionFind;
+use planscope_schemas::{
+    Counts, EdgeAttempt, Event, GrowthAttempt, GrowthOutcome, NodeAdded, RunEnd, Sample,
+    StopReason, Timing,
+};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use std::time::{Duration, Instant};
+
+/// The phases whose time `/run/end` reports.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Phase {
+    /// Drawing and checking samples.
+    Sampling,
+    /// Local planning.
+    Connection,
+    /// Nearest-neighbour search.
+    Neighbour,
+}
+
+/// The shared state of a run.
+pub struct Ctx<'a, R: Recorder> {
+    /// The problem.
+    pub problem: &'a Problem,
+    /// The run's one RNG.
+    pub rng: ChaCha8Rng,
+    /// Node configurations by id.
+    pub nodes: Vec<Vec<f64>>,
+    /// Nearest-neighbour index over `nodes`.
+    index: nn::NnIndex,
+    /// Tree of each node (tree planners).
+    pub tree_of: Vec<Option<u32>>,
+    /// Adjacency with edge weights.
+    pub adj: Vec<Vec<(usize, f64)>>,
+    /// Connected components.
+    pub uf: UnionFind,
+    /// Current iteration.
+    pub iteration: u64,
+    pub(super) rec: R,
+    cfg: &'a RunConfig,
+    pub(super) counts: Counts,
+    next_sample: u64,
+    started: Instant,
+    t_sampling: Duration,
+    t_connection: Duration,
+    t_neighbour: Duration,
+    pub(crate) queries: WitnessQueries,
+}
+
+impl<'a, R: Recorder> Ctx<'a, R> {
+    /// A fresh run.
+    pub fn new(problem: &'a Problem, cfg: &'a RunConfig, rec: R) -> Self {
+        Ctx {
+            problem,
+            rng: ChaCha8Rng::seed_from_u64(cfg.seed),
+            nodes: Vec::new(),
+            index: nn::NnIndex::new(),
+            tree_of: Vec::new(),
+            adj: Vec::new(),
+            uf: UnionFind::default(),
+            iteration: 0,
+            rec,
+            cfg,
+            counts: Counts::default(),
+            next_sample: 0,
+            started: Instant::now(),
+            t_sampling: Duration::ZERO,
+            t_connection: Duration::ZERO,
+            t_neighbour: Duration::ZERO,
+            queries: WitnessQueries::new(problem.queries.len()),
+        }
+    }
+
+    /// Runs `f`, adding its time to `phase` (when the run measures time).
+    pub fn timed<T>(&mut self, phase: Phase, f: impl FnOnce(&mut Self) -> T) -> T {
+        if !self.cfg.timing {
+            return f(self);
+        }
+        let t = Instant::now();
+        let out = f(self);
+        let d = t.elapsed();
+        match phase {
+            Phase::Sampling => self.t_sampling += d,
+            Phase::Connection => self.t_connection += d,
+            Phase::Neighbour => self.t_neighbour += d,
+        }
+        out
+    }
+
+    /// Checks `config`, records it as a sample drawn for `purpose`, returns (sample id, valid).
+    pub fn sample(&mut self, config: &[f64], purpose: &'static str) -> (u64, bool) {
+        let before = self.problem.checks();
+        let valid = self.timed(Phase::Sampling, |c| c.problem.is_valid(config));
+        let checks = self.problem.checks() - before;
+        let id = self.next_sample;
+        self.next_sample += 1;
+        self.counts.samples += 1;
+        self.counts.checks += checks;
+        let iteration = self.iteration;
+        self.rec.emit(|| {
+            Event::Sample(Sample {
+                id,
+                iteration,
+                config: config.to_vec(),
+                valid,
+                purpose: purpose.into(),
+                checks,
+            })
+        });
+        (id, valid)
+    }
+
+    /// Adds a node; `sample` is the sample it came from (None for motion-made tree nodes).
+    pub fn add_node(
+        &mut self,
+        config: Vec<f64>,
+        sample: Option<u64>,
+        tree: Option<u32>,
+        parent: Option<usize>,
+    ) -> usize {
+        let id = self.nodes.len();
+        let iteration = self.iteration;
+        self.rec.emit(|| {
+            Event::Node(NodeAdded {
+                node: id as u64,
+                sample,
+                iteration,
+                config: config.clone(),
+                tree,
+                parent: parent.map(|p| p as u64),
+            })
+        });
+        self.nodes.push(config);
+        self.index.insert(&self.problem.cspace, &self.nodes, id);
+        self.tree_of.push(tree);
+        self.adj.push(Vec::new());
+        self.uf.push();
+        self.counts.nodes += 1;
+        self.cfg.publish(self.counts.nodes);
+        id
+    }
+
+    /// Tries the motion from node `from` to node `to`; adds the edge when `add` and it succeeds.
+    pub fn try_edge(&mut self, from: usize, to: usize, purpose: &'static str, add: bool) -> bool {
+        let m = self.timed(Phase::Connection, |c| {
+            c.problem.motion(&c.nodes[from], &c.nodes[to])
+        });
+        let added = add && m.success;
+        if added {
+            self.link(from, to, m.length);
+        }
+        self.counts.edges += 1;
+        self.counts.checks += m.checks;
+        let iteration = self.iteration;
+        self.rec.emit(|| {
+            Event::Edge(EdgeAttempt {
+                from: from as u64,
+                to: Some(to as u64),
+                target: None,
+                success: m.success,
+                added,
+                checks: m.checks,
+                length: m.length,
+                iteration,
+                purpose: purpose.into(),
+            })
+        });
+        m.success
+    }
+
+    /// Tries the motion from node `from` to a configuration that is not a node (yet).
+    pub fn try_motion(
+        &mut self,
+        from: usize,
+        target: &[f64],
+        purpose: &'static str,
+    ) -> (bool, f64) {
+        let m = self.timed(Phase::Connection, |c| {
+            c.problem.motion(&c.nodes[from], target)
+        });
+        self.counts.edges += 1;
+        self.counts.checks += m.checks;
+        let iteration = self.iteration;
+        self.rec.emit(|| {
+            Event::Edge(EdgeAttempt {
+                from: from as u64,
+                to: None,
+                target: Some(target.to_vec()),
+                success: m.success,
+                added: false,
+                checks: m.checks,
+                length: m.length,
+                iteration,
+                purpose: purpose.into(),
+            })
+        });
+        (m.success, m.length)
+    }
+
+    /// Tree growth: checks the motion from node `from` to `target` and `target` itself; when
+    /// both are free, `target` becomes a child of `from` in `from`'s tree, joined by an added
+    /// edge. The edge attempt is recorded after the node so that it names it.
+    pub fn extend_to(
+        &mut self,
+        from: usize,
+        target: &[f64],
+        purpose: &'static str,
+    ) -> Option<usize> {
+        let mut m = self.timed(Phase::Connection, |c| {
+            c.problem.motion(&c.nodes[from], target)
+        });
+        if m.success {
+            m.checks += 1;
+            m.success = self.timed(Phase::Connection, |c| c.problem.is_valid(target));
+        }
+        self.counts.edges += 1;
+        self.counts.checks += m.checks;
+        let node = m.success.then(|| {
+            let tree = self.tree_of[from];
+            let n = self.add_node(target.to_vec(), None, tree, Some(from));
+            self.link(from, n, m.length);
+            n
+        });
+        let iteration = self.iteration;
+        self.rec.emit(|| {
+            Event::Edge(EdgeAttempt {
+                from: from as u64,
+                to: node.map(|n| n as u64),
+                target: node.is_none().then(|| target.to_vec()),
+                success: m.success,
+                added: node.is_some(),
+                checks: m.checks,
+                length: m.length,
+                iteration,
+                purpose: purpose.into(),
+            })
+        });
+        node
+    }
+
+    /// Adds the edge `a`-`b` to the graph (its attempt already recorded).
+    pub fn link(&mut self, a: usize, b: usize, w: f64) {
+        self.adj[a].push((b, w));
+        self.adj[b].push((a, w));
+        self.uf.union(a, b);
+        self.counts.edges_added += 1;
+    }
+
+    /// Records a tree growth attempt.
+    pub fn growth(
+        &mut self,
+        site: usize,
+        target: &[f64],
+        outcome: GrowthOutcome,
+        new_node: Option<usize>,
+        step: f64,
+    ) {
+        self.counts.growth += 1;
+        let iteration = self.iteration;
+        let tree = self.tree_of[site];
+        self.rec.emit(|| {
+            Event::Growth(GrowthAttempt {
+                site: site as u64,
+                tree,
+                target: target.to_vec(),
+                outcome,
+                new_node: new_node.map(|n| n as u64),
+                step,
+                iteration,
+            })
+        });
+    }
+
+    /// The `k` nearest nodes to `q` (skipping by predicate), timed as neighbour search.
+    pub fn k_nearest(
+        &mut self,
+        q: &[f64],
+        k: usize,
+        skip: impl Fn(usize) -> bool,
+    ) -> Vec<(usize, f64)> {
+        let (cs, nodes) = (&self.problem.cspace, &self.nodes);
+        if !self.cfg.timing {
+            return self.index.k_nearest(cs, nodes, q, k, skip);
+        }
+        let t = Instant::now();
+        let out = self.index.k_nearest(cs, nodes, q, k, skip);
+        self.t_neighbour += t.elapsed();
+        out
+    }
+
+    /// Whether a stop rule holds; also tries witness queries every bin (every
+    /// [`RunConfig::query_every`] new nodes).
+    pub fn should_stop(&mut self) -> Option<StopReason> {
+        let n = self.nodes.len() as u64;
+        if n >= self.queries.last_round_nodes + self.cfg.query_every {
+            self.queries.last_round_nodes = n;
+            self.try_queries();
+        }
+        self.cfg
+            .stop_reason(n, self.iteration, self.started, self.queries.all_solved())
+    }
+
+    /// Ends the run: a last round of witness queries, then the totals.
+    pub fn finish(mut self, stop_reason: StopReason) -> RunEnd {
+        if self.nodes.len() as u64 != self.queries.last_round_nodes {
+            self.try_queries();
+        }
+        self.counts.iterations = self.iteration;
+        let ns = |d: Duration| self.cfg.timing.then_some(d.as_nanos() as u64);
+        let time = Timing {
+            sampling_ns: ns(self.t_sampling),
+            connection_ns: ns(self.t_connection),
+            neighbour_ns: ns(self.t_neighbour),
+            total_ns: ns(self.started.elapsed()),
+        };
+        RunEnd {
+            stop_reason,
+            counts: self.counts.clone(),
+            time,
+        }
+    }
+}

@@ -1,0 +1,224 @@
+//! One recorded run: the `/run/start` description, the embedded problem, the planner run and
+//! the log's finish.
+
+use crate::error::Result;
+use crate::planners::{self, Params, Planner, PlannerInfo, RunConfig, WithPlanner};
+use crate::record::{Attachment, McapOptions, NullRecorder, RecordSummary};
+use crate::Problem;
+use planscope_schemas as s;
+use sha2::{Digest, Sha256};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// SHA-256 of bytes, hex.
+pub fn sha256_hex(data: &[u8]) -> String {
+    Sha256::digest(data)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
+/// The `/run/start` message of a run.
+pub fn run_start(
+    problem: &Problem,
+    info: &PlannerInfo,
+    params: &Params,
+    seed: u64,
+    clock: s::Clock,
+) -> Result<s::RunStart> {
+    let main = &problem.files.main;
+    let text = problem
+        .files
+        .files
+        .get(main)
+        .map(Vec::as_slice)
+        .unwrap_or_default();
+    let cs = &problem.cspace;
+    let diag: f64 = cs
+        .translation
+        .iter()
+        .map(|[lo, hi]| (hi - lo).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    let expansion_step = match info.step_param {
+        Some(p) => Some(params.get(p)? * diag),
+        None => None,
+    };
+    Ok(s::RunStart {
+        schema_version: s::SCHEMA_VERSION.into(),
+        planner: s::PlannerInfo {
+            name: info.name.into(),
+            params: params
+                .0
+                .iter()
+                .map(|(k, v)| (k.clone(), serde_json::json!(v)))
+                .collect(),
+            expansion_step,
+        },
+        problem: s::ProblemInfo {
+            name: problem.name.clone(),
+            sha256: sha256_hex(text),
+            attachment: format!("{}{main}", s::PROBLEM_ATTACHMENT_PREFIX),
+            dof: cs.dof() as u32,
+            dof_names: cs.coord_names(),
+            bounds: cs.coord_bounds(),
+            weights: cs.coord_weights(),
+        },
+        seed,
+        local_planner: s::LocalPlannerInfo {
+            name: planscope_problems::local_planner::LocalPlanner::NAME.into(),
+            resolution: problem.local_planner.resolution,
+        },
+        distance: s::DistanceInfo {
+            metric: cs.metric.name().into(),
+            translation_weight: cs.metric.translation_weight,
+            rotation_weight: cs.metric.rotation_weight,
+        },
+        software: s::Software {
+            name: "planscope".into(),
+            version: env!("CARGO_PKG_VERSION").into(),
+        },
+        clock,
+        started_at: (clock == s::Clock::Wall).then(now_rfc3339),
+        goal_region: problem.goal_region.as_ref().map(|g| s::GoalRegion {
+            center: g.center.clone(),
+            radius: g.radius,
+        }),
+    })
+}
+
+/// The problem's files as attachments.
+pub fn attachments(problem: &Problem) -> Vec<Attachment> {
+    problem
+        .files
+        .files
+        .iter()
+        .map(|(name, data)| Attachment {
+            name: format!("{}{name}", s::PROBLEM_ATTACHMENT_PREFIX),
+            media_type: match name.rsplit('.').next() {
+                Some("toml") => "application/toml",
+                Some("dae") => "model/vnd.collada+xml",
+                Some("stl") => "model/stl",
+                Some("obj") => "model/obj",
+                _ => "text/plain",
+            }
+            .into(),
+            data: data.clone(),
+        })
+        .collect()
+}
+
+/// Runs the registered planner `info` and writes its log to `out` (or runs it with the null
+/// recorder when `out` is `None`).
+pub fn record(
+    problem: &Problem,
+    info: &PlannerInfo,
+    params: &Params,
+    cfg: &RunConfig,
+    clock: s::Clock,
+    out: Option<&Path>,
+) -> Result<(s::RunEnd, Option<RecordSummary>)> {
+    struct Record<'a> {
+        problem: &'a Problem,
+        params: &'a Params,
+        cfg: &'a RunConfig,
+        clock: s::Clock,
+        out: Option<&'a Path>,
+    }
+    impl WithPlanner for Record<'_> {
+        type Output = (s::RunEnd, Option<RecordSummary>);
+        fn with<P: Planner>(self) -> Result<Self::Output> {
+            let mut planner = P::from_params(self.params)?;
+            record_planner(
+                self.problem,
+                &mut planner,
+                self.params,
+                self.cfg,
+                self.clock,
+                self.out,
+            )
+        }
+    }
+    planners::dispatch(
+        info.name,
+        Record {
+            problem,
+            params,
+            cfg,
+            clock,
+            out,
+        },
+    )
+}
+
+/// Runs `planner` (registered or not: any [`Planner`]) with its `params` and writes its log to
+/// `out`, or runs it with the null recorder when `out` is `None`. `params` are recorded in
+/// `/run/start` as the planner's parameters.
+pub fn record_planner<P: Planner>(
+    problem: &Problem,
+    planner: &mut P,
+    params: &Params,
+    cfg: &RunConfig,
+    clock: s::Clock,
+    out: Option<&Path>,
+) -> Result<(s::RunEnd, Option<RecordSummary>)> {
+    let info = &P::INFO;
+    let Some(out) = out else {
+        return Ok((
+            planners::run_planner(planner, problem, cfg, NullRecorder)?,
+            None,
+        ));
+    };
+    planners::check_applicable(info, problem)?;
+    let start = run_start(problem, info, params, cfg.seed, clock)?;
+    let mut meta = BTreeMap::new();
+    meta.insert("schema_version".into(), s::SCHEMA_VERSION.into());
+    meta.insert("planner".into(), info.name.into());
+    meta.insert("problem".into(), problem.name.clone());
+    meta.insert("seed".into(), cfg.seed.to_string());
+    meta.insert(
+        "clock".into(),
+        serde_json::to_value(clock)
+            .ok()
+            .and_then(|v| v.as_str().map(String::from))
+            .unwrap_or_default(),
+    );
+    meta.insert(
+        "software".into(),
+        format!("planscope {}", env!("CARGO_PKG_VERSION")),
+    );
+    if let Some(t) = &start.started_at {
+        meta.insert("started_at".into(), t.clone());
+    }
+    let mut rec =
+        McapOptions::new()
+            .clock(clock)
+            .create(out, &start, &attachments(problem), meta)?;
+    let end = planners::run_planner(planner, problem, cfg, &mut rec)?;
+    let summary = rec.finish(end.clone())?;
+    Ok((end, Some(summary)))
+}
+
+fn now_rfc3339() -> String {
+    let secs = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_secs())
+        .unwrap_or(0);
+    let (days, rem) = ((secs / 86400) as i64, secs % 86400);
+    // Civil-from-days (H. Hinnant), so no date crate is needed for one timestamp.
+    let z = days + 719468;
+    let era = z.div_euclid(146097);
+    let doe = z - era * 146097;
+    let yoe = (doe - doe / 1460 + doe / 36524 - doe / 146096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = yoe + era * 400 + (m <= 2) as i64;
+    format!(
+        "{y:04}-{m:02}-{d:02}T{:02}:{:02}:{:02}Z",
+        rem / 3600,
+        rem / 60 % 60,
+        rem % 60
+    )
+}

@@ -1,0 +1,86 @@
+//! Stop rules: when a run ends (nodes, iterations, time, solved queries, an interrupt).
+
+use planscope_schemas::StopReason;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+/// Stop rules and run settings.
+#[derive(Debug, Clone)]
+pub struct RunConfig {
+    /// Seed of the run's ChaCha8 RNG.
+    pub seed: u64,
+    /// Stop after this many nodes.
+    pub max_nodes: Option<u64>,
+    /// Stop after this many iterations.
+    pub max_iterations: Option<u64>,
+    /// Stop after this long.
+    pub max_time: Option<Duration>,
+    /// Stop once every witness query is solved.
+    pub stop_when_solved: bool,
+    /// Witness queries are tried every this many new nodes (one bin).
+    pub query_every: u64,
+    /// Set from outside (Ctrl-C) to stop.
+    pub interrupt: Option<Arc<AtomicBool>>,
+    /// Measure phase times (false under the logical clock, where no wall time is written).
+    pub timing: bool,
+    /// Nodes so far, published for a progress display (one relaxed store per node).
+    pub progress: Option<Arc<AtomicU64>>,
+}
+
+impl Default for RunConfig {
+    fn default() -> Self {
+        RunConfig {
+            seed: 1,
+            max_nodes: Some(500),
+            max_iterations: None,
+            max_time: None,
+            stop_when_solved: false,
+            query_every: 20,
+            interrupt: None,
+            timing: true,
+            progress: None,
+        }
+    }
+}
+
+impl RunConfig {
+    /// The first stop rule that holds for a run at `nodes` nodes and `iteration`, started at
+    /// `started`, with `all_solved` telling whether every witness query is solved (`None`: the
+    /// problem has none).
+    pub fn stop_reason(
+        &self,
+        nodes: u64,
+        iteration: u64,
+        started: Instant,
+        all_solved: Option<bool>,
+    ) -> Option<StopReason> {
+        if self
+            .interrupt
+            .as_ref()
+            .is_some_and(|f| f.load(Ordering::Relaxed))
+        {
+            return Some(StopReason::Interrupted);
+        }
+        if self.max_nodes.is_some_and(|m| nodes >= m) {
+            return Some(StopReason::Nodes);
+        }
+        if self.max_iterations.is_some_and(|m| iteration >= m) {
+            return Some(StopReason::Iterations);
+        }
+        if self.max_time.is_some_and(|m| started.elapsed() >= m) {
+            return Some(StopReason::Time);
+        }
+        if self.stop_when_solved && all_solved == Some(true) {
+            return Some(StopReason::Solved);
+        }
+        None
+    }
+
+    /// Publishes the node count for a progress display.
+    pub(crate) fn publish(&self, nodes: u64) {
+        if let Some(p) = &self.progress {
+            p.store(nodes, Ordering::Relaxed);
+        }
+    }
+}

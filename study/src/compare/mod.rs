@@ -1,0 +1,494 @@
+//! Many runs compared: every log analyzed (in parallel), runs grouped by (problem, planner,
+//! parameters), and per group the seed's aggregate views: mean and standard deviation per node
+//! count ([`Series`]), the node count after which the deviation of the node-type and region
+//! populations stays below 0.10 and 0.05 (Tables VI-IX), the planners at the start of learning
+//! decay (Tables XI-XIII) and the samples to reach the goal region (Table X).
+
+mod tables;
+
+use crate::error::{Error, Result};
+use planscope_analyzer::config::Config;
+use planscope_analyzer::replay::{analyze_on, Reading};
+use planscope_analyzer::report::{share, Bin, Summary};
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+
+pub use tables::{write, Tables};
+
+/// The deviation thresholds of Tables VI-IX.
+pub const STD_THRESHOLDS: [f64; 2] = [0.10, 0.05];
+
+/// One analyzed run: its summary and bins (node and region rows are dropped).
+#[derive(Debug, Clone)]
+pub struct Run {
+    /// The log.
+    pub log: PathBuf,
+    /// Its summary.
+    pub summary: Summary,
+    /// Its bins.
+    pub bins: Vec<Bin>,
+    /// Growth sites per tenth of V_g ([0, 0.1), ..., [0.9, 1]) at the end.
+    pub vg_histogram: [u64; 10],
+}
+
+/// Growth sites per tenth of V_g.
+pub fn vg_histogram(nodes: &[planscope_analyzer::report::NodeRow]) -> [u64; 10] {
+    let mut h = [0u64; 10];
+    for v in nodes.iter().filter_map(|r| r.visibility) {
+        h[((v * 10.0) as usize).min(9)] += 1;
+    }
+    h
+}
+
+/// A log left out of the comparison, and why.
+#[derive(Debug, Clone, Serialize)]
+pub struct Skipped {
+    /// The log.
+    pub log: String,
+    /// Why.
+    pub reason: String,
+}
+
+/// Expands folders into the `.mcap` files directly inside them (sorted); files stay as given.
+pub fn collect_logs(inputs: &[PathBuf]) -> Result<Vec<PathBuf>> {
+    let mut out = Vec::new();
+    for p in inputs {
+        if p.is_dir() {
+            let rd = std::fs::read_dir(p).map_err(|e| Error::Io {
+                path: p.clone(),
+                source: e,
+            })?;
+            let mut logs: Vec<PathBuf> = rd
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|f| f.extension().is_some_and(|x| x == "mcap") && f.is_file())
+                .collect();
+            logs.sort();
+            out.extend(logs);
+        } else if p.exists() {
+            out.push(p.clone());
+        } else {
+            return Err(Error::Io {
+                path: p.clone(),
+                source: std::io::Error::new(std::io::ErrorKind::NotFound, "no such file or folder"),
+            });
+        }
+    }
+    out.dedup();
+    Ok(out)
+}
+
+/// Analyzes every log with `config` on `jobs` threads; `done` is called after each log with
+/// the count so far. Logs that fail, and truncated ones, are returned as skipped; the rest in
+/// the order given.
+pub fn analyze_all(
+    logs: &[PathBuf],
+    config: &Config,
+    jobs: usize,
+    done: &(dyn Fn(usize) + Sync),
+) -> (Vec<Run>, Vec<Skipped>) {
+    let next = AtomicUsize::new(0);
+    let count = AtomicUsize::new(0);
+    let slots: Mutex<Vec<Option<std::result::Result<Run, String>>>> =
+        Mutex::new(vec![None; logs.len()]);
+    let workers = jobs.clamp(1, logs.len().max(1));
+    // One log per core: each reads its own log inline rather than with a second thread.
+    let reading = if workers > 1 {
+        Reading::Inline
+    } else {
+        Reading::Thread
+    };
+    std::thread::scope(|s| {
+        for _ in 0..workers {
+            s.spawn(|| loop {
+                let i = next.fetch_add(1, Ordering::Relaxed);
+                let Some(log) = logs.get(i) else { break };
+                // Only coverage counts of the regions reach the comparison: per-region rows are skipped.
+                let r = match analyze_on(log, config, &mut (), reading, false) {
+                    Ok(rep) if rep.summary.truncated => Err(
+                        "truncated (no footer or /run/end): a partial run is left out of the groups"
+                            .to_string(),
+                    ),
+                    Ok(rep) => Ok(Run {
+                        log: log.clone(),
+                        vg_histogram: vg_histogram(&rep.nodes),
+                        summary: rep.summary,
+                        bins: rep.bins,
+                    }),
+                    Err(e) => Err(e.to_string()),
+                };
+                if let Ok(mut v) = slots.lock() {
+                    v[i] = Some(r);
+                }
+                done(count.fetch_add(1, Ordering::Relaxed) + 1);
+            });
+        }
+    });
+    let mut runs = Vec::new();
+    let mut skipped = Vec::new();
+    let slots = slots.into_inner().unwrap_or_default();
+    for (log, r) in logs.iter().zip(slots) {
+        match r {
+            Some(Ok(run)) => runs.push(run),
+            Some(Err(reason)) => skipped.push(Skipped {
+                log: log.display().to_string(),
+                reason,
+            }),
+            None => skipped.push(Skipped {
+                log: log.display().to_string(),
+                reason: "not analyzed (a worker stopped)".into(),
+            }),
+        }
+    }
+    (runs, skipped)
+}
+
+/// Mean and standard deviation (population, over the runs) of one quantity.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct Stat {
+    /// Mean.
+    pub mean: f64,
+    /// Standard deviation.
+    pub std: f64,
+}
+
+impl Stat {
+    /// Of the finite values in `xs` (zero when none).
+    pub fn of(xs: impl IntoIterator<Item = f64>) -> Stat {
+        let v: Vec<f64> = xs.into_iter().filter(|x| x.is_finite()).collect();
+        if v.is_empty() {
+            return Stat::default();
+        }
+        let n = v.len() as f64;
+        let rough = v.iter().sum::<f64>() / n;
+        // Corrected two-pass mean: equal values give exactly that value and a zero std.
+        let mean = rough + v.iter().map(|x| x - rough).sum::<f64>() / n;
+        let var = v.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / n;
+        Stat {
+            mean,
+            std: var.sqrt(),
+        }
+    }
+}
+
+/// The quantities aggregated per node count.
+pub const SERIES: [&str; 14] = [
+    "cc_create",
+    "cc_merge",
+    "cc_expand",
+    "cc_oversample",
+    "max_diameter",
+    "sum_diameter",
+    "delta_max_diameter",
+    "delta_sum_diameter",
+    "components",
+    "visibility_low",
+    "visibility_mid",
+    "visibility_high",
+    "coverage_rate",
+    "queries_solved",
+];
+
+/// The [`SERIES`] values of one bin; `queries` is the run's witness-query count.
+fn values(b: &Bin, queries: usize) -> [f64; 14] {
+    let n = b.nodes;
+    let s = b.growth_sites;
+    [
+        share(b.classified[0], n),
+        share(b.classified[1], n),
+        share(b.classified[2], n),
+        share(b.classified[3], n),
+        b.max_diameter,
+        b.sum_diameter,
+        b.delta_max_diameter,
+        b.delta_sum_diameter,
+        b.components as f64,
+        share(b.visibility[0], s),
+        share(b.visibility[1], s),
+        share(b.visibility[2], s),
+        b.coverage.map_or(f64::NAN, |(c, sites)| share(c, sites)),
+        share(b.queries_solved, queries as u64),
+    ]
+}
+
+/// One node count of a group.
+#[derive(Debug, Clone, Serialize)]
+pub struct Point {
+    /// Nodes.
+    pub nodes: u64,
+    /// Runs that have a bin ending at this node count.
+    pub runs: usize,
+    /// One [`Stat`] per name of [`SERIES`].
+    pub stats: Vec<Stat>,
+}
+
+/// A group's series: one [`Point`] per node count any of its runs closed a bin at.
+pub type Series = Vec<Point>;
+
+/// Where the learning-decay stage starts, averaged over the runs that reach it.
+#[derive(Debug, Clone, Serialize)]
+pub struct Decay {
+    /// Runs that reach learning decay.
+    pub reached: usize,
+    /// Nodes at its start.
+    pub nodes: Stat,
+    /// Modeling time (log time, seconds) at its start; null under the logical clock.
+    pub seconds: Option<Stat>,
+    /// Max-diameter then.
+    pub max_diameter: Stat,
+    /// Sum-diameter then.
+    pub sum_diameter: Stat,
+    /// Share of witness queries solved then, in percent.
+    pub queries_solved_percent: Stat,
+    /// Node-type shares then (create, merge, expand, oversample).
+    pub classes: [Stat; 4],
+}
+
+/// Samples to the goal region, over the runs that reach it.
+#[derive(Debug, Clone, Serialize)]
+pub struct GoalStat {
+    /// Runs that reach it.
+    pub reached: usize,
+    /// Runs whose problem has a goal region.
+    pub runs: usize,
+    /// Samples drawn until then.
+    pub samples: Stat,
+    /// Nodes then.
+    pub nodes: Stat,
+}
+
+/// Runs of one (problem, planner, parameters).
+#[derive(Debug, Clone, Serialize)]
+pub struct Group {
+    /// Short readable name: `problem/planner`, with the parameters that tell it apart from
+    /// other groups of the same problem and planner.
+    pub name: String,
+    /// Problem.
+    pub problem: String,
+    /// Planner.
+    pub planner: String,
+    /// Parameters as recorded.
+    pub params: BTreeMap<String, serde_json::Value>,
+    /// Logs, in order.
+    pub logs: Vec<String>,
+    /// Seeds, in the order of `logs`.
+    pub seeds: Vec<u64>,
+    /// Final node count per run.
+    pub final_nodes: Stat,
+    /// Growth sites per tenth of V_g at the end, over the runs.
+    pub vg_histogram: Vec<Stat>,
+    /// Per node count.
+    pub series: Series,
+    /// Node count after which the standard deviation of every node-type share stays below each
+    /// of [`STD_THRESHOLDS`] (null: never).
+    pub node_types_std_below: [Option<u64>; 2],
+    /// The same for the visibility-region shares.
+    pub regions_std_below: [Option<u64>; 2],
+    /// Per stage threshold (t_hg, t_md, t_lw): the threshold, the runs that cross it, and the
+    /// node count at the crossing over those runs.
+    pub crossings: Vec<(f64, usize, Stat)>,
+    /// Start of learning decay.
+    pub decay: Decay,
+    /// Samples to the goal region (null: no run's problem has one).
+    pub goal: Option<GoalStat>,
+}
+
+/// Groups `runs` and aggregates each group. Groups are ordered by problem, then planner, then
+/// parameters, so the output does not depend on the order logs were given in.
+pub fn compare(runs: &[Run]) -> Vec<Group> {
+    let mut by: BTreeMap<(String, String, String), Vec<&Run>> = BTreeMap::new();
+    for r in runs {
+        let s = &r.summary;
+        let params = serde_json::to_string(&s.params).unwrap_or_default();
+        by.entry((s.problem.clone(), s.planner.clone(), params))
+            .or_default()
+            .push(r);
+    }
+    let mut same: BTreeMap<(&str, &str), Vec<&BTreeMap<String, serde_json::Value>>> =
+        BTreeMap::new();
+    for rs in by.values() {
+        let s = &rs[0].summary;
+        same.entry((&s.problem, &s.planner))
+            .or_default()
+            .push(&s.params);
+    }
+    by.values()
+        .map(|rs| {
+            let s = &rs[0].summary;
+            let peers = &same[&(s.problem.as_str(), s.planner.as_str())];
+            group(rs, name(s, peers))
+        })
+        .collect()
+}
+
+/// `problem/planner`, plus `[k=v,...]` of the parameters on which groups of the same problem
+/// and planner differ.
+fn name(s: &Summary, peers: &[&BTreeMap<String, serde_json::Value>]) -> String {
+    let base = format!("{}/{}", s.problem, s.planner);
+    if peers.len() < 2 {
+        return base;
+    }
+    let differ: Vec<String> = s
+        .params
+        .iter()
+        .filter(|(k, v)| peers.iter().any(|p| p.get(*k) != Some(*v)))
+        .map(|(k, v)| format!("{k}={v}"))
+        .collect();
+    format!("{base}[{}]", differ.join(","))
+}
+
+fn group(rs: &[&Run], name: String) -> Group {
+    let s0 = &rs[0].summary;
+    let mut at: BTreeMap<u64, Vec<[f64; 14]>> = BTreeMap::new();
+    for r in rs {
+        let q = r.summary.queries_first_solved.len();
+        for b in &r.bins {
+            at.entry(b.nodes).or_default().push(values(b, q));
+        }
+    }
+    let series: Series = at
+        .into_iter()
+        .map(|(nodes, vs)| Point {
+            nodes,
+            runs: vs.len(),
+            stats: (0..SERIES.len())
+                .map(|k| Stat::of(vs.iter().map(|v| v[k])))
+                .collect(),
+        })
+        .collect();
+    let below = |cols: std::ops::Range<usize>, t: f64| stays_below(&series, rs.len(), cols, t);
+    Group {
+        name,
+        problem: s0.problem.clone(),
+        planner: s0.planner.clone(),
+        params: s0.params.clone(),
+        logs: rs.iter().map(|r| r.log.display().to_string()).collect(),
+        seeds: rs.iter().map(|r| r.summary.seed).collect(),
+        final_nodes: Stat::of(rs.iter().map(|r| r.summary.nodes as f64)),
+        vg_histogram: (0..10)
+            .map(|k| Stat::of(rs.iter().map(|r| r.vg_histogram[k] as f64)))
+            .collect(),
+        node_types_std_below: STD_THRESHOLDS.map(|t| below(0..4, t)),
+        regions_std_below: STD_THRESHOLDS.map(|t| below(9..12, t)),
+        crossings: crossings(rs),
+        decay: decay(rs),
+        goal: goal(rs),
+        series,
+    }
+}
+
+/// The first node count from which, at every later node count that all `runs` reach, the
+/// standard deviation of every column in `cols` is below `t`.
+fn stays_below(series: &Series, runs: usize, cols: std::ops::Range<usize>, t: f64) -> Option<u64> {
+    let full: Vec<&Point> = series.iter().filter(|p| p.runs == runs).collect();
+    let mut from = None;
+    for p in full.iter().rev() {
+        if cols.clone().all(|k| p.stats[k].std < t) {
+            from = Some(p.nodes);
+        } else {
+            break;
+        }
+    }
+    from
+}
+
+fn crossings(rs: &[&Run]) -> Vec<(f64, usize, Stat)> {
+    let n = rs.iter().map(|r| r.summary.stages.len()).max().unwrap_or(0);
+    (0..n)
+        .map(|k| {
+            let t = rs
+                .iter()
+                .find_map(|r| r.summary.stages.get(k).map(|c| c.threshold))
+                .unwrap_or(f64::NAN);
+            let at: Vec<f64> = rs
+                .iter()
+                .filter_map(|r| r.summary.stages.get(k)?.nodes.map(|x| x as f64))
+                .collect();
+            (t, at.len(), Stat::of(at))
+        })
+        .collect()
+}
+
+fn decay(rs: &[&Run]) -> Decay {
+    // The stage starts at crossing bin b: the state at its start is the end of bin b - 1.
+    let at: Vec<(&Run, &Bin)> = rs
+        .iter()
+        .filter_map(|r| {
+            let b = r.summary.stages.get(2)?.bin? as usize;
+            Some((*r, r.bins.get(b.saturating_sub(1))?))
+        })
+        .collect();
+    let wall = rs
+        .iter()
+        .all(|r| r.summary.clock == planscope_schemas::Clock::Wall);
+    let stat = |f: &dyn Fn(&Run, &Bin) -> f64| Stat::of(at.iter().map(|(r, b)| f(r, b)));
+    Decay {
+        reached: at.len(),
+        nodes: stat(&|_, b| b.nodes as f64),
+        seconds: wall.then(|| stat(&|_, b| b.log_time as f64 / 1e9)),
+        max_diameter: stat(&|_, b| b.max_diameter),
+        sum_diameter: stat(&|_, b| b.sum_diameter),
+        queries_solved_percent: stat(&|r, b| {
+            100.0
+                * share(
+                    b.queries_solved,
+                    r.summary.queries_first_solved.len() as u64,
+                )
+        }),
+        classes: [0, 1, 2, 3].map(|k| stat(&|_, b| share(b.classified[k], b.nodes))),
+    }
+}
+
+fn goal(rs: &[&Run]) -> Option<GoalStat> {
+    let with: Vec<_> = rs
+        .iter()
+        .filter_map(|r| r.summary.goal_region.as_ref())
+        .collect();
+    if with.is_empty() {
+        return None;
+    }
+    let reached: Vec<_> = with.iter().filter_map(|g| g.reached.as_ref()).collect();
+    Some(GoalStat {
+        reached: reached.len(),
+        runs: with.len(),
+        samples: Stat::of(reached.iter().map(|g| g.samples as f64)),
+        nodes: Stat::of(reached.iter().map(|g| g.nodes as f64)),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn point(nodes: u64, runs: usize, std: f64) -> Point {
+        Point {
+            nodes,
+            runs,
+            stats: vec![Stat { mean: 0.5, std }; SERIES.len()],
+        }
+    }
+
+    #[test]
+    fn stat_is_population_mean_and_std() {
+        let s = Stat::of([1.0, 3.0, f64::NAN]);
+        assert_eq!(s.mean, 2.0);
+        assert_eq!(s.std, 1.0);
+        assert_eq!(Stat::of([]), Stat::default());
+    }
+
+    #[test]
+    fn threshold_needs_every_later_point_below() {
+        let s = vec![
+            point(20, 3, 0.01),
+            point(40, 3, 0.2),
+            point(60, 3, 0.07),
+            point(80, 3, 0.03),
+            point(90, 1, 0.5),
+        ];
+        assert_eq!(stays_below(&s, 3, 0..4, 0.10), Some(60));
+        assert_eq!(stays_below(&s, 3, 0..4, 0.05), Some(80));
+        assert_eq!(stays_below(&s, 3, 0..4, 0.01), None);
+    }
+}

@@ -1,0 +1,119 @@
+//! Running a sweep's runs on worker threads, each to `<id>.mcap.part`, renamed when complete.
+
+use super::{Manifest, SweepRun};
+use crate::error::{Error, Result};
+use planscope_recorder::planners::{self, params::parse_assignment, Params, RunConfig};
+use planscope_recorder::{session, Problem};
+use planscope_schemas::{Clock, StopReason};
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+/// What one finished (or failed) run reports to the caller's progress display.
+#[derive(Debug)]
+pub struct RunDone<'a> {
+    /// Runs finished so far, this one included.
+    pub finished: usize,
+    /// Runs in this execution.
+    pub total: usize,
+    /// The run.
+    pub run: &'a SweepRun,
+    /// Nodes of its log, or why it failed.
+    pub outcome: &'a Result<u64>,
+    /// How long it took.
+    pub elapsed: Duration,
+}
+
+/// Runs `todo` on `jobs` threads until done or interrupted; returns the number of runs finished
+/// and the failures (`id: error`). `on_done` is called once per run from the worker that ran it.
+pub fn execute(
+    m: &Manifest,
+    todo: &[SweepRun],
+    out: &Path,
+    jobs: usize,
+    interrupt: &Arc<AtomicBool>,
+    on_done: &(dyn Fn(RunDone<'_>) + Sync),
+) -> (usize, Vec<String>) {
+    // A problem's checker counts its queries in a Cell: each worker gets its own copy.
+    let next = AtomicUsize::new(0);
+    let finished = AtomicUsize::new(0);
+    let failures = Mutex::new(Vec::new());
+    std::thread::scope(|s| {
+        for _ in 0..jobs.min(todo.len()) {
+            let problems = m.problems.clone();
+            let (next, finished, failures) = (&next, &finished, &failures);
+            s.spawn(move || loop {
+                if interrupt.load(Ordering::Relaxed) {
+                    break;
+                }
+                let i = next.fetch_add(1, Ordering::Relaxed);
+                let Some(run) = todo.get(i) else { break };
+                let started = Instant::now();
+                let outcome = one_run(&problems, run, out, interrupt);
+                let k = finished.fetch_add(1, Ordering::Relaxed) + 1;
+                on_done(RunDone {
+                    finished: k,
+                    total: todo.len(),
+                    run,
+                    outcome: &outcome,
+                    elapsed: started.elapsed(),
+                });
+                if let Err(e) = outcome {
+                    if let Ok(mut f) = failures.lock() {
+                        f.push(format!("{}: {e}", run.id));
+                    }
+                }
+            });
+        }
+    });
+    (
+        finished.into_inner(),
+        failures.into_inner().unwrap_or_default(),
+    )
+}
+
+/// Records one run to `<id>.mcap.part`, renamed to `<id>.mcap` once the log is finished; an
+/// interrupted run keeps its `.part` file, which the next invocation overwrites.
+fn one_run(
+    problems: &BTreeMap<String, (String, Problem)>,
+    run: &SweepRun,
+    out: &Path,
+    interrupt: &Arc<AtomicBool>,
+) -> Result<u64> {
+    let (_, problem) = problems
+        .get(&run.problem)
+        .ok_or_else(|| Error::Usage(format!("problem {} was not loaded", run.problem)))?;
+    let info = planners::planner(&run.planner)?;
+    let set = run
+        .set
+        .iter()
+        .map(|s| parse_assignment(s))
+        .collect::<Result<Vec<_>, _>>()?;
+    let params = Params::resolve(info.name, info.params, problem, &set)?;
+    let clock = if run.logical_clock {
+        Clock::Logical
+    } else {
+        Clock::Wall
+    };
+    let cfg = RunConfig {
+        seed: run.seed,
+        max_nodes: run.stop.nodes,
+        max_iterations: run.stop.iterations,
+        max_time: run.stop.time.map(Duration::from_secs_f64),
+        stop_when_solved: run.stop.until_solved,
+        query_every: run.query_every,
+        interrupt: Some(interrupt.clone()),
+        timing: clock == Clock::Wall,
+        progress: None,
+    };
+    let fin = out.join(run.log_name());
+    let part = out.join(format!("{}.part", run.log_name()));
+    let (end, _) = session::record(problem, info, &params, &cfg, clock, Some(&part))?;
+    if end.stop_reason == StopReason::Interrupted {
+        return Err(Error::Interrupted(part));
+    }
+    std::fs::rename(&part, &fin).map_err(|e| Error::io(&fin, e))?;
+    Ok(end.counts.nodes)
+}

@@ -27,13 +27,13 @@ fn logged_cspace(start: &planscope_schemas::RunStart) -> Option<CSpace> {
     CSpace::from_layout(&start.problem.dof_names, &start.problem.bounds, metric).ok()
 }
 
+/// A goal region: centre and radius.
+type Goal = (Vec<f64>, f64);
+
 /// The goal region (from `/run/start`; for 1.x logs, which do not carry it there, from the
 /// embedded problem) and the offline tester for p > 0.
 #[cfg(feature = "offline")]
-fn problem_parts(
-    r: &LogReader,
-    config: &Config,
-) -> Result<(Option<(Vec<f64>, f64)>, Option<Offline>)> {
+fn problem_parts(r: &LogReader, config: &Config) -> Result<(Option<Goal>, Option<Offline>)> {
     use crate::metrics::offline::embedded_problem;
     let logged_goal = r
         .start
@@ -70,10 +70,7 @@ fn problem_parts(
 
 /// Without the `offline` feature: the goal region from `/run/start` only, and p > 0 refused.
 #[cfg(not(feature = "offline"))]
-fn problem_parts(
-    r: &LogReader,
-    config: &Config,
-) -> Result<(Option<(Vec<f64>, f64)>, Option<Offline>)> {
+fn problem_parts(r: &LogReader, config: &Config) -> Result<(Option<Goal>, Option<Offline>)> {
     if config.needs_problem() {
         return Err(Error::Config(format!(
             "node.expansion_probability = {} needs offline tests, and this analyzer was built without its `offline` feature",

@@ -9,6 +9,13 @@ fn ompl_dir() -> Option<PathBuf> {
     if d.is_dir() {
         Some(d)
     } else {
+        // CI always has ../shared beside the clone: there a missing folder is a failure, not a
+        // reason to pass.
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "{} is missing (CI=true): the OMPL.app tests need it",
+            d.display()
+        );
         eprintln!("skipping: ../shared/ompl-resources is absent");
         None
     }

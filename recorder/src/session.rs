@@ -164,10 +164,8 @@ pub fn record_planner<P: Planner>(
 ) -> Result<(s::RunEnd, Option<RecordSummary>)> {
     let info = &P::INFO;
     let Some(out) = out else {
-        return Ok((
-            planners::run_planner(planner, problem, cfg, NullRecorder)?,
-            None,
-        ));
+        let end = planners::run_planner(planner, params, problem, cfg, clock, NullRecorder)?;
+        return Ok((end, None));
     };
     planners::check_applicable(info, problem)?;
     let start = run_start(problem, info, params, cfg.seed, clock)?;
@@ -194,7 +192,7 @@ pub fn record_planner<P: Planner>(
         McapOptions::new()
             .clock(clock)
             .create(out, &start, &attachments(problem), meta)?;
-    let end = planners::run_planner(planner, problem, cfg, &mut rec)?;
+    let end = planners::run_started(planner, problem, cfg, &start, &mut rec)?;
     let summary = rec.finish(end.clone())?;
     Ok((end, Some(summary)))
 }

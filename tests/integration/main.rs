@@ -241,6 +241,12 @@ fn check_states_and_segments() {
 fn check_ompl_path_files() {
     let d = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/ompl-resources/3D");
     if !d.is_dir() {
+        // CI always has ../shared beside the clone: there a missing folder is a failure.
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "{} is missing (CI=true): the OMPL.app tests need it",
+            d.display()
+        );
         eprintln!("skipping: ../shared/ompl-resources is absent");
         return;
     }

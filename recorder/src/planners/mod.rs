@@ -37,7 +37,7 @@ pub use stop_rules::RunConfig;
 use crate::error::{Error, Result};
 use crate::record::Recorder;
 use crate::Problem;
-use planscope_schemas::{RunEnd, StopReason};
+use planscope_schemas::{Clock, RunEnd, RunStart, StopReason};
 
 /// What planscope knows of a planner before it runs: its name, meaning and parameters.
 #[derive(Debug, Clone, Copy)]
@@ -149,14 +149,31 @@ pub fn check_applicable(info: &PlannerInfo, problem: &Problem) -> Result<()> {
     Ok(())
 }
 
-/// Runs `planner` on `problem`, recording into `rec`; the run's totals.
+/// Runs `planner` (with its resolved `params`) on `problem`, recording into `rec`; the run's
+/// totals. `rec` sees [`Recorder::begin`] with the run's `/run/start` first and
+/// [`Recorder::end`] last.
 pub fn run_planner<P: Planner, R: Recorder>(
+    planner: &mut P,
+    params: &Params,
+    problem: &Problem,
+    cfg: &RunConfig,
+    clock: Clock,
+    rec: R,
+) -> Result<RunEnd> {
+    let start = crate::session::run_start(problem, &P::INFO, params, cfg.seed, clock)?;
+    run_started(planner, problem, cfg, &start, rec)
+}
+
+/// [`run_planner`] with the `/run/start` already made.
+pub(crate) fn run_started<P: Planner, R: Recorder>(
     planner: &mut P,
     problem: &Problem,
     cfg: &RunConfig,
-    rec: R,
+    start: &RunStart,
+    mut rec: R,
 ) -> Result<RunEnd> {
     check_applicable(&P::INFO, problem)?;
+    rec.begin(start);
     let mut ctx = Ctx::new(problem, cfg, rec);
     let reason = planner.plan(&mut ctx);
     Ok(ctx.finish(reason))
@@ -179,10 +196,14 @@ pub fn run<R: Recorder>(
     impl<R: Recorder> WithPlanner for Run<'_, R> {
         type Output = RunEnd;
         fn with<P: Planner>(self) -> Result<RunEnd> {
+            let mut planner = P::from_params(self.params)?;
+            let clock = Clock::Logical;
             run_planner(
-                &mut P::from_params(self.params)?,
+                &mut planner,
+                self.params,
                 self.problem,
                 self.cfg,
+                clock,
                 self.rec,
             )
         }

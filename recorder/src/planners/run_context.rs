@@ -4,7 +4,7 @@
 
 use super::stop_rules::RunConfig;
 use super::witness_queries::WitnessQueries;
-use crate::record::Recorder;
+use crate::record::{EventKind, Recorder};
 use crate::Problem;
 use planscope_problems::nn;
 use planscope_problems::union_find::UnionFind;
@@ -106,7 +106,7 @@ impl<'a, R: Recorder> Ctx<'a, R> {
         self.counts.samples += 1;
         self.counts.checks += checks;
         let iteration = self.iteration;
-        self.rec.emit(|| {
+        self.rec.emit(EventKind::Sample, || {
             Event::Sample(Sample {
                 id,
                 iteration,
@@ -129,7 +129,7 @@ impl<'a, R: Recorder> Ctx<'a, R> {
     ) -> usize {
         let id = self.nodes.len();
         let iteration = self.iteration;
-        self.rec.emit(|| {
+        self.rec.emit(EventKind::Node, || {
             Event::Node(NodeAdded {
                 node: id as u64,
                 sample,
@@ -161,7 +161,7 @@ impl<'a, R: Recorder> Ctx<'a, R> {
         self.counts.edges += 1;
         self.counts.checks += m.checks;
         let iteration = self.iteration;
-        self.rec.emit(|| {
+        self.rec.emit(EventKind::Edge, || {
             Event::Edge(EdgeAttempt {
                 from: from as u64,
                 to: Some(to as u64),
@@ -190,7 +190,7 @@ impl<'a, R: Recorder> Ctx<'a, R> {
         self.counts.edges += 1;
         self.counts.checks += m.checks;
         let iteration = self.iteration;
-        self.rec.emit(|| {
+        self.rec.emit(EventKind::Edge, || {
             Event::Edge(EdgeAttempt {
                 from: from as u64,
                 to: None,
@@ -231,7 +231,7 @@ impl<'a, R: Recorder> Ctx<'a, R> {
             n
         });
         let iteration = self.iteration;
-        self.rec.emit(|| {
+        self.rec.emit(EventKind::Edge, || {
             Event::Edge(EdgeAttempt {
                 from: from as u64,
                 to: node.map(|n| n as u64),
@@ -267,7 +267,7 @@ impl<'a, R: Recorder> Ctx<'a, R> {
         self.counts.growth += 1;
         let iteration = self.iteration;
         let tree = self.tree_of[site];
-        self.rec.emit(|| {
+        self.rec.emit(EventKind::Growth, || {
             Event::Growth(GrowthAttempt {
                 site: site as u64,
                 tree,
@@ -322,10 +322,12 @@ impl<'a, R: Recorder> Ctx<'a, R> {
             neighbour_ns: ns(self.t_neighbour),
             total_ns: ns(self.started.elapsed()),
         };
-        RunEnd {
+        let end = RunEnd {
             stop_reason,
             counts: self.counts.clone(),
             time,
-        }
+        };
+        self.rec.end(&end);
+        end
     }
 }

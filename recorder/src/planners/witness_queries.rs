@@ -2,7 +2,7 @@
 //! the roadmap and a shortest path is searched, so the log says when each query was solved.
 
 use super::Ctx;
-use crate::record::Recorder;
+use crate::record::{EventKind, Recorder};
 use planscope_schemas::{Event, Query};
 
 /// What the witness queries of a run keep between rounds.
@@ -55,7 +55,7 @@ impl<R: Recorder> Ctx<'_, R> {
             self.queries.solved[qi] |= solved;
             self.counts.queries += 1;
             let (iteration, nodes) = (self.iteration, self.nodes.len() as u64);
-            self.rec.emit(|| {
+            self.rec.emit(EventKind::Query, || {
                 let (path, length) = match result {
                     Some((p, l)) => (p.into_iter().map(|x| x as u64).collect(), Some(l)),
                     None => (vec![], None),

@@ -4,28 +4,90 @@
 //! of its event compile away ([`Recorder::emit`] takes a closure that is never run).
 //! Recording errors never reach the planner loop: sinks keep the first error and report it from
 //! their `finish`.
+//!
+//! # Invariants
+//! What the analyzer relies on, kept by the planners' [`crate::planners::Ctx`] and checked by
+//! [`MemoryRecorder`] (every planner is run through it in the tests):
+//! - [`Recorder::begin`] comes first and [`Recorder::end`] last, once each;
+//! - sample ids and node ids are dense from 0, in the order recorded;
+//! - a node's `sample` is an earlier, valid sample; its `parent` an earlier node of the same
+//!   tree, and only tree nodes have one;
+//! - an edge attempt's `from` (and `to`, when set) are earlier nodes; an edge is `added` only if
+//!   the motion was a `success`; a motion to a non-node names its `target` instead of `to`;
+//! - a growth attempt's `site` and `new_node` are nodes of the attempt's `tree`.
 
 mod mcap_sink;
+mod memory;
 
 pub use mcap_sink::{Attachment, McapOptions, McapRecorder, RecordSummary};
+pub use memory::MemoryRecorder;
 
-use planscope_schemas::Event;
+use planscope_schemas::{Event, RunEnd, RunStart};
 
-/// Receives the events of a run.
+/// The kinds of event, for [`Recorder::enabled_for`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum EventKind {
+    /// [`Event::Sample`].
+    Sample,
+    /// [`Event::Node`].
+    Node,
+    /// [`Event::Edge`].
+    Edge,
+    /// [`Event::Growth`].
+    Growth,
+    /// [`Event::Query`].
+    Query,
+}
+
+impl EventKind {
+    /// The kind of `event`.
+    pub fn of(event: &Event) -> EventKind {
+        match event {
+            Event::Sample(_) => EventKind::Sample,
+            Event::Node(_) => EventKind::Node,
+            Event::Edge(_) => EventKind::Edge,
+            Event::Growth(_) => EventKind::Growth,
+            Event::Query(_) => EventKind::Query,
+        }
+    }
+}
+
+/// Receives the events of a run. Only [`Recorder::record`] is required.
 pub trait Recorder {
     /// Whether events are wanted at all; `false` lets callers skip building them.
-    fn enabled(&self) -> bool;
+    #[inline(always)]
+    fn enabled(&self) -> bool {
+        true
+    }
+
+    /// Whether events of `kind` are wanted (by default: whether any are).
+    #[inline(always)]
+    fn enabled_for(&self, kind: EventKind) -> bool {
+        let _ = kind;
+        self.enabled()
+    }
+
+    /// The run starts with this `/run/start`, before any event.
+    fn begin(&mut self, start: &RunStart) {
+        let _ = start;
+    }
 
     /// Takes one event.
     fn record(&mut self, event: Event);
 
-    /// Builds and records an event only when recording is enabled.
+    /// The run ended with these totals, after every event.
+    fn end(&mut self, end: &RunEnd) {
+        let _ = end;
+    }
+
+    /// Builds and records an event of `kind` only when such events are wanted.
     #[inline(always)]
-    fn emit(&mut self, build: impl FnOnce() -> Event)
+    fn emit(&mut self, kind: EventKind, build: impl FnOnce() -> Event)
     where
         Self: Sized,
     {
-        if self.enabled() {
+        if self.enabled_for(kind) {
             self.record(build());
         }
     }
@@ -45,31 +107,84 @@ impl Recorder for NullRecorder {
     fn record(&mut self, _event: Event) {}
 }
 
-/// Keeps every event in memory, for tests.
-#[derive(Debug, Default, Clone)]
-pub struct MemoryRecorder {
-    /// Events in the order they were recorded.
-    pub events: Vec<Event>,
-}
-
-impl Recorder for MemoryRecorder {
-    fn enabled(&self) -> bool {
-        true
-    }
-
-    fn record(&mut self, event: Event) {
-        self.events.push(event);
-    }
-}
-
-impl<R: Recorder> Recorder for &mut R {
+impl<R: Recorder + ?Sized> Recorder for &mut R {
     #[inline(always)]
     fn enabled(&self) -> bool {
         (**self).enabled()
     }
 
     #[inline(always)]
+    fn enabled_for(&self, kind: EventKind) -> bool {
+        (**self).enabled_for(kind)
+    }
+
+    fn begin(&mut self, start: &RunStart) {
+        (**self).begin(start)
+    }
+
+    #[inline(always)]
     fn record(&mut self, event: Event) {
         (**self).record(event)
+    }
+
+    fn end(&mut self, end: &RunEnd) {
+        (**self).end(end)
+    }
+}
+
+impl<R: Recorder + ?Sized> Recorder for Box<R> {
+    #[inline(always)]
+    fn enabled(&self) -> bool {
+        (**self).enabled()
+    }
+
+    #[inline(always)]
+    fn enabled_for(&self, kind: EventKind) -> bool {
+        (**self).enabled_for(kind)
+    }
+
+    fn begin(&mut self, start: &RunStart) {
+        (**self).begin(start)
+    }
+
+    #[inline(always)]
+    fn record(&mut self, event: Event) {
+        (**self).record(event)
+    }
+
+    fn end(&mut self, end: &RunEnd) {
+        (**self).end(end)
+    }
+}
+
+/// `None` records nothing, like [`NullRecorder`]; `Some(r)` records into `r`.
+impl<R: Recorder> Recorder for Option<R> {
+    #[inline(always)]
+    fn enabled(&self) -> bool {
+        self.as_ref().is_some_and(|r| r.enabled())
+    }
+
+    #[inline(always)]
+    fn enabled_for(&self, kind: EventKind) -> bool {
+        self.as_ref().is_some_and(|r| r.enabled_for(kind))
+    }
+
+    fn begin(&mut self, start: &RunStart) {
+        if let Some(r) = self {
+            r.begin(start)
+        }
+    }
+
+    #[inline(always)]
+    fn record(&mut self, event: Event) {
+        if let Some(r) = self {
+            r.record(event)
+        }
+    }
+
+    fn end(&mut self, end: &RunEnd) {
+        if let Some(r) = self {
+            r.end(end)
+        }
     }
 }

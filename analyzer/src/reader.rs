@@ -296,7 +296,20 @@ impl LogReader {
     /// The next message after `/run/start`, with its JSON decoded now (`decode`) or left for
     /// the caller ([`Message::decode`]), so that a reading thread can leave part of the
     /// decoding to a fold thread that has time for it. Order and counts are checked here.
+    /// Messages on topics this contract does not know (a newer minor version's, or another
+    /// tool's) are counted and skipped.
     pub(crate) fn next_message(&mut self, decode: bool) -> Result<Option<Message>> {
+        loop {
+            match self.next_known(decode)? {
+                Some(Some(m)) => return Ok(Some(m)),
+                Some(None) => continue,
+                None => return Ok(None),
+            }
+        }
+    }
+
+    /// [`LogReader::next_message`], with `Some(None)` for a message on an unknown topic.
+    fn next_known(&mut self, decode: bool) -> Result<Option<Option<Message>>> {
         let Raw::Message {
             channel,
             sequence,
@@ -324,7 +337,10 @@ impl LogReader {
                 self.err(format!("message {sequence} on {topic} does not parse: {e}"))
             })?;
             self.saw_end = true;
-            return Ok(Some(Message::Decoded(Item::End(end))));
+            return Ok(Some(Some(Message::Decoded(Item::End(end)))));
+        }
+        if planscope_schemas::schema_for(&topic).is_none() {
+            return Ok(Some(None));
         }
         let raw = RawEvent {
             sequence,
@@ -332,11 +348,11 @@ impl LogReader {
             topic,
             data,
         };
-        Ok(Some(if decode {
+        Ok(Some(Some(if decode {
             Message::Decoded(raw.decode(&self.path)?)
         } else {
             Message::Raw(raw)
-        }))
+        })))
     }
 
     /// The embedded problem files (attachments under `problem/`), keyed by relative name, with

@@ -1,0 +1,191 @@
+//! The golden corpus (`schemas/golden/<version>/`): logs of every contract version, each with
+//! the analyses that the planscope of that version wrote. Today's analyzer must read every one
+//! and write the same files, so an old version stays readable and its results stay put.
+//! Also: a log whose every message carries a field of a newer minor version, and which has a
+//! topic this reader does not know, analyzes to the same outputs as the original.
+
+use mcap::records::MessageHeader;
+use planscope_analyzer::config::Config;
+use planscope_analyzer::replay::analyze;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+fn golden() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../schemas/golden")
+}
+
+/// The output files of an analysis, with the log's path in summary.json reduced to its name
+/// (the corpus was written from inside its folder).
+fn outputs(dir: &Path) -> BTreeMap<String, String> {
+    let mut out = BTreeMap::new();
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        let name = p.file_name().unwrap().to_string_lossy().into_owned();
+        if name == "sets.txt" {
+            continue;
+        }
+        let mut text = std::fs::read_to_string(&p).unwrap();
+        if name == "summary.json" {
+            text = text
+                .lines()
+                .map(|l| match l.trim_start().strip_prefix("\"log\": ") {
+                    Some(v) => {
+                        let v = v.trim_end_matches(',').trim_matches('"');
+                        let file = Path::new(v).file_name().unwrap().to_string_lossy();
+                        format!("  \"log\": \"{file}\",")
+                    }
+                    None => l.to_string(),
+                })
+                .collect::<Vec<_>>()
+                .join("\n");
+        }
+        out.insert(name, text);
+    }
+    out
+}
+
+fn analyze_into(log: &Path, sets: &[String], out: &Path) {
+    let cfg = Config::load(None, sets).unwrap();
+    let report = analyze(log, &cfg).unwrap_or_else(|e| panic!("{}: {e}", log.display()));
+    report.write(out).unwrap();
+}
+
+#[test]
+fn every_version_of_the_corpus_analyzes_as_it_did() {
+    let mut checked = Vec::new();
+    let mut versions: Vec<PathBuf> = std::fs::read_dir(golden())
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.is_dir())
+        .collect();
+    versions.sort();
+    for version in versions {
+        let mut logs: Vec<PathBuf> = std::fs::read_dir(&version)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension().is_some_and(|x| x == "mcap"))
+            .collect();
+        logs.sort();
+        for log in logs {
+            let expected = log.with_extension("");
+            for case in std::fs::read_dir(&expected).unwrap() {
+                let case = case.unwrap().path();
+                let sets: Vec<String> = std::fs::read_to_string(case.join("sets.txt"))
+                    .unwrap()
+                    .lines()
+                    .map(String::from)
+                    .collect();
+                let tmp = tempfile::tempdir().unwrap();
+                analyze_into(&log, &sets, tmp.path());
+                let (want, got) = (outputs(&case), outputs(tmp.path()));
+                assert_eq!(
+                    want.keys().collect::<Vec<_>>(),
+                    got.keys().collect::<Vec<_>>(),
+                    "{}",
+                    case.display()
+                );
+                for (name, text) in &want {
+                    assert!(
+                        &got[name] == text,
+                        "{}/{name} differs from the corpus",
+                        case.display()
+                    );
+                }
+                checked.push(case);
+            }
+        }
+    }
+    // 1.0 and 2.0, two logs each, four configurations.
+    assert!(checked.len() >= 8, "only {} golden cases", checked.len());
+}
+
+/// Copies `src` with `extra` added to every JSON message and one message on an unknown topic
+/// after each `/nodes` message.
+fn extended(src: &Path, dst: &Path) {
+    let bytes = std::fs::read(src).unwrap();
+    let mut w = mcap::WriteOptions::new()
+        .profile("planscope")
+        .create(std::io::BufWriter::new(std::fs::File::create(dst).unwrap()))
+        .unwrap();
+    let mut channels = BTreeMap::new();
+    let vendor = w
+        .add_schema("vendor.Note", "jsonschema", br#"{"type":"object"}"#)
+        .and_then(|s| w.add_channel(s, "/vendor/notes", "json", &BTreeMap::new()))
+        .unwrap();
+    // Attachments and metadata first, where a planscope writer puts them.
+    for a in mcap::read::LinearReader::new(&bytes).unwrap() {
+        match a.unwrap() {
+            mcap::records::Record::Attachment { header, data, .. } => {
+                w.attach(&mcap::Attachment {
+                    log_time: header.log_time,
+                    create_time: header.create_time,
+                    name: header.name.clone(),
+                    media_type: header.media_type.clone(),
+                    data: data.into_owned().into(),
+                })
+                .unwrap();
+            }
+            mcap::records::Record::Metadata(m) => w.write_metadata(&m).unwrap(),
+            _ => {}
+        }
+    }
+    let mut sequence = 0;
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        let ch = &m.channel;
+        let id = *channels.entry(ch.id).or_insert_with(|| {
+            let schema = ch.schema.as_ref().unwrap();
+            let s = w
+                .add_schema(&schema.name, &schema.encoding, &schema.data)
+                .unwrap();
+            w.add_channel(s, &ch.topic, &ch.message_encoding, &ch.metadata)
+                .unwrap()
+        });
+        let mut v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
+        v["added_in_2_1"] = serde_json::json!({"note": "from a newer writer", "n": [1, 2]});
+        let data = serde_json::to_vec(&v).unwrap();
+        sequence += 1;
+        let header = |channel_id, sequence| MessageHeader {
+            channel_id,
+            sequence,
+            log_time: m.log_time,
+            publish_time: m.publish_time,
+        };
+        w.write_to_known_channel(&header(id, sequence), &data)
+            .unwrap();
+        if ch.topic == "/nodes" {
+            sequence += 1;
+            w.write_to_known_channel(&header(vendor, sequence), br#"{"text":"hello"}"#)
+                .unwrap();
+        }
+    }
+    w.finish().unwrap();
+}
+
+#[test]
+fn fields_and_topics_of_newer_minor_versions_change_nothing() {
+    for stem in ["rigid-windows-basic-prm", "planar-box-rrt-connect"] {
+        let log = golden().join("2.0").join(format!("{stem}.mcap"));
+        let tmp = tempfile::tempdir().unwrap();
+        let ext = tmp.path().join(format!("{stem}.mcap"));
+        extended(&log, &ext);
+        let sets = vec!["node.expansion_probability=0.5".to_string()];
+        let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
+        analyze_into(&log, &sets, &a);
+        analyze_into(&ext, &sets, &b);
+        let (mut want, mut got) = (outputs(&a), outputs(&b));
+        let (ws, gs) = (
+            want.remove("summary.json").unwrap(),
+            got.remove("summary.json").unwrap(),
+        );
+        assert_eq!(want, got, "{stem}");
+        let without_hash = |s: &str| {
+            s.lines()
+                .filter(|l| !l.contains("\"log_sha256\""))
+                .collect::<Vec<_>>()
+                .join("\n")
+        };
+        assert_ne!(ws, gs, "{stem}: the hashes of the two logs must differ");
+        assert_eq!(without_hash(&ws), without_hash(&gs), "{stem}");
+    }
+}

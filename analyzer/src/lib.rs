@@ -7,6 +7,7 @@
 
 #![deny(missing_docs)]
 
+pub mod columns;
 pub mod config;
 pub mod diameter;
 pub mod error;

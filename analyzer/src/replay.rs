@@ -94,10 +94,17 @@ fn old_major(start: &planscope_schemas::RunStart) -> bool {
 /// Messages handed from the reading thread to the fold at a time.
 const READ_BATCH: usize = 1024;
 
-/// Progress of a replay: bytes read of the file's length.
+/// Progress of a replay: bytes read of the file's length, and warnings. The library never
+/// prints; the binary renders both.
 pub trait Progress {
     /// Called now and then with bytes read so far and the file length.
     fn update(&mut self, read: u64, len: u64);
+
+    /// Something the user should know that does not stop the analysis (e.g. a truncated log,
+    /// which the report also marks). Ignored by default.
+    fn warn(&mut self, message: &str) {
+        let _ = message;
+    }
 }
 
 impl Progress for () {
@@ -532,10 +539,10 @@ pub fn analyze_on(
     st.close_bin(true);
     progress.update(r.file_len, r.file_len);
     if r.truncated {
-        eprintln!(
-            "warning: {}: log is truncated (no footer or no /run/end); analysed up to its last complete chunk",
+        progress.warn(&format!(
+            "{}: log is truncated (no footer or no /run/end); analysed up to its last complete chunk",
             path.display()
-        );
+        ));
     }
 
     // Rates of change and stages need the whole series.

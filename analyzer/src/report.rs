@@ -130,7 +130,7 @@ pub struct Crossing {
 /// The `regions` section of `summary.json`.
 #[derive(Debug, Clone, Serialize)]
 pub struct RegionsSummary {
-    /// Coverage radius used (null: no coverage regions, the log lacks its problem).
+    /// Coverage radius used (null: no coverage regions, the log's C-space is not one planscope knows).
     pub coverage_radius: Option<f64>,
     /// Coverage regions at the end.
     pub coverage_regions: u64,
@@ -356,14 +356,7 @@ impl Report {
 
     /// `bins.csv`.
     pub fn bins_csv(&self) -> String {
-        let mut s = String::from(
-            "bin,nodes,samples,valid_samples,valid_ratio,checks,edges_tried,edges_added,time_s,log_time,\
-             components,largest_component,max_diameter,sum_diameter,diameter_bin,delta_max_diameter,delta_sum_diameter,stage,\
-             new_cc_create,new_cc_merge,new_cc_expand,new_cc_oversample,\
-             pop_cc_create,pop_cc_merge,pop_cc_expand,pop_cc_oversample,\
-             growth_sites,growth_site_fraction,vis_low,vis_mid,vis_high,queries_solved,\
-             coverage_regions,coverage_rate\n",
-        );
+        let mut s = crate::columns::header(crate::columns::BINS);
         for b in &self.bins {
             let time = Joined(|| self.wall.then_some(b.log_time as f64 * 1e-9));
             let _ = write!(
@@ -418,10 +411,7 @@ impl Report {
 
     /// `nodes.csv`.
     pub fn nodes_csv(&self) -> String {
-        let mut s = String::from(
-            "node,bin,iteration,tree,class,expansion,component,growth_attempts,growth_successes,visibility,offline_tests,\
-             feature_region,coverage_regions,gap_region,gain_region\n",
-        );
+        let mut s = crate::columns::header(crate::columns::NODES);
         for n in &self.nodes {
             let _ = writeln!(
                 s,
@@ -448,11 +438,7 @@ impl Report {
 
     /// `regions.csv`.
     pub fn regions_csv(&self) -> String {
-        let mut s = String::from(
-            "bin,family,region,nodes,share,cc_create,cc_merge,cc_expand,cc_oversample,samples,entropy,\
-             components,max_diameter,sum_diameter,subgraph_bin,dof_std,constrained,recent_nodes,recent_cc_create,\
-             recent_cc_merge,recent_cc_expand,recent_cc_oversample,recent_samples,recent_entropy\n",
-        );
+        let mut s = crate::columns::header(crate::columns::REGIONS);
         for r in &self.regions {
             let _ = write!(
                 s,
@@ -590,7 +576,10 @@ impl Report {
                     );
                 }
                 None => {
-                    let _ = write!(t, "; coverage: none (no embedded problem)");
+                    let _ = write!(
+                        t,
+                        "; coverage: none (the log's C-space is not one planscope knows)"
+                    );
                 }
             }
             for (name, boxes) in &rs.boxes {

@@ -130,15 +130,17 @@ fn one_node_runs_and_empty_regions() {
     assert!(off.summary.regions.is_none() && off.regions.is_empty());
 }
 
+/// Coverage regions measure in the C-space that `/run/start` describes, so they need no
+/// embedded problem (before contract 2.0 they were skipped without one).
 #[test]
-fn coverage_needs_the_problem_but_the_rest_does_not() {
+fn coverage_needs_only_the_logged_cspace() {
     let l = log(
         vec![node(0, [1.0, 1.0]), node(1, [1.5, 1.0]), edge(0, 1, true)],
         false,
     );
     let r = analyze(&l.path, &Config::default()).unwrap();
     let rs = r.summary.regions.as_ref().unwrap();
-    assert_eq!(rs.coverage_radius, None);
-    assert!(r.regions.iter().all(|x| x.family != "coverage"));
+    assert!(rs.coverage_radius.is_some_and(|c| c > 0.0));
+    assert!(r.regions.iter().any(|x| x.family == "coverage"));
     assert_eq!(last(&r, "visibility", "high").nodes, 2);
 }

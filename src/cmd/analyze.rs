@@ -53,6 +53,13 @@ impl Progress for Bar {
             b.set_position(read);
         }
     }
+
+    fn warn(&mut self, message: &str) {
+        match &self.0 {
+            Some(b) => b.suspend(|| eprintln!("warning: {message}")),
+            None => eprintln!("warning: {message}"),
+        }
+    }
 }
 
 fn bar(log: &std::path::Path) -> Bar {

@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 /// Everything that can go wrong reading or analysing a log.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum Error {
     /// The file could not be opened or read.
     #[error("{path}: {source}")]
@@ -33,12 +34,12 @@ pub enum Error {
         message: String,
     },
     /// Writing a report failed.
-    #[error("writing {path}: {message}")]
+    #[error("writing {path}: {source}")]
     Report {
         /// The output file.
         path: PathBuf,
-        /// What failed.
-        message: String,
+        /// The OS error.
+        source: std::io::Error,
     },
 }
 

@@ -482,7 +482,7 @@ impl Report {
     pub fn write(&self, dir: &Path) -> Result<()> {
         let werr = |p: &Path, e: std::io::Error| Error::Report {
             path: p.into(),
-            message: e.to_string(),
+            source: e,
         };
         std::fs::create_dir_all(dir).map_err(|e| werr(dir, e))?;
         for (name, text) in [

@@ -21,12 +21,12 @@ pub enum Error {
     #[error("{0}")]
     Planner(String),
     /// Writing the MCAP log failed.
-    #[error("writing {path}: {message}")]
+    #[error("writing {path}: {source}")]
     Log {
         /// The log file.
         path: PathBuf,
-        /// What failed.
-        message: String,
+        /// What failed (an I/O, MCAP or JSON error, kept as the source).
+        source: Box<dyn std::error::Error + Send + Sync>,
     },
 }
 

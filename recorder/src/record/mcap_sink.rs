@@ -108,7 +108,7 @@ impl McapOptions {
         let file = File::create(path).map_err(|e| Error::io(path, e))?;
         let log_err = |e: mcap::McapError| Error::Log {
             path: path.to_path_buf(),
-            message: e.to_string(),
+            source: Box::new(e),
         };
         let mut w = mcap::WriteOptions::new()
             .profile(PROFILE)
@@ -149,7 +149,7 @@ impl McapOptions {
         .map_err(log_err)?;
         let data = serde_json::to_vec(start).map_err(|e| Error::Log {
             path: path.into(),
-            message: e.to_string(),
+            source: Box::new(e),
         })?;
         let header = mcap::records::MessageHeader {
             channel_id: channels[topics::RUN_START],
@@ -270,11 +270,11 @@ impl McapRecorder {
         }
         let handle = self.handle.take().ok_or_else(|| Error::Log {
             path: self.path.clone(),
-            message: "already finished".into(),
+            source: "already finished".into(),
         })?;
         let mut summary = handle.join().map_err(|_| Error::Log {
             path: self.path.clone(),
-            message: "writer thread panicked".into(),
+            source: "writer thread panicked".into(),
         })??;
         summary.finish_wait = began.elapsed();
         Ok(summary)
@@ -329,10 +329,10 @@ struct WriterThread {
 }
 
 impl WriterThread {
-    fn err(&self, e: impl std::fmt::Display) -> Error {
+    fn err(&self, e: impl Into<Box<dyn std::error::Error + Send + Sync>>) -> Error {
         Error::Log {
             path: self.path.clone(),
-            message: e.to_string(),
+            source: e.into(),
         }
     }
 

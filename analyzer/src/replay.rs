@@ -5,15 +5,15 @@
 
 use crate::config::Config;
 use crate::error::{Error, Result};
-use crate::graph::Roadmap;
-use crate::metrics::change;
 use crate::metrics::diameters::Diameters;
 use crate::metrics::node_class::{Classified, Classifier, NodeClass};
 use crate::metrics::offline::Offline;
+use crate::metrics::rate_of_change;
 use crate::metrics::visibility::Visibility;
 use crate::reader::{Item, LogReader, Message};
 use crate::regions::Regions;
 use crate::report::{file_sha256, Bin, NodeRow, Report};
+use crate::roadmap::Roadmap;
 use planscope_problems::cspace::{CSpace, Metric};
 use planscope_schemas::{Clock, Event, GrowthOutcome};
 use std::collections::BTreeMap;
@@ -549,12 +549,15 @@ pub fn analyze_on(
     let k = config.global.window;
     let maxs: Vec<f64> = st.bins.iter().map(|b| b.max_diameter).collect();
     let sums: Vec<f64> = st.bins.iter().map(|b| b.sum_diameter).collect();
-    let (dmax, dsum) = (change::rates(&maxs, k), change::rates(&sums, k));
-    let crossings = change::crossings(&dmax, &dsum, &config.stages.thresholds);
+    let (dmax, dsum) = (
+        rate_of_change::rates(&maxs, k),
+        rate_of_change::rates(&sums, k),
+    );
+    let crossings = rate_of_change::crossings(&dmax, &dsum, &config.stages.thresholds);
     for (i, b) in st.bins.iter_mut().enumerate() {
         b.delta_max_diameter = dmax[i];
         b.delta_sum_diameter = dsum[i];
-        b.stage = change::stage(i, &crossings);
+        b.stage = rate_of_change::stage(i, &crossings);
     }
     for row in st.nodes.iter_mut() {
         let (a, s, v) = st.visibility.of(row.node as u32);

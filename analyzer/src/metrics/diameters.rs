@@ -3,8 +3,8 @@
 //! changed components only.
 
 use crate::config::{DiameterMode, DiameterWeight};
-use crate::diameter::{diameter, sweep_from, Found, Traversal, PROOF_BUDGET};
-use crate::graph::Roadmap;
+use crate::diameter_search::{diameter, sweep_from, Found, Traversal, PROOF_BUDGET};
+use crate::roadmap::Roadmap;
 use std::collections::BTreeMap;
 
 /// Components at least this big retry a failed proof only when they have doubled.

@@ -1,7 +1,7 @@
 //! The metrics, each a fold fed by the replay ([`crate::replay`]) in sequence order.
 
-pub mod change;
 pub mod diameters;
 pub mod node_class;
 pub mod offline;
+pub mod rate_of_change;
 pub mod visibility;

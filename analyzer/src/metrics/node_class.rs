@@ -18,7 +18,7 @@
 
 use super::offline::Offline;
 use crate::config::Probability;
-use crate::graph::Roadmap;
+use crate::roadmap::Roadmap;
 use rand::RngExt;
 use serde::Serialize;
 

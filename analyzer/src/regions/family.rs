@@ -4,8 +4,8 @@
 //! regions whose members or internal edges changed, on the schedule `regions.subgraph_every`.
 
 use super::stats::{subgraph, Scratch};
-use crate::graph::Roadmap;
 use crate::metrics::node_class::NodeClass;
+use crate::roadmap::Roadmap;
 use std::collections::BTreeSet;
 
 fn class_index(c: NodeClass) -> usize {

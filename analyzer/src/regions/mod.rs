@@ -17,9 +17,9 @@ mod grid;
 pub mod stats;
 
 use crate::config::{Feature, Radius, RegionsConfig};
-use crate::graph::Roadmap;
 use crate::metrics::node_class::NodeClass;
 use crate::metrics::visibility::Visibility;
+use crate::roadmap::Roadmap;
 use family::Family;
 use grid::Grid;
 use planscope_problems::cspace::CSpace;

@@ -1,7 +1,7 @@
 //! Statistics of one region: population, node classes, valid/invalid entropy of its samples,
 //! per-DOF spread of its nodes, and the components and diameters of the roadmap restricted to it.
 
-use crate::graph::Roadmap;
+use crate::roadmap::Roadmap;
 
 /// Binary entropy (bits) of valid vs invalid samples; 0 for no samples.
 pub fn entropy(valid: u64, total: u64) -> f64 {

@@ -3,7 +3,7 @@
 //! on roadmaps, and an exact mode (the eccentricity of every node) for checking it.
 
 use crate::config::{DiameterMode, DiameterWeight};
-use crate::graph::Roadmap;
+use crate::roadmap::Roadmap;
 use std::cmp::Ordering;
 use std::collections::{BinaryHeap, VecDeque};
 

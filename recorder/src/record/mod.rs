@@ -107,55 +107,37 @@ impl Recorder for NullRecorder {
     fn record(&mut self, _event: Event) {}
 }
 
-impl<R: Recorder + ?Sized> Recorder for &mut R {
-    #[inline(always)]
-    fn enabled(&self) -> bool {
-        (**self).enabled()
-    }
+/// A pointer to a recorder records into it: `&mut R` and `Box<R>`.
+macro_rules! forward {
+    ($($ptr:ty),*) => {$(
+        impl<R: Recorder + ?Sized> Recorder for $ptr {
+            #[inline(always)]
+            fn enabled(&self) -> bool {
+                (**self).enabled()
+            }
 
-    #[inline(always)]
-    fn enabled_for(&self, kind: EventKind) -> bool {
-        (**self).enabled_for(kind)
-    }
+            #[inline(always)]
+            fn enabled_for(&self, kind: EventKind) -> bool {
+                (**self).enabled_for(kind)
+            }
 
-    fn begin(&mut self, start: &RunStart) {
-        (**self).begin(start)
-    }
+            fn begin(&mut self, start: &RunStart) {
+                (**self).begin(start)
+            }
 
-    #[inline(always)]
-    fn record(&mut self, event: Event) {
-        (**self).record(event)
-    }
+            #[inline(always)]
+            fn record(&mut self, event: Event) {
+                (**self).record(event)
+            }
 
-    fn end(&mut self, end: &RunEnd) {
-        (**self).end(end)
-    }
+            fn end(&mut self, end: &RunEnd) {
+                (**self).end(end)
+            }
+        }
+    )*};
 }
 
-impl<R: Recorder + ?Sized> Recorder for Box<R> {
-    #[inline(always)]
-    fn enabled(&self) -> bool {
-        (**self).enabled()
-    }
-
-    #[inline(always)]
-    fn enabled_for(&self, kind: EventKind) -> bool {
-        (**self).enabled_for(kind)
-    }
-
-    fn begin(&mut self, start: &RunStart) {
-        (**self).begin(start)
-    }
-
-    #[inline(always)]
-    fn record(&mut self, event: Event) {
-        (**self).record(event)
-    }
-
-    fn end(&mut self, end: &RunEnd) {
-        (**self).end(end)
-    }
-}
+forward!(&mut R, Box<R>);
 
 /// `None` records nothing, like [`NullRecorder`]; `Some(r)` records into `r`.
 impl<R: Recorder> Recorder for Option<R> {

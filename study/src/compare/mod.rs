@@ -173,44 +173,125 @@ impl Stat {
     }
 }
 
+/// A quantity aggregated per node count, declared once: `series.csv`'s columns, the
+/// comparison's statistics and the figures' look-ups all come from [`SERIES`].
+#[derive(Debug, Clone, Copy)]
+pub struct Quantity {
+    /// Name (`series.csv` has `<name>_mean` and `<name>_std`).
+    pub name: &'static str,
+    /// Unit, or how the value reads.
+    pub unit: &'static str,
+    /// What it is.
+    pub meaning: &'static str,
+    /// Its value at one bin; the second argument is the run's witness-query count.
+    pub value: fn(&Bin, u64) -> f64,
+}
+
+const fn q(
+    name: &'static str,
+    unit: &'static str,
+    meaning: &'static str,
+    value: fn(&Bin, u64) -> f64,
+) -> Quantity {
+    Quantity {
+        name,
+        unit,
+        meaning,
+        value,
+    }
+}
+
 /// The quantities aggregated per node count.
-pub const SERIES: [&str; 14] = [
-    "cc_create",
-    "cc_merge",
-    "cc_expand",
-    "cc_oversample",
-    "max_diameter",
-    "sum_diameter",
-    "delta_max_diameter",
-    "delta_sum_diameter",
-    "components",
-    "visibility_low",
-    "visibility_mid",
-    "visibility_high",
-    "coverage_rate",
-    "queries_solved",
+pub const SERIES: &[Quantity] = &[
+    q("cc_create", "share", "cc-create nodes / nodes", |b, _| {
+        share(b.classified[0], b.nodes)
+    }),
+    q("cc_merge", "share", "cc-merge nodes / nodes", |b, _| {
+        share(b.classified[1], b.nodes)
+    }),
+    q("cc_expand", "share", "cc-expand nodes / nodes", |b, _| {
+        share(b.classified[2], b.nodes)
+    }),
+    q(
+        "cc_oversample",
+        "share",
+        "cc-oversample nodes / nodes",
+        |b, _| share(b.classified[3], b.nodes),
+    ),
+    q(
+        "max_diameter",
+        "hops or length",
+        "largest component diameter",
+        |b, _| b.max_diameter,
+    ),
+    q(
+        "sum_diameter",
+        "hops or length",
+        "sum of the component diameters",
+        |b, _| b.sum_diameter,
+    ),
+    q(
+        "delta_max_diameter",
+        "rate",
+        "rate of change of max_diameter",
+        |b, _| b.delta_max_diameter,
+    ),
+    q(
+        "delta_sum_diameter",
+        "rate",
+        "rate of change of sum_diameter",
+        |b, _| b.delta_sum_diameter,
+    ),
+    q("components", "count", "connected components", |b, _| {
+        b.components as f64
+    }),
+    q(
+        "visibility_low",
+        "share",
+        "growth sites with V_g in [0, 1/3)",
+        |b, _| share(b.visibility[0], b.growth_sites),
+    ),
+    q(
+        "visibility_mid",
+        "share",
+        "growth sites with V_g in [1/3, 2/3)",
+        |b, _| share(b.visibility[1], b.growth_sites),
+    ),
+    q(
+        "visibility_high",
+        "share",
+        "growth sites with V_g in [2/3, 1]",
+        |b, _| share(b.visibility[2], b.growth_sites),
+    ),
+    q(
+        "coverage_rate",
+        "share",
+        "coverage regions / growth sites",
+        |b, _| b.coverage.map_or(f64::NAN, |(c, sites)| share(c, sites)),
+    ),
+    q(
+        "queries_solved",
+        "share",
+        "witness queries solved so far / queries",
+        |b, q| share(b.queries_solved, q),
+    ),
 ];
 
+/// The position of quantity `name` in [`SERIES`]; a name that is not there is a bug in the
+/// caller, reported as such rather than read as another quantity.
+pub fn series_index(name: &str) -> usize {
+    SERIES
+        .iter()
+        .position(|s| s.name == name)
+        .unwrap_or_else(|| panic!("no series quantity named '{name}'"))
+}
+
 /// The [`SERIES`] values of one bin; `queries` is the run's witness-query count.
-fn values(b: &Bin, queries: usize) -> [f64; 14] {
-    let n = b.nodes;
-    let s = b.growth_sites;
-    [
-        share(b.classified[0], n),
-        share(b.classified[1], n),
-        share(b.classified[2], n),
-        share(b.classified[3], n),
-        b.max_diameter,
-        b.sum_diameter,
-        b.delta_max_diameter,
-        b.delta_sum_diameter,
-        b.components as f64,
-        share(b.visibility[0], s),
-        share(b.visibility[1], s),
-        share(b.visibility[2], s),
-        b.coverage.map_or(f64::NAN, |(c, sites)| share(c, sites)),
-        share(b.queries_solved, queries as u64),
-    ]
+fn values(b: &Bin, queries: usize) -> Vec<f64> {
+    SERIES
+        .iter()
+        .map(|s| (s.value)(b, queries as u64))
+        .collect()
 }
 
 /// One node count of a group.
@@ -341,7 +422,7 @@ fn name(s: &Summary, peers: &[&BTreeMap<String, serde_json::Value>]) -> String {
 
 fn group(rs: &[&Run], name: String) -> Group {
     let s0 = &rs[0].summary;
-    let mut at: BTreeMap<u64, Vec<[f64; 14]>> = BTreeMap::new();
+    let mut at: BTreeMap<u64, Vec<Vec<f64>>> = BTreeMap::new();
     for r in rs {
         let q = r.summary.queries_first_solved.len();
         for b in &r.bins {

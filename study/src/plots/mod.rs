@@ -7,7 +7,7 @@ mod chart;
 
 pub use chart::{Chart, Format, Line};
 
-use crate::compare::{Group, SERIES};
+use crate::compare::Group;
 use crate::error::{Error, Result};
 use planscope_analyzer::reader::{Item, LogReader};
 use planscope_analyzer::report::{share, Bin, Report, STAGE_NAMES};
@@ -330,7 +330,7 @@ fn roadmap(dir: &Path, r: &Report, log: &Path, o: &Options, who: &str) -> Result
 }
 
 fn column(name: &str) -> usize {
-    SERIES.iter().position(|s| *s == name).unwrap_or(0)
+    crate::compare::series_index(name)
 }
 
 /// Mean line with a std band of series column `k`, over node counts most runs reach.

@@ -1,204 +1,382 @@
 //! The output columns of `bins.csv`, `nodes.csv` and `regions.csv`, each declared once: its
-//! name (the CSV header is made from these), its unit and its meaning (the tables of
-//! `docs/analysis.md` are made from these, and a test keeps the two equal).
+//! name (the CSV header), its unit and its meaning (the tables of `docs/analysis.md`, which a
+//! test keeps equal to these) and how its cell is written from a row (the CSV rows). The
+//! folds fill the rows; nothing else spells a column.
 
-/// One output column.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Column {
+use crate::regions::RegionRow;
+use crate::report::{share, Bin, NodeRow};
+use std::fmt::{self, Write as _};
+
+/// One output column of rows of type `R`.
+pub struct Column<R: 'static> {
     /// Name in the CSV header.
     pub name: &'static str,
     /// Unit, or how the value reads (`count`, `share`, `s`, ...).
     pub unit: &'static str,
     /// What it means.
     pub meaning: &'static str,
+    /// Writes the row's cell (without separators).
+    pub cell: fn(&R, &mut String),
 }
 
-const fn c(name: &'static str, unit: &'static str, meaning: &'static str) -> Column {
-    Column {
-        name,
-        unit,
-        meaning,
-    }
+/// A column: name, unit, meaning, the format of its cell and the cell's value from row `r`.
+macro_rules! col {
+    ($name:literal, $unit:literal, $meaning:literal, $fmt:literal, |$r:ident| $value:expr) => {
+        Column {
+            name: $name,
+            unit: $unit,
+            meaning: $meaning,
+            cell: |$r, out| {
+                let _ = write!(out, $fmt, $value);
+            },
+        }
+    };
 }
 
 /// `bins.csv`: one row per bin; counts are cumulative (the whole log up to the end of the bin)
 /// unless the name starts with `new_`.
-pub const BINS: &[Column] = &[
-    c("bin", "index", "bin index from 0"),
-    c("nodes", "count", "nodes so far"),
-    c("samples", "count", "samples drawn"),
-    c("valid_samples", "count", "valid samples"),
-    c("valid_ratio", "share", "valid samples / samples"),
-    c("checks", "count", "collision checks (samples and motions)"),
-    c("edges_tried", "count", "local-planner calls logged"),
-    c("edges_added", "count", "edges in the graph"),
-    c("time_s", "s", "wall-clock seconds since the run started (empty under the logical clock)"),
-    c("log_time", "ns or sequence", "MCAP log time at the end of the bin (ns under the wall clock, the sequence under the logical one)"),
-    c("components", "count", "connected components"),
-    c("largest_component", "count", "nodes of the largest component"),
-    c("max_diameter", "hops or length", "largest component diameter (`global.diameter_weight`)"),
-    c("sum_diameter", "hops or length", "sum of the component diameters"),
-    c("diameter_bin", "index", "the bin the diameters were measured at"),
-    c("delta_max_diameter", "rate", "rate of change of max_diameter"),
-    c("delta_sum_diameter", "rate", "rate of change of sum_diameter"),
-    c("stage", "name", "quick-learning, model-enhancement or learning-decay"),
-    c("new_cc_create", "count", "cc-create nodes that arrived in this bin"),
-    c("new_cc_merge", "count", "cc-merge nodes that arrived in this bin"),
-    c("new_cc_expand", "count", "cc-expand nodes that arrived in this bin"),
-    c("new_cc_oversample", "count", "cc-oversample nodes that arrived in this bin"),
-    c("pop_cc_create", "share", "population: share of cc-create among all nodes so far"),
-    c("pop_cc_merge", "share", "population: share of cc-merge among all nodes so far"),
-    c("pop_cc_expand", "share", "population: share of cc-expand among all nodes so far"),
-    c("pop_cc_oversample", "share", "population: share of cc-oversample among all nodes so far"),
-    c("growth_sites", "count", "nodes used as growth sites so far"),
-    c("growth_site_fraction", "share", "growth sites / nodes"),
-    c("vis_low", "share", "share of growth sites with V_g in [0, 1/3)"),
-    c("vis_mid", "share", "share of growth sites with V_g in [1/3, 2/3)"),
-    c("vis_high", "share", "share of growth sites with V_g in [2/3, 1]"),
-    c("queries_solved", "count", "witness queries solved at least once so far"),
-    c("coverage_regions", "count", "coverage regions (empty without coverage regions)"),
-    c("coverage_rate", "share", "coverage regions / growth sites (empty without coverage regions)"),
+pub const BINS: &[Column<Bin>] = &[
+    col!("bin", "index", "bin index from 0", "{}", |r| r.bin),
+    col!("nodes", "count", "nodes so far", "{}", |r| r.nodes),
+    col!("samples", "count", "samples drawn", "{}", |r| r.samples),
+    col!("valid_samples", "count", "valid samples", "{}", |r| r.valid_samples),
+    col!("valid_ratio", "share", "valid samples / samples", "{:.6}", |r| share(r.valid_samples, r.samples)),
+    col!("checks", "count", "collision checks (samples and motions)", "{}", |r| r.checks),
+    col!("edges_tried", "count", "local-planner calls logged", "{}", |r| r.edges_tried),
+    col!("edges_added", "count", "edges in the graph", "{}", |r| r.edges_added),
+    col!("time_s", "s", "wall-clock seconds since the run started (empty under the logical clock)", "{:.6}", |r| Joined(|| r.time_s)),
+    col!("log_time", "ns or sequence", "MCAP log time at the end of the bin (ns under the wall clock, the sequence under the logical one)", "{}", |r| r.log_time),
+    col!("components", "count", "connected components", "{}", |r| r.components),
+    col!("largest_component", "count", "nodes of the largest component", "{}", |r| r.largest_component),
+    col!("max_diameter", "hops or length", "largest component diameter (`global.diameter_weight`)", "{}", |r| Num(r.max_diameter)),
+    col!("sum_diameter", "hops or length", "sum of the component diameters", "{}", |r| Num(r.sum_diameter)),
+    col!("diameter_bin", "index", "the bin the diameters were measured at", "{}", |r| r.diameter_bin),
+    col!("delta_max_diameter", "rate", "rate of change of max_diameter", "{:.6}", |r| r.delta_max_diameter),
+    col!("delta_sum_diameter", "rate", "rate of change of sum_diameter", "{:.6}", |r| r.delta_sum_diameter),
+    col!("stage", "name", "quick-learning, model-enhancement or learning-decay", "{}", |r| r.stage),
+    col!("new_cc_create", "count", "cc-create nodes that arrived in this bin", "{}", |r| r.new_nodes[0]),
+    col!("new_cc_merge", "count", "cc-merge nodes that arrived in this bin", "{}", |r| r.new_nodes[1]),
+    col!("new_cc_expand", "count", "cc-expand nodes that arrived in this bin", "{}", |r| r.new_nodes[2]),
+    col!("new_cc_oversample", "count", "cc-oversample nodes that arrived in this bin", "{}", |r| r.new_nodes[3]),
+    col!("pop_cc_create", "share", "population: share of cc-create among all nodes so far", "{:.6}", |r| share(r.classified[0], r.nodes)),
+    col!("pop_cc_merge", "share", "population: share of cc-merge among all nodes so far", "{:.6}", |r| share(r.classified[1], r.nodes)),
+    col!("pop_cc_expand", "share", "population: share of cc-expand among all nodes so far", "{:.6}", |r| share(r.classified[2], r.nodes)),
+    col!("pop_cc_oversample", "share", "population: share of cc-oversample among all nodes so far", "{:.6}", |r| share(r.classified[3], r.nodes)),
+    col!("growth_sites", "count", "nodes used as growth sites so far", "{}", |r| r.growth_sites),
+    col!("growth_site_fraction", "share", "growth sites / nodes", "{:.6}", |r| share(r.growth_sites, r.nodes)),
+    col!("vis_low", "share", "share of growth sites with V_g in [0, 1/3)", "{:.6}", |r| share(r.visibility[0], r.growth_sites)),
+    col!("vis_mid", "share", "share of growth sites with V_g in [1/3, 2/3)", "{:.6}", |r| share(r.visibility[1], r.growth_sites)),
+    col!("vis_high", "share", "share of growth sites with V_g in [2/3, 1]", "{:.6}", |r| share(r.visibility[2], r.growth_sites)),
+    col!("queries_solved", "count", "witness queries solved at least once so far", "{}", |r| r.queries_solved),
+    col!("coverage_regions", "count", "coverage regions (empty without coverage regions)", "{}", |r| Joined(|| r.coverage.map(|c| c.0))),
+    col!("coverage_rate", "share", "coverage regions / growth sites (empty without coverage regions)", "{:.6}", |r| Joined(|| r.coverage.map(|(n, sites)| share(n, sites)))),
 ];
 
 /// `nodes.csv`: one row per node.
-pub const NODES: &[Column] = &[
-    c("node", "id", "node id"),
-    c("bin", "index", "its bin"),
-    c("iteration", "count", "the planner iteration that made it"),
-    c(
+pub const NODES: &[Column<NodeRow>] = &[
+    col!("node", "id", "node id", "{}", |r| r.node),
+    col!("bin", "index", "its bin", "{}", |r| r.bin),
+    col!(
+        "iteration",
+        "count",
+        "the planner iteration that made it",
+        "{}",
+        |r| r.iteration
+    ),
+    col!(
         "tree",
         "id",
         "its tree (tree planners; empty for roadmap nodes)",
+        "{}",
+        |r| Joined(|| r.tree)
     ),
-    c(
+    col!(
         "class",
         "name",
         "cc-create, cc-merge, cc-expand or cc-oversample",
+        "{}",
+        |r| r.class.map(|c| c.name()).unwrap_or("")
     ),
-    c("expansion", "share", "E(v)"),
-    c(
+    col!("expansion", "share", "E(v)", "{:.6}", |r| r.expansion),
+    col!(
         "component",
         "id",
         "component of v once its attempts were in, named by its smallest node id",
+        "{}",
+        |r| r.component
     ),
-    c("growth_attempts", "count", "a_g over the whole log"),
-    c("growth_successes", "count", "s_g over the whole log"),
-    c(
+    col!(
+        "growth_attempts",
+        "count",
+        "a_g over the whole log",
+        "{}",
+        |r| r.growth_attempts
+    ),
+    col!(
+        "growth_successes",
+        "count",
+        "s_g over the whole log",
+        "{}",
+        |r| r.growth_successes
+    ),
+    col!(
         "visibility",
         "share",
         "V_g = s_g / a_g (empty if never a growth site)",
+        "{:.6}",
+        |r| Joined(|| r.visibility)
     ),
-    c(
+    col!(
         "offline_tests",
         "count",
         "neighbours tested offline for this node's class (p > 0)",
+        "{}",
+        |r| r.offline_tests
     ),
-    c(
+    col!(
         "feature_region",
         "name",
         "final visibility (or expansion) region",
+        "{}",
+        |r| CsvField(&r.regions[0])
     ),
-    c(
+    col!(
         "coverage_regions",
         "names",
         "final coverage regions, `;`-separated",
+        "{}",
+        |r| CsvField(&r.regions[1])
     ),
-    c("gap_region", "name", "final gap box"),
-    c("gain_region", "name", "final information-gain box"),
+    col!("gap_region", "name", "final gap box", "{}", |r| CsvField(
+        &r.regions[2]
+    )),
+    col!(
+        "gain_region",
+        "name",
+        "final information-gain box",
+        "{}",
+        |r| CsvField(&r.regions[3])
+    ),
 ];
 
 /// `regions.csv`: one row per region and bin.
-pub const REGIONS: &[Column] = &[
-    c("bin", "index", "bin"),
-    c(
+pub const REGIONS: &[Column<RegionRow>] = &[
+    col!("bin", "index", "bin", "{}", |r| r.bin),
+    col!(
         "family",
         "name",
         "`visibility`/`expansion`, `coverage`, `gap` or `gain`",
+        "{}",
+        |r| r.family
     ),
-    c("region", "name", "region name"),
-    c("nodes", "count", "member nodes"),
-    c("share", "share", "member nodes / all nodes"),
-    c("cc_create", "count", "cc-create members (classified ones)"),
-    c("cc_merge", "count", "cc-merge members"),
-    c("cc_expand", "count", "cc-expand members"),
-    c("cc_oversample", "count", "cc-oversample members"),
-    c("samples", "count", "samples located in it"),
-    c(
+    col!("region", "name", "region name", "{}", |r| CsvField(
+        &r.region
+    )),
+    col!("nodes", "count", "member nodes", "{}", |r| r.nodes),
+    col!("share", "share", "member nodes / all nodes", "{:.6}", |r| r
+        .share),
+    col!(
+        "cc_create",
+        "count",
+        "cc-create members (classified ones)",
+        "{}",
+        |r| r.classes[0]
+    ),
+    col!("cc_merge", "count", "cc-merge members", "{}", |r| r.classes
+        [1]),
+    col!("cc_expand", "count", "cc-expand members", "{}", |r| r
+        .classes[2]),
+    col!(
+        "cc_oversample",
+        "count",
+        "cc-oversample members",
+        "{}",
+        |r| r.classes[3]
+    ),
+    col!("samples", "count", "samples located in it", "{}", |r| r
+        .samples),
+    col!(
         "entropy",
         "bits",
         "valid/invalid entropy of its samples (0 for the feature family)",
+        "{:.6}",
+        |r| r.entropy
     ),
-    c(
+    col!(
         "components",
         "count",
         "components of the roadmap restricted to it, as of subgraph_bin",
+        "{}",
+        |r| r.components
     ),
-    c(
+    col!(
         "max_diameter",
         "hops or length",
         "largest diameter of the restricted roadmap",
+        "{}",
+        |r| Num(r.max_diameter)
     ),
-    c("sum_diameter", "hops or length", "sum of its diameters"),
-    c(
+    col!(
+        "sum_diameter",
+        "hops or length",
+        "sum of its diameters",
+        "{}",
+        |r| Num(r.sum_diameter)
+    ),
+    col!(
         "subgraph_bin",
         "index",
         "the bin the restricted roadmap was measured at",
+        "{}",
+        |r| Joined(|| r.subgraph_bin)
     ),
-    c(
+    col!(
         "dof_std",
         "list",
         "`;`-separated standard deviation of each coordinate over its nodes",
+        "{:.6}",
+        |r| Joined(|| &r.dof_std)
     ),
-    c(
+    col!(
         "constrained",
         "names",
         "`;`-separated coordinate names, most constrained first",
+        "{}",
+        |r| Joined(|| &r.constrained)
     ),
-    c(
+    col!(
         "recent_nodes",
         "count",
         "member nodes that arrived in this bin",
+        "{}",
+        |r| r.recent_nodes
     ),
-    c(
+    col!(
         "recent_cc_create",
         "count",
         "cc-create members that arrived in this bin",
+        "{}",
+        |r| r.recent_classes[0]
     ),
-    c(
+    col!(
         "recent_cc_merge",
         "count",
         "cc-merge members that arrived in this bin",
+        "{}",
+        |r| r.recent_classes[1]
     ),
-    c(
+    col!(
         "recent_cc_expand",
         "count",
         "cc-expand members that arrived in this bin",
+        "{}",
+        |r| r.recent_classes[2]
     ),
-    c(
+    col!(
         "recent_cc_oversample",
         "count",
         "cc-oversample members that arrived in this bin",
+        "{}",
+        |r| r.recent_classes[3]
     ),
-    c(
+    col!(
         "recent_samples",
         "count",
         "samples located in it in this bin",
+        "{}",
+        |r| r.recent_samples
     ),
-    c("recent_entropy", "bits", "entropy of this bin's samples"),
+    col!(
+        "recent_entropy",
+        "bits",
+        "entropy of this bin's samples",
+        "{:.6}",
+        |r| r.recent_entropy
+    ),
 ];
 
 /// The CSV header line of `columns`, with its newline.
-pub fn header(columns: &[Column]) -> String {
+pub fn header<R>(columns: &[Column<R>]) -> String {
     let mut s = columns.iter().map(|c| c.name).collect::<Vec<_>>().join(",");
     s.push('\n');
     s
 }
 
+/// Appends `row` as one CSV line of `columns`.
+pub fn write_row<R>(columns: &[Column<R>], row: &R, out: &mut String) {
+    for (i, c) in columns.iter().enumerate() {
+        if i > 0 {
+            out.push(',');
+        }
+        (c.cell)(row, out);
+    }
+    out.push('\n');
+}
+
+/// The CSV text of `rows`: the header, then a line per row.
+pub fn csv<R>(columns: &[Column<R>], rows: &[R]) -> String {
+    let mut s = header(columns);
+    for r in rows {
+        write_row(columns, r, &mut s);
+    }
+    s
+}
+
 /// The Markdown table of `columns` as `docs/analysis.md` shows it.
-pub fn markdown_table(columns: &[Column]) -> String {
+pub fn markdown_table<R>(columns: &[Column<R>]) -> String {
     let mut s = String::from("| column | unit | meaning |\n|---|---|---|\n");
     for c in columns {
         s.push_str(&format!("| `{}` | {} | {} |\n", c.name, c.unit, c.meaning));
     }
     s
+}
+
+/// Quotes a CSV field when it holds a comma or quote (box names hold `<`, `&`, `;` only).
+struct CsvField<'a>(&'a str);
+
+impl fmt::Display for CsvField<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.0.contains([',', '"']) {
+            write!(f, "\"{}\"", self.0.replace('"', "\"\""))
+        } else {
+            f.write_str(self.0)
+        }
+    }
+}
+
+/// Integers print without a fraction, lengths with six digits.
+pub(crate) struct Num(pub(crate) f64);
+
+impl fmt::Display for Num {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let x = self.0;
+        if x.fract() == 0.0 && x.abs() < 1e15 {
+            write!(f, "{}", x as i64)
+        } else {
+            write!(f, "{x:.6}")
+        }
+    }
+}
+
+/// The items `0()` yields, separated by `;`, each formatted with the cell's own format spec
+/// (`{:.6}` applies to every item): a CSV cell holding a list or an optional value (empty when
+/// `None`), written straight into the output rather than into a String first (the node and
+/// region CSVs have a row per node, and per region and bin).
+struct Joined<F>(F);
+
+impl<F, I> fmt::Display for Joined<F>
+where
+    F: Fn() -> I,
+    I: IntoIterator,
+    I::Item: fmt::Display,
+{
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for (i, x) in (self.0)().into_iter().enumerate() {
+            if i > 0 {
+                f.write_str(";")?;
+            }
+            x.fmt(f)?;
+        }
+        Ok(())
+    }
 }

@@ -11,11 +11,13 @@ pub mod columns;
 pub mod config;
 pub mod diameter_search;
 pub mod error;
+pub mod fold;
 pub mod metrics;
 pub mod reader;
 pub mod regions;
 pub mod replay;
 pub mod report;
 pub mod roadmap;
+pub mod stream;
 
 pub use error::{Error, Result};

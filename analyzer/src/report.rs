@@ -2,15 +2,16 @@
 //! documented in `docs/analysis.md`). Everything is written from ordered data, so the same log
 //! and config give byte-identical files.
 
+use crate::columns::{self, Num};
 use crate::config::Config;
 use crate::error::{Error, Result};
+use crate::fold::Findings;
 use crate::metrics::node_class::NodeClass;
-use crate::reader::LogReader;
-use crate::regions::{RegionRow, Regions};
-use planscope_schemas::RunEnd;
+use crate::regions::RegionRow;
+use planscope_schemas::{RunEnd, RunStart};
 use serde::Serialize;
 use std::collections::BTreeMap;
-use std::fmt::{self, Write as _};
+use std::fmt::Write as _;
 use std::path::Path;
 
 /// One row of `bins.csv`; counts are cumulative unless named `new_`.
@@ -32,6 +33,8 @@ pub struct Bin {
     pub edges_added: u64,
     /// Log time at the end of the bin.
     pub log_time: u64,
+    /// Seconds since the run started, under the wall clock.
+    pub time_s: Option<f64>,
     /// Connected components.
     pub components: u64,
     /// Nodes of the largest component.
@@ -232,7 +235,6 @@ pub struct Report {
     pub nodes: Vec<NodeRow>,
     /// One row per region per bin.
     pub regions: Vec<RegionRow>,
-    wall: bool,
 }
 
 /// `a / b`, or 0 when `b` is 0 (shares of empty totals).
@@ -248,23 +250,28 @@ pub fn share(a: u64, b: u64) -> f64 {
 pub const STAGE_NAMES: [&str; 3] = ["t_hg", "t_md", "t_lw"];
 
 impl Report {
-    #[allow(clippy::too_many_arguments)]
-    pub(crate) fn new(
+    /// The report of the log at `path` (whose `/run/start` is `start` and whose SHA-256 is
+    /// `log_sha256`) from what the folds found under `config`.
+    pub fn new(
         path: &Path,
-        r: &LogReader,
+        start: &RunStart,
         log_sha256: String,
         config: Config,
-        bins: Vec<Bin>,
-        nodes: Vec<NodeRow>,
-        crossings: [Option<usize>; 3],
-        queries_first_solved: BTreeMap<String, Option<u64>>,
-        run_end: Option<RunEnd>,
-        offline_tests: Option<(u64, u64)>,
-        (diameter_computations, diameter_lower_bounds): (u64, u64),
-        wall: bool,
-        regions: Option<Regions>,
-        goal_region: Option<GoalRegionSummary>,
-    ) -> Result<Report> {
+        findings: Findings,
+    ) -> Report {
+        let Findings {
+            bins,
+            nodes,
+            regions,
+            regions_summary,
+            crossings,
+            queries_first_solved,
+            offline_tests,
+            diameter_work: (diameter_computations, diameter_lower_bounds),
+            goal_region,
+            run_end,
+            truncated,
+        } = findings;
         let last = bins.last().cloned().unwrap_or_default();
         let n = last.nodes;
         let classes = NodeClass::ALL
@@ -297,37 +304,17 @@ impl Report {
                 nodes: c.map(|b| if b == 0 { 0 } else { bins[b - 1].nodes }),
             })
             .collect();
-        let (region_rows, regions_summary) = match regions {
-            Some(r) => {
-                let (cr, sites) = last.coverage.unwrap_or((0, 0));
-                let last_bin = r
-                    .rows
-                    .iter()
-                    .filter(|x| x.bin == last.bin)
-                    .cloned()
-                    .collect();
-                let sum = RegionsSummary {
-                    coverage_radius: r.coverage_radius(),
-                    coverage_regions: cr,
-                    coverage_rate: share(cr, sites),
-                    boxes: r.boxes().into_iter().collect(),
-                    last_bin,
-                };
-                (r.rows, Some(sum))
-            }
-            None => (Vec::new(), None),
-        };
         let summary = Summary {
             log: path.display().to_string(),
             log_sha256,
             config,
             analyzer_version: env!("CARGO_PKG_VERSION").into(),
-            planner: r.start.planner.name.clone(),
-            params: r.start.planner.params.clone(),
-            problem: r.start.problem.name.clone(),
-            seed: r.start.seed,
-            clock: r.start.clock,
-            truncated: r.truncated,
+            planner: start.planner.name.clone(),
+            params: start.planner.params.clone(),
+            problem: start.problem.name.clone(),
+            seed: start.seed,
+            clock: start.clock,
+            truncated,
             nodes: n,
             edges: last.edges_added,
             components: last.components,
@@ -345,129 +332,27 @@ impl Report {
             regions: regions_summary,
             run_end,
         };
-        Ok(Report {
+        Report {
             summary,
             bins,
             nodes,
-            regions: region_rows,
-            wall,
-        })
+            regions,
+        }
     }
 
     /// `bins.csv`.
     pub fn bins_csv(&self) -> String {
-        let mut s = crate::columns::header(crate::columns::BINS);
-        for b in &self.bins {
-            let time = Joined(|| self.wall.then_some(b.log_time as f64 * 1e-9));
-            let _ = write!(
-                s,
-                "{},{},{},{},{:.6},{},{},{},{:.6},{},{},{},{},{},{},{:.6},{:.6},{}",
-                b.bin,
-                b.nodes,
-                b.samples,
-                b.valid_samples,
-                share(b.valid_samples, b.samples),
-                b.checks,
-                b.edges_tried,
-                b.edges_added,
-                time,
-                b.log_time,
-                b.components,
-                b.largest_component,
-                Num(b.max_diameter),
-                Num(b.sum_diameter),
-                b.diameter_bin,
-                b.delta_max_diameter,
-                b.delta_sum_diameter,
-                b.stage
-            );
-            for k in b.new_nodes {
-                let _ = write!(s, ",{k}");
-            }
-            for k in b.classified {
-                let _ = write!(s, ",{:.6}", share(k, b.nodes));
-            }
-            let _ = write!(
-                s,
-                ",{},{:.6}",
-                b.growth_sites,
-                share(b.growth_sites, b.nodes)
-            );
-            for k in b.visibility {
-                let _ = write!(s, ",{:.6}", share(k, b.growth_sites));
-            }
-            let _ = write!(s, ",{}", b.queries_solved);
-            match b.coverage {
-                Some((r, sites)) => {
-                    let _ = writeln!(s, ",{r},{:.6}", share(r, sites));
-                }
-                None => {
-                    let _ = writeln!(s, ",,");
-                }
-            }
-        }
-        s
+        columns::csv(columns::BINS, &self.bins)
     }
 
     /// `nodes.csv`.
     pub fn nodes_csv(&self) -> String {
-        let mut s = crate::columns::header(crate::columns::NODES);
-        for n in &self.nodes {
-            let _ = writeln!(
-                s,
-                "{},{},{},{},{},{:.6},{},{},{},{:.6},{},{},{},{},{}",
-                n.node,
-                n.bin,
-                n.iteration,
-                Joined(|| n.tree),
-                n.class.map(|c| c.name()).unwrap_or(""),
-                n.expansion,
-                n.component,
-                n.growth_attempts,
-                n.growth_successes,
-                Joined(|| n.visibility),
-                n.offline_tests,
-                CsvField(&n.regions[0]),
-                CsvField(&n.regions[1]),
-                CsvField(&n.regions[2]),
-                CsvField(&n.regions[3])
-            );
-        }
-        s
+        columns::csv(columns::NODES, &self.nodes)
     }
 
     /// `regions.csv`.
     pub fn regions_csv(&self) -> String {
-        let mut s = crate::columns::header(crate::columns::REGIONS);
-        for r in &self.regions {
-            let _ = write!(
-                s,
-                "{},{},{},{},{:.6},{},{},{},{},{},{:.6},{},{},{},{},{:.6},{},{}",
-                r.bin,
-                r.family,
-                CsvField(&r.region),
-                r.nodes,
-                r.share,
-                r.classes[0],
-                r.classes[1],
-                r.classes[2],
-                r.classes[3],
-                r.samples,
-                r.entropy,
-                r.components,
-                Num(r.max_diameter),
-                Num(r.sum_diameter),
-                Joined(|| r.subgraph_bin),
-                Joined(|| &r.dof_std),
-                Joined(|| &r.constrained),
-                r.recent_nodes
-            );
-            for k in r.recent_classes {
-                let _ = write!(s, ",{k}");
-            }
-            let _ = writeln!(s, ",{},{:.6}", r.recent_samples, r.recent_entropy);
-        }
-        s
+        columns::csv(columns::REGIONS, &self.regions)
     }
 
     /// `summary.json`.
@@ -604,56 +489,6 @@ impl Report {
             }
         }
         t
-    }
-}
-
-/// Quotes a CSV field when it holds a comma or quote (box names hold `<`, `&`, `;` only).
-struct CsvField<'a>(&'a str);
-
-impl fmt::Display for CsvField<'_> {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        if self.0.contains([',', '"']) {
-            write!(f, "\"{}\"", self.0.replace('"', "\"\""))
-        } else {
-            f.write_str(self.0)
-        }
-    }
-}
-
-/// Integers print without a fraction, lengths with six digits.
-struct Num(f64);
-
-impl fmt::Display for Num {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let x = self.0;
-        if x.fract() == 0.0 && x.abs() < 1e15 {
-            write!(f, "{}", x as i64)
-        } else {
-            write!(f, "{x:.6}")
-        }
-    }
-}
-
-/// The items `0()` yields, separated by `;`, each formatted with the cell's own format spec
-/// (`{:.6}` applies to every item): a CSV cell holding a list or an optional value (empty when
-/// `None`), written straight into the output rather than into a String first (the node and
-/// region CSVs have a row per node, and per region and bin).
-struct Joined<F>(F);
-
-impl<F, I> fmt::Display for Joined<F>
-where
-    F: Fn() -> I,
-    I: IntoIterator,
-    I::Item: fmt::Display,
-{
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        for (i, x) in (self.0)().into_iter().enumerate() {
-            if i > 0 {
-                f.write_str(";")?;
-            }
-            x.fmt(f)?;
-        }
-        Ok(())
     }
 }
 

@@ -7,20 +7,29 @@ use planscope_analyzer::config::Config;
 use planscope_analyzer::replay::analyze;
 use std::path::Path;
 
-const TABLES: [(&str, &[Column]); 3] = [("bins", BINS), ("nodes", NODES), ("regions", REGIONS)];
+/// Each table's key in the documentation, its Markdown table and its column names.
+fn tables() -> [(&'static str, String, Vec<&'static str>); 3] {
+    fn names<R>(cols: &[Column<R>]) -> Vec<&'static str> {
+        cols.iter().map(|c| c.name).collect()
+    }
+    [
+        ("bins", markdown_table(BINS), names(BINS)),
+        ("nodes", markdown_table(NODES), names(NODES)),
+        ("regions", markdown_table(REGIONS), names(REGIONS)),
+    ]
+}
 
 #[test]
 fn the_documentation_shows_every_declared_column() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/analysis.md");
     let mut doc = std::fs::read_to_string(&path).unwrap();
-    for (key, cols) in TABLES {
+    for (key, want, _) in tables() {
         let open = format!("<!-- columns: {key} ");
         let a = doc
             .find(&open)
             .unwrap_or_else(|| panic!("no '{open}' marker"));
         let body = doc[a..].find("-->\n").unwrap() + a + 4;
         let end = doc[body..].find("<!-- end columns -->").unwrap() + body;
-        let want = markdown_table(cols);
         if std::env::var_os("PLANSCOPE_BLESS").is_some() {
             doc.replace_range(body..end, &want);
         } else {
@@ -40,19 +49,15 @@ fn every_row_has_one_cell_per_declared_column() {
     let log = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../schemas/golden/2.0/planar-box-rrt-connect.mcap");
     let report = analyze(&log, &Config::default()).unwrap();
-    for (key, cols, csv) in [
-        ("bins", BINS, report.bins_csv()),
-        ("nodes", NODES, report.nodes_csv()),
-        ("regions", REGIONS, report.regions_csv()),
-    ] {
+    let csvs = [report.bins_csv(), report.nodes_csv(), report.regions_csv()];
+    for ((key, _, names), csv) in tables().into_iter().zip(csvs) {
         let mut lines = csv.lines();
         let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-        let names: Vec<&str> = cols.iter().map(|c| c.name).collect();
         assert_eq!(header, names, "{key}");
         let mut rows = 0;
         for line in lines {
             // Region names and lists are quoted when they hold a comma; these logs have none.
-            assert_eq!(line.split(',').count(), cols.len(), "{key}: {line}");
+            assert_eq!(line.split(',').count(), names.len(), "{key}: {line}");
             rows += 1;
         }
         assert!(rows > 0, "{key} has no rows");

@@ -2,8 +2,10 @@
 //! since the last bin (a new node, a new edge or a merge), so a bin costs traversals of the
 //! changed components only.
 
-use crate::config::{DiameterMode, DiameterWeight};
+use crate::config::{DiameterMode, DiameterWeight, Every, GlobalConfig};
 use crate::diameter_search::{diameter, sweep_from, Found, Traversal, PROOF_BUDGET};
+use crate::fold::{Findings, Fold, Model, StepKind};
+use crate::report::Bin;
 use crate::roadmap::Roadmap;
 use std::collections::BTreeMap;
 
@@ -80,6 +82,55 @@ impl Diameters {
             .map(|d| d.value)
             .unwrap_or(0.0);
         (max, self.cache.values().map(|d| d.value).sum())
+    }
+}
+
+/// The global fold: components, the largest one, edges and the two diameters per bin, the
+/// diameters measured every `global.diameter_every` bins and at the end.
+#[derive(Debug)]
+pub struct Global {
+    diameters: Diameters,
+    every: Every,
+    measured_at: u64,
+}
+
+impl Global {
+    /// As `cfg` says.
+    pub fn new(cfg: &GlobalConfig) -> Self {
+        Global {
+            diameters: Diameters::new(cfg.diameter, cfg.diameter_weight),
+            every: cfg.diameter_every,
+            measured_at: 0,
+        }
+    }
+}
+
+impl Fold for Global {
+    fn steps(&self) -> &'static [StepKind] {
+        &[]
+    }
+
+    fn close_bin(&mut self, model: &mut Model, bin: &mut Bin, last: bool) {
+        let g = &mut model.roadmap;
+        let every = self.every.at(g.len() as u64, 2500);
+        if last || bin.bin.is_multiple_of(every) {
+            self.diameters.update(g);
+            self.measured_at = bin.bin;
+        }
+        let (max, sum) = self.diameters.max_and_sum(g);
+        bin.diameter_bin = self.measured_at;
+        bin.components = g.components();
+        bin.largest_component = match g.largest_root() {
+            Some(r) => g.component_size(r) as u64,
+            None => 0,
+        };
+        bin.edges_added = g.edges();
+        bin.max_diameter = max;
+        bin.sum_diameter = sum;
+    }
+
+    fn finish(&mut self, _: &mut Model, out: &mut Findings) {
+        out.diameter_work = (self.diameters.recomputed, self.diameters.unproven);
     }
 }
 

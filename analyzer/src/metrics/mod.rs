@@ -1,7 +1,10 @@
-//! The metrics, each a fold fed by the replay ([`crate::replay`]) in sequence order.
+//! The metrics, one [`crate::fold::Fold`] per family, fed by the replay
+//! ([`crate::stream::Replay`]) in sequence order.
 
+pub mod counts;
 pub mod diameters;
 pub mod node_class;
 pub mod offline;
 pub mod rate_of_change;
+pub mod solutions;
 pub mod visibility;

@@ -18,6 +18,8 @@
 
 use super::offline::Offline;
 use crate::config::Probability;
+use crate::fold::{Fold, Model, Step, StepKind};
+use crate::report::Bin;
 use crate::roadmap::Roadmap;
 use rand::RngExt;
 use serde::Serialize;
@@ -269,5 +271,40 @@ impl Classifier {
         } else {
             ((counted - ok) as f64 / counted as f64, tests)
         }
+    }
+}
+
+/// The node-class fold: the classes the replay decided ([`Step::Classified`]), per node (the
+/// class columns of `nodes.csv`), per bin (`new_*`) and so far (`pop_*`).
+#[derive(Debug, Default)]
+pub struct Classes {
+    totals: [u64; 4],
+    new: [u64; 4],
+}
+
+impl Fold for Classes {
+    fn steps(&self) -> &'static [StepKind] {
+        &[StepKind::Classified]
+    }
+
+    fn step(&mut self, model: &mut Model, step: Step<'_>) {
+        let Step::Classified(c) = step else { return };
+        let i = NodeClass::ALL
+            .iter()
+            .position(|&k| k == c.class)
+            .unwrap_or(0);
+        self.totals[i] += 1;
+        // A node is classified before the node after it arrives, so before its bin closes.
+        self.new[i] += 1;
+        let row = &mut model.nodes[c.node as usize];
+        row.class = Some(c.class);
+        row.expansion = c.expansion;
+        row.component = c.component;
+        row.offline_tests = c.offline_tests;
+    }
+
+    fn close_bin(&mut self, _: &mut Model, bin: &mut Bin, _: bool) {
+        bin.classified = self.totals;
+        bin.new_nodes = std::mem::take(&mut self.new);
     }
 }

@@ -1,6 +1,9 @@
 //! Rate of change of a per-bin feature (seed, equation 6.1) and the learning stages (chapter
 //! VIII) found from the rates of change of the two diameters.
 
+use crate::fold::{Findings, Fold, Model, StepKind};
+use crate::report::Bin;
+
 /// Delta(i, k) = sum over j in 0..k of |A(i-j) - A(i-j-1)| / A(i-j-1), over the terms that exist
 /// (bin 0 has none, so its rate is 0). When A(i-j-1) = 0 the term is 0 if A(i-j) = 0 too, and
 /// 1 otherwise: a feature appearing from nothing counts as a 100 % change.
@@ -51,6 +54,58 @@ pub fn stage(bin: usize, c: &[Option<usize>; 3]) -> &'static str {
         (None, _) => "quick-learning",
         (_, Some(lw)) if bin >= lw => "learning-decay",
         _ => "model-enhancement",
+    }
+}
+
+/// The stage fold: each bin's rates of change of the two diameters as it closes (they look
+/// back only), and at the end the stage crossings and each bin's stage.
+#[derive(Debug)]
+pub struct Stages {
+    window: usize,
+    thresholds: [f64; 3],
+    max: Vec<f64>,
+    sum: Vec<f64>,
+    dmax: Vec<f64>,
+    dsum: Vec<f64>,
+}
+
+impl Stages {
+    /// Rates over `window` bins, stages at `thresholds` (t_hg, t_md, t_lw).
+    pub fn new(window: usize, thresholds: [f64; 3]) -> Self {
+        Stages {
+            window,
+            thresholds,
+            max: Vec::new(),
+            sum: Vec::new(),
+            dmax: Vec::new(),
+            dsum: Vec::new(),
+        }
+    }
+}
+
+impl Fold for Stages {
+    fn steps(&self) -> &'static [StepKind] {
+        &[]
+    }
+
+    fn close_bin(&mut self, _: &mut Model, bin: &mut Bin, _: bool) {
+        self.max.push(bin.max_diameter);
+        self.sum.push(bin.sum_diameter);
+        let i = self.max.len() - 1;
+        bin.delta_max_diameter = rate_of_change(&self.max, i, self.window);
+        bin.delta_sum_diameter = rate_of_change(&self.sum, i, self.window);
+        self.dmax.push(bin.delta_max_diameter);
+        self.dsum.push(bin.delta_sum_diameter);
+    }
+
+    fn finish(&mut self, _: &mut Model, out: &mut Findings) {
+        // A stage starts where both rates stay below its threshold to the end, which only the
+        // whole series tells.
+        let crossings = crossings(&self.dmax, &self.dsum, &self.thresholds);
+        for (i, b) in out.bins.iter_mut().enumerate() {
+            b.stage = stage(i, &crossings);
+        }
+        out.crossings = crossings;
     }
 }
 

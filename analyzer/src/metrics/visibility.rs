@@ -3,6 +3,9 @@
 //! nodes is a growth attempt at both endpoints; for trees only the `/growth` site counts (a
 //! growth that reached or advanced towards its target succeeded).
 
+use crate::fold::{Findings, Fold, Model, StepKind};
+use crate::report::Bin;
+
 /// Per-node growth counters and the running distribution of V_g.
 #[derive(Debug, Default, Clone)]
 pub struct Visibility {
@@ -60,6 +63,31 @@ impl Visibility {
     /// Growth sites with V_g in [0, 1/3), [1/3, 2/3) and [2/3, 1].
     pub fn distribution(&self) -> [u64; 3] {
         self.buckets
+    }
+}
+
+/// The visibility fold: growth sites and their V_g ranges per bin, a_g, s_g and V_g per node,
+/// from the counts the replay keeps in [`Model::visibility`].
+#[derive(Debug, Default)]
+pub struct GrowthSites;
+
+impl Fold for GrowthSites {
+    fn steps(&self) -> &'static [StepKind] {
+        &[]
+    }
+
+    fn close_bin(&mut self, model: &mut Model, bin: &mut Bin, _: bool) {
+        bin.growth_sites = model.visibility.sites();
+        bin.visibility = model.visibility.distribution();
+    }
+
+    fn finish(&mut self, model: &mut Model, out: &mut Findings) {
+        for row in &mut out.nodes {
+            let (a, s, v) = model.visibility.of(row.node as u32);
+            row.growth_attempts = a;
+            row.growth_successes = s;
+            row.visibility = v;
+        }
     }
 }
 

@@ -13,6 +13,7 @@
 
 pub mod axis;
 pub mod family;
+mod fold;
 mod grid;
 pub mod stats;
 

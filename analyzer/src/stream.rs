@@ -1,0 +1,314 @@
+//! The replay as a stream: events in, one at a time, from a log file ([`crate::replay`]) or
+//! from a planner as it runs; bins out as they close. It checks each event against what came
+//! before (the invariants a recorder keeps), keeps the [`Model`] and feeds its list of
+//! [`Fold`]s. A bin closes when the node after its last arrives (so each node's connection
+//! attempts fall in the node's own bin), and once more at the end, so the last row always
+//! describes the whole stream.
+
+use crate::config::Config;
+use crate::fold::{Findings, Fold, Model, Step, StepKind};
+use crate::metrics::counts::Counts;
+use crate::metrics::diameters::Global;
+use crate::metrics::node_class::{Classes, Classified, Classifier};
+use crate::metrics::offline::Offline;
+use crate::metrics::rate_of_change::Stages;
+use crate::metrics::solutions::Solutions;
+use crate::metrics::visibility::GrowthSites;
+use crate::regions::Regions;
+use crate::report::{Bin, NodeRow};
+use planscope_problems::cspace::{CSpace, Metric};
+use planscope_schemas::{Clock, Event, GrowthOutcome, RunEnd, RunStart};
+use std::fmt;
+
+/// An event that breaks what the events before it established (e.g. an edge naming a node
+/// never added).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct InvalidEvent {
+    /// The event's sequence number.
+    pub sequence: u32,
+    /// What is wrong.
+    pub message: String,
+}
+
+impl fmt::Display for InvalidEvent {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "message {}: {}", self.sequence, self.message)
+    }
+}
+
+impl std::error::Error for InvalidEvent {}
+
+/// What a replay needs besides the events: the run's `/run/start`, the analysis
+/// configuration, and the parts that come from the problem.
+pub struct Setup<'a> {
+    /// The run's `/run/start`.
+    pub start: &'a RunStart,
+    /// The analysis configuration.
+    pub config: &'a Config,
+    /// Goal region (centre, radius), if the problem has one.
+    pub goal: Option<(Vec<f64>, f64)>,
+    /// Offline tests for p > 0.
+    pub offline: Option<Offline>,
+    /// Per-region rows and statistics (false: only coverage counts).
+    pub region_rows: bool,
+}
+
+/// The C-space the log's `/run/start` describes (coordinates, bounds, metric), for the region
+/// metrics' distances; `None` when the description is not one planscope knows.
+fn logged_cspace(start: &RunStart) -> Option<CSpace> {
+    let d = &start.distance;
+    let metric = Metric::from_log(&d.metric, d.translation_weight, d.rotation_weight);
+    CSpace::from_layout(&start.problem.dof_names, &start.problem.bounds, metric).ok()
+}
+
+/// A replay in progress.
+pub struct Replay {
+    model: Model,
+    classifier: Classifier,
+    folds: Vec<Box<dyn Fold>>,
+    /// Per step kind, the folds that read it.
+    readers: [Vec<usize>; StepKind::ALL.len()],
+    bins: Vec<Bin>,
+    bin_size: u64,
+    since_bin: u64,
+    keep_configs: bool,
+    tree_mode: Option<bool>,
+    run_end: Option<RunEnd>,
+}
+
+impl Replay {
+    /// A replay with planscope's folds, in the order their columns depend on each other (the
+    /// stages read the bin's diameters).
+    pub fn new(setup: Setup<'_>) -> Replay {
+        let Setup {
+            start,
+            config,
+            goal,
+            offline,
+            region_rows,
+        } = setup;
+        let mut folds: Vec<Box<dyn Fold>> = vec![
+            Box::new(Counts::new(start.clock == Clock::Wall)),
+            Box::new(Classes::default()),
+            Box::new(GrowthSites),
+            Box::new(Global::new(&config.global)),
+            Box::new(Stages::new(config.global.window, config.stages.thresholds)),
+            Box::new(Solutions::new(goal)),
+        ];
+        if config.regions.enabled {
+            let mut regions = Regions::new(
+                &config.regions,
+                logged_cspace(start),
+                start.planner.expansion_step,
+                start.problem.dof_names.clone(),
+                &start.problem.bounds,
+            );
+            regions.with_rows = region_rows;
+            folds.push(Box::new(regions));
+        }
+        let keep_configs = offline.is_some();
+        let mut replay = Replay {
+            model: Model::default(),
+            classifier: Classifier::new(config.node.expansion_threshold, offline),
+            folds: Vec::new(),
+            readers: Default::default(),
+            bins: Vec::new(),
+            bin_size: config.bin_size,
+            since_bin: 0,
+            keep_configs,
+            tree_mode: None,
+            run_end: None,
+        };
+        for f in folds {
+            replay.add(f);
+        }
+        replay
+    }
+
+    fn add(&mut self, fold: Box<dyn Fold>) {
+        self.keep_configs |= fold.needs_configs();
+        for &k in fold.steps() {
+            self.readers[k as usize].push(self.folds.len());
+        }
+        self.folds.push(fold);
+    }
+
+    /// Adds a fold of the caller's after planscope's.
+    pub fn with_fold(mut self, fold: Box<dyn Fold>) -> Replay {
+        self.add(fold);
+        self
+    }
+
+    /// The bins closed so far.
+    pub fn bins(&self) -> &[Bin] {
+        &self.bins
+    }
+
+    /// What the replay has built so far.
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// The run's `/run/end`.
+    pub fn end(&mut self, end: RunEnd) {
+        self.run_end = Some(end);
+    }
+
+    fn dispatch(&mut self, step: Step<'_>) {
+        for &i in &self.readers[step.kind() as usize] {
+            self.folds[i].step(&mut self.model, step);
+        }
+    }
+
+    fn classified(&mut self, c: Classified) {
+        let i = c.node as usize;
+        self.model.class_of[i] = Some(c.class);
+        self.model.expansion_of[i] = Some(c.expansion);
+        self.dispatch(Step::Classified(&c));
+    }
+
+    fn attempt(&mut self, node: u32, success: bool) {
+        let first = self.model.visibility.attempt(node, success);
+        self.dispatch(Step::Attempt { node, first });
+    }
+
+    fn close_bin(&mut self, last: bool) {
+        let mut bin = Bin {
+            bin: self.model.bin,
+            ..Bin::default()
+        };
+        for f in &mut self.folds {
+            f.close_bin(&mut self.model, &mut bin, last);
+        }
+        self.bins.push(bin);
+        self.model.bin += 1;
+    }
+
+    /// One event, in sequence order.
+    pub fn push(
+        &mut self,
+        sequence: u32,
+        log_time: u64,
+        event: &Event,
+    ) -> Result<(), InvalidEvent> {
+        self.model.log_time = log_time;
+        let n = self.model.roadmap.len() as u64;
+        let invalid = |message: String| InvalidEvent { sequence, message };
+        let known = |id: u64, what: &str| {
+            if id < n {
+                Ok(id as u32)
+            } else {
+                Err(invalid(format!(
+                    "{what} names node {id}, which the log has not added"
+                )))
+            }
+        };
+        match event {
+            Event::Sample(s) => self.dispatch(Step::Sample(s)),
+            Event::Node(node) => {
+                if node.node != n {
+                    return Err(invalid(format!(
+                        "node {} arrives where node {n} was expected (ids must count up from 0)",
+                        node.node
+                    )));
+                }
+                if let Some(p) = node.parent {
+                    known(p, "the node's parent")?;
+                }
+                let v = n as u32;
+                if let Some(c) =
+                    self.classifier
+                        .node(&mut self.model.roadmap, v, &self.model.configs)
+                {
+                    self.classified(c);
+                }
+                if self.since_bin == self.bin_size {
+                    self.since_bin = 0;
+                    self.close_bin(false);
+                }
+                let tree = node.tree.is_some();
+                match self.tree_mode {
+                    None => self.tree_mode = Some(tree),
+                    Some(t) if t != tree => {
+                        return Err(invalid(format!(
+                            "node {v} {} a tree, unlike the nodes before it",
+                            if tree { "names" } else { "does not name" }
+                        )))
+                    }
+                    _ => {}
+                }
+                let m = &mut self.model;
+                m.roadmap.add_node();
+                m.visibility.add_node();
+                if self.keep_configs {
+                    m.configs.push(node.config.clone());
+                }
+                m.class_of.push(None);
+                m.expansion_of.push(None);
+                m.nodes.push(NodeRow {
+                    node: node.node,
+                    bin: m.bin,
+                    iteration: node.iteration,
+                    tree: node.tree,
+                    ..NodeRow::default()
+                });
+                self.dispatch(Step::Node { id: v, event: node });
+                self.since_bin += 1;
+            }
+            Event::Edge(e) => {
+                let from = known(e.from, "the edge's 'from'")?;
+                let to = match e.to {
+                    Some(to) => Some(known(to, "the edge's 'to'")?),
+                    None if e.added => {
+                        return Err(invalid("edge marked added but has no 'to' node".into()))
+                    }
+                    None => None,
+                };
+                if e.added && !e.success {
+                    return Err(invalid("edge marked added but not successful".into()));
+                }
+                self.dispatch(Step::Edge { from, to, event: e });
+                let Some(to) = to else { return Ok(()) };
+                self.classifier
+                    .edge(&self.model.roadmap, from, to, e.success, e.added);
+                if self.tree_mode == Some(false) {
+                    self.attempt(from, e.success);
+                    self.attempt(to, e.success);
+                }
+                if e.added {
+                    self.model.roadmap.add_edge(from, to, e.length);
+                    self.dispatch(Step::EdgeAdded { from, to });
+                }
+            }
+            Event::Growth(g) => {
+                let site = known(g.site, "the growth's site")?;
+                self.attempt(site, g.outcome != GrowthOutcome::Trapped);
+            }
+            Event::Query(q) => self.dispatch(Step::Query(q)),
+        }
+        Ok(())
+    }
+
+    /// Ends the stream: classifies the last node, closes the last bin and collects every
+    /// fold's findings.
+    pub fn finish(mut self) -> Findings {
+        if let Some(c) = self
+            .classifier
+            .finish(&mut self.model.roadmap, &self.model.configs)
+        {
+            self.classified(c);
+        }
+        self.close_bin(true);
+        let mut out = Findings {
+            bins: std::mem::take(&mut self.bins),
+            nodes: std::mem::take(&mut self.model.nodes),
+            offline_tests: self.classifier.offline().map(|o| (o.tests, o.checks)),
+            run_end: self.run_end.take(),
+            ..Findings::default()
+        };
+        for f in &mut self.folds {
+            f.finish(&mut self.model, &mut out);
+        }
+        out
+    }
+}

@@ -1,9 +1,12 @@
 //! planscope's analysis side: a streaming reader of planscope MCAP logs and the metrics computed
 //! from them after the fact.
 //!
-//! [`reader`] streams a log; [`replay`] folds it through the node-level ([`metrics::node_class`],
-//! [`metrics::visibility`]) and global-level ([`metrics::diameters`], [`metrics::rate_of_change`])
-//! metrics and the region-level ones ([`regions`]) configured by [`config`], into a [`report`].
+//! [`reader`] streams a log; [`replay`] reads it into a [`stream::Replay`], which checks each
+//! event and feeds it to one [`fold::Fold`] per metric family: node-level
+//! ([`metrics::node_class`], [`metrics::visibility`]), global-level ([`metrics::diameters`],
+//! [`metrics::rate_of_change`], [`metrics::solutions`]) and region-level ([`regions`]), as
+//! configured by [`config`]; their findings make a [`report`], whose columns are declared once
+//! in [`columns`]. A `Replay` fed by a recorder computes the same metrics while a planner runs.
 
 #![deny(missing_docs)]
 

@@ -205,6 +205,9 @@ pub fn analyze_on(
     region_rows: bool,
 ) -> Result<Report> {
     let r = LogReader::open(path)?;
+    for w in &r.warnings {
+        progress.warn(&format!("{}: {w}", path.display()));
+    }
     // The log's hash for the report is a pass of its own over the file: on its own thread it
     // runs beside the reading and the folds (one of which leaves a core mostly idle) instead
     // of after them.

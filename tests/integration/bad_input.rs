@@ -13,11 +13,11 @@ fn not_an_mcap() {
     std::fs::write(&p, "hello, not a log").unwrap();
     fails(
         &["info", p.to_str().unwrap()],
-        &["x.mcap", "not a readable MCAP file"],
+        &["x.mcap", "not an MCAP file"],
     );
     fails(
         &["analyze", p.to_str().unwrap()],
-        &["x.mcap", "not a readable MCAP file"],
+        &["x.mcap", "not an MCAP file"],
     );
     fails(&["info", "/nonexistent/y.mcap"], &["y.mcap"]);
 }

@@ -2,6 +2,7 @@
 
 mod analysis;
 mod bad_input;
+mod crash;
 mod experiments;
 mod planners;
 

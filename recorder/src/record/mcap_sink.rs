@@ -120,6 +120,10 @@ impl McapOptions {
             .compression_threads(0)
             // Byte-size cut as a backstop; it depends only on content, so it stays deterministic.
             .chunk_size(Some(8 << 20))
+            // Each chunk is built in memory and written whole, lengths included: a process
+            // killed mid-chunk leaves a cut record at the end of the file, never a chunk whose
+            // lengths are still placeholders in the middle of written data.
+            .disable_seeking(true)
             .create(BufWriter::new(file))
             .map_err(log_err)?;
         let mut channels = BTreeMap::new();
@@ -158,6 +162,9 @@ impl McapOptions {
             publish_time: 0,
         };
         w.write_to_known_channel(&header, &data).map_err(log_err)?;
+        // On disk before planning starts: a run killed in its first second still reads as a
+        // (truncated) planscope log.
+        w.flush().map_err(log_err)?;
         let (tx, rx) = sync_channel::<Batch>(8);
         // Emptied batches travel back, so their memory is reused rather than freshly faulted in.
         let (free_tx, free_rx) = sync_channel::<Vec<Stamped>>(8);

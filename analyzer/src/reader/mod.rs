@@ -3,15 +3,28 @@
 //! decompressed at a time (whole chunks only: a chunk is CRC-checked before any of its messages
 //! is yielded). A log that ends without its footer (a killed recorder) is read up to its last
 //! complete chunk and marked truncated.
+//!
+//! Hostile bytes: before anything is read, [`layout::scan`] walks the top-level records to find
+//! where the data section really ends (an unfinished chunk or a cut record ends it), and the
+//! linear reader is fed only that far, so a record whose length runs past the file is never
+//! waited for or allocated. Every record, and every chunk's decompressed content, is limited to
+//! [`MAX_RECORD`] bytes; the summary section is never parsed. Only regular files are read.
 
 use crate::error::{Error, Result};
 use mcap::records::Record;
 use mcap::sans_io::linear_reader::{LinearReadEvent, LinearReader, LinearReaderOptions};
 use planscope_schemas::{major_version, topics, Event, RunEnd, RunStart, SCHEMA_MAJOR};
+pub mod layout;
+
 use std::collections::{BTreeMap, HashMap};
 use std::fs::File;
 use std::io::Read;
 use std::path::{Path, PathBuf};
+
+/// The largest record (chunk, attachment, decompressed chunk content) the reader accepts: a
+/// bound on its memory per log (about twice this at most: a chunk's compressed and
+/// decompressed bytes). planscope's recorder cuts chunks at 8 MiB of content.
+pub const MAX_RECORD: usize = 256 << 20;
 
 /// An attachment of the log.
 #[derive(Debug, Clone)]
@@ -65,6 +78,13 @@ pub struct LogReader {
     pub bytes_read: u64,
     /// Size of the file.
     pub file_len: u64,
+    /// Bytes of the file the linear read may use ([`layout::Layout::readable`]).
+    readable: u64,
+    /// The data section ends with its `DataEnd` record.
+    complete: bool,
+    /// Things odd about the file that did not stop the read (trailing data, a damaged
+    /// summary section), for the caller to show.
+    pub warnings: Vec<String>,
 }
 
 /// An error in the log at `path`.
@@ -137,12 +157,31 @@ enum Raw {
 impl LogReader {
     /// Opens `path` and reads up to and including `/run/start`.
     pub fn open(path: &Path) -> Result<LogReader> {
-        let file = File::open(path).map_err(|e| Error::Io {
+        let io_err = |e| Error::Io {
             path: path.into(),
             source: e,
-        })?;
-        let opts = LinearReaderOptions::default().with_prevalidate_chunk_crcs(true);
-        let file_len = file.metadata().map(|m| m.len()).unwrap_or(0);
+        };
+        // Checked before opening: opening a FIFO for reading blocks until a writer comes.
+        let meta = std::fs::metadata(path).map_err(io_err)?;
+        if !meta.is_file() {
+            return Err(log_error(
+                path,
+                "not a regular file (a directory, FIFO or device); planscope reads logs from files",
+            ));
+        }
+        let mut file = File::open(path).map_err(io_err)?;
+        let file_len = meta.len();
+        let Some(layout) = layout::scan(&mut file, file_len).map_err(io_err)? else {
+            return Err(log_error(
+                path,
+                "not an MCAP file (it does not start with the MCAP magic)",
+            ));
+        };
+        use std::io::Seek as _;
+        file.rewind().map_err(io_err)?;
+        let opts = LinearReaderOptions::default()
+            .with_prevalidate_chunk_crcs(true)
+            .with_record_length_limit(MAX_RECORD);
         let mut r = LogReader {
             path: path.into(),
             file,
@@ -159,6 +198,9 @@ impl LogReader {
             saw_end: false,
             bytes_read: 0,
             file_len,
+            readable: layout.readable,
+            complete: layout.complete,
+            warnings: layout.warnings,
         };
         let first = match r.next_raw() {
             Ok(x) => x,
@@ -195,6 +237,9 @@ impl LogReader {
                     "first message is on '{t}', not /run/start: not a planscope log"
                 )))
             }
+            Raw::Done if r.truncated => {
+                Err(r.err("the log was cut before its /run/start was written: nothing to analyze"))
+            }
             Raw::Done => Err(r.err("no /run/start message: empty or not a planscope log")),
         }
     }
@@ -223,6 +268,7 @@ impl LogReader {
             let event = match self.reader.next_event() {
                 None => {
                     self.finished = true;
+                    self.truncated |= !self.complete;
                     continue;
                 }
                 Some(Err(e)) => {
@@ -237,6 +283,8 @@ impl LogReader {
             };
             match event {
                 LinearReadEvent::ReadRequest(n) => {
+                    let left = self.readable.saturating_sub(self.bytes_read);
+                    let n = n.min(usize::try_from(left).unwrap_or(usize::MAX));
                     let buf = self.reader.insert(n);
                     let got = self.file.read(buf).map_err(|e| Error::Io {
                         path: self.path.clone(),
@@ -275,7 +323,8 @@ impl LogReader {
                                 data: data.into_owned(),
                             })
                         }
-                        Record::Footer(_) => {
+                        // The summary section is never read (see the module docs).
+                        Record::DataEnd(_) => {
                             self.finished = true;
                         }
                         _ => {}

@@ -1,0 +1,249 @@
+//! Logs that survive: recorders killed with SIGKILL at pseudo-random moments leave logs that
+//! read up to their last complete chunk (checked against the mcap crate's own reader), and
+//! cut, padded or damaged files are read or refused with one clear line, never a panic.
+
+use super::{bin, fails, ok, record};
+use planscope_analyzer::reader::LogReader;
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+/// Messages the official mcap reader yields before its first error: every message of every
+/// complete chunk.
+fn mcap_messages(path: &Path) -> u64 {
+    let bytes = std::fs::read(path).unwrap();
+    let mut n = 0;
+    let Ok(stream) = mcap::MessageStream::new(&bytes) else {
+        return 0;
+    };
+    for m in stream {
+        if m.is_err() {
+            break;
+        }
+        n += 1;
+    }
+    n
+}
+
+/// Every message our reader yields (`/run/start` included), and the last log time.
+fn our_messages(path: &Path) -> (u64, u64, bool) {
+    let mut r = LogReader::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut last = 0;
+    while let Some(item) = r.next_item().unwrap() {
+        if let planscope_analyzer::reader::Item::Event { log_time, .. } = item {
+            last = log_time;
+        }
+    }
+    (r.counts.values().sum(), last, r.truncated)
+}
+
+/// Where the summary section starts, from the footer (opcode, length, summary start, summary
+/// offset start, CRC, then the end magic).
+fn summary_start(bytes: &[u8]) -> usize {
+    let footer = bytes.len() - 8 - 29;
+    u64::from_le_bytes(bytes[footer + 9..footer + 17].try_into().unwrap()) as usize
+}
+
+#[test]
+fn recorders_killed_at_any_moment_leave_readable_logs() {
+    let dir = tempfile::tempdir().unwrap();
+    // A fixed sequence of delays (an LCG): spread over the first 1.6 s, some in the very first
+    // milliseconds, where the process may not have written anything yet.
+    let mut x: u64 = 0x9e37_79b9_7f4a_7c15;
+    let mut readable = 0;
+    let started = Instant::now();
+    for i in 0..24 {
+        x = x
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        let delay = Duration::from_millis((x >> 33) % 1600);
+        let path = dir.path().join(format!("killed-{i}.mcap"));
+        let t0 = Instant::now();
+        let mut child = bin()
+            .args([
+                "record",
+                "--problem",
+                "rigid-maze",
+                "--planner",
+                "basic-prm",
+            ])
+            .args(["--nodes", "1000000", "--seed", &i.to_string(), "-o"])
+            .arg(&path)
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(delay);
+        child.kill().unwrap();
+        let since_spawn = t0.elapsed();
+        child.wait().unwrap();
+        let len = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
+        if len == 0 {
+            // Killed before the log was created: nothing was recorded, nothing is lost.
+            assert!(
+                delay < Duration::from_millis(400),
+                "{i}: no log after {delay:?}"
+            );
+            continue;
+        }
+        let (ours, last, truncated) = our_messages(&path);
+        assert!(truncated, "{i}: a killed log must read as truncated");
+        assert_eq!(
+            ours,
+            mcap_messages(&path),
+            "{i}: messages of complete chunks"
+        );
+        // Chunks are flushed at least once a second under the wall clock.
+        let lost = since_spawn.saturating_sub(Duration::from_nanos(last));
+        assert!(
+            lost < Duration::from_millis(1800),
+            "{i}: {lost:?} of run lost"
+        );
+        readable += 1;
+        // A killed log analyzes.
+        let out = dir.path().join(format!("a{i}"));
+        ok(&[
+            "analyze",
+            path.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+    }
+    assert!(
+        readable >= 18,
+        "only {readable} of 24 killed runs left a log"
+    );
+    assert!(started.elapsed() < Duration::from_secs(240));
+}
+
+/// A log with its summary cut off and, appended, a chunk whose lengths are still the
+/// placeholders an older recorder left while it wrote the chunk in place.
+#[test]
+fn an_unfinished_chunk_ends_the_log() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = record(
+        dir.path(),
+        "planar-box",
+        "basic-prm",
+        200,
+        &["--clock", "logical"],
+    );
+    let bytes = std::fs::read(&log).unwrap();
+    let complete = our_messages(&log).0;
+    // The data section without its DataEnd record (opcode, length, CRC).
+    let data_end = summary_start(&bytes) - (1 + 8 + 4);
+    let mut cut = bytes[..data_end].to_vec();
+    cut.push(0x06);
+    cut.extend_from_slice(&u64::MAX.to_le_bytes());
+    for _ in 0..4 {
+        cut.extend_from_slice(&u64::MAX.to_le_bytes());
+    }
+    cut.extend_from_slice(&4u32.to_le_bytes());
+    cut.extend_from_slice(b"zstd");
+    cut.extend_from_slice(&[0x28, 0xb5, 0x2f, 0xfd, 1, 2, 3]);
+    let p = dir.path().join("placeholder.mcap");
+    std::fs::write(&p, &cut).unwrap();
+    let (ours, _, truncated) = our_messages(&p);
+    assert!(truncated);
+    assert_eq!(ours, complete, "every message of the complete chunks");
+    let err = String::from_utf8_lossy(
+        &bin()
+            .args(["analyze", p.to_str().unwrap(), "--out"])
+            .arg(dir.path().join("o"))
+            .output()
+            .unwrap()
+            .stderr,
+    )
+    .into_owned();
+    assert!(err.contains("truncated"), "{err}");
+}
+
+#[test]
+fn trailing_data_and_a_damaged_summary_only_warn() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = record(
+        dir.path(),
+        "planar-box",
+        "basic-prm",
+        100,
+        &["--clock", "logical"],
+    );
+    let bytes = std::fs::read(&log).unwrap();
+    let want = our_messages(&log).0;
+
+    let twice = dir.path().join("twice.mcap");
+    std::fs::write(&twice, [bytes.clone(), bytes.clone()].concat()).unwrap();
+    let o = bin()
+        .args(["analyze", twice.to_str().unwrap(), "--out"])
+        .arg(dir.path().join("t"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(err.contains("a second log appended"), "{err}");
+    assert_eq!(our_messages(&twice).0, want);
+
+    // A flipped byte in the summary's first record length (right after DataEnd).
+    let mut bad = bytes.clone();
+    bad[summary_start(&bytes) + 8] ^= 0x40;
+    let p = dir.path().join("summary.mcap");
+    std::fs::write(&p, &bad).unwrap();
+    let o = bin()
+        .args(["analyze", p.to_str().unwrap(), "--out"])
+        .arg(dir.path().join("s"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(err.contains("summary section is damaged"), "{err}");
+    let (n, _, truncated) = our_messages(&p);
+    assert_eq!((n, truncated), (want, false));
+}
+
+#[test]
+fn lengths_past_the_file_neither_allocate_nor_hang() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = record(
+        dir.path(),
+        "planar-box",
+        "basic-prm",
+        100,
+        &["--clock", "logical"],
+    );
+    let bytes = std::fs::read(&log).unwrap();
+    // Record lengths of the first records after the magic: 2^64-1, 2^63, 2^40.
+    for (k, len) in [u64::MAX, 1 << 63, 1 << 40].into_iter().enumerate() {
+        let mut bad = bytes.clone();
+        bad[9..17].copy_from_slice(&len.to_le_bytes());
+        let p = dir.path().join(format!("len{k}.mcap"));
+        std::fs::write(&p, &bad).unwrap();
+        let t = Instant::now();
+        let o = bin()
+            .args(["analyze", p.to_str().unwrap(), "--out"])
+            .arg(dir.path().join("x"))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{len}: {err}");
+        assert!(
+            !err.contains("panicked") && !err.contains("memory allocation"),
+            "{err}"
+        );
+        assert!(t.elapsed() < Duration::from_secs(10));
+    }
+}
+
+#[cfg(unix)]
+#[test]
+fn a_fifo_is_refused_not_waited_on() {
+    let dir = tempfile::tempdir().unwrap();
+    let fifo = dir.path().join("pipe.mcap");
+    let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+    if !made.is_ok_and(|s| s.success()) {
+        assert!(std::env::var_os("CI").is_none(), "mkfifo is missing");
+        return;
+    }
+    fails(
+        &["analyze", fifo.to_str().unwrap()],
+        &["not a regular file"],
+    );
+}

@@ -26,13 +26,19 @@ use std::fmt;
 pub struct InvalidEvent {
     /// The event's sequence number.
     pub sequence: u32,
+    /// Its topic.
+    pub topic: &'static str,
     /// What is wrong.
     pub message: String,
 }
 
 impl fmt::Display for InvalidEvent {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "message {}: {}", self.sequence, self.message)
+        write!(
+            f,
+            "message {} on {}: {}",
+            self.sequence, self.topic, self.message
+        )
     }
 }
 
@@ -72,6 +78,8 @@ pub struct Replay {
     bin_size: u64,
     since_bin: u64,
     keep_configs: bool,
+    /// Values per configuration.
+    coords: usize,
     tree_mode: Option<bool>,
     run_end: Option<RunEnd>,
 }
@@ -116,6 +124,7 @@ impl Replay {
             bin_size: config.bin_size,
             since_bin: 0,
             keep_configs,
+            coords: start.problem.dof_names.len(),
             tree_mode: None,
             run_end: None,
         };
@@ -193,7 +202,28 @@ impl Replay {
     ) -> Result<(), InvalidEvent> {
         self.model.log_time = log_time;
         let n = self.model.roadmap.len() as u64;
-        let invalid = |message: String| InvalidEvent { sequence, message };
+        let topic = event.topic();
+        let invalid = |message: String| InvalidEvent {
+            sequence,
+            topic,
+            message,
+        };
+        let coords = self.coords;
+        let config = |q: &[f64], what: &str| {
+            if q.len() != coords {
+                Err(invalid(format!(
+                    "{what} config has {} values for the {coords} coordinates of /run/start",
+                    q.len()
+                )))
+            } else if let Some(i) = q.iter().position(|x| !x.is_finite()) {
+                Err(invalid(format!(
+                    "{what} config has the non-finite value {} at coordinate {i}",
+                    q[i]
+                )))
+            } else {
+                Ok(())
+            }
+        };
         let known = |id: u64, what: &str| {
             if id < n {
                 Ok(id as u32)
@@ -204,7 +234,10 @@ impl Replay {
             }
         };
         match event {
-            Event::Sample(s) => self.dispatch(Step::Sample(s)),
+            Event::Sample(s) => {
+                config(&s.config, "the sample's")?;
+                self.dispatch(Step::Sample(s))
+            }
             Event::Node(node) => {
                 if node.node != n {
                     return Err(invalid(format!(
@@ -215,6 +248,7 @@ impl Replay {
                 if let Some(p) = node.parent {
                     known(p, "the node's parent")?;
                 }
+                config(&node.config, "the node's")?;
                 let v = n as u32;
                 if let Some(c) =
                     self.classifier
@@ -266,6 +300,12 @@ impl Replay {
                 };
                 if e.added && !e.success {
                     return Err(invalid("edge marked added but not successful".into()));
+                }
+                if !(e.length.is_finite() && e.length >= 0.0) {
+                    return Err(invalid(format!(
+                        "edge length {} (must be finite and >= 0)",
+                        e.length
+                    )));
                 }
                 self.dispatch(Step::Edge { from, to, event: e });
                 let Some(to) = to else { return Ok(()) };

@@ -15,6 +15,7 @@ use mcap::records::Record;
 use mcap::sans_io::linear_reader::{LinearReadEvent, LinearReader, LinearReaderOptions};
 use planscope_schemas::{major_version, topics, Event, RunEnd, RunStart, SCHEMA_MAJOR};
 pub mod layout;
+pub mod validate;
 
 use std::collections::{BTreeMap, HashMap};
 use std::fs::File;
@@ -228,6 +229,14 @@ impl LogReader {
                 }
                 r.start = serde_json::from_value(v)
                     .map_err(|e| r.err(format!("/run/start does not parse: {e}")))?;
+                validate::run_start(&r.start).map_err(|m| r.err(m))?;
+                if let Some(a) = r
+                    .attachments
+                    .iter()
+                    .find(|a| a.name == r.start.problem.attachment)
+                {
+                    validate::problem_attachment(&r.start, &a.data).map_err(|m| r.err(m))?;
+                }
                 *r.counts.entry(topics::RUN_START.into()).or_default() += 1;
                 Ok(r)
             }
@@ -380,6 +389,16 @@ impl LogReader {
         }
         self.last_sequence = sequence;
         let topic = self.topic(channel).to_string();
+        if self.saw_end {
+            return Err(self.err(format!(
+                "message {sequence} on {topic} comes after /run/end, which must be the last message"
+            )));
+        }
+        if topic == topics::RUN_START {
+            return Err(self.err(format!(
+                "message {sequence} is a second /run/start: a log holds one run"
+            )));
+        }
         *self.counts.entry(topic.clone()).or_default() += 1;
         if topic == topics::RUN_END {
             let end = serde_json::from_slice(&data).map_err(|e| {

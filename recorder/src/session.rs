@@ -185,6 +185,7 @@ pub fn record_planner<P: Planner>(
         "software".into(),
         format!("planscope {}", env!("CARGO_PKG_VERSION")),
     );
+    meta.insert(STOP_METADATA.into(), stop_rule(cfg));
     if let Some(t) = &start.started_at {
         meta.insert("started_at".into(), t.clone());
     }
@@ -195,6 +196,22 @@ pub fn record_planner<P: Planner>(
     let end = planners::run_started(planner, problem, cfg, &start, &mut rec)?;
     let summary = rec.finish(end.clone())?;
     Ok((end, Some(summary)))
+}
+
+/// The key of the `planscope` metadata record that holds the run's stop rule.
+pub const STOP_METADATA: &str = "stop";
+
+/// The stop rule of `cfg` as the log's metadata records it (JSON), so a sweep can tell a log
+/// recorded under another rule from one of its own runs.
+pub fn stop_rule(cfg: &RunConfig) -> String {
+    serde_json::json!({
+        "nodes": cfg.max_nodes,
+        "iterations": cfg.max_iterations,
+        "time_s": cfg.max_time.map(|t| t.as_secs_f64()),
+        "until_solved": cfg.stop_when_solved,
+        "query_every": cfg.query_every,
+    })
+    .to_string()
 }
 
 fn now_rfc3339() -> String {

@@ -115,8 +115,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             Err(e) => return Err(e.into()),
         };
         match a.format {
-            Format::Table => print!("{}", report.summary_text()),
-            Format::Json => print!("{}", report.summary_json()),
+            Format::Table => out!("{}", report.summary_text()),
+            Format::Json => out!("{}", report.summary_json()),
         }
         if let Some(out) = &a.out {
             let dir = if many {

@@ -64,7 +64,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     }
     let mut bad = 0;
     if a.format == Format::Csv {
-        println!(
+        outln!(
             "{}",
             if a.segments {
                 "index,valid,segment_valid"
@@ -79,9 +79,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         bad += (!v) as usize + (seg == Some(false)) as usize;
         match a.format {
             Format::Csv => match (a.segments, seg) {
-                (true, Some(s)) => println!("{i},{v},{s}"),
-                (true, None) => println!("{i},{v},"),
-                _ => println!("{i},{v}"),
+                (true, Some(s)) => outln!("{i},{v},{s}"),
+                (true, None) => outln!("{i},{v},"),
+                _ => outln!("{i},{v}"),
             },
             Format::Text => {
                 let s = match seg {
@@ -89,7 +89,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                     Some(false) => "  motion to next: INVALID",
                     None => "",
                 };
-                println!("state {i}: {}{s}", if v { "valid" } else { "INVALID" });
+                outln!("state {i}: {}{s}", if v { "valid" } else { "INVALID" });
             }
         }
     }

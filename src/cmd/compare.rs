@@ -60,7 +60,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         groups: compare::compare(&runs),
         skipped,
     };
-    print!("{}", tables.text());
+    out!("{}", tables.text());
     if let Some(out) = &a.out {
         compare::write(out, &tables)?;
         if a.plots {
@@ -69,6 +69,14 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             eprintln!("wrote {n} plots to {}", dir.display());
         }
         eprintln!("wrote {}", out.display());
+    }
+    if !tables.skipped.is_empty() {
+        bail!(
+            "{} of {} logs were left out (listed above); the tables hold the other {}",
+            tables.skipped.len(),
+            logs.len(),
+            tables.runs
+        );
     }
     Ok(())
 }

@@ -42,12 +42,12 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let report = analyze(&log, &Config::default())?;
     let out = dir.join("analysis");
     report.write(&out)?;
-    print!("{}", report.summary_text());
-    println!("log:      {}", log.display());
-    println!(
+    out!("{}", report.summary_text());
+    outln!("log:      {}", log.display());
+    outln!(
         "analysis: {} (bins.csv, nodes.csv, regions.csv, summary.json)",
         out.display()
     );
-    println!("next:     planscope info {}", log.display());
+    outln!("next:     planscope info {}", log.display());
     Ok(())
 }

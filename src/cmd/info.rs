@@ -18,22 +18,22 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         }
     }
     let s = &r.start;
-    println!("log:        {}", a.log.display());
-    println!(
+    outln!("log:        {}", a.log.display());
+    outln!(
         "planner:    {} {}",
         s.planner.name,
         serde_json::to_string(&s.planner.params)?
     );
-    println!(
+    outln!(
         "problem:    {} ({} DOF, sha256 {})",
         s.problem.name,
         s.problem.dof,
         &s.problem.sha256[..12.min(s.problem.sha256.len())]
     );
-    println!("seed:       {}", s.seed);
-    println!("clock:      {:?}", s.clock);
-    println!("schema:     {}", s.schema_version);
-    println!(
+    outln!("seed:       {}", s.seed);
+    outln!("clock:      {:?}", s.clock);
+    outln!("schema:     {}", s.schema_version);
+    outln!(
         "truncated:  {}",
         if r.truncated {
             "yes (read up to the last complete chunk)"
@@ -42,15 +42,15 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         }
     );
     if let Some(e) = end {
-        println!("stopped:    {:?}", e.stop_reason);
+        outln!("stopped:    {:?}", e.stop_reason);
     }
-    println!("topics:");
+    outln!("topics:");
     for (t, n) in &r.counts {
-        println!("  {t:<12} {n}");
+        outln!("  {t:<12} {n}");
     }
-    println!("attachments:");
+    outln!("attachments:");
     for at in &r.attachments {
-        println!("  {} ({}, {} bytes)", at.name, at.media_type, at.data.len());
+        outln!("  {} ({}, {} bytes)", at.name, at.media_type, at.data.len());
     }
     if r.truncated {
         eprintln!("warning: {}: log is truncated", a.log.display());

@@ -4,14 +4,17 @@ use planscope_problems::problem::{bundled, bundled_names};
 use planscope_recorder::planners::PLANNERS;
 
 pub fn problems() -> anyhow::Result<()> {
-    println!(
+    outln!(
         "{:<18} {:>4}  {:<34} {:>9}",
-        "name", "dof", "robot", "obstacles"
+        "name",
+        "dof",
+        "robot",
+        "obstacles"
     );
     for n in bundled_names() {
         if let Some(p) = bundled(n) {
             let p = p?;
-            println!(
+            outln!(
                 "{:<18} {:>4}  {:<34} {:>9}",
                 n,
                 p.cspace.dof(),
@@ -25,11 +28,11 @@ pub fn problems() -> anyhow::Result<()> {
 
 pub fn planners() -> anyhow::Result<()> {
     for p in PLANNERS {
-        println!("{}: {}", p.name, p.about);
+        outln!("{}: {}", p.name, p.about);
         for s in p.params {
-            println!("    {:<12} default {:<8} {}", s.name, s.default, s.help);
+            outln!("    {:<12} default {:<8} {}", s.name, s.default, s.help);
         }
     }
-    println!("\nProblem files may set per-problem defaults in their [planner] table; --set key=value overrides.");
+    outln!("\nProblem files may set per-problem defaults in their [planner] table; --set key=value overrides.");
     Ok(())
 }

@@ -1,5 +1,22 @@
 //! One module per subcommand.
 
+/// `println!` to stdout that returns the write's error (a closed pipe ends the command quietly
+/// in `main`, as `planscope check ... | head` expects) instead of panicking.
+macro_rules! outln {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        writeln!(std::io::stdout().lock(), $($t)*)?;
+    }};
+}
+
+/// `print!` to stdout, returning the write's error (see [`outln`]).
+macro_rules! out {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        write!(std::io::stdout().lock(), $($t)*)?;
+    }};
+}
+
 mod analyze;
 mod check;
 mod common;

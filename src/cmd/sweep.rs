@@ -2,7 +2,7 @@
 
 use anyhow::{bail, Context};
 use indicatif::ProgressBar;
-use planscope_study::sweep::{parse_shard, Manifest, RunDone, SweepRun};
+use planscope_study::sweep::{parse_shard, stale, Manifest, RunDone, SweepRun};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -42,20 +42,6 @@ pub struct Args {
     pub dry_run: bool,
 }
 
-/// The MCAP magic that ends every finished log.
-const MAGIC: &[u8] = b"\x89MCAP0\r\n";
-
-/// A log is complete when it was renamed from its `.part` file, which happens only after its
-/// writer finished; the trailing magic guards against a copy cut short.
-fn complete(path: &Path) -> bool {
-    use std::io::{Read, Seek, SeekFrom};
-    let Ok(mut f) = std::fs::File::open(path) else {
-        return false;
-    };
-    let mut tail = [0u8; 8];
-    f.seek(SeekFrom::End(-8)).is_ok() && f.read_exact(&mut tail).is_ok() && tail == MAGIC
-}
-
 fn shard_of(arg: Option<&str>) -> anyhow::Result<(usize, usize)> {
     match arg {
         None => Ok((0, 1)),
@@ -89,23 +75,45 @@ fn write_atomic(path: &Path, text: &str) -> anyhow::Result<()> {
 
 pub fn run(a: Args) -> anyhow::Result<()> {
     let m = Manifest::load(&a.manifest)?;
-    std::fs::create_dir_all(&a.out)
-        .with_context(|| format!("creating output folder {}", a.out.display()))?;
+    if !a.dry_run {
+        std::fs::create_dir_all(&a.out)
+            .with_context(|| format!("creating output folder {}", a.out.display()))?;
+    }
     if a.emit_slurm {
         return emit_slurm(&a, &m);
     }
     let (shard, shards) = shard_of(a.shard.as_deref())?;
-    write_atomic(&a.out.join("manifest.json"), &m.to_json(&a.out))?;
     let mine: Vec<&SweepRun> = m.shard(shard, shards).collect();
-    let (done, todo): (Vec<&SweepRun>, Vec<&SweepRun>) = mine
-        .iter()
-        .partition(|r| complete(&a.out.join(r.log_name())));
+    let mut done = Vec::new();
+    let mut todo = Vec::new();
+    let mut stale_logs = Vec::new();
+    for &r in &mine {
+        let log = a.out.join(r.log_name());
+        match log.exists().then(|| stale(&m, r, &log)) {
+            Some(None) => done.push(r),
+            Some(Some(why)) => {
+                stale_logs.push((r, log, why));
+                todo.push(r);
+            }
+            None => todo.push(r),
+        }
+    }
     if a.dry_run {
         for r in &mine {
-            let state = if done.contains(r) { "done" } else { "to run" };
-            println!("{:>5} {} seed {} ({state})", r.index, r.id, r.seed);
+            let state = match stale_logs.iter().find(|s| s.0 == *r) {
+                Some((_, _, why)) => format!("stale: {why}; to run again"),
+                None if done.contains(r) => "done".into(),
+                None => "to run".into(),
+            };
+            outln!("{:>5} {} seed {} ({state})", r.index, r.id, r.seed);
         }
         return Ok(());
+    }
+    write_atomic(&a.out.join("manifest.json"), &m.to_json(&a.out))?;
+    for (r, log, why) in &stale_logs {
+        let kept = log.with_extension("mcap.stale");
+        std::fs::rename(log, &kept).with_context(|| format!("moving {} aside", log.display()))?;
+        eprintln!("{}: {why}; kept as {} and run again", r.id, kept.display());
     }
     let jobs = super::common::jobs(a.jobs);
     eprintln!(
@@ -130,7 +138,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let (finished, failures) = execute(&m, &todo, &a.out, jobs, &interrupt, true);
     if interrupt.load(Ordering::Relaxed) {
         bail!(
-            "interrupted: {} of {} runs finished; run the same command again to resume",
+            "interrupted: {} of {} runs finished with a complete log; run the same command again to resume",
             finished,
             todo.len()
         );

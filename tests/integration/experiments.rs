@@ -212,11 +212,14 @@ fn compare_groups_runs_and_reports_bad_logs() {
     std::fs::write(out.join("zcut.mcap"), &good[..good.len() * 2 / 3]).unwrap();
     let cmp = dir.path().join("cmp");
     let o2 = run(&["compare", o, "--out", cmp.to_str().unwrap(), "--jobs", "2"]);
-    assert!(
-        o2.status.success(),
+    // The good logs are compared and written; the exit says some were left out.
+    assert_eq!(
+        o2.status.code(),
+        Some(2),
         "{}",
         String::from_utf8_lossy(&o2.stderr)
     );
+    assert!(String::from_utf8_lossy(&o2.stderr).contains("2 of 6 logs were left out"));
     let text = String::from_utf8_lossy(&o2.stdout);
     assert!(text.contains("4 logs in 2 groups, 2 skipped"), "{text}");
     assert!(
@@ -352,4 +355,75 @@ fn plots_for_one_log_and_for_groups() {
     }
     check_image(&cmp.join("plots/planar-point_coverage_rate.svg"));
     assert!(!g.join("node_types.png").exists(), "svg only");
+}
+
+#[test]
+fn logs_of_another_manifest_are_redone_and_dry_runs_write_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let o = out.to_str().unwrap();
+    // A dry run into a folder that does not exist creates nothing.
+    let m = manifest(dir.path(), MANIFEST);
+    let listing =
+        String::from_utf8_lossy(&succeeds(&["sweep", &m, "--out", o, "--dry-run"]).stdout)
+            .into_owned();
+    assert!(listing.contains("(to run)"), "{listing}");
+    assert!(!out.exists(), "--dry-run wrote {}", out.display());
+
+    stderr_of(&["sweep", &m, "--out", o]);
+    // The same run ids under another stop rule: every log is stale.
+    let m2 = manifest(dir.path(), &MANIFEST.replace("nodes = 40", "nodes = 60"));
+    let listing =
+        String::from_utf8_lossy(&succeeds(&["sweep", &m2, "--out", o, "--dry-run"]).stdout)
+            .into_owned();
+    assert!(
+        listing.contains("stale: recorded with another stop rule"),
+        "{listing}"
+    );
+    let err = stderr_of(&["sweep", &m2, "--out", o]);
+    assert!(err.contains("0 already complete, 4 to run"), "{err}");
+    assert!(err.contains("kept as"), "{err}");
+    let log = out.join("planar-point__basic-prm__s00.mcap");
+    assert!(out.join("planar-point__basic-prm__s00.mcap.stale").exists());
+    let info = ok(&["info", log.to_str().unwrap()]);
+    assert!(info.contains("60"), "{info}");
+    // Another parameter is stale too.
+    let m3 = manifest(
+        dir.path(),
+        &MANIFEST
+            .replace("nodes = 40", "nodes = 60")
+            .replace("q = 0.2", "q = 0.3"),
+    );
+    let err = stderr_of(&["sweep", &m3, "--out", o]);
+    assert!(err.contains("2 already complete, 2 to run"), "{err}");
+    assert!(err.contains("recorded with another parameters"), "{err}");
+}
+
+#[cfg(unix)]
+#[test]
+fn a_closed_stdout_ends_quietly() {
+    use std::io::Read;
+    use std::process::Stdio;
+    // More lines than a pipe buffers, so the writer meets the closed pipe.
+    let dir = tempfile::tempdir().unwrap();
+    let states = dir.path().join("states.txt");
+    std::fs::write(&states, "0.5 0.5\n".repeat(20000)).unwrap();
+    let mut child = bin()
+        .args(["check", "--problem", "planar-point", "--states"])
+        .arg(&states)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Read one byte and hang up.
+    let mut one = [0u8; 1];
+    child.stdout.take().unwrap().read_exact(&mut one).unwrap();
+    let o = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(
+        o.status.success() || o.status.code() == Some(0),
+        "{:?}: {err}",
+        o.status
+    );
 }

@@ -106,18 +106,23 @@ pub fn analyze_all(
                 let i = next.fetch_add(1, Ordering::Relaxed);
                 let Some(log) = logs.get(i) else { break };
                 // Only coverage counts of the regions reach the comparison: per-region rows are skipped.
-                let r = match analyze_on(log, config, &mut (), reading, false) {
-                    Ok(rep) if rep.summary.truncated => Err(
+                // A panic is a bug of ours, but it must not take the other logs down with it.
+                let analyzed = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    analyze_on(log, config, &mut (), reading, false)
+                }));
+                let r = match analyzed {
+                    Err(_) => Err("the analyzer panicked on this log (a bug: please report it)".to_string()),
+                    Ok(Ok(rep)) if rep.summary.truncated => Err(
                         "truncated (no footer or /run/end): a partial run is left out of the groups"
                             .to_string(),
                     ),
-                    Ok(rep) => Ok(Run {
+                    Ok(Ok(rep)) => Ok(Run {
                         log: log.clone(),
                         vg_histogram: vg_histogram(&rep.nodes),
                         summary: rep.summary,
                         bins: rep.bins,
                     }),
-                    Err(e) => Err(e.to_string()),
+                    Ok(Err(e)) => Err(e.to_string()),
                 };
                 if let Ok(mut v) = slots.lock() {
                     v[i] = Some(r);

@@ -26,8 +26,9 @@ pub struct RunDone<'a> {
     pub elapsed: Duration,
 }
 
-/// Runs `todo` on `jobs` threads until done or interrupted; returns the number of runs finished
-/// and the failures (`id: error`). `on_done` is called once per run from the worker that ran it.
+/// Runs `todo` on `jobs` threads until done or interrupted; returns the number of runs that
+/// finished with a complete log and the failures (`id: error`; runs stopped by the interrupt
+/// are neither). `on_done` is called once per run from the worker that ran it.
 pub fn execute(
     m: &Manifest,
     todo: &[SweepRun],
@@ -39,11 +40,12 @@ pub fn execute(
     // A problem's checker counts its queries in a Cell: each worker gets its own copy.
     let next = AtomicUsize::new(0);
     let finished = AtomicUsize::new(0);
+    let completed = AtomicUsize::new(0);
     let failures = Mutex::new(Vec::new());
     std::thread::scope(|s| {
         for _ in 0..jobs.min(todo.len()) {
             let problems = m.problems.clone();
-            let (next, finished, failures) = (&next, &finished, &failures);
+            let (next, finished, completed, failures) = (&next, &finished, &completed, &failures);
             s.spawn(move || loop {
                 if interrupt.load(Ordering::Relaxed) {
                     break;
@@ -60,16 +62,22 @@ pub fn execute(
                     outcome: &outcome,
                     elapsed: started.elapsed(),
                 });
-                if let Err(e) = outcome {
-                    if let Ok(mut f) = failures.lock() {
-                        f.push(format!("{}: {e}", run.id));
+                match outcome {
+                    Ok(_) => {
+                        completed.fetch_add(1, Ordering::Relaxed);
+                    }
+                    Err(Error::Interrupted(_)) => {}
+                    Err(e) => {
+                        if let Ok(mut f) = failures.lock() {
+                            f.push(format!("{}: {e}", run.id));
+                        }
                     }
                 }
             });
         }
     });
     (
-        finished.into_inner(),
+        completed.into_inner(),
         failures.into_inner().unwrap_or_default(),
     )
 }
@@ -92,12 +100,28 @@ fn one_run(
         .map(|s| parse_assignment(s))
         .collect::<Result<Vec<_>, _>>()?;
     let params = Params::resolve(info.name, info.params, problem, &set)?;
-    let clock = if run.logical_clock {
+    let clock = clock_of(run);
+    let cfg = run_config(run, clock, interrupt);
+    let fin = out.join(run.log_name());
+    let part = out.join(format!("{}.part", run.log_name()));
+    let (end, _) = session::record(problem, info, &params, &cfg, clock, Some(&part))?;
+    if end.stop_reason == StopReason::Interrupted {
+        return Err(Error::Interrupted(part));
+    }
+    std::fs::rename(&part, &fin).map_err(|e| Error::io(&fin, e))?;
+    Ok(end.counts.nodes)
+}
+
+fn clock_of(run: &SweepRun) -> Clock {
+    if run.logical_clock {
         Clock::Logical
     } else {
         Clock::Wall
-    };
-    let cfg = RunConfig {
+    }
+}
+
+fn run_config(run: &SweepRun, clock: Clock, interrupt: &Arc<AtomicBool>) -> RunConfig {
+    RunConfig {
         seed: run.seed,
         max_nodes: run.stop.nodes,
         max_iterations: run.stop.iterations,
@@ -107,13 +131,63 @@ fn one_run(
         interrupt: Some(interrupt.clone()),
         timing: clock == Clock::Wall,
         progress: None,
-    };
-    let fin = out.join(run.log_name());
-    let part = out.join(format!("{}.part", run.log_name()));
-    let (end, _) = session::record(problem, info, &params, &cfg, clock, Some(&part))?;
-    if end.stop_reason == StopReason::Interrupted {
-        return Err(Error::Interrupted(part));
     }
-    std::fs::rename(&part, &fin).map_err(|e| Error::io(&fin, e))?;
-    Ok(end.counts.nodes)
+}
+
+/// Why the log at `path` is not a finished log of `run` (`None`: it is): it must be complete
+/// (renamed from its `.part` file only when finished, and ending in the MCAP magic) and its
+/// `/run/start` and stop rule must be the ones the manifest gives the run (problem file by
+/// sha256, planner, parameters, seed, clock, stop rule).
+pub fn stale(m: &Manifest, run: &SweepRun, path: &Path) -> Option<String> {
+    use std::io::{Read, Seek, SeekFrom};
+    let mut tail = [0u8; 8];
+    let ends = std::fs::File::open(path).and_then(|mut f| {
+        f.seek(SeekFrom::End(-8))?;
+        f.read_exact(&mut tail)
+    });
+    if ends.is_err() || &tail != planscope_analyzer::reader::layout::MAGIC {
+        return Some("not a finished log".into());
+    }
+    let log = match planscope_analyzer::reader::LogReader::open(path) {
+        Ok(r) => r,
+        Err(e) => return Some(e.to_string()),
+    };
+    let expected = (|| -> Result<_> {
+        let (_, problem) = m
+            .problems
+            .get(&run.problem)
+            .ok_or_else(|| Error::Usage(format!("problem {} was not loaded", run.problem)))?;
+        let info = planners::planner(&run.planner)?;
+        let set = run
+            .set
+            .iter()
+            .map(|s| parse_assignment(s))
+            .collect::<Result<Vec<_>, _>>()?;
+        let params = Params::resolve(info.name, info.params, problem, &set)?;
+        let clock = clock_of(run);
+        let start = session::run_start(problem, info, &params, run.seed, clock)?;
+        let cfg = run_config(run, clock, &Arc::new(AtomicBool::new(false)));
+        Ok((start, session::stop_rule(&cfg)))
+    })();
+    let (want, stop) = match expected {
+        Ok(x) => x,
+        Err(e) => return Some(e.to_string()),
+    };
+    let got = &log.start;
+    let differs = [
+        ("problem sha256", got.problem.sha256 != want.problem.sha256),
+        ("planner", got.planner.name != want.planner.name),
+        ("parameters", got.planner.params != want.planner.params),
+        ("seed", got.seed != want.seed),
+        ("clock", got.clock != want.clock),
+        (
+            "stop rule",
+            log.metadata
+                .get(planscope_schemas::METADATA_NAME)
+                .and_then(|m| m.get(session::STOP_METADATA))
+                != Some(&stop),
+        ),
+    ];
+    let what: Vec<&str> = differs.iter().filter(|d| d.1).map(|d| d.0).collect();
+    (!what.is_empty()).then(|| format!("recorded with another {}", what.join(", ")))
 }

@@ -17,7 +17,7 @@
 //! ```
 
 mod execute;
-pub use execute::{execute, RunDone};
+pub use execute::{execute, stale, RunDone};
 
 use crate::error::{Error, Result};
 use planscope_recorder::planners::{self, Params, PlannerInfo};

@@ -129,7 +129,8 @@ fn log_with(
 fn a_run_start_that_disagrees_with_itself_is_an_error() {
     let dir = tempfile::tempdir().unwrap();
     let same = |a| a;
-    let cases: Vec<(&str, Box<dyn Fn(&mut RunStart)>, &str)> = vec![
+    type Edit = Box<dyn Fn(&mut RunStart)>;
+    let cases: Vec<(&str, Edit, &str)> = vec![
         (
             "bounds",
             Box::new(|s| s.problem.bounds.push([0.0, 1.0])),

@@ -78,7 +78,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let interrupt = Arc::new(AtomicBool::new(false));
     {
         let flag = interrupt.clone();
-        // Ctrl-C stops planning; the log is then finished with stop_reason "interrupted".
+        // Ctrl-C, SIGTERM (what Slurm sends at a job's time limit) and SIGHUP stop planning;
+        // the log is then finished with stop_reason "interrupted".
         let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
     }
     let clock = match a.clock {

@@ -247,3 +247,42 @@ fn a_fifo_is_refused_not_waited_on() {
         &["not a regular file"],
     );
 }
+
+#[cfg(unix)]
+#[test]
+fn sigterm_and_sighup_finish_the_log() {
+    let dir = tempfile::tempdir().unwrap();
+    for signal in ["TERM", "HUP", "INT"] {
+        let path = dir.path().join(format!("{signal}.mcap"));
+        let mut child = bin()
+            .args([
+                "record",
+                "--problem",
+                "rigid-maze",
+                "--planner",
+                "basic-prm",
+            ])
+            .args(["--nodes", "1000000", "-o"])
+            .arg(&path)
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(Duration::from_millis(700));
+        let sent = std::process::Command::new("kill")
+            .args([format!("-{signal}"), child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(sent.success());
+        let status = child.wait().unwrap();
+        assert!(status.success(), "{signal}: {status:?}");
+        let r = planscope_analyzer::replay::analyze(&path, &Default::default()).unwrap();
+        assert!(!r.summary.truncated, "{signal}: the log was not finished");
+        let end = r.summary.run_end.unwrap();
+        assert_eq!(
+            end.stop_reason,
+            planscope_schemas::StopReason::Interrupted,
+            "{signal}"
+        );
+    }
+}

@@ -95,8 +95,8 @@ fn every_version_of_the_corpus_analyzes_as_it_did() {
             }
         }
     }
-    // 1.0 and 2.0, two logs each, four configurations.
-    assert!(checked.len() >= 8, "only {} golden cases", checked.len());
+    // 1.0, 2.0 and 2.1, two logs each, four configurations.
+    assert!(checked.len() >= 12, "only {} golden cases", checked.len());
 }
 
 /// Copies `src` with `extra` added to every JSON message and one message on an unknown topic

@@ -18,6 +18,10 @@
 //! 2.0 (from 1.0): readers accept unknown fields; `Sample.node` (always null) and
 //! `EdgeAttempt.weight` (always `length`) are gone; `RunStart.goal_region` is new.
 //!
+//! 2.1 (from 2.0): `RunEnd.stop_reason` gains `planner` (the planner's own stop rule). A minor
+//! version may add values to `stop_reason`: readers from 2.1 on read one they do not know as
+//! `other`; a 2.0 reader rejects only a log whose run ended for a new reason.
+//!
 //! To regenerate the schema files after changing a type:
 //! `PLANSCOPE_BLESS=1 cargo test -p planscope-schemas --test contract`.
 
@@ -29,7 +33,7 @@ pub use messages::*;
 
 /// Version of the log contract, `MAJOR.MINOR.PATCH`. Readers accept any log whose major version
 /// is not newer than [`SCHEMA_MAJOR`]; minor versions only add optional fields.
-pub const SCHEMA_VERSION: &str = "2.0.0";
+pub const SCHEMA_VERSION: &str = "2.1.0";
 
 /// Major part of [`SCHEMA_VERSION`].
 pub const SCHEMA_MAJOR: u64 = 2;

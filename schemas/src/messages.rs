@@ -237,8 +237,14 @@ pub enum StopReason {
     Time,
     /// Every witness query was solved.
     Solved,
-    /// Interrupted by the user.
+    /// Interrupted by the user (Ctrl-C, SIGTERM, SIGHUP).
     Interrupted,
+    /// The planner's own stop rule (visibility-PRM: `max_failures` free samples in a row that
+    /// added neither a guard nor a connector). Since 2.1.
+    Planner,
+    /// A reason this reader does not know (a newer minor version's); never written. Since 2.1.
+    #[serde(other)]
+    Other,
 }
 
 /// Totals of a run.

@@ -517,3 +517,12 @@ fn shipped_builds_parse_floats_exactly() {
         "serde_json without float_roundtrip in normal builds:\n{text}"
     );
 }
+
+#[test]
+fn a_stop_reason_of_a_newer_minor_version_reads_as_other() {
+    use planscope_schemas::StopReason;
+    let r: StopReason = serde_json::from_str("\"exhausted\"").unwrap();
+    assert_eq!(r, StopReason::Other);
+    let r: StopReason = serde_json::from_str("\"planner\"").unwrap();
+    assert_eq!(r, StopReason::Planner);
+}

@@ -34,5 +34,10 @@ pub fn planners() -> anyhow::Result<()> {
         }
     }
     outln!("\nProblem files may set per-problem defaults in their [planner] table; --set key=value overrides.");
+    outln!(
+        "Every run stops after at most --iterations iterations; without it, after max({}, {} x --nodes), so no run goes on forever.",
+        planscope_recorder::planners::MIN_ITERATION_CAP,
+        planscope_recorder::planners::ITERATIONS_PER_NODE
+    );
     Ok(())
 }

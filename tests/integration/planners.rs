@@ -161,3 +161,36 @@ fn basic_prm_solves_rigid_windows() {
     let log = check("rigid-windows", "basic-prm", 200);
     assert!(log.solved);
 }
+
+#[test]
+fn visibility_prm_ends_by_its_own_rule_and_every_run_has_an_iteration_cap() {
+    let dir = tempfile::tempdir().unwrap();
+    // Keeps few nodes on rigid-windows: 300 is never reached, M failures end the run.
+    let log = super::record(
+        dir.path(),
+        "rigid-windows",
+        "visibility-prm",
+        300,
+        &["--set", "max_failures=200"],
+    );
+    let r = planscope_analyzer::replay::analyze(&log, &Default::default()).unwrap();
+    let end = r.summary.run_end.unwrap();
+    assert_eq!(end.stop_reason, planscope_schemas::StopReason::Planner);
+    assert!(r.summary.nodes < 300, "{}", r.summary.nodes);
+    let listing = super::ok(&["planners"]);
+    assert!(listing.contains("max_failures"), "{listing}");
+    assert!(listing.contains("so no run goes on forever"), "{listing}");
+
+    use planscope_recorder::planners::{RunConfig, ITERATIONS_PER_NODE, MIN_ITERATION_CAP};
+    let cap = |nodes, iterations| {
+        RunConfig {
+            max_nodes: nodes,
+            max_iterations: iterations,
+            ..RunConfig::default()
+        }
+        .iteration_cap()
+    };
+    assert_eq!(cap(None, None), MIN_ITERATION_CAP);
+    assert_eq!(cap(Some(10_000), None), 10_000 * ITERATIONS_PER_NODE);
+    assert_eq!(cap(Some(10_000), Some(5)), 5);
+}

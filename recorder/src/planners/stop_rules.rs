@@ -44,7 +44,25 @@ impl Default for RunConfig {
     }
 }
 
+/// Iterations a run may take when no `--iterations` is given: whatever the other rules, no run
+/// goes on forever (a planner that keeps few of its samples, like visibility-PRM, may never
+/// reach a node count). At least [`MIN_ITERATION_CAP`], and [`ITERATIONS_PER_NODE`] per node
+/// asked for.
+pub const MIN_ITERATION_CAP: u64 = 1_000_000;
+
+/// See [`MIN_ITERATION_CAP`].
+pub const ITERATIONS_PER_NODE: u64 = 1000;
+
 impl RunConfig {
+    /// The iteration limit in force: `max_iterations`, or the default cap.
+    pub fn iteration_cap(&self) -> u64 {
+        self.max_iterations.unwrap_or_else(|| {
+            self.max_nodes
+                .map_or(0, |n| n.saturating_mul(ITERATIONS_PER_NODE))
+                .max(MIN_ITERATION_CAP)
+        })
+    }
+
     /// The first stop rule that holds for a run at `nodes` nodes and `iteration`, started at
     /// `started`, with `all_solved` telling whether every witness query is solved (`None`: the
     /// problem has none).
@@ -65,7 +83,7 @@ impl RunConfig {
         if self.max_nodes.is_some_and(|m| nodes >= m) {
             return Some(StopReason::Nodes);
         }
-        if self.max_iterations.is_some_and(|m| iteration >= m) {
+        if iteration >= self.iteration_cap() {
             return Some(StopReason::Iterations);
         }
         if self.max_time.is_some_and(|m| started.elapsed() >= m) {

@@ -227,12 +227,15 @@ fn bad(where_: &str, m: impl std::fmt::Display) -> Error {
     Error::Config(format!("{where_}: {m}"))
 }
 
+/// The widest rate-of-change window, in bins: the rate at each bin sums this many terms.
+pub const MAX_WINDOW: usize = 10_000;
+
 impl Config {
     /// Reads a config file (if any), applies `key=value` overrides, and checks ranges.
     pub fn load(file: Option<&Path>, sets: &[String]) -> Result<Config> {
         let mut table: toml::Table = match file {
             Some(p) => {
-                let text = std::fs::read_to_string(p).map_err(|e| Error::Io {
+                let text = planscope_problems::input::read_text(p).map_err(|e| Error::Io {
                     path: p.into(),
                     source: e,
                 })?;
@@ -300,8 +303,11 @@ impl Config {
                 "must be at least 1 (or \"auto\")",
             ));
         }
-        if self.global.window == 0 {
-            return Err(bad("global.window", "must be at least 1"));
+        if !(1..=MAX_WINDOW).contains(&self.global.window) {
+            return Err(bad(
+                "global.window",
+                format!("{} is not in 1..={MAX_WINDOW} bins", self.global.window),
+            ));
         }
         if self
             .stages
@@ -310,6 +316,13 @@ impl Config {
             .any(|t| !(t.is_finite() && *t > 0.0))
         {
             return Err(bad("stages.thresholds", "must be three positive numbers"));
+        }
+        let [hg, md, lw] = self.stages.thresholds;
+        if !(hg >= md && md >= lw) {
+            return Err(bad(
+                "stages.thresholds",
+                format!("[{hg}, {md}, {lw}] must not increase (t_hg >= t_md >= t_lw)"),
+            ));
         }
         let [c1, c2] = self.regions.cuts;
         if !(c1.is_finite() && c2.is_finite() && c1 <= c2) {
@@ -383,5 +396,9 @@ mod tests {
             .contains("colour"));
         assert!(Config::load(None, &["bin_size=0".into()]).is_err());
         assert!(Config::load(None, &["stages.thresholds=[0.1, 0.05]".into()]).is_err());
+        let e = Config::load(None, &["stages.thresholds=[0.01, 0.05, 0.1]".into()]).unwrap_err();
+        assert!(e.to_string().contains("must not increase"), "{e}");
+        let e = Config::load(None, &["global.window=100000000000".into()]).unwrap_err();
+        assert!(e.to_string().contains("global.window"), "{e}");
     }
 }

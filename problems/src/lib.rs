@@ -14,6 +14,7 @@
 
 pub mod cspace;
 pub mod error;
+pub mod input;
 pub mod nn;
 pub mod union_find;
 

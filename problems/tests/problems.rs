@@ -162,7 +162,7 @@ fn bad_problem_files_get_clear_messages() {
         ),
         (
             GOOD.replace("x = [0.0, 10.0]", "x = [nan, 10.0]"),
-            "bounds.x: bounds must be finite",
+            "bounds.x[0]: not a finite number",
         ),
         (
             GOOD.replace("start = [1.0, 1.0]", "start = [5.0, 5.0]"),
@@ -185,6 +185,18 @@ fn bad_problem_files_get_clear_messages() {
             "robot.ply",
         ),
         (GOOD.replace("[bounds]", "[bounds"), "p.toml"),
+        (
+            GOOD.replace("at = [5.0, 5.0, 0.0]", "at = [nan, 5.0, 0.0]"),
+            "obstacles[0].at[0]: not a finite number",
+        ),
+        (
+            GOOD.replace("[bounds]", "[local_planner]\nresolution = 1e-300\n[bounds]"),
+            "local_planner.resolution = 0.000",
+        ),
+        (
+            GOOD.replace("x = [0.0, 10.0]", "x = [-1e308, 1e308]"),
+            "diagonal of the translation bounds is not finite",
+        ),
     ];
     for (text, want) in cases {
         let e = load_err(&text);
@@ -275,4 +287,52 @@ fn the_cspace_a_log_describes_measures_as_the_problems_own() {
     let names: Vec<String> = ["x", "y", "k"].map(String::from).into();
     assert!(CSpace::from_layout(&names, &[[0.0, 1.0]; 3], Metric::EUCLIDEAN).is_err());
     assert!(CSpace::from_layout(&names[..2], &[[0.0, 1.0]; 3], Metric::EUCLIDEAN).is_err());
+}
+
+#[cfg(unix)]
+#[test]
+fn problem_files_must_be_regular_and_small_enough() {
+    let dir = tempfile::tempdir().unwrap();
+    let fifo = dir.path().join("f.toml");
+    let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+    if made.is_ok_and(|s| s.success()) {
+        let e = Problem::load(&fifo).unwrap_err().to_string();
+        assert!(e.contains("not a regular file"), "{e}");
+    } else {
+        assert!(std::env::var_os("CI").is_none(), "mkfifo is missing");
+    }
+    let e = Problem::load(std::path::Path::new("/dev/zero"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("not a regular file"), "{e}");
+    // A mesh over the cap (set low for the test) is refused before it is read.
+    let p = write_problem(
+        dir.path(),
+        "m.toml",
+        &GOOD.replace("{ sphere = 0.1 }", "{ mesh = \"big.stl\" }"),
+    );
+    std::fs::write(dir.path().join("big.stl"), vec![b' '; 5000]).unwrap();
+    let out = std::process::Command::new(std::env::current_exe().unwrap())
+        .args(["--exact", "cap_child", "--nocapture"])
+        .env("PLANSCOPE_CAP_CHILD", &p)
+        .env(planscope_problems::input::MAX_FILE_ENV, "4000")
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+}
+
+/// Run by the test above in a process of its own, with the cap set in its environment.
+#[test]
+fn cap_child() {
+    let Some(p) = std::env::var_os("PLANSCOPE_CAP_CHILD") else {
+        return;
+    };
+    let e = Problem::load(std::path::Path::new(&p))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("over the limit of 4000 bytes"), "{e}");
 }

@@ -29,8 +29,8 @@ pub struct Args {
 
 pub fn run(a: Args) -> anyhow::Result<()> {
     let p = Problem::open(&a.problem)?;
-    let text =
-        std::fs::read_to_string(&a.states).with_context(|| format!("{}", a.states.display()))?;
+    let text = planscope_problems::input::read_text(&a.states)
+        .with_context(|| format!("{}", a.states.display()))?;
     let mut states = Vec::new();
     for (i, line) in text.lines().enumerate() {
         let l = line.trim();

@@ -89,7 +89,7 @@ impl Problem {
             .ok_or_else(|| Error::problem(path, "not a file name"))?;
         let read = |rel: &str| -> Result<Vec<u8>> {
             let p = dir.join(rel);
-            std::fs::read(&p).map_err(|e| Error::io(p, e))
+            crate::input::read_file(&p).map_err(|e| Error::io(p, e))
         };
         Self::from_source(&main, path, &read)
     }
@@ -333,6 +333,40 @@ thread_local! {
 }
 
 /// Default local-planner resolution: 0.5 % of the diagonal of the translation bounds.
+/// Motion steps a local-planner call may take across the bounds' diagonal at most: a resolution
+/// finer than the diagonal over this is refused, so no motion check runs (nearly) forever.
+pub const MAX_STEPS_PER_MOTION: f64 = 1e6;
+
+/// Checks that the bounds have a finite diagonal and that `resolution` is positive, finite and
+/// no finer than the diagonal over [`MAX_STEPS_PER_MOTION`].
+pub(crate) fn check_resolution(path: &Path, cs: &CSpace, resolution: f64) -> Result<()> {
+    let d = translation_diagonal(cs);
+    if !d.is_finite() {
+        return Err(Error::problem(
+            path,
+            "bounds: the diagonal of the translation bounds is not finite",
+        ));
+    }
+    let min = (d / MAX_STEPS_PER_MOTION).max(1e-12);
+    if !(resolution.is_finite() && resolution >= min) {
+        return Err(Error::problem(
+            path,
+            format!(
+                "local_planner.resolution = {resolution}: must be at least {min:e} (the bounds' diagonal / {MAX_STEPS_PER_MOTION:e}), or a motion across the bounds takes more than {MAX_STEPS_PER_MOTION:e} steps"
+            ),
+        ));
+    }
+    Ok(())
+}
+
+fn translation_diagonal(cs: &CSpace) -> f64 {
+    cs.translation
+        .iter()
+        .map(|[lo, hi]| (hi - lo).powi(2))
+        .sum::<f64>()
+        .sqrt()
+}
+
 pub(crate) fn default_resolution(cs: &CSpace) -> f64 {
     let d: f64 = cs
         .translation

@@ -168,6 +168,7 @@ pub(super) fn parse(
         robot_radius: robot.radius(),
     };
     let resolution = default_resolution(&cspace);
+    super::check_resolution(path, &cspace, resolution)?;
     let name = get("name").map(|(v, _)| v.clone()).unwrap_or_else(|| {
         path.file_stem()
             .map(|s| s.to_string_lossy().into_owned())

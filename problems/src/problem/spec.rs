@@ -1,6 +1,8 @@
 //! The planscope problem TOML format (documented in `problems/README.md`).
 
-use super::{default_resolution, GoalRegion, Problem, ProblemFiles, WitnessQuery};
+use super::{
+    check_resolution, default_resolution, GoalRegion, Problem, ProblemFiles, WitnessQuery,
+};
 use crate::collision::{trimesh_shape, Checker, Joint, Link, Robot, World, WorldMesh};
 use crate::cspace::{CSpace, Metric, Rotation};
 use crate::error::{Error, Result};
@@ -301,11 +303,39 @@ fn build_link(
     })
 }
 
+/// The key of the first float in `v` that is NaN or infinite.
+fn non_finite(v: &toml::Value, key: String) -> Option<String> {
+    match v {
+        toml::Value::Float(x) if !x.is_finite() => Some(key),
+        toml::Value::Table(t) => t.iter().find_map(|(k, v)| {
+            let key = if key.is_empty() {
+                k.clone()
+            } else {
+                format!("{key}.{k}")
+            };
+            non_finite(v, key)
+        }),
+        toml::Value::Array(a) => a
+            .iter()
+            .enumerate()
+            .find_map(|(i, v)| non_finite(v, format!("{key}[{i}]"))),
+        _ => None,
+    }
+}
+
 pub(super) fn parse(
     path: &Path,
     text: &str,
     read: &mut dyn FnMut(&str) -> Result<Vec<u8>>,
 ) -> Result<Problem> {
+    let value: toml::Table = text
+        .parse()
+        .map_err(|e: toml::de::Error| Error::problem(path, e.to_string().trim_end().to_string()))?;
+    // Checked on the whole document first, so no number (an obstacle's position, a bound, a
+    // parameter) can be NaN or infinite wherever it is used.
+    if let Some(key) = non_finite(&toml::Value::Table(value), String::new()) {
+        return Err(Error::problem(path, format!("{key}: not a finite number")));
+    }
     let spec: Spec = toml::from_str(text)
         .map_err(|e| Error::problem(path, e.to_string().trim_end().to_string()))?;
     let planar = match spec.workspace {
@@ -463,6 +493,7 @@ pub(super) fn parse(
         Some(l) => l.resolution,
         None => default_resolution(&cspace),
     };
+    check_resolution(path, &cspace, resolution)?;
     let mut checker = Checker::new(robot, world);
     checker.self_collision = spec.robot.self_collision;
     let mut queries = Vec::new();

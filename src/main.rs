@@ -20,7 +20,18 @@ fn main() {
         if closed {
             return;
         }
-        eprintln!("error: {e:#}");
+        // Our error types show their cause in their own message; a cause already shown is not
+        // repeated.
+        let mut line = String::new();
+        for cause in e.chain().map(|c| c.to_string()) {
+            if !line.contains(&cause) {
+                if !line.is_empty() {
+                    line.push_str(": ");
+                }
+                line.push_str(&cause);
+            }
+        }
+        eprintln!("error: {line}");
         std::process::exit(2);
     }
 }

@@ -377,7 +377,8 @@ impl Report {
             ("summary.json", self.summary_json()),
         ] {
             let p = dir.join(name);
-            std::fs::write(&p, text).map_err(|e| werr(&p, e))?;
+            planscope_problems::files::write_atomic(&p, text.as_bytes())
+                .map_err(|e| werr(&p, e))?;
         }
         Ok(())
     }

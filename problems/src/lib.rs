@@ -14,7 +14,7 @@
 
 pub mod cspace;
 pub mod error;
-pub mod input;
+pub mod files;
 pub mod nn;
 pub mod union_find;
 

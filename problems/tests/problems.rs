@@ -315,7 +315,7 @@ fn problem_files_must_be_regular_and_small_enough() {
     let out = std::process::Command::new(std::env::current_exe().unwrap())
         .args(["--exact", "cap_child", "--nocapture"])
         .env("PLANSCOPE_CAP_CHILD", &p)
-        .env(planscope_problems::input::MAX_FILE_ENV, "4000")
+        .env(planscope_problems::files::MAX_FILE_ENV, "4000")
         .output()
         .unwrap();
     assert!(

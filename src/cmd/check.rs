@@ -29,7 +29,7 @@ pub struct Args {
 
 pub fn run(a: Args) -> anyhow::Result<()> {
     let p = Problem::open(&a.problem)?;
-    let text = planscope_problems::input::read_text(&a.states)
+    let text = planscope_problems::files::read_text(&a.states)
         .with_context(|| format!("{}", a.states.display()))?;
     let mut states = Vec::new();
     for (i, line) in text.lines().enumerate() {

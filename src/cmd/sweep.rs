@@ -68,9 +68,8 @@ fn shard_of(arg: Option<&str>) -> anyhow::Result<(usize, usize)> {
 
 /// Writes `text` to `path` through a temporary file, so readers never see half a file.
 fn write_atomic(path: &Path, text: &str) -> anyhow::Result<()> {
-    let tmp = path.with_extension(format!("tmp{}", std::process::id()));
-    std::fs::write(&tmp, text).with_context(|| format!("writing {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("writing {}", path.display()))
+    planscope_problems::files::write_atomic(path, text.as_bytes())
+        .with_context(|| format!("writing {}", path.display()))
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
@@ -276,7 +275,7 @@ fn emit_slurm(a: &Args, m: &Manifest) -> anyhow::Result<()> {
         ("submit.sh", submit),
     ] {
         let p = dir.join(name);
-        std::fs::write(&p, text).with_context(|| format!("writing {}", p.display()))?;
+        write_atomic(&p, &text)?;
         #[cfg(unix)]
         {
             use std::os::unix::fs::PermissionsExt;

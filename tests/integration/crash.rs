@@ -286,3 +286,78 @@ fn sigterm_and_sighup_finish_the_log() {
         );
     }
 }
+
+/// A small tmpfs at `dir` (root only), or `None`.
+#[cfg(target_os = "linux")]
+fn small_disk(dir: &Path, size: &str) -> Option<()> {
+    let ok = std::process::Command::new("mount")
+        .args(["-t", "tmpfs", "-o", &format!("size={size}"), "tmpfs"])
+        .arg(dir)
+        .stderr(std::process::Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success());
+    ok.then_some(())
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn a_full_disk_stops_the_run_at_once_and_says_so() {
+    let dir = tempfile::tempdir().unwrap();
+    let disk = dir.path().join("disk");
+    std::fs::create_dir(&disk).unwrap();
+    let started = Instant::now();
+    if small_disk(&disk, "2m").is_some() {
+        let log = disk.join("full.mcap");
+        let o = bin()
+            .args([
+                "record",
+                "--problem",
+                "rigid-maze",
+                "--planner",
+                "basic-prm",
+            ])
+            .args(["--nodes", "1000000", "-o"])
+            .arg(&log)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr).into_owned();
+        // What was written before the disk filled reads as a truncated log.
+        let r = planscope_analyzer::replay::analyze(&log, &Default::default());
+        // An analysis onto the full disk leaves no partial or temporary file.
+        let out = disk.join("analysis");
+        let a = bin()
+            .args(["analyze", log.to_str().unwrap(), "--out"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        let left: Vec<_> = std::fs::read_dir(&out)
+            .map(|d| d.flatten().map(|e| e.file_name()).collect())
+            .unwrap_or_default();
+        let _ = std::process::Command::new("umount").arg(&disk).status();
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains("No space left on device"), "{err}");
+        assert!(started.elapsed() < Duration::from_secs(20), "kept planning");
+        let r = r.unwrap();
+        assert!(r.summary.truncated && r.summary.nodes > 0);
+        assert_eq!(a.status.code(), Some(2));
+        assert!(String::from_utf8_lossy(&a.stderr).contains("No space left on device"));
+        assert!(left.is_empty(), "left behind: {left:?}");
+    } else {
+        // No tmpfs to be had: /dev/full fails every write the same way.
+        let o = bin()
+            .args([
+                "record",
+                "--problem",
+                "rigid-maze",
+                "--planner",
+                "basic-prm",
+            ])
+            .args(["--nodes", "1000000", "-o", "/dev/full"])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains("No space left on device"), "{err}");
+        assert!(started.elapsed() < Duration::from_secs(20));
+    }
+}

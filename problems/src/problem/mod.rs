@@ -89,7 +89,7 @@ impl Problem {
             .ok_or_else(|| Error::problem(path, "not a file name"))?;
         let read = |rel: &str| -> Result<Vec<u8>> {
             let p = dir.join(rel);
-            crate::input::read_file(&p).map_err(|e| Error::io(p, e))
+            crate::files::read_file(&p).map_err(|e| Error::io(p, e))
         };
         Self::from_source(&main, path, &read)
     }

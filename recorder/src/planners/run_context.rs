@@ -300,6 +300,10 @@ impl<'a, R: Recorder> Ctx<'a, R> {
     /// Whether a stop rule holds; also tries witness queries every bin (every
     /// [`RunConfig::query_every`] new nodes).
     pub fn should_stop(&mut self) -> Option<StopReason> {
+        if self.rec.failed() {
+            // Nothing more can be kept; the recorder reports why when it is finished.
+            return Some(StopReason::Interrupted);
+        }
         let n = self.nodes.len() as u64;
         if n >= self.queries.last_round_nodes + self.cfg.query_every {
             self.queries.last_round_nodes = n;

@@ -108,7 +108,10 @@ impl McapOptions {
         let file = File::create(path).map_err(|e| Error::io(path, e))?;
         let log_err = |e: mcap::McapError| Error::Log {
             path: path.to_path_buf(),
-            source: Box::new(e),
+            source: match e {
+                mcap::McapError::Io(io) => Box::new(io),
+                other => Box::new(other),
+            },
         };
         let mut w = mcap::WriteOptions::new()
             .profile(PROFILE)
@@ -310,6 +313,10 @@ impl Recorder for McapRecorder {
             self.send();
         }
     }
+
+    fn failed(&self) -> bool {
+        self.failed
+    }
 }
 
 impl Drop for McapRecorder {
@@ -343,6 +350,15 @@ impl WriterThread {
         }
     }
 
+    /// An mcap error, with the OS error itself as the source when there is one (so the user
+    /// reads "No space left on device", not mcap's generic I/O message).
+    fn mcap_err(&self, e: mcap::McapError) -> Error {
+        match e {
+            mcap::McapError::Io(io) => self.err(io),
+            other => self.err(other),
+        }
+    }
+
     fn write(&mut self, topic: &str, sequence: u32, log_time: u64, data: &[u8]) -> Result<()> {
         let header = mcap::records::MessageHeader {
             channel_id: self.channels[topic],
@@ -352,7 +368,7 @@ impl WriterThread {
         };
         self.w
             .write_to_known_channel(&header, data)
-            .map_err(|e| self.err(e))?;
+            .map_err(|e| self.mcap_err(e))?;
         self.messages += 1;
         self.in_chunk += 1;
         if self.in_chunk >= self.chunk_messages {
@@ -363,7 +379,7 @@ impl WriterThread {
 
     fn flush(&mut self) -> Result<()> {
         if self.in_chunk > 0 {
-            self.w.flush().map_err(|e| self.err(e))?;
+            self.w.flush().map_err(|e| self.mcap_err(e))?;
             self.chunks += 1;
             self.in_chunk = 0;
         }
@@ -408,7 +424,7 @@ impl WriterThread {
                     serde_json::to_writer(&mut buf, &*end).map_err(|e| self.err(e))?;
                     self.write(topics::RUN_END, seq, t, &buf)?;
                     self.flush()?;
-                    self.w.finish().map_err(|e| self.err(e))?;
+                    self.w.finish().map_err(|e| self.mcap_err(e))?;
                     let bytes = std::fs::metadata(&self.path).map(|m| m.len()).unwrap_or(0);
                     return Ok(RecordSummary {
                         messages: self.messages,

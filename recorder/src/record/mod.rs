@@ -81,6 +81,12 @@ pub trait Recorder {
         let _ = end;
     }
 
+    /// Whether the recorder can no longer keep what it is given (its disk is full, its file
+    /// gone): the run then stops at once rather than plan for nothing. Never, by default.
+    fn failed(&self) -> bool {
+        false
+    }
+
     /// Builds and records an event of `kind` only when such events are wanted.
     #[inline(always)]
     fn emit(&mut self, kind: EventKind, build: impl FnOnce() -> Event)
@@ -133,6 +139,10 @@ macro_rules! forward {
             fn end(&mut self, end: &RunEnd) {
                 (**self).end(end)
             }
+
+            fn failed(&self) -> bool {
+                (**self).failed()
+            }
         }
     )*};
 }
@@ -168,5 +178,9 @@ impl<R: Recorder> Recorder for Option<R> {
         if let Some(r) = self {
             r.end(end)
         }
+    }
+
+    fn failed(&self) -> bool {
+        self.as_ref().is_some_and(|r| r.failed())
     }
 }

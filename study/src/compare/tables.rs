@@ -278,9 +278,11 @@ pub fn write(dir: &Path, t: &Tables) -> Result<()> {
         ("compare.json", t.json()),
     ] {
         let p = dir.join(name);
-        std::fs::write(&p, text).map_err(|e| Error::Report {
-            path: p.clone(),
-            message: e.to_string(),
+        planscope_recorder::problems::files::write_atomic(&p, text.as_bytes()).map_err(|e| {
+            Error::Report {
+                path: p.clone(),
+                message: e.to_string(),
+            }
         })?;
     }
     Ok(())

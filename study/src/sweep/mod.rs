@@ -184,7 +184,7 @@ impl Manifest {
     /// all errors found are reported together.
     pub fn load(path: &Path) -> Result<Manifest> {
         let bytes =
-            planscope_recorder::problems::input::read_file(path).map_err(|e| Error::io(path, e))?;
+            planscope_recorder::problems::files::read_file(path).map_err(|e| Error::io(path, e))?;
         let text = String::from_utf8(bytes.clone())
             .map_err(|_| Error::Manifest(path.into(), vec!["not UTF-8 text".into()]))?;
         let spec: ManifestSpec = toml::from_str(&text)

@@ -427,3 +427,52 @@ fn a_closed_stdout_ends_quietly() {
         o.status
     );
 }
+
+#[test]
+fn a_failed_run_does_not_stop_the_sweep_and_interrupt_counts_are_true() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = manifest(dir.path(), MANIFEST);
+    let out = dir.path().join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    // The first run cannot create its log: a folder sits where its file goes.
+    std::fs::create_dir(out.join("planar-point__basic-prm__s00.mcap.part")).unwrap();
+    let o = run(&["sweep", &m, "--out", out.to_str().unwrap(), "--jobs", "1"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("1 of 4 runs failed"), "{err}");
+    assert!(err.contains("planar-point__basic-prm__s00"), "{err}");
+    let logs = std::fs::read_dir(&out)
+        .unwrap()
+        .flatten()
+        .filter(|e| e.path().extension().is_some_and(|x| x == "mcap"))
+        .count();
+    assert_eq!(logs, 3, "the other runs went on");
+
+    // Interrupted while its runs are long: the count it gives is the logs it finished.
+    let long = manifest(
+        dir.path(),
+        &MANIFEST.replace("nodes = 40", "nodes = 100000000"),
+    );
+    let out2 = dir.path().join("out2");
+    let child = bin()
+        .args([
+            "sweep",
+            &long,
+            "--out",
+            out2.to_str().unwrap(),
+            "--jobs",
+            "2",
+        ])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let sent = std::process::Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    let o = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("interrupted: 0 of 4 runs finished"), "{err}");
+}

@@ -247,7 +247,7 @@ impl LogReader {
                 )))
             }
             Raw::Done if r.truncated => {
-                Err(r.err("the log was cut before its /run/start was written: nothing to analyze"))
+                Err(r.err("the file ends before its /run/start is whole (cut as the recorder started, or a record length is damaged): nothing to analyze"))
             }
             Raw::Done => Err(r.err("no /run/start message: empty or not a planscope log")),
         }

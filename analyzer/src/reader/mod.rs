@@ -15,6 +15,7 @@ use mcap::records::Record;
 use mcap::sans_io::linear_reader::{LinearReadEvent, LinearReader, LinearReaderOptions};
 use planscope_schemas::{major_version, topics, Event, RunEnd, RunStart, SCHEMA_MAJOR};
 pub mod layout;
+mod records;
 pub mod validate;
 
 use std::collections::{BTreeMap, HashMap};
@@ -306,6 +307,21 @@ impl LogReader {
                     self.reader.notify_read(got);
                 }
                 LinearReadEvent::Record { opcode, data } => {
+                    use records::{ATTACHMENT, CHANNEL, MESSAGE, METADATA};
+                    if opcode == mcap::records::op::DATA_END {
+                        self.finished = true;
+                        continue;
+                    }
+                    // Only the records the reader uses are parsed, each after its inner
+                    // lengths are checked (see `records`).
+                    if ![CHANNEL, MESSAGE, ATTACHMENT, METADATA].contains(&opcode) {
+                        continue;
+                    }
+                    if !records::lengths_fit(opcode, data) {
+                        return Err(self.err(format!(
+                            "corrupt MCAP record (opcode {opcode:#04x}): a length inside it runs past its end"
+                        )));
+                    }
                     let rec = mcap::parse_record(opcode, data).map_err(|e| Error::Log {
                         path: self.path.clone(),
                         message: format!("corrupt MCAP record: {e}"),

@@ -66,7 +66,11 @@ pub fn lengths_fit(opcode: u8, data: &[u8]) -> bool {
     let mut c = Cursor { data, at: 0 };
     let ok = match opcode {
         // id, schema id, topic, message encoding, metadata.
-        CHANNEL => c.skip(4).and_then(|_| c.string()).and_then(|_| c.string()).and_then(|_| c.map()),
+        CHANNEL => c
+            .skip(4)
+            .and_then(|_| c.string())
+            .and_then(|_| c.string())
+            .and_then(|_| c.map()),
         // channel id, sequence, log time, publish time; the rest is the payload.
         MESSAGE => c.skip(2 + 4 + 8 + 8),
         // log time, create time, name, media type, data (u64 length), CRC.

@@ -36,6 +36,29 @@ fn our_messages(path: &Path) -> (u64, u64, bool) {
     (r.counts.values().sum(), last, r.truncated)
 }
 
+/// A small logical-clock log of planar-box, its bytes and its message count.
+fn small_log(dir: &Path, nodes: u64) -> (std::path::PathBuf, Vec<u8>, u64) {
+    let log = record(
+        dir,
+        "planar-box",
+        "basic-prm",
+        nodes,
+        &["--clock", "logical"],
+    );
+    let bytes = std::fs::read(&log).unwrap();
+    let n = our_messages(&log).0;
+    (log, bytes, n)
+}
+
+/// `planscope analyze LOG --out OUT`.
+fn analyze_into(log: &Path, out: &Path) -> std::process::Output {
+    bin()
+        .args(["analyze", log.to_str().unwrap(), "--out"])
+        .arg(out)
+        .output()
+        .unwrap()
+}
+
 /// Where the summary section starts, from the footer (opcode, length, summary start, summary
 /// offset start, CRC, then the end magic).
 fn summary_start(bytes: &[u8]) -> usize {
@@ -120,15 +143,7 @@ fn recorders_killed_at_any_moment_leave_readable_logs() {
 #[test]
 fn an_unfinished_chunk_ends_the_log() {
     let dir = tempfile::tempdir().unwrap();
-    let log = record(
-        dir.path(),
-        "planar-box",
-        "basic-prm",
-        200,
-        &["--clock", "logical"],
-    );
-    let bytes = std::fs::read(&log).unwrap();
-    let complete = our_messages(&log).0;
+    let (_, bytes, complete) = small_log(dir.path(), 200);
     // The data section without its DataEnd record (opcode, length, CRC).
     let data_end = summary_start(&bytes) - (1 + 8 + 4);
     let mut cut = bytes[..data_end].to_vec();
@@ -145,38 +160,18 @@ fn an_unfinished_chunk_ends_the_log() {
     let (ours, _, truncated) = our_messages(&p);
     assert!(truncated);
     assert_eq!(ours, complete, "every message of the complete chunks");
-    let err = String::from_utf8_lossy(
-        &bin()
-            .args(["analyze", p.to_str().unwrap(), "--out"])
-            .arg(dir.path().join("o"))
-            .output()
-            .unwrap()
-            .stderr,
-    )
-    .into_owned();
+    let err = String::from_utf8_lossy(&analyze_into(&p, &dir.path().join("o")).stderr).into_owned();
     assert!(err.contains("truncated"), "{err}");
 }
 
 #[test]
 fn trailing_data_and_a_damaged_summary_only_warn() {
     let dir = tempfile::tempdir().unwrap();
-    let log = record(
-        dir.path(),
-        "planar-box",
-        "basic-prm",
-        100,
-        &["--clock", "logical"],
-    );
-    let bytes = std::fs::read(&log).unwrap();
-    let want = our_messages(&log).0;
+    let (_, bytes, want) = small_log(dir.path(), 100);
 
     let twice = dir.path().join("twice.mcap");
     std::fs::write(&twice, [bytes.clone(), bytes.clone()].concat()).unwrap();
-    let o = bin()
-        .args(["analyze", twice.to_str().unwrap(), "--out"])
-        .arg(dir.path().join("t"))
-        .output()
-        .unwrap();
+    let o = analyze_into(&twice, &dir.path().join("t"));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{err}");
     assert!(err.contains("a second log appended"), "{err}");
@@ -187,11 +182,7 @@ fn trailing_data_and_a_damaged_summary_only_warn() {
     bad[summary_start(&bytes) + 8] ^= 0x40;
     let p = dir.path().join("summary.mcap");
     std::fs::write(&p, &bad).unwrap();
-    let o = bin()
-        .args(["analyze", p.to_str().unwrap(), "--out"])
-        .arg(dir.path().join("s"))
-        .output()
-        .unwrap();
+    let o = analyze_into(&p, &dir.path().join("s"));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{err}");
     assert!(err.contains("summary section is damaged"), "{err}");
@@ -202,14 +193,7 @@ fn trailing_data_and_a_damaged_summary_only_warn() {
 #[test]
 fn lengths_past_the_file_neither_allocate_nor_hang() {
     let dir = tempfile::tempdir().unwrap();
-    let log = record(
-        dir.path(),
-        "planar-box",
-        "basic-prm",
-        100,
-        &["--clock", "logical"],
-    );
-    let bytes = std::fs::read(&log).unwrap();
+    let (_, bytes, _) = small_log(dir.path(), 100);
     // Record lengths of the first records after the magic: 2^64-1, 2^63, 2^40.
     for (k, len) in [u64::MAX, 1 << 63, 1 << 40].into_iter().enumerate() {
         let mut bad = bytes.clone();
@@ -217,11 +201,7 @@ fn lengths_past_the_file_neither_allocate_nor_hang() {
         let p = dir.path().join(format!("len{k}.mcap"));
         std::fs::write(&p, &bad).unwrap();
         let t = Instant::now();
-        let o = bin()
-            .args(["analyze", p.to_str().unwrap(), "--out"])
-            .arg(dir.path().join("x"))
-            .output()
-            .unwrap();
+        let o = analyze_into(&p, &dir.path().join("x"));
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{len}: {err}");
         assert!(
@@ -325,11 +305,7 @@ fn a_full_disk_stops_the_run_at_once_and_says_so() {
         let r = planscope_analyzer::replay::analyze(&log, &Default::default());
         // An analysis onto the full disk leaves no partial or temporary file.
         let out = disk.join("analysis");
-        let a = bin()
-            .args(["analyze", log.to_str().unwrap(), "--out"])
-            .arg(&out)
-            .output()
-            .unwrap();
+        let a = analyze_into(&log, &out);
         let left: Vec<_> = std::fs::read_dir(&out)
             .map(|d| d.flatten().map(|e| e.file_name()).collect())
             .unwrap_or_default();

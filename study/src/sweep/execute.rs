@@ -90,16 +90,7 @@ fn one_run(
     out: &Path,
     interrupt: &Arc<AtomicBool>,
 ) -> Result<u64> {
-    let (_, problem) = problems
-        .get(&run.problem)
-        .ok_or_else(|| Error::Usage(format!("problem {} was not loaded", run.problem)))?;
-    let info = planners::planner(&run.planner)?;
-    let set = run
-        .set
-        .iter()
-        .map(|s| parse_assignment(s))
-        .collect::<Result<Vec<_>, _>>()?;
-    let params = Params::resolve(info.name, info.params, problem, &set)?;
+    let (problem, info, params) = resolve(problems, run)?;
     let clock = clock_of(run);
     let cfg = run_config(run, clock, interrupt);
     let fin = out.join(run.log_name());
@@ -110,6 +101,24 @@ fn one_run(
     }
     std::fs::rename(&part, &fin).map_err(|e| Error::io(&fin, e))?;
     Ok(end.counts.nodes)
+}
+
+/// The run's problem, planner and parameters.
+fn resolve<'a>(
+    problems: &'a BTreeMap<String, (String, Problem)>,
+    run: &SweepRun,
+) -> Result<(&'a Problem, &'static planners::PlannerInfo, Params)> {
+    let (_, problem) = problems
+        .get(&run.problem)
+        .ok_or_else(|| Error::Usage(format!("problem {} was not loaded", run.problem)))?;
+    let info = planners::planner(&run.planner)?;
+    let set = run
+        .set
+        .iter()
+        .map(|s| parse_assignment(s))
+        .collect::<Result<Vec<_>, _>>()?;
+    let params = Params::resolve(info.name, info.params, problem, &set)?;
+    Ok((problem, info, params))
 }
 
 fn clock_of(run: &SweepRun) -> Clock {
@@ -153,17 +162,7 @@ pub fn stale(m: &Manifest, run: &SweepRun, path: &Path) -> Option<String> {
         Err(e) => return Some(e.to_string()),
     };
     let expected = (|| -> Result<_> {
-        let (_, problem) = m
-            .problems
-            .get(&run.problem)
-            .ok_or_else(|| Error::Usage(format!("problem {} was not loaded", run.problem)))?;
-        let info = planners::planner(&run.planner)?;
-        let set = run
-            .set
-            .iter()
-            .map(|s| parse_assignment(s))
-            .collect::<Result<Vec<_>, _>>()?;
-        let params = Params::resolve(info.name, info.params, problem, &set)?;
+        let (problem, info, params) = resolve(&m.problems, run)?;
         let clock = clock_of(run);
         let start = session::run_start(problem, info, &params, run.seed, clock)?;
         let cfg = run_config(run, clock, &Arc::new(AtomicBool::new(false)));

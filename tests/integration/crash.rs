@@ -59,6 +59,21 @@ fn analyze_into(log: &Path, out: &Path) -> std::process::Output {
         .unwrap()
 }
 
+/// `planscope record` of a Basic-PRM run on rigid-maze too long to end by itself (its seed,
+/// output and the rest are the caller's).
+fn long_record() -> std::process::Command {
+    let mut c = bin();
+    c.args([
+        "record",
+        "--problem",
+        "rigid-maze",
+        "--planner",
+        "basic-prm",
+    ])
+    .args(["--nodes", "1000000"]);
+    c
+}
+
 /// Where the summary section starts, from the footer (opcode, length, summary start, summary
 /// offset start, CRC, then the end magic).
 fn summary_start(bytes: &[u8]) -> usize {
@@ -81,15 +96,8 @@ fn recorders_killed_at_any_moment_leave_readable_logs() {
         let delay = Duration::from_millis((x >> 33) % 1600);
         let path = dir.path().join(format!("killed-{i}.mcap"));
         let t0 = Instant::now();
-        let mut child = bin()
-            .args([
-                "record",
-                "--problem",
-                "rigid-maze",
-                "--planner",
-                "basic-prm",
-            ])
-            .args(["--nodes", "1000000", "--seed", &i.to_string(), "-o"])
+        let mut child = long_record()
+            .args(["--seed", &i.to_string(), "-o"])
             .arg(&path)
             .stdout(std::process::Stdio::null())
             .stderr(std::process::Stdio::null())
@@ -236,15 +244,8 @@ fn sigterm_and_sighup_finish_the_log() {
     let dir = tempfile::tempdir().unwrap();
     for signal in ["TERM", "HUP", "INT"] {
         let path = dir.path().join(format!("{signal}.mcap"));
-        let mut child = bin()
-            .args([
-                "record",
-                "--problem",
-                "rigid-maze",
-                "--planner",
-                "basic-prm",
-            ])
-            .args(["--nodes", "1000000", "-o"])
+        let mut child = long_record()
+            .arg("-o")
             .arg(&path)
             .stdout(std::process::Stdio::null())
             .stderr(std::process::Stdio::null())
@@ -290,18 +291,7 @@ fn a_full_disk_stops_the_run_at_once_and_says_so() {
     let started = Instant::now();
     if small_disk(&disk, "2m").is_some() {
         let log = disk.join("full.mcap");
-        let o = bin()
-            .args([
-                "record",
-                "--problem",
-                "rigid-maze",
-                "--planner",
-                "basic-prm",
-            ])
-            .args(["--nodes", "1000000", "-o"])
-            .arg(&log)
-            .output()
-            .unwrap();
+        let o = long_record().arg("-o").arg(&log).output().unwrap();
         let err = String::from_utf8_lossy(&o.stderr).into_owned();
         // What was written before the disk filled reads as a truncated log.
         let r = planscope_analyzer::replay::analyze(&log, &Default::default());
@@ -322,17 +312,7 @@ fn a_full_disk_stops_the_run_at_once_and_says_so() {
         assert!(left.is_empty(), "left behind: {left:?}");
     } else {
         // No tmpfs to be had: /dev/full fails every write the same way.
-        let o = bin()
-            .args([
-                "record",
-                "--problem",
-                "rigid-maze",
-                "--planner",
-                "basic-prm",
-            ])
-            .args(["--nodes", "1000000", "-o", "/dev/full"])
-            .output()
-            .unwrap();
+        let o = long_record().args(["-o", "/dev/full"]).output().unwrap();
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{err}");
         assert!(err.contains("No space left on device"), "{err}");

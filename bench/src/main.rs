@@ -6,6 +6,7 @@
 
 mod analyze;
 mod collision;
+mod nn;
 mod record;
 mod sweep;
 
@@ -54,6 +55,8 @@ fn main() {
 enum What {
     /// Collision checks and local-planner calls per second, ours beside raw parry queries.
     Collision(collision::Args),
+    /// Nearest-neighbour queries beside OMPL's GNAT on the same points (needs bench/ompl).
+    Nn(nn::Args),
     /// Recording overhead (MCAP vs --no-record), nodes per second and bytes per event.
     Record(record::Args),
     /// Analysis cost against recording, events per second against a bare read, p costs, big logs.
@@ -65,6 +68,7 @@ enum What {
 fn run(a: Args) -> anyhow::Result<()> {
     match a.what {
         What::Collision(a) => collision::run(a),
+        What::Nn(a) => nn::run(a),
         What::Record(a) => record::run(a),
         What::Analyze(a) => analyze::run(a),
         What::Sweep(a) => sweep::run(a),

@@ -17,6 +17,75 @@ use std::path::Path;
 pub struct Collada {
     /// All triangles of the scene in the file's converted frame.
     pub mesh: Mesh,
+    /// The mean of the scene's vertices as assimp imports them for OMPL.app (converted frame):
+    /// see [`VertexMean`].
+    pub vertex_mean: Option<Vector>,
+}
+
+/// The vertices whose mean OMPL.app takes as a robot's origin.
+///
+/// OMPL.app imports with assimp (`Triangulate | JoinIdenticalVertices | SortByPType |
+/// OptimizeGraph | OptimizeMeshes`) and averages every vertex of every resulting mesh. assimp
+/// makes one vertex per polygon corner (position plus every other input: normal, texture
+/// coordinates, colour), merges the meshes of one material and primitive type, then joins the
+/// corners equal in every attribute. So a position counts once per distinct normal, and the
+/// vertices of `<lines>` count too: on alpha-1.5 the mean of the distinct positions is 2.7 units
+/// from assimp's, enough to put four states of the shipped path into collision.
+#[derive(Debug, Default)]
+struct VertexMean {
+    groups: HashMap<(bool, String), std::collections::HashSet<Vec<u32>>>,
+}
+
+impl VertexMean {
+    fn add(&mut self, m: &Mat4, set: &CornerSet) {
+        let group = self
+            .groups
+            .entry((set.lines, set.material.clone()))
+            .or_default();
+        for (i, p) in set.positions.iter().enumerate() {
+            let v = apply(m, *p);
+            // assimp keeps single precision.
+            let mut key = vec![
+                (v.x as f32).to_bits(),
+                (v.y as f32).to_bits(),
+                (v.z as f32).to_bits(),
+            ];
+            key.extend_from_slice(&set.attrs[i * set.width..(i + 1) * set.width]);
+            group.insert(key);
+        }
+    }
+
+    fn mean(&self) -> Option<Vector> {
+        let (mut sum, mut n) = (Vector::ZERO, 0usize);
+        for k in self.groups.values().flatten() {
+            sum += Vector::new(
+                f32::from_bits(k[0]) as f64,
+                f32::from_bits(k[1]) as f64,
+                f32::from_bits(k[2]) as f64,
+            );
+            n += 1;
+        }
+        (n > 0).then(|| sum / n as f64)
+    }
+}
+
+/// The polygon or line corners of one primitive element, for [`VertexMean`].
+#[derive(Debug, Clone, Default)]
+struct CornerSet {
+    lines: bool,
+    material: String,
+    /// Position of each corner (geometry frame).
+    positions: Vec<Vector>,
+    /// `width` values (f32 bits) of the corner's other inputs, corner after corner.
+    attrs: Vec<u32>,
+    width: usize,
+}
+
+/// A geometry's triangles and its corners.
+#[derive(Debug, Clone, Default)]
+struct Geometry {
+    mesh: Mesh,
+    corners: Vec<CornerSet>,
 }
 
 type Mat4 = [[f64; 4]; 4];
@@ -90,7 +159,7 @@ pub fn parse(path: &Path, text: &str) -> Result<Collada> {
         .and_then(|n| n.text())
         .map(|t| t.trim() == "Z_UP")
         .unwrap_or(false);
-    let mut geoms: HashMap<String, Mesh> = HashMap::new();
+    let mut geoms: HashMap<String, Geometry> = HashMap::new();
     for g in root
         .descendants()
         .filter(|n| n.tag_name().name() == "geometry")
@@ -100,29 +169,47 @@ pub fn parse(path: &Path, text: &str) -> Result<Collada> {
         }
     }
     let mut mesh = Mesh::default();
+    let mut mean = VertexMean::default();
     let scene = root
         .descendants()
         .find(|n| n.tag_name().name() == "visual_scene");
     match scene {
         Some(scene) => {
             for n in children(scene, "node") {
-                walk(path, n, &IDENTITY, &geoms, &by_id, &mut mesh, 0)?;
+                walk(
+                    path,
+                    n,
+                    &IDENTITY,
+                    &geoms,
+                    &by_id,
+                    &mut (&mut mesh, &mut mean),
+                    0,
+                )?;
             }
         }
         None => {
             let mut ids: Vec<&String> = geoms.keys().collect();
             ids.sort();
             for id in ids {
-                mesh.append(&geoms[id]);
+                mesh.append(&geoms[id].mesh);
+                for c in &geoms[id].corners {
+                    mean.add(&IDENTITY, c);
+                }
             }
         }
     }
-    if z_up {
-        for v in &mut mesh.vertices {
-            *v = Vector::new(v.x, v.z, -v.y);
+    let up = |v: Vector| {
+        if z_up {
+            Vector::new(v.x, v.z, -v.y)
+        } else {
+            v
         }
-    }
-    Ok(Collada { mesh })
+    };
+    mesh.vertices.iter_mut().for_each(|v| *v = up(*v));
+    Ok(Collada {
+        mesh,
+        vertex_mean: mean.mean().map(up),
+    })
 }
 
 fn node_transform(path: &Path, n: Node) -> Result<Mat4> {
@@ -186,9 +273,9 @@ fn walk(
     path: &Path,
     n: Node,
     parent: &Mat4,
-    geoms: &HashMap<String, Mesh>,
+    geoms: &HashMap<String, Geometry>,
     by_id: &HashMap<&str, Node>,
-    out: &mut Mesh,
+    out: &mut (&mut Mesh, &mut VertexMean),
     depth: usize,
 ) -> Result<()> {
     if depth > 64 {
@@ -208,9 +295,18 @@ fn walk(
                         format!("instance_geometry names unknown geometry '{u}'"),
                     )
                 })?;
-                let mut t = g.clone();
+                let mut t = g.mesh.clone();
                 t.vertices.iter_mut().for_each(|v| *v = apply(&m, *v));
-                out.append(&t);
+                out.0.append(&t);
+                let symbols = material_symbols(c);
+                for set in &g.corners {
+                    // The material the instance binds the primitive's symbol to.
+                    let mut set = set.clone();
+                    if let Some(t) = symbols.get(set.material.as_str()) {
+                        set.material = format!("{}@{t}", set.material);
+                    }
+                    out.1.add(&m, &set);
+                }
             }
             ("instance_node", Some(u)) => {
                 let target = by_id.get(u).ok_or_else(|| {
@@ -225,80 +321,133 @@ fn walk(
     Ok(())
 }
 
-fn geometry(path: &Path, mesh: Node, by_id: &HashMap<&str, Node>) -> Result<Mesh> {
-    let resolve_positions = |src: &str| -> Result<Vec<Vector>> {
-        let mut node = by_id
-            .get(src.trim_start_matches('#'))
+/// The `<bind_material>` of an `<instance_geometry>`: symbol -> material id.
+fn material_symbols<'a>(instance: Node<'a, '_>) -> HashMap<&'a str, &'a str> {
+    instance
+        .descendants()
+        .filter(|n| n.tag_name().name() == "instance_material")
+        .filter_map(|n| Some((n.attribute("symbol")?, n.attribute("target")?)))
+        .collect()
+}
+
+/// The values of a `<source>` (or of a `<vertices>` element's POSITION source) and its stride.
+fn source_values(path: &Path, src: &str, by_id: &HashMap<&str, Node>) -> Result<(Vec<f64>, usize)> {
+    let find = |s: &str| {
+        by_id
+            .get(s.trim_start_matches('#'))
             .copied()
-            .ok_or_else(|| Error::problem(path, format!("unknown source '{src}'")))?;
-        if node.tag_name().name() == "vertices" {
-            let input = children(node, "input")
-                .find(|i| i.attribute("semantic") == Some("POSITION"))
-                .ok_or_else(|| Error::problem(path, "<vertices> without a POSITION input"))?;
-            let s = input.attribute("source").unwrap_or("");
-            node = by_id
-                .get(s.trim_start_matches('#'))
-                .copied()
-                .ok_or_else(|| Error::problem(path, format!("unknown source '{s}'")))?;
-        }
-        let fa = child(node, "float_array")
-            .ok_or_else(|| Error::problem(path, "source without <float_array>"))?;
-        let v = floats(path, fa)?;
-        let stride = child(node, "technique_common")
-            .and_then(|t| child(t, "accessor"))
-            .and_then(|a| a.attribute("stride"))
-            .and_then(|s| s.parse::<usize>().ok())
-            .unwrap_or(3)
-            .max(3);
-        Ok(v.chunks_exact(stride)
-            .map(|c| Vector::new(c[0], c[1], c[2]))
-            .collect())
+            .ok_or_else(|| Error::problem(path, format!("unknown source '{s}'")))
     };
-    let mut out = Mesh::default();
-    for prim in mesh
-        .children()
-        .filter(|c| matches!(c.tag_name().name(), "triangles" | "polylist" | "polygons"))
-    {
+    let mut node = find(src)?;
+    if node.tag_name().name() == "vertices" {
+        let input = children(node, "input")
+            .find(|i| i.attribute("semantic") == Some("POSITION"))
+            .ok_or_else(|| Error::problem(path, "<vertices> without a POSITION input"))?;
+        node = find(input.attribute("source").unwrap_or(""))?;
+    }
+    let fa = child(node, "float_array")
+        .ok_or_else(|| Error::problem(path, "source without <float_array>"))?;
+    let v = floats(path, fa)?;
+    let stride = child(node, "technique_common")
+        .and_then(|t| child(t, "accessor"))
+        .and_then(|a| a.attribute("stride"))
+        .and_then(|s| s.parse::<usize>().ok())
+        .unwrap_or(3)
+        .max(1);
+    Ok((v, stride))
+}
+
+fn geometry(path: &Path, mesh: Node, by_id: &HashMap<&str, Node>) -> Result<Geometry> {
+    let mut out = Geometry::default();
+    for prim in mesh.children().filter(|c| {
+        matches!(
+            c.tag_name().name(),
+            "triangles" | "polylist" | "polygons" | "lines" | "linestrips"
+        )
+    }) {
+        let kind = prim.tag_name().name();
+        let lines = kind.starts_with("line");
         let inputs: Vec<Node> = children(prim, "input").collect();
-        let stride = inputs
-            .iter()
-            .filter_map(|i| i.attribute("offset").and_then(|o| o.parse::<usize>().ok()))
-            .max()
-            .unwrap_or(0)
-            + 1;
+        let offset = |i: &Node| -> usize {
+            i.attribute("offset")
+                .and_then(|o| o.parse().ok())
+                .unwrap_or(0)
+        };
+        let stride = inputs.iter().map(offset).max().unwrap_or(0) + 1;
         let vin = inputs
             .iter()
             .find(|i| i.attribute("semantic") == Some("VERTEX"))
-            .ok_or_else(|| {
-                Error::problem(
-                    path,
-                    format!("<{}> without a VERTEX input", prim.tag_name().name()),
-                )
-            })?;
-        let voff: usize = vin
-            .attribute("offset")
-            .and_then(|o| o.parse().ok())
-            .unwrap_or(0);
-        let positions = resolve_positions(vin.attribute("source").unwrap_or(""))?;
-        let base = out.vertices.len() as u32;
-        out.vertices.extend_from_slice(&positions);
-        let idx = |p: Node| -> Result<Vec<u32>> {
+            .ok_or_else(|| Error::problem(path, format!("<{kind}> without a VERTEX input")))?;
+        let voff = offset(vin);
+        let (pv, pstride) = source_values(path, vin.attribute("source").unwrap_or(""), by_id)?;
+        if pstride < 3 {
+            return Err(Error::problem(
+                path,
+                "positions with fewer than 3 coordinates",
+            ));
+        }
+        let positions: Vec<Vector> = pv
+            .chunks_exact(pstride)
+            .map(|c| Vector::new(c[0], c[1], c[2]))
+            .collect();
+        // The corners' other inputs, as assimp keeps them per vertex.
+        let mut others = Vec::new();
+        for i in inputs
+            .iter()
+            .filter(|i| i.attribute("semantic") != Some("VERTEX"))
+        {
+            let (v, st) = source_values(path, i.attribute("source").unwrap_or(""), by_id)?;
+            others.push((offset(i), v, st));
+        }
+        // Inputs of `<vertices>` besides POSITION (often NORMAL) go with the vertex index.
+        let vertices = by_id
+            .get(
+                vin.attribute("source")
+                    .unwrap_or("")
+                    .trim_start_matches('#'),
+            )
+            .filter(|n| n.tag_name().name() == "vertices");
+        for i in vertices
+            .into_iter()
+            .flat_map(|n| children(*n, "input"))
+            .filter(|i| i.attribute("semantic") != Some("POSITION"))
+        {
+            let (v, st) = source_values(path, i.attribute("source").unwrap_or(""), by_id)?;
+            others.push((voff, v, st));
+        }
+        let mut corners = CornerSet {
+            lines,
+            material: prim.attribute("material").unwrap_or("").to_string(),
+            width: others.iter().map(|o| o.2).sum(),
+            ..CornerSet::default()
+        };
+        let base = out.mesh.vertices.len() as u32;
+        out.mesh.vertices.extend_from_slice(&positions);
+        let mut idx = |p: Node| -> Result<Vec<u32>> {
             let all: Vec<f64> = floats(path, p)?;
-            let v: Vec<u32> = all
-                .chunks(stride)
-                .filter_map(|c| c.get(voff))
-                .map(|x| *x as u32)
-                .collect();
-            if v.iter().any(|i| *i as usize >= positions.len()) {
-                return Err(Error::problem(
-                    path,
-                    "triangle index beyond the vertex list",
-                ));
+            let mut v = Vec::with_capacity(all.len() / stride);
+            for c in all.chunks(stride) {
+                let Some(&i) = c.get(voff) else { continue };
+                let i = i as usize;
+                let pos = positions
+                    .get(i)
+                    .ok_or_else(|| Error::problem(path, "polygon index beyond the vertex list"))?;
+                corners.positions.push(*pos);
+                for (off, vals, st) in &others {
+                    let at = c.get(*off).copied().unwrap_or(0.0) as usize * st;
+                    let vals = vals.get(at..at + st).ok_or_else(|| {
+                        Error::problem(path, format!("<{kind}> index beyond its source"))
+                    })?;
+                    corners
+                        .attrs
+                        .extend(vals.iter().map(|x| (*x as f32).to_bits()));
+                }
+                v.push(i as u32);
             }
             Ok(v)
         };
         let mut polys: Vec<Vec<u32>> = Vec::new();
-        match prim.tag_name().name() {
+        match kind {
             "triangles" => {
                 for p in children(prim, "p") {
                     polys.extend(idx(p)?.chunks_exact(3).map(|c| c.to_vec()));
@@ -324,18 +473,26 @@ fn geometry(path: &Path, mesh: Node, by_id: &HashMap<&str, Node>) -> Result<Mesh
                     }
                 }
             }
-            _ => {
+            "polygons" => {
                 for p in children(prim, "p") {
                     polys.push(idx(p)?);
+                }
+            }
+            _ => {
+                // Lines: their corners count for the vertex mean only.
+                for p in children(prim, "p") {
+                    idx(p)?;
                 }
             }
         }
         for poly in polys {
             for k in 1..poly.len().saturating_sub(1) {
-                out.triangles
+                out.mesh
+                    .triangles
                     .push([base + poly[0], base + poly[k], base + poly[k + 1]]);
             }
         }
+        out.corners.push(corners);
     }
     Ok(out)
 }

@@ -1,18 +1,21 @@
 //! Collision checking with parry3d-f64: robot placement (rigid bodies and serial chains),
 //! obstacles, validity, clearance and penetration.
 //!
-//! Solid meshes: a parry `TriMesh` is a surface, so a robot wholly inside a closed mesh touches
-//! no triangle. Meshes that are closed and consistently oriented (see [`Mesh::is_closed`]) are
-//! therefore also tested by point containment (pseudo-normals, `TriMeshFlags::ORIENTED`) with
-//! one point of each robot link: a link that touches no surface is either wholly inside or
-//! wholly outside. Open meshes (planes, walls modelled as single sheets, as in many OMPL.app
-//! scenes) are surfaces only. An obstacle wholly inside a closed robot mesh is not detected.
+//! Meshes are surfaces, as FCL (and so OMPL.app) treats them: a robot wholly inside a closed mesh
+//! touches no triangle and is free. A mesh obstacle asked to be solid (`solid = true` in a TOML
+//! problem; it must be closed and consistently oriented, see [`Mesh::is_closed`]) is also tested
+//! by point containment (pseudo-normals, `TriMeshFlags::ORIENTED`) with one point of each robot
+//! link: a link that touches no surface is either wholly inside or wholly outside. An obstacle
+//! wholly inside a closed robot mesh is not detected.
 
 use crate::mesh::Mesh;
 use parry3d_f64::math::{Pose, Vector};
 use parry3d_f64::query::{self, DefaultQueryDispatcher};
 use parry3d_f64::shape::{Shape, SharedShape, TriMesh, TriMeshFlags, TypedCompositeShape};
 use std::cell::Cell;
+
+mod contacts;
+pub use contacts::Contact;
 
 /// One rigid link of a robot.
 #[derive(Clone)]
@@ -60,6 +63,8 @@ pub struct World {
     pub meshes: Vec<WorldMesh>,
     /// Number of obstacles as listed in the problem.
     pub count: usize,
+    /// What the problem calls each part of `primitives`, in order (`obstacles[3]`).
+    pub primitive_names: Vec<String>,
 }
 
 /// A mesh obstacle.
@@ -67,24 +72,44 @@ pub struct World {
 pub struct WorldMesh {
     /// The triangles.
     pub shape: SharedShape,
-    /// Closed and oriented, so point containment is meaningful.
+    /// Tested by point containment too (a closed, oriented mesh asked to be solid).
     pub solid: bool,
+    /// What the problem calls it (its file), for [`Checker::explain`].
+    pub name: String,
 }
 
-/// Builds a parry shape from a mesh, oriented (and so solid) when the mesh is closed.
-pub fn trimesh_shape(mesh: &Mesh) -> Option<(SharedShape, bool)> {
+/// Why a mesh cannot be built as asked.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum MeshShapeError {
+    /// Degenerate: no triangle left after welding, or parry refused it.
+    Degenerate,
+    /// Asked to be solid, but `open_edges` edges are not shared by exactly two triangles
+    /// traversing them in opposite directions.
+    NotClosed {
+        /// Edges that break closedness.
+        open_edges: usize,
+    },
+}
+
+/// Builds a parry shape from a mesh: a surface, or (`solid`) a closed mesh oriented outwards so
+/// point containment works.
+pub fn trimesh_shape(mesh: &Mesh, solid: bool) -> Result<SharedShape, MeshShapeError> {
     let mut m = mesh.welded();
-    let solid = m.is_closed();
-    if solid && m.signed_volume() < 0.0 {
-        m.flip();
-    }
     let flags = if solid {
+        let open_edges = m.open_edges();
+        if open_edges > 0 {
+            return Err(MeshShapeError::NotClosed { open_edges });
+        }
+        if m.signed_volume() < 0.0 {
+            m.flip();
+        }
         TriMeshFlags::ORIENTED
     } else {
         TriMeshFlags::empty()
     };
-    let tm = TriMesh::with_flags(m.vertices, m.triangles, flags).ok()?;
-    Some((SharedShape::new(tm), solid))
+    let tm = TriMesh::with_flags(m.vertices, m.triangles, flags)
+        .map_err(|_| MeshShapeError::Degenerate)?;
+    Ok(SharedShape::new(tm))
 }
 
 /// Whether `shape` at `pose` touches the composite obstacle `world` (placed at the origin).
@@ -128,7 +153,7 @@ pub struct Checker {
     pub world: World,
     /// Whether non-adjacent links of a chain are tested against each other.
     pub self_collision: bool,
-    checks: Cell<u64>,
+    pub(crate) checks: Cell<u64>,
 }
 
 impl Checker {
@@ -160,7 +185,7 @@ impl Checker {
         }
     }
 
-    fn link_hits_world(&self, pose: &Pose, link: &Link) -> bool {
+    pub(crate) fn link_hits_world(&self, pose: &Pose, link: &Link) -> bool {
         let shape = link.shape.as_ref();
         let surfaces = if let Some(c) = shape.as_compound() {
             // A compound's parts are convex (parry allows no nesting), so each goes the direct
@@ -187,7 +212,7 @@ impl Checker {
     }
 
     /// The obstacles' shapes: the primitives' compound, then the meshes.
-    fn obstacles(&self) -> impl Iterator<Item = &SharedShape> {
+    pub(crate) fn obstacles(&self) -> impl Iterator<Item = &SharedShape> {
         let w = &self.world;
         w.primitives.iter().chain(w.meshes.iter().map(|m| &m.shape))
     }
@@ -338,12 +363,15 @@ mod tests {
 
     #[test]
     fn a_robot_inside_a_closed_mesh_collides() {
-        let (shape, solid) = trimesh_shape(&cube_mesh(10.0)).unwrap();
-        assert!(solid);
+        let shape = trimesh_shape(&cube_mesh(10.0), true).unwrap();
         let world = World {
-            primitives: None,
-            meshes: vec![WorldMesh { shape, solid }],
+            meshes: vec![WorldMesh {
+                shape,
+                solid: true,
+                name: "cube".into(),
+            }],
             count: 1,
+            ..World::default()
         };
         let c = Checker::new(ball_robot(1.0), world);
         assert!(c.collides(&[Pose::IDENTITY]), "inside the hollow mesh");
@@ -367,15 +395,25 @@ mod tests {
     fn an_open_mesh_is_a_surface() {
         let mut m = cube_mesh(10.0);
         m.triangles.truncate(10);
-        let (shape, solid) = trimesh_shape(&m).unwrap();
-        assert!(!solid);
-        let world = World {
-            primitives: None,
-            meshes: vec![WorldMesh { shape, solid }],
+        assert_eq!(
+            trimesh_shape(&m, true).err(),
+            Some(MeshShapeError::NotClosed { open_edges: 4 })
+        );
+        let world = |solid| World {
+            meshes: vec![WorldMesh {
+                shape: trimesh_shape(&cube_mesh(10.0), solid).unwrap(),
+                solid,
+                name: "cube".into(),
+            }],
             count: 1,
+            ..World::default()
         };
-        let c = Checker::new(ball_robot(1.0), world);
+        // A closed mesh not asked to be solid is a surface too, as in FCL.
+        let c = Checker::new(ball_robot(1.0), world(false));
         assert!(!c.collides(&[Pose::IDENTITY]));
+        assert!(c.collides(&[Pose::from_translation(Vector::new(10.0, 0.0, 0.0))]));
+        let c = Checker::new(ball_robot(1.0), world(true));
+        assert!(c.collides(&[Pose::IDENTITY]));
     }
 
     #[test]
@@ -384,8 +422,9 @@ mod tests {
             SharedShape::compound(vec![(Pose::IDENTITY, SharedShape::cuboid(1.0, 1.0, 1.0))]);
         let world = World {
             primitives: Some(prims),
-            meshes: vec![],
             count: 1,
+            primitive_names: vec!["obstacles[0]".into()],
+            ..World::default()
         };
         let c = Checker::new(ball_robot(0.5), world);
         let p = c.penetration(&[Pose::from_translation(Vector::new(1.25, 0.0, 0.0))]);

@@ -52,6 +52,11 @@ impl Mesh {
     /// Whether every edge is shared by exactly two triangles traversing it in opposite
     /// directions: a closed, consistently oriented surface that bounds a solid.
     pub fn is_closed(&self) -> bool {
+        !self.triangles.is_empty() && self.open_edges() == 0
+    }
+
+    /// Edges not shared by exactly two triangles traversing them in opposite directions.
+    pub fn open_edges(&self) -> usize {
         let mut edges: HashMap<(u32, u32), i32> = HashMap::new();
         for t in &self.triangles {
             for k in 0..3 {
@@ -62,7 +67,7 @@ impl Mesh {
             }
         }
         // Each edge must be seen once in each direction: +1001 and -999 sum to 2.
-        !self.triangles.is_empty() && edges.values().all(|&v| v == 2)
+        edges.values().filter(|&&v| v != 2).count()
     }
 
     /// Signed volume (positive when triangles face outwards).

@@ -22,11 +22,21 @@ pub fn k_nearest(
     k: usize,
     skip: impl Fn(usize) -> bool,
 ) -> Vec<(usize, f64)> {
-    let mut all: Vec<(usize, f64)> = points
-        .iter()
-        .enumerate()
-        .filter(|(i, _)| !skip(*i))
-        .map(|(i, p)| (i, cs.distance(p, q)))
+    brute_force(cs, points, 0..points.len(), q, k, skip)
+}
+
+/// The `k` of `ids` nearest to `q`, by distance then index.
+fn brute_force(
+    cs: &CSpace,
+    points: &[Vec<f64>],
+    ids: impl Iterator<Item = usize>,
+    q: &[f64],
+    k: usize,
+    skip: impl Fn(usize) -> bool,
+) -> Vec<(usize, f64)> {
+    let mut all: Vec<(usize, f64)> = ids
+        .filter(|&i| !skip(i))
+        .map(|i| (i, cs.distance(&points[i], q)))
         .collect();
     let by = |a: &(usize, f64), b: &(usize, f64)| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0));
     if all.len() > k {
@@ -228,12 +238,14 @@ fn within_tree(
     }
 }
 
-/// An incremental nearest-neighbour index over a growing list of configurations.
+/// An incremental nearest-neighbour index over some of a growing list of configurations (all
+/// of them, or one tree's).
 #[derive(Debug, Clone, Default)]
 pub struct NnIndex {
     buffer: Vec<u32>,
     trees: Vec<VpTree>,
-    len: usize,
+    /// Every indexed id, in insertion order (the linear scan's list).
+    ids: Vec<u32>,
 }
 
 impl NnIndex {
@@ -242,9 +254,9 @@ impl NnIndex {
         Self::default()
     }
 
-    /// Adds `points[id]`, which must be the next point (ids count up from 0).
+    /// Adds `points[id]` (each id at most once).
     pub fn insert(&mut self, cs: &CSpace, points: &[Vec<f64>], id: usize) {
-        self.len += 1;
+        self.ids.push(id as u32);
         if cs.coords() > MAX_TREE_COORDS {
             return;
         }
@@ -265,10 +277,16 @@ impl NnIndex {
 
     /// Indices of the indexed points within distance `r` of `q` (inclusive), sorted.
     pub fn within(&self, cs: &CSpace, points: &[Vec<f64>], q: &[f64], r: f64) -> Vec<usize> {
-        let indexed = &points[..self.len.min(points.len())];
+        let indexed = points;
         let mut out = Vec::new();
-        if self.len < MIN_TREE_POINTS || cs.coords() > MAX_TREE_COORDS {
-            out.extend((0..indexed.len()).filter(|&i| cs.within(&indexed[i], q, r)));
+        if self.ids.len() < MIN_TREE_POINTS || cs.coords() > MAX_TREE_COORDS {
+            out.extend(
+                self.ids
+                    .iter()
+                    .map(|&i| i as usize)
+                    .filter(|&i| cs.within(&indexed[i], q, r)),
+            );
+            out.sort_unstable();
             return out;
         }
         for &i in &self.buffer {
@@ -285,16 +303,19 @@ impl NnIndex {
 
     /// Points indexed.
     pub fn len(&self) -> usize {
-        self.len
+        self.ids.len()
     }
 
     /// No points indexed.
     pub fn is_empty(&self) -> bool {
-        self.len == 0
+        self.ids.is_empty()
     }
 
     /// The `k` indexed points nearest to `q` among those not skipped, nearest first, ties by
     /// index: the same answer as [`k_nearest`] over the indexed points.
+    ///
+    /// A skip that rejects most points makes the search visit them all: give each subset
+    /// (each tree of a tree planner) its own index instead.
     pub fn k_nearest(
         &self,
         cs: &CSpace,
@@ -303,12 +324,13 @@ impl NnIndex {
         k: usize,
         skip: impl Fn(usize) -> bool,
     ) -> Vec<(usize, f64)> {
-        let indexed = &points[..self.len.min(points.len())];
+        let indexed = points;
         if k == 0 {
             return Vec::new();
         }
-        if self.len < MIN_TREE_POINTS || cs.coords() > MAX_TREE_COORDS {
-            return k_nearest(cs, indexed, q, k, skip);
+        if self.ids.len() < MIN_TREE_POINTS || cs.coords() > MAX_TREE_COORDS {
+            let ids = self.ids.iter().map(|&i| i as usize);
+            return brute_force(cs, indexed, ids, q, k, skip);
         }
         let mut s = Search {
             cs,

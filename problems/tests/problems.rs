@@ -220,24 +220,48 @@ fn mesh_problems_load_and_reject_bad_meshes() {
         "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n",
     )
     .unwrap();
-    let with = |m: &str| {
+    // An open box: the cube without its top face.
+    let open: String = cube
+        .lines()
+        .take(8 + 10)
+        .map(|l| format!("{l}\n"))
+        .collect();
+    std::fs::write(dir.path().join("open.obj"), open).unwrap();
+    let with_opt = |m: &str, opt: &str| {
         GOOD.replace(
             "{ box = [1.0, 1.0, 1.0], at = [5.0, 5.0, 0.0] }",
-            &format!("{{ mesh = \"{m}\", at = [5.0, 5.0, 0.0] }}"),
+            &format!("{{ mesh = \"{m}\", at = [5.0, 5.0, 0.0]{opt} }}"),
         )
     };
+    let with = |m: &str| with_opt(m, "");
+    // A mesh is a surface unless asked to be solid, as in FCL.
     let p = Problem::load(&write_problem(dir.path(), "m.toml", &with("cube.obj"))).unwrap();
-    assert!(!p.is_valid(&[5.0, 5.0]), "inside a closed mesh obstacle");
+    assert!(p.is_valid(&[5.0, 5.0]), "inside a surface mesh");
+    assert!(!p.is_valid(&[6.0, 5.0]), "on its surface");
+    let solid = with_opt("cube.obj", ", solid = true");
+    let p = Problem::load(&write_problem(dir.path(), "m.toml", &solid)).unwrap();
+    assert!(!p.is_valid(&[5.0, 5.0]), "inside a solid mesh obstacle");
     assert!(p.is_valid(&[7.0, 7.0]));
-    for (m, want) in [
-        ("empty.obj", "no triangles"),
-        ("line.obj", "degenerate"),
-        ("missing.obj", "missing.obj"),
+    for (text, want) in [
+        (with("empty.obj"), "no triangles"),
+        (with("line.obj"), "degenerate"),
+        (with("missing.obj"), "missing.obj"),
+        (
+            with_opt("open.obj", ", solid = true"),
+            "obstacles[0].solid: mesh 'open.obj' is not closed (4 edges",
+        ),
+        (
+            GOOD.replace(
+                "at = [5.0, 5.0, 0.0] }",
+                "at = [5.0, 5.0, 0.0], solid = true }",
+            ),
+            "solid: applies to mesh obstacles only",
+        ),
     ] {
-        let e = Problem::load(&write_problem(dir.path(), "m.toml", &with(m)))
+        let e = Problem::load(&write_problem(dir.path(), "m.toml", &text))
             .unwrap_err()
             .to_string();
-        assert!(e.contains(want), "{m}: {e}");
+        assert!(e.contains(want), "{want}: {e}");
     }
 }
 
@@ -254,16 +278,19 @@ fn bad_ompl_cfg_is_reported() {
         .contains("line 1"));
 }
 
-/// Known discrepancy, kept visible: 4 of the 103 states of alpha-1.5's path penetrate the
-/// obstacle by 0.1-0.85 units in parry (FCL accepts them). Every other shipped path is valid.
+/// alpha-1.5's robot has normals on its `<vertices>` and `<lines>` beside its triangles: its
+/// origin must be assimp's vertex mean, not the mean of its distinct positions (2.7 units off,
+/// which put 4 of the path's 103 states into collision). FCL's verdict on every OMPL.app
+/// problem is checked by tests/fcl_oracle.py in CI.
 #[test]
-fn alpha_puzzle_path_is_nearly_valid() {
+fn alpha_puzzle_path_is_valid() {
     let Some(dir) = ompl_dir() else { return };
     let p = Problem::load(&dir.join("3D/alpha-1.5.cfg")).unwrap();
     let states = read_path(&dir.join("3D/alpha-1.5.path"));
-    let bad = states.iter().filter(|s| !p.is_valid(s)).count();
-    assert!(bad <= 4, "{bad} of {} states invalid", states.len());
-    assert!(p.is_valid(&states[0]) && p.is_valid(states.last().unwrap()));
+    let bad: Vec<usize> = (0..states.len())
+        .filter(|&i| !p.is_valid(&states[i]))
+        .collect();
+    assert!(bad.is_empty(), "states {bad:?} of {} invalid", states.len());
 }
 
 #[test]

@@ -204,7 +204,7 @@ fn check_states_and_segments() {
     let out = String::from_utf8_lossy(&o.stdout);
     assert_eq!(
         out,
-        "index,valid,segment_valid\n0,true,true\n1,true,false\n2,true,\n"
+        "index,valid,segment_valid,link,obstacle,depth\n0,true,true,,,\n1,true,false,,,\n2,true,,,,\n"
     );
     assert_eq!(
         o.status.code(),
@@ -234,7 +234,96 @@ fn check_states_and_segments() {
         "--format",
         "csv",
     ]);
-    assert_eq!(String::from_utf8_lossy(&o.stdout), "index,valid\n0,false\n");
+    let out = String::from_utf8_lossy(&o.stdout);
+    let row: Vec<&str> = out.lines().nth(1).unwrap().split(',').collect();
+    assert_eq!(&row[..3], ["0", "false", "0"], "{out}");
+    assert!(row[3].starts_with("obstacles["), "{out}");
+    assert!(row[4].parse::<f64>().unwrap() > 0.0, "{out}");
+    assert_eq!(o.status.code(), Some(1));
+}
+
+/// `check` says what an invalid state touches and how deep, the clearance of valid ones with
+/// `--distance`, accepts shallow contacts with `--tolerance`, and reports a start in collision
+/// instead of refusing the problem.
+#[test]
+fn check_explains() {
+    let dir = tempfile::tempdir().unwrap();
+    let states = dir.path().join("s.txt");
+    let args = |extra: &[&str]| -> Vec<String> {
+        let mut v: Vec<String> = ["check", "--problem", "planar-point", "--states"]
+            .map(String::from)
+            .into();
+        v.push(states.to_str().unwrap().into());
+        v.extend(extra.iter().map(|s| s.to_string()));
+        v
+    };
+    let run_with = |extra: &[&str]| {
+        let a = args(extra);
+        run(&a.iter().map(String::as_str).collect::<Vec<_>>())
+    };
+    std::fs::write(&states, "1 1\n5 3\n").unwrap();
+    let o = run_with(&["--distance"]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("state 0: valid  clearance "), "{out}");
+    assert!(
+        out.contains("state 1: INVALID (link 0 touches obstacles["),
+        "{out}"
+    );
+    let depth: f64 = out
+        .split("penetration ")
+        .nth(1)
+        .and_then(|s| s.split([')', ';']).next())
+        .and_then(|s| s.parse().ok())
+        .unwrap_or_else(|| panic!("no depth in {out}"));
+    assert!(depth > 0.0, "{out}");
+    let clearance: f64 = out
+        .split("clearance ")
+        .nth(1)
+        .and_then(|s| s.split_whitespace().next())
+        .and_then(|s| s.parse().ok())
+        .unwrap();
+    assert!(clearance > 0.0, "{out}");
+    // Contacts no deeper than the tolerance pass; a smaller tolerance does not.
+    let big = format!("{}", depth * 1.01);
+    let o = run_with(&["--tolerance", &big]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    assert!(String::from_utf8_lossy(&o.stdout).contains("valid within tolerance"));
+    let small = format!("{}", depth * 0.99);
+    assert_eq!(run_with(&["--tolerance", &small]).status.code(), Some(1));
+    for bad in ["-1", "nan", "x"] {
+        let o = run_with(&["--tolerance", bad]);
+        assert_eq!(o.status.code(), Some(2), "--tolerance {bad}");
+    }
+    // A problem whose start is in collision is still checked, with a warning.
+    let toml = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/planar-point.toml"),
+    )
+    .unwrap();
+    let start = toml
+        .lines()
+        .find(|l| l.trim_start().starts_with("start"))
+        .expect("planar-point.toml has a start");
+    let bad = toml.replace(start, "start = [5.0, 3.0]");
+    let problem = dir.path().join("bad-start.toml");
+    std::fs::write(&problem, bad).unwrap();
+    let o = run(&[
+        "check",
+        "--problem",
+        problem.to_str().unwrap(),
+        "--states",
+        states.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("start is in collision (checking the states anyway)"),
+        "{err}"
+    );
+    assert!(String::from_utf8_lossy(&o.stdout).contains("state 0: valid"));
     assert_eq!(o.status.code(), Some(1));
 }
 
@@ -260,7 +349,12 @@ fn check_ompl_path_files() {
         "--format",
         "csv",
     ]);
-    assert!(out.lines().skip(1).all(|l| l.ends_with(",true")), "{out}");
+    assert!(
+        out.lines()
+            .skip(1)
+            .all(|l| l.split(',').nth(1) == Some("true")),
+        "{out}"
+    );
 }
 
 #[test]

@@ -82,6 +82,39 @@ pub struct Problem {
 impl Problem {
     /// Loads a problem file (`.toml` or OMPL.app `.cfg`), reading meshes beside it.
     pub fn load(path: &Path) -> Result<Problem> {
+        let p = Self::load_unchecked(path)?;
+        p.check_endpoints(path)?;
+        Ok(p)
+    }
+
+    /// Like [`Problem::open`], but a start or goal that is out of bounds or in collision is
+    /// returned as a message instead of refusing the problem (for `planscope check`, which
+    /// must be able to say what is wrong with it).
+    pub fn open_lenient(name_or_path: &str) -> Result<(Problem, Vec<String>)> {
+        if let Some(p) = bundled(name_or_path) {
+            return p.map(|p| (p, Vec::new()));
+        }
+        let path = Self::existing(name_or_path)?;
+        let p = Self::load_unchecked(path)?;
+        let issues = p.endpoint_issues(path)?;
+        Ok((p, issues))
+    }
+
+    fn existing(name_or_path: &str) -> Result<&Path> {
+        let path = Path::new(name_or_path);
+        if !path.exists() {
+            return Err(Error::problem(
+                path,
+                format!(
+                    "no such problem file, and not a bundled problem (bundled: {})",
+                    bundled_names().join(", ")
+                ),
+            ));
+        }
+        Ok(path)
+    }
+
+    fn load_unchecked(path: &Path) -> Result<Problem> {
         let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
         let main = path
             .file_name()
@@ -99,17 +132,7 @@ impl Problem {
         if let Some(p) = bundled(name_or_path) {
             return p;
         }
-        let path = Path::new(name_or_path);
-        if !path.exists() {
-            return Err(Error::problem(
-                path,
-                format!(
-                    "no such problem file, and not a bundled problem (bundled: {})",
-                    bundled_names().join(", ")
-                ),
-            ));
-        }
-        Self::load(path)
+        Self::load(Self::existing(name_or_path)?)
     }
 
     /// Rebuilds a problem from embedded files (as read back from a log's attachments).
@@ -121,7 +144,9 @@ impl Problem {
                 .cloned()
                 .ok_or_else(|| Error::problem(rel, "file not embedded with the problem"))
         };
-        Self::from_source(&files.main, Path::new(&files.main), &read)
+        let p = Self::from_source(&files.main, Path::new(&files.main), &read)?;
+        p.check_endpoints(Path::new(&files.main))?;
+        Ok(p)
     }
 
     fn from_source(
@@ -156,11 +181,20 @@ impl Problem {
             }
         };
         problem.files = files;
-        problem.check_endpoints(shown)?;
         Ok(problem)
     }
 
     fn check_endpoints(&self, path: &Path) -> Result<()> {
+        match self.endpoint_issues(path)?.into_iter().next() {
+            Some(issue) => Err(Error::problem(path, issue)),
+            None => Ok(()),
+        }
+    }
+
+    /// Starts and goals out of bounds or in collision, one message each; a start or goal of
+    /// the wrong length is an error.
+    fn endpoint_issues(&self, path: &Path) -> Result<Vec<String>> {
+        let mut issues = Vec::new();
         for q in &self.queries {
             for (what, c) in [("start", &q.start), ("goal", &q.goal)] {
                 if c.len() != self.cspace.coords() {
@@ -176,20 +210,13 @@ impl Problem {
                     ));
                 }
                 if !self.cspace.in_bounds(c) {
-                    return Err(Error::problem(
-                        path,
-                        format!("query '{}': {what} is out of bounds", q.name),
-                    ));
-                }
-                if !self.is_valid(c) {
-                    return Err(Error::problem(
-                        path,
-                        format!("query '{}': {what} is in collision", q.name),
-                    ));
+                    issues.push(format!("query '{}': {what} is out of bounds", q.name));
+                } else if !self.is_valid(c) {
+                    issues.push(format!("query '{}': {what} is in collision", q.name));
                 }
             }
         }
-        Ok(())
+        Ok(issues)
     }
 
     /// World poses of the robot's links at configuration `q` (base pose, then forward
@@ -254,6 +281,15 @@ impl Problem {
             let mut p = p.borrow_mut();
             self.placement(q, &mut p);
             self.checker.clearance(&p)
+        })
+    }
+
+    /// Every contact of the robot at `q` with the obstacles or itself (empty when free).
+    pub fn contacts(&self, q: &[f64]) -> Vec<crate::collision::Contact> {
+        POSES.with(|p| {
+            let mut p = p.borrow_mut();
+            self.placement(q, &mut p);
+            self.checker.contacts(&p)
         })
     }
 

@@ -39,6 +39,32 @@ fn parse_ini(path: &Path, text: &str) -> Result<BTreeMap<String, (String, usize)
     Ok(out)
 }
 
+fn is_dae(p: &Path) -> bool {
+    p.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("dae"))
+}
+
+/// The mean of a mesh's distinct vertex positions.
+fn distinct_mean(m: &mesh::Mesh) -> Vector {
+    let distinct: HashSet<[u64; 3]> = m
+        .triangles
+        .iter()
+        .flatten()
+        .map(|i| m.vertices[*i as usize])
+        .map(|v| [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()])
+        .collect();
+    let mut mean = Vector::ZERO;
+    for k in &distinct {
+        mean += Vector::new(
+            f64::from_bits(k[0]),
+            f64::from_bits(k[1]),
+            f64::from_bits(k[2]),
+        );
+    }
+    mean / distinct.len().max(1) as f64
+}
+
 pub(super) fn parse(
     path: &Path,
     text: &str,
@@ -73,36 +99,31 @@ pub(super) fn parse(
     let robot_file = file("robot")?;
     let world_file = file("world")?;
     let planar = num("start.z")?.is_none() && num("start.axis.x")?.is_none();
-    let mut robot_mesh = mesh::parse(Path::new(&robot_file), &read(&robot_file)?)?;
+    let robot_bytes = read(&robot_file)?;
+    let robot_path = Path::new(&robot_file);
+    // OMPL.app puts the robot's origin at the mean of the vertices assimp imports (see
+    // `collada::Collada::vertex_mean`); other formats: the mean of the distinct positions.
+    let (mut robot_mesh, assimp_mean) = if is_dae(robot_path) {
+        let c = crate::collada::parse(robot_path, &String::from_utf8_lossy(&robot_bytes))?;
+        mesh::check_mesh(robot_path, &c.mesh)?;
+        (c.mesh, c.vertex_mean)
+    } else {
+        (mesh::parse(robot_path, &robot_bytes)?, None)
+    };
     let world_mesh = mesh::parse(Path::new(&world_file), &read(&world_file)?)?;
-    // OMPL.app puts the robot's origin at the mean of its distinct vertices.
-    let distinct: HashSet<[u64; 3]> = robot_mesh
-        .triangles
-        .iter()
-        .flatten()
-        .map(|i| robot_mesh.vertices[*i as usize])
-        .map(|v| [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()])
-        .collect();
-    let mut mean = Vector::ZERO;
-    for k in &distinct {
-        mean += Vector::new(
-            f64::from_bits(k[0]),
-            f64::from_bits(k[1]),
-            f64::from_bits(k[2]),
-        );
-    }
-    mean /= distinct.len().max(1) as f64;
+    let mut mean = assimp_mean.unwrap_or_else(|| distinct_mean(&robot_mesh));
     if planar {
         mean.z = 0.0;
     }
     robot_mesh.vertices.iter_mut().for_each(|v| *v -= mean);
-    let robot_shape = trimesh_shape(&robot_mesh)
-        .ok_or_else(|| Error::problem(Path::new(&robot_file), "robot mesh could not be built"))?;
-    let world_shape = trimesh_shape(&world_mesh)
-        .ok_or_else(|| Error::problem(Path::new(&world_file), "world mesh could not be built"))?;
+    // Surfaces, as FCL treats meshes in OMPL.app.
+    let robot_shape = trimesh_shape(&robot_mesh, false)
+        .map_err(|_| Error::problem(robot_path, "robot mesh could not be built"))?;
+    let world_shape = trimesh_shape(&world_mesh, false)
+        .map_err(|_| Error::problem(Path::new(&world_file), "world mesh could not be built"))?;
     let robot = Robot {
         links: vec![Link {
-            shape: robot_shape.0,
+            shape: robot_shape,
             probe: robot_mesh.vertices[0],
             radius: robot_mesh.radius(),
         }],
@@ -111,10 +132,12 @@ pub(super) fn parse(
     let world = World {
         primitives: None,
         meshes: vec![WorldMesh {
-            shape: world_shape.0,
-            solid: world_shape.1,
+            shape: world_shape,
+            solid: false,
+            name: world_file.clone(),
         }],
         count: 1,
+        primitive_names: Vec::new(),
     };
     let axes: &[&str] = if planar {
         &["x", "y"]

@@ -3,7 +3,9 @@
 use super::{
     check_resolution, default_resolution, GoalRegion, Problem, ProblemFiles, WitnessQuery,
 };
-use crate::collision::{trimesh_shape, Checker, Joint, Link, Robot, World, WorldMesh};
+use crate::collision::{
+    trimesh_shape, Checker, Joint, Link, MeshShapeError, Robot, World, WorldMesh,
+};
 use crate::cspace::{CSpace, Metric, Rotation};
 use crate::error::{Error, Result};
 use crate::local_planner::LocalPlanner;
@@ -104,6 +106,9 @@ struct ShapeSpec {
     at: [f64; 3],
     #[serde(default)]
     rotate: Option<[f64; 4]>,
+    /// A mesh obstacle that also bounds a solid (robot wholly inside is in collision).
+    #[serde(default)]
+    solid: Option<bool>,
 }
 
 #[derive(Deserialize)]
@@ -199,6 +204,12 @@ fn build_shape(
             format!("{key}: give exactly one of box, sphere, capsule, mesh"),
         ));
     }
+    if s.solid.is_some() && s.mesh.is_none() {
+        return Err(Error::problem(
+            path,
+            format!("{key}.solid: applies to mesh obstacles only (boxes, spheres and capsules are solid)"),
+        ));
+    }
     let positive = |v: f64, what: &str| -> Result<f64> {
         if v.is_finite() && v > 0.0 {
             Ok(v)
@@ -278,7 +289,7 @@ fn build_link(
         }
         let probe = mesh.vertices[0];
         radius = mesh.radius();
-        let (shape, _) = trimesh_shape(&mesh).ok_or_else(|| {
+        let shape = trimesh_shape(&mesh, false).map_err(|_| {
             Error::problem(path, format!("{key}: mesh could not be built (degenerate)"))
         })?;
         return Ok(Link {
@@ -425,15 +436,34 @@ pub(super) fn parse(
         }
     }
     let mut prims = Vec::new();
+    let mut primitive_names = Vec::new();
     let mut meshes = Vec::new();
     for (i, o) in spec.obstacles.iter().enumerate() {
-        match build_shape(path, &format!("obstacles[{i}]"), o, read)? {
-            Built::Primitive(p, s, _) => prims.push((p, s)),
+        let key = format!("obstacles[{i}]");
+        match build_shape(path, &key, o, read)? {
+            Built::Primitive(p, s, _) => {
+                prims.push((p, s));
+                primitive_names.push(key);
+            }
             Built::Mesh(m) => {
-                let (shape, solid) = trimesh_shape(&m).ok_or_else(|| {
-                    Error::problem(path, format!("obstacles[{i}]: mesh could not be built"))
+                let file = o.mesh.as_deref().unwrap_or_default();
+                let solid = o.solid.unwrap_or(false);
+                let shape = trimesh_shape(&m, solid).map_err(|e| match e {
+                    MeshShapeError::NotClosed { open_edges } => Error::problem(
+                        path,
+                        format!(
+                            "{key}.solid: mesh '{file}' is not closed ({open_edges} edges not \
+                             shared by exactly two oppositely oriented triangles); drop \
+                             `solid = true` to treat it as a surface"
+                        ),
+                    ),
+                    _ => Error::problem(path, format!("{key}: mesh '{file}' could not be built")),
                 })?;
-                meshes.push(WorldMesh { shape, solid });
+                meshes.push(WorldMesh {
+                    shape,
+                    solid,
+                    name: format!("{key} ({file})"),
+                });
             }
         }
     }
@@ -445,6 +475,7 @@ pub(super) fn parse(
         },
         meshes,
         count: spec.obstacles.len(),
+        primitive_names,
     };
     let robot = Robot { links, joints };
     let metric = match spec.distance {

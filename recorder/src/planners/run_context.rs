@@ -37,6 +37,9 @@ pub struct Ctx<'a, R: Recorder> {
     pub nodes: Vec<Vec<f64>>,
     /// Nearest-neighbour index over `nodes`.
     index: nn::NnIndex,
+    /// One index per tree over that tree's nodes: a search of the whole index that skips the
+    /// other trees' nodes would visit them all.
+    tree_index: Vec<nn::NnIndex>,
     /// Tree of each node (tree planners).
     pub tree_of: Vec<Option<u32>>,
     /// Adjacency with edge weights.
@@ -64,6 +67,7 @@ impl<'a, R: Recorder> Ctx<'a, R> {
             rng: ChaCha8Rng::seed_from_u64(cfg.seed),
             nodes: Vec::new(),
             index: nn::NnIndex::new(),
+            tree_index: Vec::new(),
             tree_of: Vec::new(),
             adj: Vec::new(),
             uf: UnionFind::default(),
@@ -141,6 +145,13 @@ impl<'a, R: Recorder> Ctx<'a, R> {
         });
         self.nodes.push(config);
         self.index.insert(&self.problem.cspace, &self.nodes, id);
+        if let Some(t) = tree {
+            let t = t as usize;
+            if self.tree_index.len() <= t {
+                self.tree_index.resize_with(t + 1, nn::NnIndex::new);
+            }
+            self.tree_index[t].insert(&self.problem.cspace, &self.nodes, id);
+        }
         self.tree_of.push(tree);
         self.adj.push(Vec::new());
         self.uf.push();
@@ -294,6 +305,20 @@ impl<'a, R: Recorder> Ctx<'a, R> {
         let t = Instant::now();
         let out = self.index.k_nearest(cs, nodes, q, k, skip);
         self.t_neighbour += t.elapsed();
+        out
+    }
+
+    /// The node of `tree` nearest to `q`, timed as neighbour search.
+    pub fn nearest_in_tree(&mut self, q: &[f64], tree: u32) -> Option<(usize, f64)> {
+        let cs = &self.problem.cspace;
+        let t = Instant::now();
+        let out = self
+            .tree_index
+            .get(tree as usize)
+            .and_then(|ix| ix.k_nearest(cs, &self.nodes, q, 1, |_| false).pop());
+        if self.cfg.timing {
+            self.t_neighbour += t.elapsed();
+        }
         out
     }
 

@@ -32,12 +32,7 @@ pub(super) fn extend<R: Recorder>(
     target: &[f64],
     step: f64,
 ) -> (GrowthOutcome, Option<usize>) {
-    let tree_of = ctx.tree_of.clone();
-    let Some((site, d)) = ctx
-        .k_nearest(target, 1, |i| tree_of[i] != Some(tree))
-        .into_iter()
-        .next()
-    else {
+    let Some((site, d)) = ctx.nearest_in_tree(target, tree) else {
         return (GrowthOutcome::Trapped, None);
     };
     extend_from(ctx, site, d, target, step)

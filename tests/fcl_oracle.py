@@ -1,0 +1,221 @@
+#!/usr/bin/env python3
+"""An independent collision oracle for OMPL.app problems: FCL (python-fcl) on meshes read by
+trimesh (pycollada), under OMPL.app's conventions (../shared/ompl-resources/NOTES.md), written
+without reading planscope's loader. The robot's origin is OMPL.app's own: the mean of the
+vertices assimp (pyassimp, on Debian's libassimp) imports with OMPL.app's post-processing flags,
+through the node transforms, as OMPL.app's scene::sceneCenter computes it.
+
+  fcl_oracle.py states CFG N SEED OUT     write N random states of CFG's C-space to OUT
+  fcl_oracle.py check CFG STATES          print "index,valid,clearance" for each state
+  fcl_oracle.py parity PLANSCOPE DIR [N]  every OMPL.app problem under DIR: N random states (1000)
+                                          and the shipped .path states, planscope check vs FCL
+
+A state is one line: 3D `x y z qx qy qz qw`, 2D `x y theta` (the `.path` layout).
+"""
+import configparser
+import glob
+import math
+import os
+import random
+import subprocess
+import sys
+import tempfile
+
+import fcl
+import numpy as np
+import pyassimp
+import pyassimp.postprocess as pp
+import trimesh
+
+# RigidBodyGeometry::addRobotMesh's flags.
+OMPL_APP_FLAGS = (pp.aiProcess_Triangulate | pp.aiProcess_JoinIdenticalVertices
+                  | pp.aiProcess_SortByPType | pp.aiProcess_OptimizeGraph
+                  | pp.aiProcess_OptimizeMeshes)
+
+
+def assimp_centre(path):
+    """OMPL.app's robot centre: the mean of every vertex of every mesh, in the scene's frame."""
+    total, count = np.zeros(3), 0
+    with pyassimp.load(path, processing=OMPL_APP_FLAGS) as scene:
+        stack = [(scene.rootnode, np.eye(4))]
+        while stack:
+            node, parent = stack.pop()
+            t = parent @ np.asarray(node.transformation, dtype=float)
+            for m in node.meshes:
+                v = np.asarray(m.vertices, dtype=float)
+                total += (v @ t[:3, :3].T + t[:3, 3]).sum(axis=0)
+                count += len(v)
+            stack.extend((c, t) for c in node.children)
+    return total / count
+
+
+def read_cfg(path):
+    # OMPL.app's cfg files may repeat keys in [planner]: keep reading.
+    cp = configparser.ConfigParser(strict=False, interpolation=None)
+    cp.read(path)
+    return cp["problem"]
+
+
+def load_mesh(path):
+    """Vertices and faces of every geometry under the scene's node transforms, turned Y-up as
+    assimp turns a Z_UP COLLADA file: (x, y, z) -> (x, z, -y)."""
+    scene = trimesh.load(path, force="scene")
+    mesh = scene.to_geometry() if hasattr(scene, "to_geometry") else scene.dump(concatenate=True)
+    v = np.asarray(mesh.vertices, dtype=float)
+    with open(path, encoding="utf-8", errors="replace") as f:
+        z_up = "Z_UP" in f.read(4096)
+    if z_up:
+        v = np.stack([v[:, 0], v[:, 2], -v[:, 1]], axis=1)
+    return v, np.asarray(mesh.faces, dtype=np.int64)
+
+
+class Problem:
+    def __init__(self, cfg):
+        p = read_cfg(cfg)
+        base = os.path.dirname(cfg)
+        self.planar = "start.z" not in p and "start.axis.x" not in p
+        axes = "xy" if self.planar else "xyz"
+        self.bounds = [(float(p[f"volume.min.{a}"]), float(p[f"volume.max.{a}"])) for a in axes]
+        robot = os.path.join(base, p["robot"])
+        rv, rf = load_mesh(robot)
+        # OMPL.app's robot origin (x, y only in 2D).
+        centre = assimp_centre(robot)
+        if self.planar:
+            centre[2] = 0.0
+        rv = rv - centre
+        ev, ef = load_mesh(os.path.join(base, p["world"]))
+        self.robot = self._bvh(rv, rf)
+        self.env = fcl.CollisionObject(self._bvh(ev, ef), fcl.Transform())
+
+    @staticmethod
+    def _bvh(v, f):
+        m = fcl.BVHModel()
+        m.beginModel(len(v), len(f))
+        m.addSubModel(v, f)
+        m.endModel()
+        return m
+
+    def transform(self, q):
+        if self.planar:
+            x, y, th = q
+            c, s = math.cos(th), math.sin(th)
+            rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+            return fcl.Transform(rot, np.array([x, y, 0.0]))
+        x, y, z, qx, qy, qz, qw = q
+        return fcl.Transform(np.array([qw, qx, qy, qz]), np.array([x, y, z]))
+
+    def check(self, q):
+        robot = fcl.CollisionObject(self.robot, self.transform(q))
+        req = fcl.CollisionRequest()
+        res = fcl.CollisionResult()
+        hit = fcl.collide(robot, self.env, req, res) > 0
+        if hit:
+            return False, 0.0
+        dres = fcl.DistanceResult()
+        d = fcl.distance(robot, self.env, fcl.DistanceRequest(), dres)
+        return True, d
+
+    def random_state(self, rng):
+        t = [rng.uniform(lo, hi) for lo, hi in self.bounds]
+        if self.planar:
+            return t + [rng.uniform(-math.pi, math.pi)]
+        # Uniform rotation (Shoemake).
+        u1, u2, u3 = rng.random(), rng.random(), rng.random()
+        a, b = math.sqrt(1 - u1), math.sqrt(u1)
+        quat = [a * math.sin(2 * math.pi * u2), a * math.cos(2 * math.pi * u2),
+                b * math.sin(2 * math.pi * u3), b * math.cos(2 * math.pi * u3)]
+        return t + quat
+
+
+def read_states(path):
+    out = []
+    with open(path) as f:
+        for line in f:
+            line = line.strip()
+            if line and not line.startswith("#"):
+                out.append([float(x) for x in line.replace(",", " ").split()])
+    return out
+
+
+def planscope_check(binary, cfg, states_file, distance=False):
+    """planscope's verdicts (and with `distance`, its clearances: None where invalid)."""
+    args = [binary, "check", "--problem", cfg, "--states", states_file, "--format", "csv"]
+    out = subprocess.run(args + (["--distance"] if distance else []),
+                         capture_output=True, text=True)
+    if out.returncode not in (0, 1):
+        raise SystemExit(f"planscope check failed on {cfg}: {out.stderr.strip()}")
+    rows = [r.split(",") for r in out.stdout.strip().splitlines()[1:]]
+    if distance:
+        return [(r[1] == "true", float(r[2]) if r[2] else None) for r in rows]
+    return [r[1] == "true" for r in rows]
+
+
+def parity(binary, root, n, min_agreement=0.995):
+    """Agreement on N random states of each problem, and every shipped path state FCL calls
+    valid must be valid in planscope. Prints one line per problem; returns failures."""
+    cfgs = sorted(glob.glob(os.path.join(root, "*", "*.cfg")))
+    if not cfgs:
+        raise SystemExit(f"no OMPL.app problems (.cfg) under {root}")
+    failures = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for cfg in cfgs:
+            name = os.path.basename(cfg)
+            prob = Problem(cfg)
+            rng = random.Random(7)
+            states = [prob.random_state(rng) for _ in range(n)]
+            sf = os.path.join(tmp, name + ".states")
+            with open(sf, "w") as f:
+                f.write("".join(" ".join(repr(x) for x in q) + "\n" for q in states))
+            ours = planscope_check(binary, cfg, sf)
+            theirs = [prob.check(q)[0] for q in states]
+            agree = sum(a == b for a, b in zip(ours, theirs)) / n
+            line = (f"{name}: {agree * 100:.1f} % of {n} random states agree "
+                    f"(FCL valid {sum(theirs)}, planscope valid {sum(ours)})")
+            if agree < min_agreement:
+                failures.append(f"{name}: agreement {agree * 100:.2f} % < {min_agreement * 100} %")
+            path = cfg[:-4] + ".path"
+            if os.path.exists(path):
+                pstates = read_states(path)
+                ours = planscope_check(binary, cfg, path, distance=True)
+                fcl = [prob.check(q) for q in pstates]
+                rejected = [i for i, ((a, _), (b, _)) in enumerate(zip(ours, fcl)) if b and not a]
+                line += f"; path: {len(pstates)} states, {len(rejected)} valid in FCL rejected"
+                if rejected:
+                    failures.append(f"{name}: path states {rejected} are valid in FCL, not here")
+                # Clearances of the states both call valid: FCL's exact mesh distance.
+                gaps = [abs(c - d) / max(1.0, d) for (a, c), (b, d) in zip(ours, fcl)
+                        if a and b and c is not None]
+                worst = max(gaps, default=0.0)
+                line += f", clearance within {worst:.1e} (relative) of FCL's"
+                if worst > 1e-3:
+                    failures.append(f"{name}: a path clearance differs from FCL's by {worst:.2e}")
+            print(line)
+    return failures
+
+
+def main(argv):
+    if len(argv) in (4, 5) and argv[1] == "parity":
+        failures = parity(argv[2], argv[3], int(argv[4]) if len(argv) == 5 else 1000)
+        for f in failures:
+            print("FAIL", f, file=sys.stderr)
+        return 1 if failures else 0
+    if len(argv) >= 6 and argv[1] == "states":
+        prob = Problem(argv[2])
+        rng = random.Random(int(argv[4]))
+        with open(argv[5], "w") as f:
+            for _ in range(int(argv[3])):
+                f.write(" ".join(repr(x) for x in prob.random_state(rng)) + "\n")
+        return 0
+    if len(argv) == 4 and argv[1] == "check":
+        prob = Problem(argv[2])
+        print("index,valid,clearance")
+        for i, q in enumerate(read_states(argv[3])):
+            ok, d = prob.check(q)
+            print(f"{i},{str(ok).lower()},{d:.6g}")
+        return 0
+    print(__doc__, file=sys.stderr)
+    return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))

@@ -6,6 +6,7 @@
 
 mod analyze;
 mod collision;
+mod fcl;
 mod nn;
 mod record;
 mod sweep;
@@ -55,6 +56,8 @@ fn main() {
 enum What {
     /// Collision checks and local-planner calls per second, ours beside raw parry queries.
     Collision(collision::Args),
+    /// Collision checks on OMPL.app meshes beside FCL on the same triangles and poses.
+    Fcl(fcl::Args),
     /// Nearest-neighbour queries beside OMPL's GNAT on the same points (needs bench/ompl).
     Nn(nn::Args),
     /// Recording overhead (MCAP vs --no-record), nodes per second and bytes per event.
@@ -68,6 +71,7 @@ enum What {
 fn run(a: Args) -> anyhow::Result<()> {
     match a.what {
         What::Collision(a) => collision::run(a),
+        What::Fcl(a) => fcl::run(a),
         What::Nn(a) => nn::run(a),
         What::Record(a) => record::run(a),
         What::Analyze(a) => analyze::run(a),

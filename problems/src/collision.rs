@@ -15,6 +15,7 @@ use parry3d_f64::shape::{Shape, SharedShape, TriMesh, TriMeshFlags, TypedComposi
 use std::cell::Cell;
 
 mod contacts;
+mod tri_tri;
 pub use contacts::Contact;
 
 /// One rigid link of a robot.
@@ -129,6 +130,68 @@ fn world_hits<W: TypedCompositeShape>(world: &W, pose: &Pose, shape: &dyn Shape)
     .intersecting
 }
 
+/// Whether the mesh `robot` at `pose` touches the mesh `world` (at the origin), by a tandem
+/// walk of the two BVHs, as FCL does: node pairs whose boxes (the robot's moved into the world
+/// frame) overlap are opened, leaf pairs are triangle tests. parry's own mesh-mesh query
+/// instead walks the robot's whole BVH for every world triangle inside the robot's box, which
+/// costs 7-35x FCL's time on OMPL.app's heavy meshes (BENCHMARKS.md).
+fn meshes_touch(world: &TriMesh, robot: &TriMesh, pose: &Pose) -> bool {
+    let frame = BoxFrame::new(pose);
+    world
+        .bvh()
+        .leaf_pairs(robot.bvh(), |w, r| frame.overlap(&w.aabb(), &r.aabb()))
+        .any(|(i, j)| {
+            let (a, b) = (world.triangle(i), robot.triangle(j));
+            tri_tri::intersect(&[a.a, a.b, a.c], &[b.a, b.b, b.c].map(|p| pose * p))
+        })
+}
+
+/// A robot pose for box-overlap tests of world boxes against robot-frame boxes: the separating
+/// axis test on the six face normals (the world's three, the moved box's three), which rejects
+/// far more pairs than the world box of the moved box does, and never rejects an overlap.
+struct BoxFrame {
+    pose: Pose,
+    rot: [[f64; 3]; 3],
+    abs: [[f64; 3]; 3],
+}
+
+impl BoxFrame {
+    fn new(pose: &Pose) -> Self {
+        let m = parry3d_f64::math::Matrix::from_quat(pose.rotation);
+        let cols = [m.x_axis, m.y_axis, m.z_axis];
+        // rot[i][j]: world axis i . robot axis j; a small slack keeps near-parallel axes safe.
+        let rot = [0, 1, 2].map(|i| [0, 1, 2].map(|j| cols[j][i]));
+        let abs = rot.map(|r| r.map(|x| x.abs() + 1e-12));
+        BoxFrame {
+            pose: *pose,
+            rot,
+            abs,
+        }
+    }
+
+    fn overlap(
+        &self,
+        w: &parry3d_f64::bounding_volume::Aabb,
+        r: &parry3d_f64::bounding_volume::Aabb,
+    ) -> bool {
+        let (ca, ha) = (w.center(), w.half_extents());
+        let (cb, hb) = (self.pose * r.center(), r.half_extents());
+        let t = cb - ca;
+        let (t, ha, hb) = ([t.x, t.y, t.z], [ha.x, ha.y, ha.z], [hb.x, hb.y, hb.z]);
+        for i in 0..3 {
+            let rb: f64 = (0..3).map(|j| self.abs[i][j] * hb[j]).sum();
+            if t[i].abs() > ha[i] + rb {
+                return false;
+            }
+        }
+        (0..3).all(|j| {
+            let tj: f64 = (0..3).map(|i| self.rot[i][j] * t[i]).sum();
+            let ra: f64 = (0..3).map(|i| self.abs[i][j] * ha[i]).sum();
+            tj.abs() <= ra + hb[j]
+        })
+    }
+}
+
 /// Whether `shape` at `pose` touches `obstacle` (placed at the origin), asked the generic way.
 fn generic_hit(pose: &Pose, shape: &dyn Shape, obstacle: &SharedShape) -> bool {
     hit(query::intersection_test(
@@ -194,10 +257,12 @@ impl Checker {
             c.shapes()
                 .iter()
                 .any(|(at, part)| self.convex_hits(&(*pose * *at), part.as_ref()))
+        } else if let Some(tm) = shape.as_trimesh() {
+            self.obstacles().any(|o| match o.as_trimesh() {
+                Some(w) => meshes_touch(w, tm, pose),
+                None => generic_hit(pose, shape, o),
+            })
         } else if shape.as_composite_shape().is_some() {
-            // A mesh link: parry's generic query walks the link's BVH outside and the world's
-            // inside; the other way round walks the link's BVH again for every world triangle
-            // near the link (5x slower on Twistycool).
             self.generic_hits(pose, shape)
         } else {
             self.convex_hits(pose, shape)

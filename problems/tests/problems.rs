@@ -363,3 +363,52 @@ fn cap_child() {
         .to_string();
     assert!(e.contains("over the limit of 4000 bytes"), "{e}");
 }
+
+/// The mesh-mesh walk (tandem BVH traversal, triangle-triangle leaf test) gives parry's generic
+/// answer on every OMPL.app problem.
+#[test]
+fn mesh_walk_agrees_with_parrys_generic_query() {
+    use parry3d_f64::math::Pose;
+    use parry3d_f64::query;
+    let Some(dir) = ompl_dir() else { return };
+    let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(11);
+    for sub in ["2D", "3D"] {
+        let mut cfgs: Vec<_> = std::fs::read_dir(dir.join(sub))
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension().is_some_and(|x| x == "cfg"))
+            .collect();
+        cfgs.sort();
+        for cfg in cfgs {
+            let p = Problem::load(&cfg).unwrap();
+            let (robot, world) = (
+                p.checker.robot.links[0].shape.clone(),
+                p.checker.world.meshes[0].shape.clone(),
+            );
+            let mut poses = Vec::new();
+            let mut bad = Vec::new();
+            for _ in 0..1500 {
+                let q = p.sample(&mut rng);
+                p.placement(&q, &mut poses);
+                let generic = query::intersection_test(
+                    &poses[0],
+                    robot.as_ref(),
+                    &Pose::IDENTITY,
+                    world.as_ref(),
+                )
+                .unwrap()
+                .intersecting;
+                if generic == p.collision_free(&q) {
+                    bad.push(q);
+                }
+            }
+            assert!(
+                bad.is_empty(),
+                "{}: {} disagreements: {:?}",
+                cfg.display(),
+                bad.len(),
+                &bad[..bad.len().min(2)]
+            );
+        }
+    }
+}

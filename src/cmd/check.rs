@@ -174,7 +174,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                 let mut line = format!("state {i}: ");
                 match (&v.deepest, v.valid) {
                     _ if !v.in_bounds => line.push_str("INVALID (out of bounds)"),
-                    (None, _) => line.push_str("valid"),
+                    (None, true) => line.push_str("valid"),
+                    (None, false) => line
+                        .push_str("INVALID (in collision; no contact named by the detailed query)"),
                     (Some(c), valid) => {
                         line.push_str(if valid {
                             "valid within tolerance"

@@ -9,7 +9,7 @@ use planscope_schemas::Clock;
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 use std::time::Duration;
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -98,15 +98,33 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         interrupt: Some(interrupt),
         timing: clock == Clock::Wall,
         progress: None,
+        first_solution: Some(Arc::new(OnceLock::new())),
     };
+    let first = cfg.first_solution.clone();
+    let began = std::time::Instant::now();
     let out = if a.no_record { None } else { a.out.as_deref() };
     let (end, summary) = with_progress(cfg, |cfg| {
         session::record(&problem, info, &params, cfg, clock, out)
             .with_context(|| format!("recording {} on {}", info.name, problem.name))
     })?;
     let c = &end.counts;
+    let seconds = end
+        .time
+        .total_ns
+        .map_or(began.elapsed().as_secs_f64(), |ns| ns as f64 * 1e-9);
+    let solved = match first.as_ref().and_then(|f| f.get()) {
+        Some(f) => format!(
+            "solved (first solution at {:.3} s, {} nodes, {} checks)",
+            f.elapsed.as_secs_f64(),
+            f.nodes,
+            f.checks
+        ),
+        None if problem.queries.is_empty() => "no queries".into(),
+        None => "not solved".into(),
+    };
     eprintln!(
-        "{} on {}: {} nodes, {} edges ({} tried), {} samples, {} checks; stopped on {:?}",
+        "{} on {}: {solved}; {seconds:.3} s, {} nodes, {} edges ({} tried), {} samples, {} checks; \
+         stopped on {:?}",
         info.name,
         problem.name,
         c.nodes,

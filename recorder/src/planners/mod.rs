@@ -32,7 +32,7 @@ mod witness_queries;
 
 pub use params::{ParamSpec, Params};
 pub use run_context::{Ctx, Phase};
-pub use stop_rules::{RunConfig, ITERATIONS_PER_NODE, MIN_ITERATION_CAP};
+pub use stop_rules::{FirstSolution, RunConfig, ITERATIONS_PER_NODE, MIN_ITERATION_CAP};
 
 use crate::error::{Error, Result};
 use crate::record::Recorder;

@@ -2,7 +2,7 @@
 //! and the calls that both act and record: a planner does nothing to the graph that the log
 //! does not see.
 
-use super::stop_rules::RunConfig;
+use super::stop_rules::{FirstSolution, RunConfig};
 use super::witness_queries::WitnessQueries;
 use crate::record::{EventKind, Recorder};
 use crate::Problem;
@@ -40,6 +40,8 @@ pub struct Ctx<'a, R: Recorder> {
     /// One index per tree over that tree's nodes: a search of the whole index that skips the
     /// other trees' nodes would visit them all.
     tree_index: Vec<nn::NnIndex>,
+    /// The first node of each tree.
+    roots: Vec<usize>,
     /// Tree of each node (tree planners).
     pub tree_of: Vec<Option<u32>>,
     /// Adjacency with edge weights.
@@ -68,6 +70,7 @@ impl<'a, R: Recorder> Ctx<'a, R> {
             nodes: Vec::new(),
             index: nn::NnIndex::new(),
             tree_index: Vec::new(),
+            roots: Vec::new(),
             tree_of: Vec::new(),
             adj: Vec::new(),
             uf: UnionFind::default(),
@@ -149,6 +152,10 @@ impl<'a, R: Recorder> Ctx<'a, R> {
             let t = t as usize;
             if self.tree_index.len() <= t {
                 self.tree_index.resize_with(t + 1, nn::NnIndex::new);
+                self.roots.resize(t + 1, usize::MAX);
+            }
+            if self.roots[t] == usize::MAX {
+                self.roots[t] = id;
             }
             self.tree_index[t].insert(&self.problem.cspace, &self.nodes, id);
         }
@@ -330,12 +337,42 @@ impl<'a, R: Recorder> Ctx<'a, R> {
             return Some(StopReason::Interrupted);
         }
         let n = self.nodes.len() as u64;
-        if n >= self.queries.last_round_nodes + self.cfg.query_every {
+        if n >= self.queries.last_round_nodes + self.cfg.query_every || self.trees_just_joined() {
             self.queries.last_round_nodes = n;
             self.try_queries();
         }
         self.cfg
             .stop_reason(n, self.iteration, self.started, self.queries.all_solved())
+    }
+
+    /// Under `stop_when_solved`, whether the first two trees (start and goal) have joined and
+    /// the queries are not yet solved: tree planners then try them at once, not at the end of
+    /// the bin (two union-find look-ups a node).
+    fn trees_just_joined(&mut self) -> bool {
+        if !self.cfg.stop_when_solved || self.roots.len() < 2 {
+            return false;
+        }
+        let (a, b) = (self.roots[0], self.roots[1]);
+        a != usize::MAX
+            && b != usize::MAX
+            && self.queries.all_solved() == Some(false)
+            && self.uf.find(a) == self.uf.find(b)
+            && self.queries.last_round_nodes < self.nodes.len() as u64
+    }
+
+    /// Notes the first moment every witness query is solved.
+    pub(super) fn note_solved(&mut self) {
+        if self.queries.all_solved() != Some(true) {
+            return;
+        }
+        if let Some(cell) = &self.cfg.first_solution {
+            let _ = cell.set(FirstSolution {
+                nodes: self.nodes.len() as u64,
+                checks: self.counts.checks,
+                iteration: self.iteration,
+                elapsed: self.started.elapsed(),
+            });
+        }
     }
 
     /// Ends the run: a last round of witness queries, then the totals.

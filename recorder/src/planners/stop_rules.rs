@@ -2,7 +2,7 @@
 
 use planscope_schemas::StopReason;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 use std::time::{Duration, Instant};
 
 /// Stop rules and run settings.
@@ -26,6 +26,21 @@ pub struct RunConfig {
     pub timing: bool,
     /// Nodes so far, published for a progress display (one relaxed store per node).
     pub progress: Option<Arc<AtomicU64>>,
+    /// Set once, when every witness query has first been solved (for a summary line).
+    pub first_solution: Option<Arc<OnceLock<FirstSolution>>>,
+}
+
+/// When a run first had every witness query solved.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FirstSolution {
+    /// Nodes then.
+    pub nodes: u64,
+    /// Collision checks made until then.
+    pub checks: u64,
+    /// Iteration then.
+    pub iteration: u64,
+    /// Time from the start of planning.
+    pub elapsed: Duration,
 }
 
 impl Default for RunConfig {
@@ -40,6 +55,7 @@ impl Default for RunConfig {
             interrupt: None,
             timing: true,
             progress: None,
+            first_solution: None,
         }
     }
 }

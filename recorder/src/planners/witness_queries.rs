@@ -72,6 +72,7 @@ impl<R: Recorder> Ctx<'_, R> {
                 })
             });
         }
+        self.note_solved();
     }
 
     /// Nodes among the 5 nearest to `c` reachable from `c` by a straight motion, with the

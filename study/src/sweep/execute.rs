@@ -140,6 +140,7 @@ fn run_config(run: &SweepRun, clock: Clock, interrupt: &Arc<AtomicBool>) -> RunC
         interrupt: Some(interrupt.clone()),
         timing: clock == Clock::Wall,
         progress: None,
+        first_solution: None,
     }
 }
 

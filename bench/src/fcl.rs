@@ -1,0 +1,139 @@
+//! Collision checks per second on OMPL.app's meshes, planscope beside FCL (the C++ peer
+//! `fcl_checks`, built by `bench/ompl/build.sh` against Debian's libfcl-dev) on the same
+//! triangles and the same robot poses: this side writes both, then alternates the two.
+//! FCL's side is what OMPL.app's FCLStateValidityChecker does per state (one `fcl::collide`
+//! of `BVHModel<OBBRSS>`s); planscope's is `Problem::collision_free` (pose from the state,
+//! check counting, the world query).
+
+use super::time;
+use anyhow::{bail, Context};
+use parry3d_f64::math::Pose;
+use parry3d_f64::shape::Shape;
+use planscope_recorder::Problem;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// OMPL.app problems (.cfg); default: every one under --ompl.
+    #[arg(long)]
+    problem: Vec<PathBuf>,
+    /// OMPL.app resources folder.
+    #[arg(long, default_value = "../shared/ompl-resources")]
+    ompl: PathBuf,
+    /// States per problem.
+    #[arg(long, default_value_t = 2000)]
+    states: usize,
+    /// Rounds (alternating the two sides); medians are reported.
+    #[arg(long, default_value_t = 3)]
+    rounds: usize,
+    /// The FCL peer built by bench/ompl/build.sh.
+    #[arg(long, default_value = "target/ompl-peers/fcl_checks")]
+    peer: PathBuf,
+}
+
+fn triangles(shape: &dyn Shape, out: &Path) -> anyhow::Result<usize> {
+    let Some(tm) = shape.as_trimesh() else {
+        bail!("not a triangle mesh");
+    };
+    let mut s = String::new();
+    for t in tm.triangles() {
+        for v in [t.a, t.b, t.c] {
+            let _ = writeln!(s, "{:?} {:?} {:?}", v.x, v.y, v.z);
+        }
+    }
+    std::fs::write(out, s)?;
+    Ok(tm.indices().len())
+}
+
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+pub fn run(a: Args) -> anyhow::Result<()> {
+    let mut problems = a.problem.clone();
+    if problems.is_empty() {
+        for d in ["2D", "3D"] {
+            let dir = a.ompl.join(d);
+            let rd = std::fs::read_dir(&dir).with_context(|| format!("{}", dir.display()))?;
+            let mut v: Vec<PathBuf> = rd
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| p.extension().is_some_and(|x| x == "cfg"))
+                .collect();
+            v.sort();
+            problems.extend(v);
+        }
+    }
+    let dir = tempfile::tempdir()?;
+    println!("| problem | robot / world triangles | load s | checks/s planscope | checks/s FCL | planscope/FCL | collisions (both) |");
+    println!("|---|---|---|---|---|---|---|");
+    for path in &problems {
+        let (load, p) = time(|| Problem::load(path));
+        let p = p?;
+        let name = p.name.clone();
+        let [robot, world] = [dir.path().join("r.txt"), dir.path().join("w.txt")];
+        let nr = triangles(p.checker.robot.links[0].shape.as_ref(), &robot)?;
+        let nw = triangles(p.checker.world.meshes[0].shape.as_ref(), &world)?;
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let states: Vec<Vec<f64>> = (0..a.states).map(|_| p.sample(&mut rng)).collect();
+        let mut poses_txt = String::new();
+        let mut poses: Vec<Pose> = Vec::new();
+        for q in &states {
+            p.placement(q, &mut poses);
+            let (t, r) = (poses[0].translation, poses[0].rotation);
+            let _ = writeln!(
+                poses_txt,
+                "{:?} {:?} {:?} {:?} {:?} {:?} {:?}",
+                t.x, t.y, t.z, r.x, r.y, r.z, r.w
+            );
+        }
+        let pose_file = dir.path().join("p.txt");
+        std::fs::write(&pose_file, poses_txt)?;
+        let (mut ours, mut theirs) = (Vec::new(), Vec::new());
+        let (mut hits_ours, mut hits_fcl) = (0, 0);
+        // Enough repetitions for ~0.2 s a side.
+        let reps = 1 + 200_000 / (a.states * (1 + (nr * nw) / 100_000)).max(1);
+        for _ in 0..a.rounds {
+            let (d, h) = time(|| {
+                let mut h = 0;
+                for _ in 0..reps {
+                    h = states.iter().filter(|q| !p.collision_free(q)).count();
+                }
+                h
+            });
+            hits_ours = h;
+            ours.push((reps * states.len()) as f64 / d.as_secs_f64());
+            let out = Command::new(&a.peer)
+                .arg(&robot)
+                .arg(&world)
+                .arg(&pose_file)
+                .arg(reps.to_string())
+                .output()
+                .with_context(|| {
+                    format!("{} (build it with bench/ompl/build.sh)", a.peer.display())
+                })?;
+            if !out.status.success() {
+                bail!(
+                    "{}: {}",
+                    a.peer.display(),
+                    String::from_utf8_lossy(&out.stderr)
+                );
+            }
+            let text = String::from_utf8_lossy(&out.stdout);
+            let mut it = text.split_whitespace();
+            theirs.push(it.next().unwrap_or("0").parse()?);
+            hits_fcl = it.next().unwrap_or("0").parse()?;
+        }
+        let (o, t) = (median(&mut ours), median(&mut theirs));
+        println!(
+            "| {name} | {nr} / {nw} | {:.2} | {o:.0} | {t:.0} | {:.2} | {hits_ours} / {hits_fcl} |",
+            load.as_secs_f64(),
+            o / t
+        );
+    }
+    Ok(())
+}

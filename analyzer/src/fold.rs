@@ -142,6 +142,10 @@ pub struct Findings {
     pub crossings: [Option<usize>; 3],
     /// Node count at which each witness query was first solved.
     pub queries_first_solved: BTreeMap<String, Option<u64>>,
+    /// When every witness query had first been solved.
+    pub first_solution: Option<crate::report::FirstSolution>,
+    /// The first witness query's last path length.
+    pub solution_length: Option<f64>,
     /// Offline tests and their collision checks (p > 0).
     pub offline_tests: Option<(u64, u64)>,
     /// Component diameters computed, and how many of those are lower bounds.

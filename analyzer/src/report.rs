@@ -167,6 +167,22 @@ pub struct GoalReached {
     pub log_time: u64,
 }
 
+/// The first moment every witness query of the run had been solved (the end of the first query
+/// round in which each was solved at least once), as OMPL's benchmarks report it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct FirstSolution {
+    /// Nodes then.
+    pub nodes: u64,
+    /// Samples drawn until then.
+    pub samples: u64,
+    /// Collision checks made until then (samples, motions and query attachments).
+    pub checks: u64,
+    /// Log time of that round's last query.
+    pub log_time: u64,
+    /// Seconds from the start of the run (wall-clock logs only).
+    pub seconds: Option<f64>,
+}
+
 /// `summary.json`.
 #[derive(Debug, Clone, Serialize)]
 pub struct Summary {
@@ -212,6 +228,11 @@ pub struct Summary {
     pub goal_region: Option<GoalRegionSummary>,
     /// Node count at which each witness query was first solved (null: never).
     pub queries_first_solved: BTreeMap<String, Option<u64>>,
+    /// When every witness query had first been solved (null: never, or no queries).
+    pub first_solution: Option<FirstSolution>,
+    /// Length of the first witness query's last path found (its final solution; null: never
+    /// solved).
+    pub solution_length: Option<f64>,
     /// Local-planner calls made offline for node classes (p > 0), and their collision checks.
     pub offline_tests: Option<(u64, u64)>,
     /// Component diameters computed during the replay.
@@ -266,6 +287,8 @@ impl Report {
             regions_summary,
             crossings,
             queries_first_solved,
+            first_solution,
+            solution_length,
             offline_tests,
             diameter_work: (diameter_computations, diameter_lower_bounds),
             goal_region,
@@ -326,6 +349,8 @@ impl Report {
             stages,
             goal_region,
             queries_first_solved,
+            first_solution,
+            solution_length,
             offline_tests,
             diameter_computations,
             diameter_lower_bounds,
@@ -478,6 +503,18 @@ impl Report {
                 t,
                 "  offline expansion tests {tests} ({checks} collision checks)"
             );
+        }
+        if let Some(f) = &s.first_solution {
+            let secs = f.seconds.map_or(String::new(), |x| format!("{x:.3} s, "));
+            let _ = writeln!(
+                t,
+                "  solved: first solution at {secs}{} nodes, {} checks; length {}",
+                f.nodes,
+                f.checks,
+                s.solution_length.map_or("?".into(), |l| format!("{l:.4}"))
+            );
+        } else if !s.queries_first_solved.is_empty() {
+            let _ = writeln!(t, "  solved: no");
         }
         for (q, n) in &s.queries_first_solved {
             match n {

@@ -101,7 +101,7 @@ impl Replay {
             Box::new(GrowthSites),
             Box::new(Global::new(&config.global)),
             Box::new(Stages::new(config.global.window, config.stages.thresholds)),
-            Box::new(Solutions::new(goal)),
+            Box::new(Solutions::new(goal, start.clock == Clock::Wall)),
         ];
         if config.regions.enabled {
             let mut regions = Regions::new(

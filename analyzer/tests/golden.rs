@@ -85,6 +85,21 @@ fn every_version_of_the_corpus_analyzes_as_it_did() {
                     case.display()
                 );
                 for (name, text) in &want {
+                    if name == "summary.json" {
+                        // Later analyzers may add keys to the summary; every key the corpus
+                        // has must keep its value.
+                        let (w, g): (serde_json::Value, serde_json::Value) = (
+                            serde_json::from_str(text).unwrap(),
+                            serde_json::from_str(&got[name]).unwrap(),
+                        );
+                        if let Err(at) = contains(&g, &w, String::new()) {
+                            panic!(
+                                "{}/summary.json differs from the corpus at {at}",
+                                case.display()
+                            );
+                        }
+                        continue;
+                    }
                     assert!(
                         &got[name] == text,
                         "{}/{name} differs from the corpus",
@@ -97,6 +112,23 @@ fn every_version_of_the_corpus_analyzes_as_it_did() {
     }
     // 1.0, 2.0 and 2.1, two logs each, four configurations.
     assert!(checked.len() >= 12, "only {} golden cases", checked.len());
+}
+
+/// Whether `got` has every key of `want` (recursively) with the same value; the path of the
+/// first difference otherwise.
+fn contains(got: &serde_json::Value, want: &serde_json::Value, at: String) -> Result<(), String> {
+    use serde_json::Value;
+    match (got, want) {
+        (Value::Object(g), Value::Object(w)) => {
+            for (k, wv) in w {
+                let gv = g.get(k).ok_or_else(|| format!("{at}.{k} (missing)"))?;
+                contains(gv, wv, format!("{at}.{k}"))?;
+            }
+            Ok(())
+        }
+        _ if got == want => Ok(()),
+        _ => Err(format!("{at}: {got} != {want}")),
+    }
 }
 
 /// Copies `src` with `extra` added to every JSON message and one message on an unknown topic

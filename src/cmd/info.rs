@@ -1,6 +1,8 @@
 //! `planscope info`.
 
+use planscope_analyzer::metrics::solutions::Solved;
 use planscope_analyzer::reader::{Item, LogReader};
+use planscope_schemas::{Clock, Event};
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
@@ -12,11 +14,23 @@ pub struct Args {
 pub fn run(a: Args) -> anyhow::Result<()> {
     let mut r = LogReader::open(&a.log)?;
     let mut end = None;
+    let mut solved = Solved::new(r.start.clock == Clock::Wall);
+    let mut nodes = 0u64;
     while let Some(item) = r.next_item()? {
-        if let Item::End(e) = item {
-            end = Some(e);
+        match item {
+            Item::End(e) => end = Some(e),
+            Item::Event {
+                event, log_time, ..
+            } => match &event {
+                Event::Sample(s) => solved.sample(s.checks),
+                Event::Edge(e) => solved.motion(e.checks),
+                Event::Query(q) => solved.query(q, log_time),
+                Event::Node(_) => nodes += 1,
+                Event::Growth(_) => {}
+            },
         }
     }
+    let (first, length, queries) = solved.finish();
     let s = &r.start;
     outln!("log:        {}", a.log.display());
     outln!(
@@ -41,8 +55,25 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             "no"
         }
     );
-    if let Some(e) = end {
+    if let Some(e) = &end {
         outln!("stopped:    {:?}", e.stop_reason);
+        if let Some(ns) = e.time.total_ns {
+            outln!("time:       {:.3} s", ns as f64 * 1e-9);
+        }
+    }
+    outln!("nodes:      {nodes}");
+    match (first, queries.is_empty()) {
+        (_, true) => outln!("solved:     no witness queries"),
+        (None, false) => outln!("solved:     no"),
+        (Some(f), false) => {
+            let secs = f.seconds.map_or(String::new(), |x| format!("{x:.3} s, "));
+            outln!(
+                "solved:     yes; first solution at {secs}{} nodes, {} checks; length {}",
+                f.nodes,
+                f.checks,
+                length.map_or("?".into(), |l| format!("{l:.4}"))
+            );
+        }
     }
     outln!("topics:");
     for (t, n) in &r.counts {

@@ -476,3 +476,71 @@ fn a_failed_run_does_not_stop_the_sweep_and_interrupt_counts_are_true() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("interrupted: 0 of 4 runs finished"), "{err}");
 }
+
+/// The benchmark answers agree wherever they are shown: `record`'s summary line, `info`,
+/// `analyze`'s summary.json and `compare`'s benchmark.csv give the same first solution.
+#[test]
+fn first_solution_is_the_same_in_record_info_analyze_and_compare() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut nodes = Vec::new();
+    for seed in ["1", "2", "3"] {
+        let log = dir.path().join(format!("s{seed}.mcap"));
+        let o = crate::run(&[
+            "record",
+            "--problem",
+            "planar-box",
+            "--planner",
+            "rrt-connect",
+            "--until-solved",
+            "--seed",
+            seed,
+            "-o",
+            log.to_str().unwrap(),
+        ]);
+        assert!(o.status.success());
+        let err = String::from_utf8_lossy(&o.stderr);
+        let n: u64 = err
+            .split("first solution at ")
+            .nth(1)
+            .and_then(|s| s.split(", ").nth(1))
+            .and_then(|s| s.strip_suffix(" nodes"))
+            .and_then(|s| s.parse().ok())
+            .unwrap_or_else(|| panic!("no first solution in: {err}"));
+        let info = crate::ok(&["info", log.to_str().unwrap()]);
+        assert!(
+            info.contains("first solution at ") && info.contains(&format!(", {n} nodes,")),
+            "{info}"
+        );
+        let out = dir.path().join(format!("a{seed}"));
+        crate::ok(&[
+            "analyze",
+            log.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        let summary: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
+                .unwrap();
+        assert_eq!(summary["first_solution"]["nodes"], n, "{summary}");
+        assert!(summary["first_solution"]["seconds"].as_f64().unwrap() > 0.0);
+        assert!(summary["solution_length"].as_f64().unwrap() > 0.0);
+        nodes.push(n);
+    }
+    let out = dir.path().join("cmp");
+    let logs: Vec<String> = (1..=3)
+        .map(|s| dir.path().join(format!("s{s}.mcap")).display().to_string())
+        .collect();
+    let mut args = vec!["compare"];
+    args.extend(logs.iter().map(String::as_str));
+    args.extend(["--out", out.to_str().unwrap()]);
+    crate::ok(&args);
+    let csv = std::fs::read_to_string(out.join("benchmark.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let row: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| row[header.iter().position(|h| *h == name).unwrap()];
+    assert_eq!(col("solved"), "3");
+    assert_eq!(col("success_rate"), "1");
+    nodes.sort_unstable();
+    assert_eq!(col("nodes_median").parse::<f64>().unwrap(), nodes[1] as f64);
+}

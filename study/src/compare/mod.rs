@@ -4,7 +4,10 @@
 //! populations stays below 0.10 and 0.05 (Tables VI-IX), the planners at the start of learning
 //! decay (Tables XI-XIII) and the samples to reach the goal region (Table X).
 
+mod benchmark;
 mod tables;
+
+pub use benchmark::{Benchmark, Spread};
 
 use crate::error::{Error, Result};
 use planscope_analyzer::config::Config;
@@ -379,6 +382,8 @@ pub struct Group {
     pub decay: Decay,
     /// Samples to the goal region (null: no run's problem has one).
     pub goal: Option<GoalStat>,
+    /// Success rate, time, nodes and checks to the first solution, and solution length.
+    pub benchmark: Benchmark,
 }
 
 /// Groups `runs` and aggregates each group. Groups are ordered by problem, then planner, then
@@ -461,6 +466,7 @@ fn group(rs: &[&Run], name: String) -> Group {
         crossings: crossings(rs),
         decay: decay(rs),
         goal: goal(rs),
+        benchmark: Benchmark::of(rs),
         series,
     }
 }

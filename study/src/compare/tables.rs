@@ -129,6 +129,15 @@ impl Tables {
         s
     }
 
+    /// `benchmark.csv`: OMPL's benchmark answers per group.
+    pub fn benchmark_csv(&self) -> String {
+        let mut s = format!("{}\n", super::benchmark::HEADER);
+        for g in &self.groups {
+            let _ = writeln!(s, "{},{}", key(g), super::benchmark::csv_row(&g.benchmark));
+        }
+        s
+    }
+
     /// `compare.json`: everything above, the groups' logs and seeds, and the skipped logs.
     pub fn json(&self) -> String {
         let mut s = serde_json::to_string_pretty(self).unwrap_or_default();
@@ -257,6 +266,35 @@ impl Tables {
                 );
             }
         }
+        if self
+            .groups
+            .iter()
+            .any(|g| g.benchmark.solved > 0 || g.benchmark.runs > 0)
+        {
+            use super::benchmark::cell;
+            let _ = writeln!(
+                s,
+                "\nBenchmark: to the first solution, median (mean ± std) over the solved runs"
+            );
+            let _ = writeln!(
+                s,
+                "{:w$} {:>7} {:>24} {:>24} {:>28} {:>28}",
+                "group", "solved", "time s", "nodes", "checks", "length"
+            );
+            for g in &self.groups {
+                let b = &g.benchmark;
+                let _ = writeln!(
+                    s,
+                    "{:w$} {:>7} {:>24} {:>24} {:>28} {:>28}",
+                    g.name,
+                    format!("{}/{}", b.solved, b.runs),
+                    cell(&b.time_s, 3),
+                    cell(&b.nodes, 0),
+                    cell(&b.checks, 0),
+                    cell(&b.length, 2)
+                );
+            }
+        }
         for k in &self.skipped {
             let _ = writeln!(s, "skipped {}: {}", k.log, k.reason);
         }
@@ -275,6 +313,7 @@ pub fn write(dir: &Path, t: &Tables) -> Result<()> {
         ("std_thresholds.csv", t.thresholds_csv()),
         ("learning_decay.csv", t.decay_csv()),
         ("goal_region.csv", t.goal_csv()),
+        ("benchmark.csv", t.benchmark_csv()),
         ("compare.json", t.json()),
     ] {
         let p = dir.join(name);

@@ -8,6 +8,7 @@ mod analyze;
 mod collision;
 mod fcl;
 mod nn;
+mod plan;
 mod record;
 mod sweep;
 
@@ -58,6 +59,8 @@ enum What {
     Collision(collision::Args),
     /// Collision checks on OMPL.app meshes beside FCL on the same triangles and poses.
     Fcl(fcl::Args),
+    /// Planners on an OMPL.app problem beside OMPL's, seed by seed (needs bench/ompl).
+    Plan(plan::Args),
     /// Nearest-neighbour queries beside OMPL's GNAT on the same points (needs bench/ompl).
     Nn(nn::Args),
     /// Recording overhead (MCAP vs --no-record), nodes per second and bytes per event.
@@ -73,6 +76,7 @@ fn run(a: Args) -> anyhow::Result<()> {
         What::Collision(a) => collision::run(a),
         What::Fcl(a) => fcl::run(a),
         What::Nn(a) => nn::run(a),
+        What::Plan(a) => plan::run(a),
         What::Record(a) => record::run(a),
         What::Analyze(a) => analyze::run(a),
         What::Sweep(a) => sweep::run(a),

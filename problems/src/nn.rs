@@ -66,8 +66,19 @@ struct VpNode {
 #[derive(Debug, Clone, Default)]
 struct VpTree {
     nodes: Vec<VpNode>,
+    /// The nodes' configurations, `dim` numbers each in node order: a search reads them in
+    /// sequence instead of chasing one allocation per point.
+    coords: Vec<f64>,
+    dim: usize,
     root: u32,
     len: usize,
+}
+
+impl VpTree {
+    fn coords_of(&self, n: u32) -> &[f64] {
+        let at = n as usize * self.dim;
+        &self.coords[at..at + self.dim]
+    }
 }
 
 impl VpTree {
@@ -76,9 +87,16 @@ impl VpTree {
             nodes: Vec::with_capacity(ids.len()),
             root: NONE,
             len: ids.len(),
+            ..VpTree::default()
         };
         let mut scratch = Vec::new();
         t.root = t.grow(cs, points, &mut ids, &mut scratch);
+        t.dim = points.first().map_or(0, Vec::len);
+        t.coords = t
+            .nodes
+            .iter()
+            .flat_map(|n| points[n.point as usize].iter().copied())
+            .collect();
         t
     }
 
@@ -140,7 +158,6 @@ impl Ord for Cand {
 
 struct Search<'a, F> {
     cs: &'a CSpace,
-    points: &'a [Vec<f64>],
     q: &'a [f64],
     k: usize,
     skip: F,
@@ -174,8 +191,20 @@ impl<F: Fn(usize) -> bool> Search<'_, F> {
             return;
         }
         let node = &t.nodes[n as usize];
+        let p = t.coords_of(n);
+        // The translational term alone bounds the distance from below: when it already puts
+        // the query's ball outside this node's inner ball, the point cannot be kept and only
+        // the outer side can hold anything nearer, so the rotation's atan2 is skipped (as the
+        // exact test below would decide: it is increasing in d; the margin covers rounding).
+        let r = self.radius();
+        let wt = self.cs.weighted_translation_sq(p, self.q);
+        let lb = wt.sqrt();
+        if lb - r > node.mu + 1e-9 * (1.0 + node.mu.abs() + lb) + 1e-12 * (1.0 + lb + r.abs()) {
+            self.visit(t, node.outer);
+            return;
+        }
         // Argument order as in the brute force: the distance is symmetric only up to rounding.
-        let d = self.cs.distance(&self.points[node.point as usize], self.q);
+        let d = self.cs.distance_from(wt, p, self.q);
         self.offer(node.point as usize, d);
         // Slack for rounding, so a point exactly on the radius (a tie) is never pruned.
         let slack = 1e-9 * (1.0 + node.mu.abs() + d);
@@ -201,20 +230,12 @@ impl<F: Fn(usize) -> bool> Search<'_, F> {
     }
 }
 
-fn within_tree(
-    cs: &CSpace,
-    points: &[Vec<f64>],
-    q: &[f64],
-    r: f64,
-    t: &VpTree,
-    n: u32,
-    out: &mut Vec<usize>,
-) {
+fn within_tree(cs: &CSpace, q: &[f64], r: f64, t: &VpTree, n: u32, out: &mut Vec<usize>) {
     if n == NONE {
         return;
     }
     let node = &t.nodes[n as usize];
-    let p = &points[node.point as usize];
+    let p = t.coords_of(n);
     // When even the translational lower bound puts q's ball beyond the inner one, the node and
     // its inner side are out (as the exact test below would find, which is increasing in d;
     // the margin covers rounding), and only the outer side is left, without the rotation's acos.
@@ -222,7 +243,7 @@ fn within_tree(
     let lb = wt.sqrt();
     let margin = 1e-12 * (1.0 + node.mu.abs() + lb + r.abs());
     if lb - r > node.mu + 1e-9 * (1.0 + node.mu.abs() + lb) + margin {
-        within_tree(cs, points, q, r, t, node.outer, out);
+        within_tree(cs, q, r, t, node.outer, out);
         return;
     }
     let d = cs.distance_from(wt, p, q);
@@ -231,10 +252,10 @@ fn within_tree(
     }
     let slack = 1e-9 * (1.0 + node.mu.abs() + d);
     if d - r <= node.mu + slack {
-        within_tree(cs, points, q, r, t, node.inner, out);
+        within_tree(cs, q, r, t, node.inner, out);
     }
     if d + r + slack >= node.mu {
-        within_tree(cs, points, q, r, t, node.outer, out);
+        within_tree(cs, q, r, t, node.outer, out);
     }
 }
 
@@ -295,7 +316,7 @@ impl NnIndex {
             }
         }
         for t in &self.trees {
-            within_tree(cs, indexed, q, r, t, t.root, &mut out);
+            within_tree(cs, q, r, t, t.root, &mut out);
         }
         out.sort_unstable();
         out
@@ -334,7 +355,6 @@ impl NnIndex {
         }
         let mut s = Search {
             cs,
-            points: indexed,
             q,
             k,
             skip,
@@ -421,6 +441,31 @@ mod tests {
                 }
             }
             assert_eq!(index.len(), 1500);
+        }
+    }
+
+    /// An index over some of the points (one tree's, as tree planners keep) answers over
+    /// exactly those.
+    #[test]
+    fn an_index_of_a_subset_equals_brute_force_over_it() {
+        let mut rng = ChaCha8Rng::seed_from_u64(4);
+        let cs = space(3, Rotation::So3, 0, Metric::SCALED_DEFAULT);
+        let points: Vec<Vec<f64>> = (0..3000).map(|_| cs.sample(&mut rng)).collect();
+        let mut index = NnIndex::new();
+        for i in (0..points.len()).filter(|i| i % 3 != 0) {
+            index.insert(&cs, &points, i);
+        }
+        for _ in 0..50 {
+            let q = cs.sample(&mut rng);
+            for k in [1, 7] {
+                let brute = k_nearest(&cs, &points, &q, k, |i| i % 3 == 0);
+                assert_eq!(index.k_nearest(&cs, &points, &q, k, |_| false), brute);
+            }
+            let r = 0.5;
+            let brute: Vec<usize> = (0..points.len())
+                .filter(|&i| i % 3 != 0 && cs.distance(&points[i], &q) <= r)
+                .collect();
+            assert_eq!(index.within(&cs, &points, &q, r), brute);
         }
     }
 }

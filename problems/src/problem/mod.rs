@@ -395,20 +395,15 @@ pub(crate) fn check_resolution(path: &Path, cs: &CSpace, resolution: f64) -> Res
     Ok(())
 }
 
-fn translation_diagonal(cs: &CSpace) -> f64 {
+pub(crate) fn default_resolution(cs: &CSpace) -> f64 {
+    (translation_diagonal(cs) * 0.005).max(1e-6)
+}
+
+/// The diagonal of the translation bounds.
+pub(crate) fn translation_diagonal(cs: &CSpace) -> f64 {
     cs.translation
         .iter()
         .map(|[lo, hi]| (hi - lo).powi(2))
         .sum::<f64>()
         .sqrt()
-}
-
-pub(crate) fn default_resolution(cs: &CSpace) -> f64 {
-    let d: f64 = cs
-        .translation
-        .iter()
-        .map(|[lo, hi]| (hi - lo).powi(2))
-        .sum::<f64>()
-        .sqrt();
-    (d * 0.005).max(1e-6)
 }

@@ -3,7 +3,7 @@
 //! the mean of its distinct vertices (x and y only for 2D), SE(2) when only `theta` is given,
 //! else SE(3) from `theta` about `axis`.
 
-use super::{default_resolution, Problem, ProblemFiles, WitnessQuery};
+use super::{translation_diagonal, Problem, ProblemFiles, WitnessQuery};
 use crate::collision::{trimesh_shape, Checker, Link, Robot, World, WorldMesh};
 use crate::cspace::{CSpace, Metric, Rotation};
 use crate::error::{Error, Result};
@@ -38,6 +38,11 @@ fn parse_ini(path: &Path, text: &str) -> Result<BTreeMap<String, (String, usize)
     }
     Ok(out)
 }
+
+/// OMPL's default longest valid segment, as a fraction of the space's extent.
+pub const OMPL_RESOLUTION: f64 = 0.01;
+/// OMPL's default range of its tree planners (`configurePlannerRange`), the same way.
+pub const OMPL_RANGE: f64 = 0.2;
 
 fn is_dae(p: &Path) -> bool {
     p.extension()
@@ -190,7 +195,10 @@ pub(super) fn parse(
         metric: Metric::SCALED_DEFAULT,
         robot_radius: robot.radius(),
     };
-    let resolution = default_resolution(&cspace);
+    // OMPL's conventions, so that both do the same work: motions checked every 1 % and trees
+    // grown by at most 20 % of the longest extent (OMPL's SE(n) extent adds the rotation's
+    // pi/2 to the translation's diagonal, a rounding at OMPL.app's scales).
+    let resolution = (OMPL_RESOLUTION * translation_diagonal(&cspace)).max(1e-6);
     super::check_resolution(path, &cspace, resolution)?;
     let name = get("name").map(|(v, _)| v.clone()).unwrap_or_else(|| {
         path.file_stem()
@@ -209,7 +217,7 @@ pub(super) fn parse(
             start,
             goal,
         }],
-        planner_defaults: BTreeMap::new(),
+        planner_defaults: BTreeMap::from([("q".to_string(), OMPL_RANGE)]),
         local_planner: LocalPlanner { resolution },
         goal_region: None,
         files: ProblemFiles::default(),

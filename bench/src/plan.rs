@@ -1,0 +1,146 @@
+//! Planners on OMPL.app problems beside OMPL 1.5's, side by side: this side writes the problem
+//! as planscope loaded it (triangles in its frame, bounds, start, goal) for the C++ peer
+//! `plan` (built by `bench/ompl/build.sh` against Debian's libompl-dev and libfcl-dev), then
+//! alternates a planscope run (unrecorded) and an OMPL run per seed. Both use OMPL's default
+//! conventions: motions checked every 1 % of the extent, trees grown by at most 0.2 of it.
+
+use super::time;
+use anyhow::{bail, Context};
+use planscope_recorder::planners::{self, Params, RunConfig};
+use planscope_recorder::{session, Problem};
+use planscope_schemas::Clock;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// OMPL.app problem (.cfg).
+    #[arg(long)]
+    problem: PathBuf,
+    /// `rrt-connect` (until solved, against RRTConnect) or `basic-prm` (--nodes with --k
+    /// neighbours, against PRM).
+    #[arg(long, default_value = "rrt-connect")]
+    planner: String,
+    /// Seeds (each side's own RNG).
+    #[arg(long, default_value_t = 5)]
+    seeds: u64,
+    /// Roadmap nodes (basic-prm).
+    #[arg(long, default_value_t = 3000)]
+    nodes: u64,
+    /// Neighbours (basic-prm).
+    #[arg(long, default_value_t = 20)]
+    k: u64,
+    /// The OMPL peer built by bench/ompl/build.sh.
+    #[arg(long, default_value = "target/ompl-peers/plan")]
+    peer: PathBuf,
+}
+
+fn write_problem(p: &Problem, dir: &Path) -> anyhow::Result<()> {
+    let tris = |shape: &dyn parry3d_f64::shape::Shape, file: &str| -> anyhow::Result<()> {
+        let tm = shape.as_trimesh().context("not a triangle mesh")?;
+        let mut s = String::new();
+        for t in tm.triangles() {
+            for v in [t.a, t.b, t.c] {
+                let _ = writeln!(s, "{:?} {:?} {:?}", v.x, v.y, v.z);
+            }
+        }
+        Ok(std::fs::write(dir.join(file), s)?)
+    };
+    tris(p.checker.robot.links[0].shape.as_ref(), "robot.txt")?;
+    tris(p.checker.world.meshes[0].shape.as_ref(), "world.txt")?;
+    let mut b = String::new();
+    for [lo, hi] in &p.cspace.translation {
+        let _ = writeln!(b, "{lo:?} {hi:?}");
+    }
+    std::fs::write(dir.join("bounds.txt"), b)?;
+    let (Some(s), Some(g)) = (&p.start, &p.goal) else {
+        bail!("{}: no start and goal", p.name);
+    };
+    let line = |q: &[f64]| {
+        q.iter()
+            .map(|x| format!("{x:?}"))
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
+    std::fs::write(dir.join("ends.txt"), format!("{}\n{}\n", line(s), line(g)))?;
+    Ok(())
+}
+
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        (v[n / 2 - 1] + v[n / 2]) / 2.0
+    }
+}
+
+pub fn run(a: Args) -> anyhow::Result<()> {
+    let p = Problem::load(&a.problem)?;
+    let dir = tempfile::tempdir()?;
+    write_problem(&p, dir.path())?;
+    let info = planners::planner(&a.planner)?;
+    let params = Params::resolve(
+        info.name,
+        info.params,
+        &p,
+        &[("k".into(), a.k.to_string())]
+            .into_iter()
+            .filter(|_| a.planner == "basic-prm")
+            .collect::<Vec<_>>(),
+    )?;
+    let prm = a.planner == "basic-prm";
+    let cfg = |seed| RunConfig {
+        seed,
+        max_nodes: prm.then_some(a.nodes),
+        stop_when_solved: !prm,
+        ..RunConfig::default()
+    };
+    println!("| seed | planscope s | nodes | checks | OMPL s | states | checks |");
+    println!("|---|---|---|---|---|---|---|");
+    let (mut ours, mut theirs) = (Vec::new(), Vec::new());
+    for seed in 1..=a.seeds {
+        let c = cfg(seed);
+        let (d, r) = time(|| session::record(&p, info, &params, &c, Clock::Wall, None));
+        let (end, _) = r?;
+        ours.push(d.as_secs_f64());
+        let peer_planner = if prm { "prm" } else { "rrtconnect" };
+        let out = Command::new(&a.peer)
+            .arg(dir.path())
+            .args([
+                peer_planner,
+                &seed.to_string(),
+                &a.nodes.to_string(),
+                &a.k.to_string(),
+            ])
+            .output()
+            .with_context(|| format!("{} (build it with bench/ompl/build.sh)", a.peer.display()))?;
+        if !out.status.success() {
+            bail!(
+                "{}: {}",
+                a.peer.display(),
+                String::from_utf8_lossy(&out.stderr)
+            );
+        }
+        let text = String::from_utf8_lossy(&out.stdout);
+        let f: Vec<&str> = text.split_whitespace().collect();
+        let t: f64 = f.first().unwrap_or(&"0").parse()?;
+        theirs.push(t);
+        println!(
+            "| {seed} | {:.3} | {} | {} | {t:.3} | {} | {} |",
+            d.as_secs_f64(),
+            end.counts.nodes,
+            end.counts.checks,
+            f.get(2).unwrap_or(&"?"),
+            f.get(3).unwrap_or(&"?")
+        );
+    }
+    let (m, t) = (median(&mut ours), median(&mut theirs));
+    println!(
+        "\nmedian: planscope {m:.3} s, OMPL {t:.3} s, ratio {:.2}",
+        m / t
+    );
+    Ok(())
+}

@@ -13,35 +13,9 @@
 #include <string>
 #include <vector>
 
-using Model = fcl::BVHModel<fcl::OBBRSSd>;
+#include "mesh.h"
 
-static std::vector<std::vector<double>> rows(const char* path) {
-  std::vector<std::vector<double>> out;
-  std::ifstream f(path);
-  std::string line;
-  while (std::getline(f, line)) {
-    std::istringstream s(line);
-    std::vector<double> v;
-    double x;
-    while (s >> x) v.push_back(x);
-    if (!v.empty()) out.push_back(v);
-  }
-  return out;
-}
 
-static std::shared_ptr<Model> model(const char* path) {
-  auto r = rows(path);
-  auto m = std::make_shared<Model>();
-  m->beginModel();
-  for (size_t i = 0; i + 2 < r.size(); i += 3) {
-    fcl::Vector3d a(r[i][0], r[i][1], r[i][2]), b(r[i + 1][0], r[i + 1][1], r[i + 1][2]),
-        c(r[i + 2][0], r[i + 2][1], r[i + 2][2]);
-    m->addTriangle(a, b, c);
-  }
-  m->endModel();
-  m->computeLocalAABB();
-  return m;
-}
 
 int main(int argc, char** argv) {
   if (argc != 5) { std::fprintf(stderr, "usage: fcl_checks ROBOT_TRIS WORLD_TRIS POSES ROUNDS\n"); return 2; }

@@ -13,27 +13,16 @@
 #include <string>
 #include <vector>
 
+#include "rows.h"
+
 namespace ob = ompl::base;
 using Clock = std::chrono::steady_clock;
 
-static std::vector<std::vector<double>> read(const char* path) {
-  std::vector<std::vector<double>> out;
-  std::ifstream f(path);
-  std::string line;
-  while (std::getline(f, line)) {
-    std::istringstream s(line);
-    std::vector<double> v;
-    double x;
-    while (s >> x) v.push_back(x);
-    if (!v.empty()) out.push_back(v);
-  }
-  return out;
-}
 
 int main(int argc, char** argv) {
   if (argc != 6) { std::fprintf(stderr, "usage: nn_gnat SPACE POINTS QUERIES K RCOUNT\n"); return 2; }
   std::string kind = argv[1];
-  auto pts = read(argv[2]), qs = read(argv[3]);
+  auto pts = rows(argv[2]), qs = rows(argv[3]);
   unsigned k = std::stoul(argv[4]);
   unsigned rcount = std::stoul(argv[5]);
   ob::StateSpacePtr space;

@@ -21,36 +21,11 @@
 #include <string>
 #include <vector>
 
+#include "mesh.h"
+
 namespace ob = ompl::base;
 namespace og = ompl::geometric;
-using Model = fcl::BVHModel<fcl::OBBRSSd>;
 
-static std::vector<std::vector<double>> rows(const std::string& path) {
-  std::vector<std::vector<double>> out;
-  std::ifstream f(path);
-  std::string line;
-  while (std::getline(f, line)) {
-    std::istringstream s(line);
-    std::vector<double> v;
-    double x;
-    while (s >> x) v.push_back(x);
-    if (!v.empty()) out.push_back(v);
-  }
-  return out;
-}
-
-static std::shared_ptr<Model> model(const std::string& path) {
-  auto r = rows(path);
-  auto m = std::make_shared<Model>();
-  m->beginModel();
-  for (size_t i = 0; i + 2 < r.size(); i += 3)
-    m->addTriangle(fcl::Vector3d(r[i][0], r[i][1], r[i][2]),
-                   fcl::Vector3d(r[i + 1][0], r[i + 1][1], r[i + 1][2]),
-                   fcl::Vector3d(r[i + 2][0], r[i + 2][1], r[i + 2][2]));
-  m->endModel();
-  m->computeLocalAABB();
-  return m;
-}
 
 int main(int argc, char** argv) {
   if (argc < 4) { std::fprintf(stderr, "usage: plan DIR PLANNER SEED [NODES K]\n"); return 2; }

@@ -5,16 +5,15 @@
 //! of `BVHModel<OBBRSS>`s); planscope's is `Problem::collision_free` (pose from the state,
 //! check counting, the world query).
 
+use super::peers::{self, median, write_triangles};
 use super::time;
-use anyhow::{bail, Context};
+use anyhow::Context;
 use parry3d_f64::math::Pose;
-use parry3d_f64::shape::Shape;
 use planscope_recorder::Problem;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::path::PathBuf;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -33,25 +32,6 @@ pub struct Args {
     /// The FCL peer built by bench/ompl/build.sh.
     #[arg(long, default_value = "target/ompl-peers/fcl_checks")]
     peer: PathBuf,
-}
-
-fn triangles(shape: &dyn Shape, out: &Path) -> anyhow::Result<usize> {
-    let Some(tm) = shape.as_trimesh() else {
-        bail!("not a triangle mesh");
-    };
-    let mut s = String::new();
-    for t in tm.triangles() {
-        for v in [t.a, t.b, t.c] {
-            let _ = writeln!(s, "{:?} {:?} {:?}", v.x, v.y, v.z);
-        }
-    }
-    std::fs::write(out, s)?;
-    Ok(tm.indices().len())
-}
-
-fn median(v: &mut [f64]) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
@@ -76,8 +56,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         let p = p?;
         let name = p.name.clone();
         let [robot, world] = [dir.path().join("r.txt"), dir.path().join("w.txt")];
-        let nr = triangles(p.checker.robot.links[0].shape.as_ref(), &robot)?;
-        let nw = triangles(p.checker.world.meshes[0].shape.as_ref(), &world)?;
+        let nr = write_triangles(p.checker.robot.links[0].shape.as_ref(), &robot)?;
+        let nw = write_triangles(p.checker.world.meshes[0].shape.as_ref(), &world)?;
         let mut rng = ChaCha8Rng::seed_from_u64(1);
         let states: Vec<Vec<f64>> = (0..a.states).map(|_| p.sample(&mut rng)).collect();
         let mut poses_txt = String::new();
@@ -107,23 +87,14 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             });
             hits_ours = h;
             ours.push((reps * states.len()) as f64 / d.as_secs_f64());
-            let out = Command::new(&a.peer)
-                .arg(&robot)
-                .arg(&world)
-                .arg(&pose_file)
-                .arg(reps.to_string())
-                .output()
-                .with_context(|| {
-                    format!("{} (build it with bench/ompl/build.sh)", a.peer.display())
-                })?;
-            if !out.status.success() {
-                bail!(
-                    "{}: {}",
-                    a.peer.display(),
-                    String::from_utf8_lossy(&out.stderr)
-                );
-            }
-            let text = String::from_utf8_lossy(&out.stdout);
+            let reps = reps.to_string();
+            let args = [
+                robot.as_os_str(),
+                world.as_os_str(),
+                pose_file.as_os_str(),
+                reps.as_ref(),
+            ];
+            let text = peers::run(&a.peer, &args)?;
             let mut it = text.split_whitespace();
             theirs.push(it.next().unwrap_or("0").parse()?);
             hits_fcl = it.next().unwrap_or("0").parse()?;

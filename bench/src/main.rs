@@ -8,6 +8,7 @@ mod analyze;
 mod collision;
 mod fcl;
 mod nn;
+mod peers;
 mod plan;
 mod record;
 mod sweep;

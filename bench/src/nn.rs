@@ -6,6 +6,7 @@
 //! and the quaternion angle; planscope's the weighted l2 combination): the work per distance is
 //! alike, and both answer exactly.
 
+use super::peers::{self, median};
 use super::time;
 use anyhow::{bail, Context};
 use planscope_problems::cspace::{CSpace, Metric, Rotation};
@@ -14,7 +15,6 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::fmt::Write as _;
 use std::path::PathBuf;
-use std::process::Command;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -67,23 +67,15 @@ fn write_points(path: &std::path::Path, pts: &[Vec<f64>]) -> anyhow::Result<()> 
 
 /// ns per add, nearest, k-nearest and range query of the peer.
 fn peer(a: &Args, name: &str, files: &[PathBuf; 2], r: usize) -> anyhow::Result<[f64; 4]> {
-    let out = Command::new(&a.peer)
-        .args([
-            name,
-            &files[0].to_string_lossy(),
-            &files[1].to_string_lossy(),
-        ])
-        .args([a.k.to_string(), r.to_string()])
-        .output()
-        .with_context(|| format!("{} (build it with bench/ompl/build.sh)", a.peer.display()))?;
-    if !out.status.success() {
-        bail!(
-            "{}: {}",
-            a.peer.display(),
-            String::from_utf8_lossy(&out.stderr)
-        );
-    }
-    let text = String::from_utf8_lossy(&out.stdout);
+    let (k, r) = (a.k.to_string(), r.to_string());
+    let args = [
+        name.as_ref(),
+        files[0].as_os_str(),
+        files[1].as_os_str(),
+        k.as_ref(),
+        r.as_ref(),
+    ];
+    let text = peers::run(&a.peer, &args)?;
     let mut v = [0.0; 4];
     for (i, line) in text.lines().take(4).enumerate() {
         v[i] = line.split_whitespace().nth(1).unwrap_or("0").parse()?;
@@ -128,11 +120,6 @@ fn ours(cs: &CSpace, pts: &[Vec<f64>], qs: &[Vec<f64>], k: usize, r: usize) -> (
 
 /// The range query's radius: that of query 0's this many nearest points.
 const RANGE_POINTS: usize = 20;
-
-fn median(v: &mut [f64]) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
 
 pub fn run(a: Args) -> anyhow::Result<()> {
     let dir = tempfile::tempdir()?;

@@ -4,14 +4,14 @@
 //! alternates a planscope run (unrecorded) and an OMPL run per seed. Both use OMPL's default
 //! conventions: motions checked every 1 % of the extent, trees grown by at most 0.2 of it.
 
+use super::peers::{self, median, write_triangles};
 use super::time;
-use anyhow::{bail, Context};
+use anyhow::bail;
 use planscope_recorder::planners::{self, Params, RunConfig};
 use planscope_recorder::{session, Problem};
 use planscope_schemas::Clock;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -37,18 +37,14 @@ pub struct Args {
 }
 
 fn write_problem(p: &Problem, dir: &Path) -> anyhow::Result<()> {
-    let tris = |shape: &dyn parry3d_f64::shape::Shape, file: &str| -> anyhow::Result<()> {
-        let tm = shape.as_trimesh().context("not a triangle mesh")?;
-        let mut s = String::new();
-        for t in tm.triangles() {
-            for v in [t.a, t.b, t.c] {
-                let _ = writeln!(s, "{:?} {:?} {:?}", v.x, v.y, v.z);
-            }
-        }
-        Ok(std::fs::write(dir.join(file), s)?)
-    };
-    tris(p.checker.robot.links[0].shape.as_ref(), "robot.txt")?;
-    tris(p.checker.world.meshes[0].shape.as_ref(), "world.txt")?;
+    write_triangles(
+        p.checker.robot.links[0].shape.as_ref(),
+        &dir.join("robot.txt"),
+    )?;
+    write_triangles(
+        p.checker.world.meshes[0].shape.as_ref(),
+        &dir.join("world.txt"),
+    )?;
     let mut b = String::new();
     for [lo, hi] in &p.cspace.translation {
         let _ = writeln!(b, "{lo:?} {hi:?}");
@@ -65,16 +61,6 @@ fn write_problem(p: &Problem, dir: &Path) -> anyhow::Result<()> {
     };
     std::fs::write(dir.join("ends.txt"), format!("{}\n{}\n", line(s), line(g)))?;
     Ok(())
-}
-
-fn median(v: &mut [f64]) -> f64 {
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        (v[n / 2 - 1] + v[n / 2]) / 2.0
-    }
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
@@ -107,24 +93,15 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         let (end, _) = r?;
         ours.push(d.as_secs_f64());
         let peer_planner = if prm { "prm" } else { "rrtconnect" };
-        let out = Command::new(&a.peer)
-            .arg(dir.path())
-            .args([
-                peer_planner,
-                &seed.to_string(),
-                &a.nodes.to_string(),
-                &a.k.to_string(),
-            ])
-            .output()
-            .with_context(|| format!("{} (build it with bench/ompl/build.sh)", a.peer.display()))?;
-        if !out.status.success() {
-            bail!(
-                "{}: {}",
-                a.peer.display(),
-                String::from_utf8_lossy(&out.stderr)
-            );
-        }
-        let text = String::from_utf8_lossy(&out.stdout);
+        let (sd, n, k) = (seed.to_string(), a.nodes.to_string(), a.k.to_string());
+        let args = [
+            dir.path().as_os_str(),
+            peer_planner.as_ref(),
+            sd.as_ref(),
+            n.as_ref(),
+            k.as_ref(),
+        ];
+        let text = peers::run(&a.peer, &args)?;
         let f: Vec<&str> = text.split_whitespace().collect();
         let t: f64 = f.first().unwrap_or(&"0").parse()?;
         theirs.push(t);

@@ -15,8 +15,15 @@ use parry3d_f64::shape::{Shape, SharedShape, TriMesh, TriMeshFlags, TypedComposi
 use std::cell::Cell;
 
 mod contacts;
+mod obb_tree;
 mod tri_tri;
+
+pub use obb_tree::ObbTree;
+
+/// Triangle pairs (robot mesh x obstacle mesh) from which oriented-box trees are used.
+const OBB_MIN_PAIRS: usize = 500_000;
 pub use contacts::Contact;
+use std::sync::Arc;
 
 /// One rigid link of a robot.
 #[derive(Clone)]
@@ -217,12 +224,37 @@ pub struct Checker {
     /// Whether non-adjacent links of a chain are tested against each other.
     pub self_collision: bool,
     pub(crate) checks: Cell<u64>,
+    /// Oriented-box trees of the mesh links and of the mesh obstacles (none: not a mesh).
+    link_trees: Vec<Option<Arc<ObbTree>>>,
+    world_trees: Vec<Option<Arc<ObbTree>>>,
 }
 
 impl Checker {
     /// A checker for `robot` among `world`.
     pub fn new(robot: Robot, world: World) -> Self {
+        let tris = |s: &SharedShape| s.as_trimesh().map_or(0, |t| t.indices().len());
+        let most = |v: &mut dyn Iterator<Item = usize>| v.max().unwrap_or(0);
+        let (link_max, world_max) = (
+            most(&mut robot.links.iter().map(|l| tris(&l.shape))),
+            most(&mut world.meshes.iter().map(|m| tris(&m.shape))),
+        );
+        // Oriented-box trees only where both sides are heavy: on lighter pairs parry's boxes
+        // with the face-axis walk are faster (BENCHMARKS.md).
+        let tree = |s: &SharedShape, other: usize| {
+            let t = s.as_trimesh()?;
+            (t.indices().len() * other >= OBB_MIN_PAIRS).then(|| Arc::new(ObbTree::new(t)))
+        };
         Checker {
+            link_trees: robot
+                .links
+                .iter()
+                .map(|l| tree(&l.shape, world_max))
+                .collect(),
+            world_trees: world
+                .meshes
+                .iter()
+                .map(|m| tree(&m.shape, link_max))
+                .collect(),
             robot,
             world,
             self_collision: true,
@@ -248,8 +280,30 @@ impl Checker {
         }
     }
 
-    pub(crate) fn link_hits_world(&self, pose: &Pose, link: &Link) -> bool {
+    pub(crate) fn link_hits_world(&self, pose: &Pose, li: usize) -> bool {
+        let link = &self.robot.links[li];
         let shape = link.shape.as_ref();
+        if let Some(lt) = &self.link_trees[li] {
+            // A heavy mesh link: heavy mesh obstacles by their box trees, the rest as below.
+            let prims = self
+                .world
+                .primitives
+                .iter()
+                .any(|o| generic_hit(pose, shape, o));
+            let meshes = self
+                .world
+                .meshes
+                .iter()
+                .zip(&self.world_trees)
+                .any(
+                    |(m, t)| match (t, shape.as_trimesh(), m.shape.as_trimesh()) {
+                        (Some(wt), _, _) => wt.touches(lt, pose),
+                        (None, Some(tm), Some(w)) => meshes_touch(w, tm, pose),
+                        _ => generic_hit(pose, shape, &m.shape),
+                    },
+                );
+            return prims || meshes || self.inside_solid(pose, link);
+        }
         let surfaces = if let Some(c) = shape.as_compound() {
             // A compound's parts are convex (parry allows no nesting), so each goes the direct
             // way; the generic query would walk the compound's BVH with the whole world's box,
@@ -267,13 +321,16 @@ impl Checker {
         } else {
             self.convex_hits(pose, shape)
         };
+        surfaces || self.inside_solid(pose, link)
+    }
+
+    /// Whether the link's probe point lies inside a solid mesh obstacle.
+    fn inside_solid(&self, pose: &Pose, link: &Link) -> bool {
         let id = Pose::IDENTITY;
-        surfaces
-            || self
-                .world
-                .meshes
-                .iter()
-                .any(|m| m.solid && m.shape.as_ref().contains_point(&id, pose * link.probe))
+        self.world
+            .meshes
+            .iter()
+            .any(|m| m.solid && m.shape.as_ref().contains_point(&id, pose * link.probe))
     }
 
     /// The obstacles' shapes: the primitives' compound, then the meshes.
@@ -303,8 +360,8 @@ impl Checker {
     /// Whether the robot placed at `poses` collides with the world or itself (one check).
     pub fn collides(&self, poses: &[Pose]) -> bool {
         self.checks.set(self.checks.get() + 1);
-        for (pose, link) in poses.iter().zip(&self.robot.links) {
-            if self.link_hits_world(pose, link) {
+        for (li, pose) in poses.iter().enumerate().take(self.robot.links.len()) {
+            if self.link_hits_world(pose, li) {
                 return true;
             }
         }
@@ -524,7 +581,13 @@ mod tests {
                             hit(query::intersection_test(pose, s, &id, m.shape.as_ref()))
                                 || m.solid && m.shape.contains_point(&id, pose * link.probe)
                         });
-                    assert_eq!(c.link_hits_world(pose, link), generic, "{name} {pose:?}");
+                    let li = c
+                        .robot
+                        .links
+                        .iter()
+                        .position(|l| std::ptr::eq(l, link))
+                        .unwrap();
+                    assert_eq!(c.link_hits_world(pose, li), generic, "{name} {pose:?}");
                     hits += generic as usize;
                 }
             }

@@ -264,3 +264,58 @@ fn planner_that_needs_a_goal() {
         &["rrt-connect needs a goal"],
     );
 }
+
+/// `solid = true` on a mesh that is not closed: one line naming the obstacle and the mesh, exit
+/// status 2, from `record` and from `check` alike.
+#[test]
+fn a_solid_mesh_must_be_closed() {
+    let dir = tempfile::tempdir().unwrap();
+    // A cube without its top face.
+    let open = "v -1 -1 -1\nv 1 -1 -1\nv 1 1 -1\nv -1 1 -1\nv -1 -1 1\nv 1 -1 1\nv 1 1 1\nv -1 1 1\n\
+                f 1 3 2\nf 1 4 3\nf 1 2 6\nf 1 6 5\nf 2 3 7\nf 2 7 6\nf 3 4 8\nf 3 8 7\nf 4 1 5\nf 4 5 8\n";
+    std::fs::write(dir.path().join("lid-off.obj"), open).unwrap();
+    let toml = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/planar-point.toml"),
+    )
+    .unwrap();
+    let at = toml
+        .find("obstacles = [")
+        .expect("planar-point.toml lists obstacles");
+    let problem = format!(
+        "{}obstacles = [\n  {{ mesh = \"lid-off.obj\", at = [5.0, 5.0, 0.0], solid = true }},\n{}",
+        &toml[..at],
+        &toml[at + "obstacles = [".len()..]
+    );
+    let file = dir.path().join("solid.toml");
+    std::fs::write(&file, problem).unwrap();
+    let f = file.to_str().unwrap();
+    let states = dir.path().join("s.txt");
+    std::fs::write(&states, "1 1\n").unwrap();
+    let want = [
+        "obstacles[0].solid",
+        "'lid-off.obj' is not closed",
+        "solid.toml",
+    ];
+    for args in [
+        vec![
+            "record",
+            "--problem",
+            f,
+            "--planner",
+            "basic-prm",
+            "--no-record",
+        ],
+        vec![
+            "check",
+            "--problem",
+            f,
+            "--states",
+            states.to_str().unwrap(),
+        ],
+    ] {
+        let o = crate::run(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        let err = crate::fails(&args, &want);
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+    }
+}

@@ -14,16 +14,17 @@ use parry3d_f64::query::{self, DefaultQueryDispatcher};
 use parry3d_f64::shape::{Shape, SharedShape, TriMesh, TriMeshFlags, TypedCompositeShape};
 use std::cell::Cell;
 
+use std::sync::Arc;
+
 mod contacts;
 mod obb_tree;
 mod tri_tri;
 
+pub use contacts::Contact;
 pub use obb_tree::ObbTree;
 
 /// Triangle pairs (robot mesh x obstacle mesh) from which oriented-box trees are used.
 const OBB_MIN_PAIRS: usize = 500_000;
-pub use contacts::Contact;
-use std::sync::Arc;
 
 /// One rigid link of a robot.
 #[derive(Clone)]
@@ -82,7 +83,7 @@ pub struct WorldMesh {
     pub shape: SharedShape,
     /// Tested by point containment too (a closed, oriented mesh asked to be solid).
     pub solid: bool,
-    /// What the problem calls it (its file), for [`Checker::explain`].
+    /// What the problem calls it (its file), for [`Checker::contacts`].
     pub name: String,
 }
 
@@ -283,27 +284,6 @@ impl Checker {
     pub(crate) fn link_hits_world(&self, pose: &Pose, li: usize) -> bool {
         let link = &self.robot.links[li];
         let shape = link.shape.as_ref();
-        if let Some(lt) = &self.link_trees[li] {
-            // A heavy mesh link: heavy mesh obstacles by their box trees, the rest as below.
-            let prims = self
-                .world
-                .primitives
-                .iter()
-                .any(|o| generic_hit(pose, shape, o));
-            let meshes = self
-                .world
-                .meshes
-                .iter()
-                .zip(&self.world_trees)
-                .any(
-                    |(m, t)| match (t, shape.as_trimesh(), m.shape.as_trimesh()) {
-                        (Some(wt), _, _) => wt.touches(lt, pose),
-                        (None, Some(tm), Some(w)) => meshes_touch(w, tm, pose),
-                        _ => generic_hit(pose, shape, &m.shape),
-                    },
-                );
-            return prims || meshes || self.inside_solid(pose, link);
-        }
         let surfaces = if let Some(c) = shape.as_compound() {
             // A compound's parts are convex (parry allows no nesting), so each goes the direct
             // way; the generic query would walk the compound's BVH with the whole world's box,
@@ -312,10 +292,23 @@ impl Checker {
                 .iter()
                 .any(|(at, part)| self.convex_hits(&(*pose * *at), part.as_ref()))
         } else if let Some(tm) = shape.as_trimesh() {
-            self.obstacles().any(|o| match o.as_trimesh() {
-                Some(w) => meshes_touch(w, tm, pose),
-                None => generic_hit(pose, shape, o),
-            })
+            // A mesh link: mesh obstacles by a tandem walk (of box trees for heavy pairs, of
+            // parry's BVHs otherwise), primitives the generic way.
+            let lt = self.link_trees[li].as_deref();
+            self.world
+                .primitives
+                .iter()
+                .any(|o| generic_hit(pose, shape, o))
+                || self
+                    .world
+                    .meshes
+                    .iter()
+                    .zip(&self.world_trees)
+                    .any(|(m, wt)| match (lt, wt, m.shape.as_trimesh()) {
+                        (Some(lt), Some(wt), _) => wt.touches(lt, pose),
+                        (_, _, Some(w)) => meshes_touch(w, tm, pose),
+                        _ => generic_hit(pose, shape, &m.shape),
+                    })
         } else if shape.as_composite_shape().is_some() {
             self.generic_hits(pose, shape)
         } else {
@@ -334,7 +327,7 @@ impl Checker {
     }
 
     /// The obstacles' shapes: the primitives' compound, then the meshes.
-    pub(crate) fn obstacles(&self) -> impl Iterator<Item = &SharedShape> {
+    fn obstacles(&self) -> impl Iterator<Item = &SharedShape> {
         let w = &self.world;
         w.primitives.iter().chain(w.meshes.iter().map(|m| &m.shape))
     }

@@ -327,6 +327,11 @@ impl NnIndex {
         self.ids.len()
     }
 
+    /// The first point indexed (a tree's root).
+    pub fn first(&self) -> Option<usize> {
+        self.ids.first().map(|&i| i as usize)
+    }
+
     /// No points indexed.
     pub fn is_empty(&self) -> bool {
         self.ids.is_empty()

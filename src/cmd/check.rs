@@ -50,22 +50,18 @@ struct Verdict {
 }
 
 fn judge(p: &Problem, q: &[f64], tolerance: f64) -> Verdict {
+    let plain = |valid, in_bounds| Verdict {
+        valid,
+        in_bounds,
+        deepest: None,
+        contacts: 0,
+    };
     if !p.cspace.in_bounds(q) {
-        return Verdict {
-            valid: false,
-            in_bounds: false,
-            deepest: None,
-            contacts: 0,
-        };
+        return plain(false, false);
     }
     // The planners' own test decides; contacts only explain a collision.
     if p.is_valid(q) {
-        return Verdict {
-            valid: true,
-            in_bounds: true,
-            deepest: None,
-            contacts: 0,
-        };
+        return plain(true, true);
     }
     let contacts = p.contacts(q);
     let depth = |c: &planscope_problems::collision::Contact| c.depth.unwrap_or(f64::INFINITY);

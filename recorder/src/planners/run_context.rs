@@ -40,8 +40,6 @@ pub struct Ctx<'a, R: Recorder> {
     /// One index per tree over that tree's nodes: a search of the whole index that skips the
     /// other trees' nodes would visit them all.
     tree_index: Vec<nn::NnIndex>,
-    /// The first node of each tree.
-    roots: Vec<usize>,
     /// Tree of each node (tree planners).
     pub tree_of: Vec<Option<u32>>,
     /// Adjacency with edge weights.
@@ -70,7 +68,6 @@ impl<'a, R: Recorder> Ctx<'a, R> {
             nodes: Vec::new(),
             index: nn::NnIndex::new(),
             tree_index: Vec::new(),
-            roots: Vec::new(),
             tree_of: Vec::new(),
             adj: Vec::new(),
             uf: UnionFind::default(),
@@ -152,10 +149,6 @@ impl<'a, R: Recorder> Ctx<'a, R> {
             let t = t as usize;
             if self.tree_index.len() <= t {
                 self.tree_index.resize_with(t + 1, nn::NnIndex::new);
-                self.roots.resize(t + 1, usize::MAX);
-            }
-            if self.roots[t] == usize::MAX {
-                self.roots[t] = id;
             }
             self.tree_index[t].insert(&self.problem.cspace, &self.nodes, id);
         }
@@ -318,12 +311,12 @@ impl<'a, R: Recorder> Ctx<'a, R> {
     /// The node of `tree` nearest to `q`, timed as neighbour search.
     pub fn nearest_in_tree(&mut self, q: &[f64], tree: u32) -> Option<(usize, f64)> {
         let cs = &self.problem.cspace;
-        let t = Instant::now();
+        let t = self.cfg.timing.then(Instant::now);
         let out = self
             .tree_index
             .get(tree as usize)
             .and_then(|ix| ix.k_nearest(cs, &self.nodes, q, 1, |_| false).pop());
-        if self.cfg.timing {
+        if let Some(t) = t {
             self.t_neighbour += t.elapsed();
         }
         out
@@ -349,15 +342,16 @@ impl<'a, R: Recorder> Ctx<'a, R> {
     /// the queries are not yet solved: tree planners then try them at once, not at the end of
     /// the bin (two union-find look-ups a node).
     fn trees_just_joined(&mut self) -> bool {
-        if !self.cfg.stop_when_solved || self.roots.len() < 2 {
+        if !self.cfg.stop_when_solved {
             return false;
         }
-        let (a, b) = (self.roots[0], self.roots[1]);
-        a != usize::MAX
-            && b != usize::MAX
-            && self.queries.all_solved() == Some(false)
-            && self.uf.find(a) == self.uf.find(b)
+        let root = |t: usize| self.tree_index.get(t).and_then(nn::NnIndex::first);
+        let (Some(a), Some(b)) = (root(0), root(1)) else {
+            return false;
+        };
+        self.queries.all_solved() == Some(false)
             && self.queries.last_round_nodes < self.nodes.len() as u64
+            && self.uf.find(a) == self.uf.find(b)
     }
 
     /// Notes the first moment every witness query is solved.

@@ -48,12 +48,12 @@ pub const BINS: &[Column<Bin>] = &[
     col!("log_time", "ns or sequence", "MCAP log time at the end of the bin (ns under the wall clock, the sequence under the logical one)", "{}", |r| r.log_time),
     col!("components", "count", "connected components", "{}", |r| r.components),
     col!("largest_component", "count", "nodes of the largest component", "{}", |r| r.largest_component),
-    col!("max_diameter", "hops or length", "largest component diameter (`global.diameter_weight`)", "{}", |r| Num(r.max_diameter)),
+    col!("max_diameter", "hops or length", "largest component diameter (`global.diameter_weight`; a lower bound where diameter_exact is 0)", "{}", |r| Num(r.max_diameter)),
     col!("sum_diameter", "hops or length", "sum of the component diameters", "{}", |r| Num(r.sum_diameter)),
     col!("diameter_bin", "index", "the bin the diameters were measured at", "{}", |r| r.diameter_bin),
     col!("delta_max_diameter", "rate", "rate of change of max_diameter", "{:.6}", |r| r.delta_max_diameter),
     col!("delta_sum_diameter", "rate", "rate of change of sum_diameter", "{:.6}", |r| r.delta_sum_diameter),
-    col!("stage", "name", "quick-learning, model-enhancement or learning-decay", "{}", |r| r.stage),
+    col!("stage", "name", "quick-learning, model-enhancement or learning-decay, by `stages.rule`", "{}", |r| r.stage),
     col!("new_cc_create", "count", "cc-create nodes that arrived in this bin", "{}", |r| r.new_nodes[0]),
     col!("new_cc_merge", "count", "cc-merge nodes that arrived in this bin", "{}", |r| r.new_nodes[1]),
     col!("new_cc_expand", "count", "cc-expand nodes that arrived in this bin", "{}", |r| r.new_nodes[2]),
@@ -70,6 +70,9 @@ pub const BINS: &[Column<Bin>] = &[
     col!("queries_solved", "count", "witness queries solved at least once so far", "{}", |r| r.queries_solved),
     col!("coverage_regions", "count", "coverage regions (empty without coverage regions)", "{}", |r| Joined(|| r.coverage.map(|c| c.0))),
     col!("coverage_rate", "share", "coverage regions / growth sites (empty without coverage regions)", "{:.6}", |r| Joined(|| r.coverage.map(|(n, sites)| share(n, sites)))),
+    col!("diameter_exact", "0 or 1", "1: every component diameter of the bin is proven exact; 0: some are lower bounds", "{}", |r| r.diameter_exact as u8),
+    col!("stage_first_fall", "name", "the stage by the first-fall rule (the first bin i >= k where both rates are below the threshold)", "{}", |r| r.stage_first_fall),
+    col!("stage_stay_below", "name", "the stage by the stay-below rule (both rates below the threshold from this bin to the end)", "{}", |r| r.stage_stay_below),
 ];
 
 /// `nodes.csv`: one row per node.

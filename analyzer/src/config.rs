@@ -13,6 +13,11 @@ pub enum Probability {
     Fixed(f64),
     /// `inverse-degree`: p = 1 / degree of v'.
     Named(InverseDegree),
+    /// `auto`: p = 1 for tree planners (the seed: incremental planners "should be done with high
+    /// values of p", a tree node's only logged attempt being its parent edge), p = 0 for roadmap
+    /// planners, whose k-closest attempts already test most neighbours. Resolved per log by
+    /// [`Config::for_run`], and the summary shows the value used.
+    Auto(Auto),
 }
 
 /// The `inverse-degree` keyword.
@@ -27,10 +32,30 @@ pub enum InverseDegree {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum DiameterMode {
-    /// BFS sweeps (4-sweep, after Corneil, Dragan and Köhler): a lower bound, usually exact.
+    /// Exact on components of up to [`EXACT_UP_TO`] nodes (the 4-sweep with its iFUB proof run
+    /// to the end), the sweep's lower bound with a bounded proof beyond; bins.csv says which
+    /// (`diameter_exact`).
+    Auto,
+    /// BFS sweeps (4-sweep, after Corneil, Dragan and Köhler) with a bounded proof: a lower
+    /// bound, usually exact.
     Sweep,
     /// Eccentricity of every node: exact, quadratic.
     Exact,
+}
+
+/// Components up to this many nodes get exact diameters in `auto` mode.
+pub const EXACT_UP_TO: u32 = 20_000;
+
+/// How the start of a learning stage is found from the two rates of change.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum StageRule {
+    /// The seed's: the first bin i >= k at which both rates are below the threshold, a moment
+    /// a planner can act on while it plans.
+    FirstFall,
+    /// The first bin after which both rates stay below the threshold until the log ends (it
+    /// needs the whole log, and moves with the log's length).
+    StayBelow,
 }
 
 /// What a path's length counts.
@@ -59,7 +84,7 @@ impl Default for NodeConfig {
     fn default() -> Self {
         NodeConfig {
             expansion_threshold: 0.5,
-            expansion_probability: Probability::Fixed(0.0),
+            expansion_probability: Probability::Auto(Auto::Auto),
             seed: 1,
         }
     }
@@ -71,9 +96,9 @@ impl Default for NodeConfig {
 pub struct GlobalConfig {
     /// k: bins in the rate-of-change window.
     pub window: usize,
-    /// `sweep` or `exact`.
+    /// `auto`, `sweep` or `exact`.
     pub diameter: DiameterMode,
-    /// `hops` or `length`.
+    /// `length` (the seed's weighted diameters) or `hops`.
     pub diameter_weight: DiameterWeight,
     /// Bins between diameter updates, or `auto`: every bin up to 5000 nodes, then every
     /// nodes / 2500 bins. Each update walks every changed component, and in a roadmap the giant
@@ -86,8 +111,8 @@ impl Default for GlobalConfig {
     fn default() -> Self {
         GlobalConfig {
             window: 4,
-            diameter: DiameterMode::Sweep,
-            diameter_weight: DiameterWeight::Hops,
+            diameter: DiameterMode::Auto,
+            diameter_weight: DiameterWeight::Length,
             diameter_every: Every::Auto(Auto::Auto),
         }
     }
@@ -99,12 +124,15 @@ impl Default for GlobalConfig {
 pub struct StagesConfig {
     /// t_hg, t_md, t_lw: thresholds on the rate of change of both diameters.
     pub thresholds: [f64; 3],
+    /// `first-fall` (the seed's) or `stay-below`; summary.json and bins.csv report both.
+    pub rule: StageRule,
 }
 
 impl Default for StagesConfig {
     fn default() -> Self {
         StagesConfig {
             thresholds: [0.1, 0.05, 0.02],
+            rule: StageRule::FirstFall,
         }
     }
 }
@@ -353,7 +381,23 @@ impl Config {
         match self.node.expansion_probability {
             Probability::Fixed(p) => p.to_string(),
             Probability::Named(_) => "inverse-degree".into(),
+            Probability::Auto(_) => "auto".into(),
         }
+    }
+
+    /// The configuration for a log of the run `start` describes: `auto` p becomes 1 for a tree
+    /// planner's log (one with an expansion step) and 0 otherwise.
+    pub fn for_run(&self, start: &planscope_schemas::RunStart) -> Config {
+        let mut c = self.clone();
+        if let Probability::Auto(_) = c.node.expansion_probability {
+            let p = if start.planner.expansion_step.is_some() {
+                1.0
+            } else {
+                0.0
+            };
+            c.node.expansion_probability = Probability::Fixed(p);
+        }
+        c
     }
 
     /// Whether offline connection tests are wanted (p > 0 or inverse-degree).

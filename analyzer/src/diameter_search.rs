@@ -2,7 +2,7 @@
 //! Crescenzi et al. (after Corneil, Dragan and Köhler's double sweep), exact on trees and usually
 //! on roadmaps, and an exact mode (the eccentricity of every node) for checking it.
 
-use crate::config::{DiameterMode, DiameterWeight};
+use crate::config::{DiameterMode, DiameterWeight, EXACT_UP_TO};
 use crate::roadmap::Roadmap;
 use std::cmp::Ordering;
 use std::collections::{BinaryHeap, VecDeque};
@@ -124,6 +124,15 @@ impl Traversal {
 /// Extra traversals the sweep may spend proving its bound (iFUB) before settling for it.
 pub const PROOF_BUDGET: usize = 8;
 
+/// The proof budget of `mode` on a component of `size` nodes: unbounded (the proof runs to
+/// the end, so the value is exact) in `auto` mode up to [`EXACT_UP_TO`] nodes.
+pub fn proof_budget(mode: DiameterMode, size: u32) -> usize {
+    match mode {
+        DiameterMode::Auto if size <= EXACT_UP_TO => usize::MAX,
+        _ => PROOF_BUDGET,
+    }
+}
+
 /// A component's diameter as found.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Found {
@@ -150,9 +159,10 @@ pub fn diameter(
     t: &mut Traversal,
 ) -> Found {
     match mode {
-        DiameterMode::Sweep => {
+        DiameterMode::Sweep | DiameterMode::Auto => {
             let (a1, _) = t.run(g, start, weight);
-            sweep_from(g, a1, weight, PROOF_BUDGET, t)
+            let budget = proof_budget(mode, t.order.len() as u32);
+            sweep_from(g, a1, weight, budget, t)
         }
         DiameterMode::Exact => {
             t.run(g, start, weight);
@@ -194,14 +204,15 @@ pub fn sweep_from(
         .collect();
     // Nodes by decreasing distance from u: the first is the 4-sweep's a2, the rest the proof.
     let mut best = (e1, b1);
-    let mut exact = false;
-    let mut budget = budget + 1;
+    // Every node's eccentricity taken (the loop ran out of nodes) proves the value too.
+    let mut exact = true;
+    let mut budget = budget.saturating_add(1);
     for &(x, d) in &fringe {
         if 2.0 * d <= best.0 {
-            exact = true;
             break;
         }
         if budget == 0 {
+            exact = false;
             break;
         }
         budget -= 1;
@@ -209,9 +220,6 @@ pub fn sweep_from(
         if e > best.0 {
             best = (e, y);
         }
-    }
-    if fringe.len() <= 1 {
-        exact = true;
     }
     Found {
         value: best.0,

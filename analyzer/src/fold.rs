@@ -138,8 +138,12 @@ pub struct Findings {
     pub regions: Vec<RegionRow>,
     /// The region summary (none: regions were not computed).
     pub regions_summary: Option<RegionsSummary>,
-    /// First bin of each stage threshold (none: not reached).
+    /// First bin of each stage threshold by `stages.rule` (none: not reached).
     pub crossings: [Option<usize>; 3],
+    /// The same by the first-fall rule.
+    pub crossings_first_fall: [Option<usize>; 3],
+    /// The same by the stay-below rule.
+    pub crossings_stay_below: [Option<usize>; 3],
     /// Node count at which each witness query was first solved.
     pub queries_first_solved: BTreeMap<String, Option<u64>>,
     /// When every witness query had first been solved.

@@ -205,6 +205,7 @@ pub fn analyze_on(
     region_rows: bool,
 ) -> Result<Report> {
     let r = LogReader::open(path)?;
+    let config = &config.for_run(&r.start);
     for w in &r.warnings {
         progress.warn(&format!("{}: {w}", path.display()));
     }

@@ -49,8 +49,14 @@ pub struct Bin {
     pub delta_max_diameter: f64,
     /// Rate of change of `sum_diameter`.
     pub delta_sum_diameter: f64,
-    /// Learning stage.
+    /// Learning stage, by `stages.rule`.
     pub stage: &'static str,
+    /// Learning stage by the first-fall rule.
+    pub stage_first_fall: &'static str,
+    /// Learning stage by the stay-below rule.
+    pub stage_stay_below: &'static str,
+    /// Every component's diameter at this bin is proven exact (false: some are lower bounds).
+    pub diameter_exact: bool,
     /// New nodes of each class in this bin (create, merge, expand, oversample).
     pub new_nodes: [u64; 4],
     /// Nodes of each class so far.
@@ -107,6 +113,9 @@ pub struct ClassTotal {
 /// Growth-site visibility totals (seed Table I).
 #[derive(Debug, Clone, Serialize)]
 pub struct VisibilityTotal {
+    /// Shares of all nodes, as the seed's Table I gives them: growth sites with V_g in
+    /// [0, 1/3), [1/3, 2/3) and [2/3, 1], and nodes never used as a growth site.
+    pub of_nodes: VisibilityOfNodes,
     /// Nodes used as growth sites.
     pub growth_sites: u64,
     /// Their share of all nodes.
@@ -119,12 +128,25 @@ pub struct VisibilityTotal {
     pub high: f64,
 }
 
+/// Table I's visibility shares: of all nodes.
+#[derive(Debug, Clone, Serialize)]
+pub struct VisibilityOfNodes {
+    /// Growth sites with V_g in [0, 1/3), over all nodes.
+    pub low: f64,
+    /// ... in [1/3, 2/3).
+    pub mid: f64,
+    /// ... in [2/3, 1].
+    pub high: f64,
+    /// Nodes never used as a growth site.
+    pub not_sites: f64,
+}
+
 /// A learning-stage transition.
 #[derive(Debug, Clone, Serialize)]
 pub struct Crossing {
     /// The threshold on both diameters' rates of change.
     pub threshold: f64,
-    /// First bin from which both rates stay below it (null: never).
+    /// The bin the stage starts at by the rule of the list (null: never).
     pub bin: Option<u64>,
     /// Nodes at the start of that bin.
     pub nodes: Option<u64>,
@@ -222,8 +244,12 @@ pub struct Summary {
     pub classes: BTreeMap<&'static str, ClassTotal>,
     /// Growth-site visibility.
     pub visibility: VisibilityTotal,
-    /// Transitions for t_hg, t_md, t_lw.
+    /// Transitions for t_hg, t_md, t_lw, by `stages.rule`.
     pub stages: Vec<Crossing>,
+    /// The same by the first-fall rule: the first bin i >= k where both rates are below.
+    pub stages_first_fall: Vec<Crossing>,
+    /// The same by the stay-below rule: the first bin after which both stay below.
+    pub stages_stay_below: Vec<Crossing>,
     /// Goal region reached (null: the problem has none, or is not embedded).
     pub goal_region: Option<GoalRegionSummary>,
     /// Node count at which each witness query was first solved (null: never).
@@ -286,6 +312,8 @@ impl Report {
             regions,
             regions_summary,
             crossings,
+            crossings_first_fall,
+            crossings_stay_below,
             queries_first_solved,
             first_solution,
             solution_length,
@@ -312,21 +340,32 @@ impl Report {
             .collect();
         let sites = last.growth_sites;
         let visibility = VisibilityTotal {
+            of_nodes: VisibilityOfNodes {
+                low: share(last.visibility[0], n),
+                mid: share(last.visibility[1], n),
+                high: share(last.visibility[2], n),
+                not_sites: share(n.saturating_sub(sites), n),
+            },
             growth_sites: sites,
             growth_site_fraction: share(sites, n),
             low: share(last.visibility[0], sites),
             mid: share(last.visibility[1], sites),
             high: share(last.visibility[2], sites),
         };
-        let stages = crossings
-            .iter()
-            .zip(config.stages.thresholds)
-            .map(|(c, t)| Crossing {
-                threshold: t,
-                bin: c.map(|b| b as u64),
-                nodes: c.map(|b| if b == 0 { 0 } else { bins[b - 1].nodes }),
-            })
-            .collect();
+        let listed = |crossings: [Option<usize>; 3]| -> Vec<Crossing> {
+            crossings
+                .iter()
+                .zip(config.stages.thresholds)
+                .map(|(c, t)| Crossing {
+                    threshold: t,
+                    bin: c.map(|b| b as u64),
+                    nodes: c.map(|b| if b == 0 { 0 } else { bins[b - 1].nodes }),
+                })
+                .collect()
+        };
+        let stages = listed(crossings);
+        let stages_first_fall = listed(crossings_first_fall);
+        let stages_stay_below = listed(crossings_stay_below);
         let summary = Summary {
             log: path.display().to_string(),
             log_sha256,
@@ -347,6 +386,8 @@ impl Report {
             classes,
             visibility,
             stages,
+            stages_first_fall,
+            stages_stay_below,
             goal_region,
             queries_first_solved,
             first_solution,

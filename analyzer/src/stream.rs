@@ -100,7 +100,11 @@ impl Replay {
             Box::new(Classes::default()),
             Box::new(GrowthSites),
             Box::new(Global::new(&config.global)),
-            Box::new(Stages::new(config.global.window, config.stages.thresholds)),
+            Box::new(Stages::new(
+                config.global.window,
+                config.stages.thresholds,
+                config.stages.rule,
+            )),
             Box::new(Solutions::new(goal, start.clock == Clock::Wall)),
         ];
         if config.regions.enabled {

@@ -44,6 +44,67 @@ fn outputs(dir: &Path) -> BTreeMap<String, String> {
     out
 }
 
+/// The analysis defaults the corpus was written with (contract 1.0 to 2.1, analyzers before
+/// the seed's defaults: hop diameters by bounded sweeps, the stay-below stage rule, p = 0).
+/// A case's `sets.txt` applies on top of them; cases named `now-*` use today's defaults.
+const CORPUS_DEFAULTS: &[&str] = &[
+    "global.diameter=sweep",
+    "global.diameter_weight=hops",
+    "stages.rule=stay-below",
+    "node.expansion_probability=0",
+];
+
+fn case_sets(case: &Path) -> Vec<String> {
+    let named = case.file_name().unwrap().to_string_lossy();
+    let pins: &[&str] = if named.starts_with("now-") {
+        &[]
+    } else {
+        CORPUS_DEFAULTS
+    };
+    pins.iter()
+        .map(|s| s.to_string())
+        .chain(
+            std::fs::read_to_string(case.join("sets.txt"))
+                .unwrap()
+                .lines()
+                .map(String::from),
+        )
+        .collect()
+}
+
+/// Whether every column of the CSV `want` is in `got` with the same values, row for row (later
+/// analyzers may add columns); the first difference otherwise.
+fn csv_contains(got: &str, want: &str) -> Result<(), String> {
+    let table = |t: &str| -> Vec<Vec<String>> {
+        t.lines()
+            .map(|l| l.split(',').map(String::from).collect())
+            .collect()
+    };
+    let (g, w) = (table(got), table(want));
+    if g.len() != w.len() {
+        return Err(format!("{} rows, the corpus has {}", g.len(), w.len()));
+    }
+    let (Some(gh), Some(wh)) = (g.first(), w.first()) else {
+        return Ok(());
+    };
+    for (wi, name) in wh.iter().enumerate() {
+        let gi = gh
+            .iter()
+            .position(|h| h == name)
+            .ok_or_else(|| format!("column {name} missing"))?;
+        for (row, (gr, wr)) in g.iter().zip(&w).enumerate().skip(1) {
+            if gr.get(gi) != wr.get(wi) {
+                return Err(format!(
+                    "row {row}, column {name}: {:?} != {:?}",
+                    gr.get(gi),
+                    wr.get(wi)
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
 fn analyze_into(log: &Path, sets: &[String], out: &Path) {
     let cfg = Config::load(None, sets).unwrap();
     let report = analyze(log, &cfg).unwrap_or_else(|e| panic!("{}: {e}", log.display()));
@@ -70,11 +131,7 @@ fn every_version_of_the_corpus_analyzes_as_it_did() {
             let expected = log.with_extension("");
             for case in std::fs::read_dir(&expected).unwrap() {
                 let case = case.unwrap().path();
-                let sets: Vec<String> = std::fs::read_to_string(case.join("sets.txt"))
-                    .unwrap()
-                    .lines()
-                    .map(String::from)
-                    .collect();
+                let sets = case_sets(&case);
                 let tmp = tempfile::tempdir().unwrap();
                 analyze_into(&log, &sets, tmp.path());
                 let (want, got) = (outputs(&case), outputs(tmp.path()));
@@ -97,6 +154,12 @@ fn every_version_of_the_corpus_analyzes_as_it_did() {
                                 "{}/summary.json differs from the corpus at {at}",
                                 case.display()
                             );
+                        }
+                        continue;
+                    }
+                    if name.ends_with(".csv") {
+                        if let Err(at) = csv_contains(&got[name], text) {
+                            panic!("{}/{name} differs from the corpus: {at}", case.display());
                         }
                         continue;
                     }

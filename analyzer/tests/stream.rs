@@ -71,7 +71,9 @@ fn live_folds_match_the_logs_analysis() {
         };
         let path = dir.path().join(format!("{planner}.mcap"));
         session::record(&p, info, &params, &cfg, Clock::Logical, Some(&path)).unwrap();
-        let config = Config::default();
+        // The live replay here has no offline tester, so both sides use p = 0 (the default
+        // `auto` would give the tree log p = 1 in the file's analysis).
+        let config = Config::load(None, &["node.expansion_probability=0".into()]).unwrap();
         let file = analyze(&path, &config).unwrap();
 
         let mut live = Live {
@@ -94,8 +96,11 @@ fn live_folds_match_the_logs_analysis() {
         let closed = live.as_closed.len();
         assert_eq!(closed + 1, found.bins.len(), "{planner}");
         for (then, now) in live.as_closed.iter().zip(&found.bins) {
+            // Stages are labelled at the end (the stay-below rule needs the whole log).
             let now = Bin {
                 stage: "",
+                stage_first_fall: "",
+                stage_stay_below: "",
                 ..now.clone()
             };
             assert_eq!(

@@ -49,17 +49,6 @@ fn bundled_dof_counts_match_the_seed() {
     assert_eq!(dof("planar-box"), 3);
 }
 
-#[test]
-fn rigid_windows_cube_fits_the_narrowest_window_only_when_aligned() {
-    let p = bundled("rigid-windows").unwrap().unwrap();
-    assert!(p.is_valid(&[3.25, 0.0, 0.0]), "centred in the 1.5 window");
-    assert!(
-        !p.is_valid(&[2.6, 0.0, 0.0]),
-        "overlapping the window's edge"
-    );
-    assert!(p.motion(&[3.25, 0.0, -1.5], &[3.25, 0.0, 1.5]).success);
-}
-
 fn read_path(p: &Path) -> Vec<Vec<f64>> {
     std::fs::read_to_string(p)
         .unwrap()

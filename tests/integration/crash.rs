@@ -137,6 +137,8 @@ fn recorders_killed_at_any_moment_leave_readable_logs() {
         ok(&[
             "analyze",
             path.to_str().unwrap(),
+            "--set",
+            "global.diameter=sweep",
             "--out",
             out.to_str().unwrap(),
         ]);

@@ -3,7 +3,7 @@
 //! changed components only.
 
 use crate::config::{DiameterMode, DiameterWeight, Every, GlobalConfig};
-use crate::diameter_search::{diameter, sweep_from, Found, Traversal, PROOF_BUDGET};
+use crate::diameter_search::{diameter, proof_budget, sweep_from, Found, Traversal, PROOF_BUDGET};
 use crate::fold::{Findings, Fold, Model, StepKind};
 use crate::report::Bin;
 use crate::roadmap::Roadmap;
@@ -53,7 +53,10 @@ impl Diameters {
             // can start there and skip its first traversal.
             let size = g.component_size(r);
             let d = match (self.cache.get(&r), self.mode) {
-                (Some(f), DiameterMode::Sweep) => {
+                (Some(f), DiameterMode::Auto) if proof_budget(self.mode, size) == usize::MAX => {
+                    sweep_from(g, f.endpoint, self.weight, usize::MAX, &mut self.t)
+                }
+                (Some(f), DiameterMode::Sweep | DiameterMode::Auto) => {
                     // On a big component, a proof that ran out of budget is retried only once
                     // the component has doubled: dense roadmaps' giant components rarely admit
                     // one, and each failed try costs PROOF_BUDGET traversals of it.
@@ -82,6 +85,11 @@ impl Diameters {
             .map(|d| d.value)
             .unwrap_or(0.0);
         (max, self.cache.values().map(|d| d.value).sum())
+    }
+
+    /// Whether every component's diameter is proven exact (false: some are lower bounds).
+    pub fn all_exact(&self) -> bool {
+        self.cache.values().all(|d| d.exact)
     }
 }
 
@@ -127,6 +135,7 @@ impl Fold for Global {
         bin.edges_added = g.edges();
         bin.max_diameter = max;
         bin.sum_diameter = sum;
+        bin.diameter_exact = self.diameters.all_exact();
     }
 
     fn finish(&mut self, _: &mut Model, out: &mut Findings) {

@@ -251,6 +251,8 @@ impl Classifier {
             let p = match off.p {
                 Probability::Fixed(p) => p,
                 Probability::Named(_) => 1.0 / degree as f64,
+                // Resolved by Config::for_run before any replay that tests offline.
+                Probability::Auto(_) => 1.0,
             };
             let et = self.threshold;
             for u in untried {

@@ -1,6 +1,7 @@
 //! Rate of change of a per-bin feature (seed, equation 6.1) and the learning stages (chapter
 //! VIII) found from the rates of change of the two diameters.
 
+use crate::config::StageRule;
 use crate::fold::{Findings, Fold, Model, StepKind};
 use crate::report::Bin;
 
@@ -33,6 +34,33 @@ pub fn rates(series: &[f64], k: usize) -> Vec<f64> {
         .collect()
 }
 
+/// For each threshold, the first bin i >= `window` at which both rates are below it (`None`:
+/// never). Bins before the window is full have rates over fewer terms, so they do not count.
+/// This is the seed's "moment when the rate of change of both diameters fall below" the
+/// threshold: it needs no later bin, so a planner can act on it while it plans.
+pub fn first_fall(
+    a: &[f64],
+    b: &[f64],
+    window: usize,
+    thresholds: &[f64; 3],
+) -> [Option<usize>; 3] {
+    thresholds.map(|t| (window..a.len()).find(|&i| a[i] < t && b[i] < t))
+}
+
+/// The stage crossings by `rule`.
+pub fn crossings_by(
+    rule: StageRule,
+    a: &[f64],
+    b: &[f64],
+    window: usize,
+    thresholds: &[f64; 3],
+) -> [Option<usize>; 3] {
+    match rule {
+        StageRule::FirstFall => first_fall(a, b, window, thresholds),
+        StageRule::StayBelow => crossings(a, b, thresholds),
+    }
+}
+
 /// For each threshold, the first bin from which on both rates stay below it (`None`: they do
 /// not by the end of the log).
 pub fn crossings(a: &[f64], b: &[f64], thresholds: &[f64; 3]) -> [Option<usize>; 3] {
@@ -46,8 +74,8 @@ pub fn crossings(a: &[f64], b: &[f64], thresholds: &[f64; 3]) -> [Option<usize>;
     })
 }
 
-/// The learning stage of a bin: quick learning until both diameters' rates stay below t_hg,
-/// model enhancement until they stay below t_lw, learning decay after.
+/// The learning stage of a bin from the crossings: quick learning until the t_hg crossing,
+/// model enhancement until the t_lw crossing, learning decay after.
 pub fn stage(bin: usize, c: &[Option<usize>; 3]) -> &'static str {
     match (c[0], c[2]) {
         (Some(hg), _) if bin < hg => "quick-learning",
@@ -63,6 +91,7 @@ pub fn stage(bin: usize, c: &[Option<usize>; 3]) -> &'static str {
 pub struct Stages {
     window: usize,
     thresholds: [f64; 3],
+    rule: StageRule,
     max: Vec<f64>,
     sum: Vec<f64>,
     dmax: Vec<f64>,
@@ -70,11 +99,12 @@ pub struct Stages {
 }
 
 impl Stages {
-    /// Rates over `window` bins, stages at `thresholds` (t_hg, t_md, t_lw).
-    pub fn new(window: usize, thresholds: [f64; 3]) -> Self {
+    /// Rates over `window` bins, stages at `thresholds` (t_hg, t_md, t_lw) by `rule`.
+    pub fn new(window: usize, thresholds: [f64; 3], rule: StageRule) -> Self {
         Stages {
             window,
             thresholds,
+            rule,
             max: Vec::new(),
             sum: Vec::new(),
             dmax: Vec::new(),
@@ -99,13 +129,21 @@ impl Fold for Stages {
     }
 
     fn finish(&mut self, _: &mut Model, out: &mut Findings) {
-        // A stage starts where both rates stay below its threshold to the end, which only the
-        // whole series tells.
-        let crossings = crossings(&self.dmax, &self.dsum, &self.thresholds);
+        // Both rules are reported; the stay-below one needs the whole series.
+        let ff = first_fall(&self.dmax, &self.dsum, self.window, &self.thresholds);
+        let sb = crossings(&self.dmax, &self.dsum, &self.thresholds);
+        let chosen = match self.rule {
+            StageRule::FirstFall => ff,
+            StageRule::StayBelow => sb,
+        };
         for (i, b) in out.bins.iter_mut().enumerate() {
-            b.stage = stage(i, &crossings);
+            b.stage = stage(i, &chosen);
+            b.stage_first_fall = stage(i, &ff);
+            b.stage_stay_below = stage(i, &sb);
         }
-        out.crossings = crossings;
+        out.crossings = chosen;
+        out.crossings_first_fall = ff;
+        out.crossings_stay_below = sb;
     }
 }
 
@@ -122,6 +160,22 @@ mod tests {
         assert_eq!(rate_of_change(&s, 3, 4), 2.0);
         assert_eq!(rate_of_change(&s, 5, 2), 0.25);
         assert_eq!(rate_of_change(&s, 5, 4), 0.25 + 0.0 + 1.0 + 1.0);
+    }
+
+    #[test]
+    fn first_fall_takes_the_first_bin_below_after_the_window() {
+        let a = [0.0, 0.5, 0.08, 0.2, 0.04, 0.01, 0.3];
+        let b = [0.0, 0.5, 0.01, 0.01, 0.01, 0.01, 0.015];
+        // Bin 0 has no terms and does not count; bin 2 is the first at or after k = 2 with
+        // both rates below 0.1.
+        assert_eq!(
+            first_fall(&a, &b, 2, &[0.1, 0.05, 0.02]),
+            [Some(2), Some(4), Some(5)]
+        );
+        // The stay-below rule waits for the end: bin 6 jumps back up.
+        assert_eq!(crossings(&a, &b, &[0.1, 0.05, 0.02]), [None, None, None]);
+        // A window longer than the log: never.
+        assert_eq!(first_fall(&a, &b, 9, &[0.1, 0.05, 0.02]), [None; 3]);
     }
 
     #[test]

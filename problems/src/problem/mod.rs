@@ -67,8 +67,11 @@ pub struct Problem {
     pub goal: Option<Vec<f64>>,
     /// Witness queries (start-goal first when both are given).
     pub queries: Vec<WitnessQuery>,
-    /// Default planner parameters for this problem.
+    /// Default planner parameters for this problem, shared by every planner.
     pub planner_defaults: BTreeMap<String, f64>,
+    /// Parameters of one planner on this problem (`[planner.NAME]`), by planner name: they win
+    /// over [`Problem::planner_defaults`].
+    pub planner_own: BTreeMap<String, BTreeMap<String, f64>>,
     /// The straight-line local planner with this problem's resolution.
     pub local_planner: LocalPlanner,
     /// Goal region, if given.

@@ -218,6 +218,7 @@ pub(super) fn parse(
             goal,
         }],
         planner_defaults: BTreeMap::from([("q".to_string(), OMPL_RANGE)]),
+        planner_own: BTreeMap::new(),
         local_planner: LocalPlanner { resolution },
         goal_region: None,
         files: ProblemFiles::default(),

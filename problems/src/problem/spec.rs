@@ -36,13 +36,22 @@ struct Spec {
     #[serde(default)]
     queries: Vec<QuerySpec>,
     #[serde(default)]
-    planner: BTreeMap<String, f64>,
+    planner: BTreeMap<String, PlannerEntry>,
     #[serde(default)]
     local_planner: Option<LocalSpec>,
     #[serde(default)]
     distance: Option<DistanceSpec>,
     #[serde(default)]
     goal_region: Option<GoalRegionSpec>,
+}
+
+/// A `[planner]` entry: a parameter shared by every planner, or a table of one planner's own
+/// (`[planner.rrt-expand]`), which wins over the shared value.
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum PlannerEntry {
+    Shared(f64),
+    Own(BTreeMap<String, f64>),
 }
 
 fn none() -> String {
@@ -565,6 +574,18 @@ pub(super) fn parse(
         }),
         None => None,
     };
+    let mut planner_defaults = BTreeMap::new();
+    let mut planner_own = BTreeMap::new();
+    for (k, v) in spec.planner {
+        match v {
+            PlannerEntry::Shared(x) => {
+                planner_defaults.insert(k, x);
+            }
+            PlannerEntry::Own(t) => {
+                planner_own.insert(k, t);
+            }
+        }
+    }
     Ok(Problem {
         name: spec.name,
         description: spec.description,
@@ -573,7 +594,8 @@ pub(super) fn parse(
         start: spec.start,
         goal: spec.goal,
         queries,
-        planner_defaults: spec.planner,
+        planner_defaults,
+        planner_own,
         local_planner: LocalPlanner { resolution },
         goal_region,
         files: ProblemFiles::default(),

@@ -46,8 +46,9 @@ impl Planner for Est {
     }
 }
 
-/// EST: pick a growth site with probability proportional to 1 / (1 + neighbours within radius
-/// q among its `k` nearest), then try a random configuration within q of it.
+/// EST (Hsu, Latombe and Motwani): pick a growth site with probability proportional to
+/// 1 / (1 + neighbours within radius q among its `k` nearest), draw a random configuration within
+/// q of it, and keep it with probability 1 / (1 + its own neighbours within q).
 fn grow<R: Recorder>(q: f64, k: usize, ctx: &mut Ctx<'_, R>) -> StopReason {
     let radius = q * diagonal(ctx);
     let start = ctx.problem.start.clone().unwrap_or_default();
@@ -68,11 +69,24 @@ fn grow<R: Recorder>(q: f64, k: usize, ctx: &mut Ctx<'_, R>) -> StopReason {
             }
             pick -= w;
         }
-        let dist = radius * ctx.rng.random::<f64>();
+        // Uniform in the neighbourhood ball: the distance's density grows as r^(dim - 1).
+        let dim = ctx.nodes[site].len() as f64;
+        let dist = radius * ctx.rng.random::<f64>().powf(1.0 / dim);
         let target = ctx
             .problem
             .cspace
             .random_near(&ctx.nodes[site].clone(), dist, &mut ctx.rng);
+        // Hsu et al.'s filter: a target is kept with probability 1 / (1 + its neighbours within
+        // the radius), which pushes growth to the sparse frontier. A dropped target made no local
+        // planner call, so it is no growth attempt and is not logged as one.
+        let crowd = ctx
+            .k_nearest(&target, k, |_| false)
+            .iter()
+            .filter(|(_, d)| *d <= radius)
+            .count();
+        if ctx.rng.random::<f64>() * (1.0 + crowd as f64) >= 1.0 {
+            continue;
+        }
         let d = ctx.problem.distance(&ctx.nodes[site], &target);
         if let (_, Some(n)) = extend_from(ctx, site, d, &target, d.max(f64::MIN_POSITIVE)) {
             let q = ctx.nodes[n].clone();

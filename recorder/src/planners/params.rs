@@ -26,8 +26,9 @@ pub struct ParamSpec {
 pub struct Params(pub BTreeMap<String, f64>);
 
 impl Params {
-    /// Resolves defaults, then the problem's defaults, then `overrides`, checking every name and
-    /// range against `specs`.
+    /// Resolves defaults, then the problem's shared defaults, then the problem's own values for
+    /// this planner (`[planner.NAME]`), then `overrides`, checking every name and range against
+    /// `specs`.
     pub fn resolve(
         planner: &str,
         specs: &[ParamSpec],
@@ -35,15 +36,40 @@ impl Params {
         overrides: &[(String, String)],
     ) -> Result<Params> {
         let mut out = BTreeMap::new();
+        let own = problem.planner_own.get(planner);
         for s in specs {
-            let v = problem
-                .planner_defaults
-                .get(s.name)
+            let v = own
+                .and_then(|t| t.get(s.name))
+                .or_else(|| problem.planner_defaults.get(s.name))
                 .copied()
                 .unwrap_or(s.default);
             out.insert(s.name.to_string(), v);
         }
         let names = || specs.iter().map(|s| s.name).collect::<Vec<_>>().join(", ");
+        if let Some(k) = problem
+            .planner_own
+            .keys()
+            .find(|k| !super::PLANNERS.iter().any(|p| p.name == *k))
+        {
+            return Err(Error::Planner(format!(
+                "problem '{}': [planner.{k}]: no planner is called '{k}' (planners: {})",
+                problem.name,
+                super::PLANNERS
+                    .iter()
+                    .map(|p| p.name)
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )));
+        }
+        if let Some(own) = own {
+            if let Some(k) = own.keys().find(|k| !specs.iter().any(|s| s.name == *k)) {
+                return Err(Error::Planner(format!(
+                    "problem '{}': [planner.{planner}] has no parameter '{k}' (parameters: {})",
+                    problem.name,
+                    names()
+                )));
+            }
+        }
         for (k, v) in overrides {
             let spec = specs.iter().find(|s| s.name == k).ok_or_else(|| {
                 Error::Planner(format!(

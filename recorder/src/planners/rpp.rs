@@ -4,7 +4,7 @@ use super::tree::{diagonal, extend_from, root, Q};
 use super::{Ctx, ParamSpec, Params, Planner, PlannerInfo};
 use crate::error::Result;
 use crate::record::Recorder;
-use planscope_schemas::{GrowthOutcome, StopReason};
+use planscope_schemas::StopReason;
 use rand::RngExt;
 
 /// Randomized path planner.
@@ -56,22 +56,28 @@ impl Planner for Rpp {
     }
 }
 
-/// RPP: from the current node, random steps of q that lower the potential (distance to goal);
-/// after `t` failed trials, a Brownian escape of `walk` random valid steps.
+/// RPP (seed II.B.2): from the current node, random steps of q that lower the potential
+/// (distance to goal). A node where `t` trials in a row find no such step is a local minimum;
+/// the planner then selects the node of smallest potential, or a randomly picked ancestor of it
+/// when that node is a local minimum too, and escapes from there by a Brownian motion of `walk`
+/// random valid steps. A trial whose target does not lower the potential is discarded before any
+/// local-planner call, so it is not logged as a growth attempt (it is no attempt to grow).
 fn grow<R: Recorder>(q: f64, t: usize, walk: usize, ctx: &mut Ctx<'_, R>) -> StopReason {
     let step = q * diagonal(ctx);
     let start = ctx.problem.start.clone().unwrap_or_default();
     let goal = ctx.problem.goal.clone().unwrap_or_default();
+    let mut tree = Descent::default();
     let mut cur = root(ctx, &start, 0);
+    tree.add(cur, None, ctx.problem.distance(&start, &goal));
     let mut fails = 0;
     loop {
         if let Some(r) = ctx.should_stop() {
             return r;
         }
         ctx.iteration += 1;
-        let here = ctx.nodes[cur].clone();
-        let pot = ctx.problem.distance(&here, &goal);
         if fails < t {
+            let here = ctx.nodes[cur].clone();
+            let pot = tree.potential(cur);
             let d = step.min(pot);
             let target = if ctx.rng.random::<f64>() < 0.1 || d < step {
                 ctx.problem
@@ -80,26 +86,76 @@ fn grow<R: Recorder>(q: f64, t: usize, walk: usize, ctx: &mut Ctx<'_, R>) -> Sto
                 ctx.problem.cspace.random_near(&here, d, &mut ctx.rng)
             };
             if ctx.problem.distance(&target, &goal) >= pot {
-                ctx.growth(cur, &target, GrowthOutcome::Trapped, None, d);
                 fails += 1;
                 continue;
             }
             match extend_from(ctx, cur, d, &target, d) {
                 (_, Some(n)) => {
+                    tree.add(n, Some(cur), ctx.problem.distance(&ctx.nodes[n], &goal));
                     cur = n;
                     fails = 0;
                 }
                 _ => fails += 1,
             }
         } else {
+            tree.minimum[cur] = true;
+            cur = tree.select(&mut ctx.rng);
             for _ in 0..walk {
                 let here = ctx.nodes[cur].clone();
                 let target = ctx.problem.cspace.random_near(&here, step, &mut ctx.rng);
                 if let (_, Some(n)) = extend_from(ctx, cur, step, &target, step) {
+                    tree.add(n, Some(cur), ctx.problem.distance(&ctx.nodes[n], &goal));
                     cur = n;
                 }
             }
             fails = 0;
         }
+    }
+}
+
+/// RPP's tree: each node's potential, parent and whether it is a known local minimum.
+#[derive(Debug, Default)]
+struct Descent {
+    potential: Vec<f64>,
+    parent: Vec<Option<usize>>,
+    minimum: Vec<bool>,
+    best: Option<usize>,
+}
+
+impl Descent {
+    fn add(&mut self, node: usize, parent: Option<usize>, potential: f64) {
+        if self.potential.len() <= node {
+            self.potential.resize(node + 1, f64::INFINITY);
+            self.parent.resize(node + 1, None);
+            self.minimum.resize(node + 1, false);
+        }
+        self.potential[node] = potential;
+        self.parent[node] = parent;
+        if self.best.is_none_or(|b| potential < self.potential[b]) {
+            self.best = Some(node);
+        }
+    }
+
+    fn potential(&self, node: usize) -> f64 {
+        self.potential[node]
+    }
+
+    /// The node of smallest potential, or when it is a local minimum one of its ancestors
+    /// (itself excluded unless it is the root), picked uniformly.
+    fn select(&self, rng: &mut impl rand::Rng) -> usize {
+        let best = self.best.unwrap_or(0);
+        if !self.minimum[best] {
+            return best;
+        }
+        let mut ancestors = Vec::new();
+        let mut x = self.parent[best];
+        while let Some(p) = x {
+            ancestors.push(p);
+            x = self.parent[p];
+        }
+        if ancestors.is_empty() {
+            return best;
+        }
+        ancestors[rng.random_range(0..ancestors.len())]
     }
 }

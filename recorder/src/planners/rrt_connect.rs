@@ -1,6 +1,6 @@
 //! RRT-Connect: trees from the start and the goal, taking turns, with connect attempts.
 
-use super::tree::{diagonal, extend, random_target, root, Q};
+use super::tree::{diagonal, extend, extend_from, random_target, root, Q};
 use super::{Ctx, Params, Planner, PlannerInfo};
 use crate::error::Result;
 use crate::record::Recorder;
@@ -33,6 +33,9 @@ impl Planner for RrtConnect {
 
 /// RRT-Connect: trees from start (0) and goal (1) take turns extending towards a random target;
 /// the other tree then connects towards the new node, step after step, until reached or trapped.
+/// The last step of a connect that reaches ends on the new node itself (the edge that joins the
+/// trees, no new node at the same configuration), so trees that have met do not fill with
+/// duplicates.
 fn grow<R: Recorder>(q: f64, ctx: &mut Ctx<'_, R>) -> StopReason {
     let step = q * diagonal(ctx);
     let (start, goal) = (
@@ -42,7 +45,6 @@ fn grow<R: Recorder>(q: f64, ctx: &mut Ctx<'_, R>) -> StopReason {
     root(ctx, &start, 0);
     root(ctx, &goal, 1);
     let mut a: u32 = 0;
-    let mut merged = false;
     loop {
         if let Some(r) = ctx.should_stop() {
             return r;
@@ -52,22 +54,36 @@ fn grow<R: Recorder>(q: f64, ctx: &mut Ctx<'_, R>) -> StopReason {
         if let (GrowthOutcome::Reached | GrowthOutcome::Advanced, Some(n)) =
             extend(ctx, a, &target, step)
         {
-            let b = 1 - a;
-            let goal_cfg = ctx.nodes[n].clone();
-            loop {
-                match extend(ctx, b, &goal_cfg, step) {
-                    (GrowthOutcome::Advanced, Some(_)) => continue,
-                    (GrowthOutcome::Reached, Some(m)) => {
-                        // The new node of b sits on n's configuration: join the trees there once.
-                        if !merged {
-                            merged = ctx.try_edge(m, n, "merge-trees", true);
-                        }
-                        break;
-                    }
-                    _ => break,
-                }
-            }
+            connect(ctx, 1 - a, n, step);
         }
         a = 1 - a;
+    }
+}
+
+/// Grows tree `b` towards node `n` of the other tree until it reaches `n` (joining the trees
+/// with an edge) or is trapped.
+fn connect<R: Recorder>(ctx: &mut Ctx<'_, R>, b: u32, n: usize, step: f64) {
+    let goal_cfg = ctx.nodes[n].clone();
+    loop {
+        let Some((site, d)) = ctx.nearest_in_tree(&goal_cfg, b) else {
+            return;
+        };
+        if d > step {
+            match extend_from(ctx, site, d, &goal_cfg, step) {
+                (GrowthOutcome::Advanced, Some(_)) => continue,
+                _ => return,
+            }
+        }
+        // Once the trees have met, a connect that reaches is still tried and logged, but its
+        // edge is not added: the two trees stay trees joined by one edge.
+        let apart = ctx.uf.find(site) != ctx.uf.find(n);
+        let joined = ctx.try_edge(site, n, "connect", apart);
+        let outcome = if joined {
+            GrowthOutcome::Reached
+        } else {
+            GrowthOutcome::Trapped
+        };
+        ctx.growth(site, &goal_cfg, outcome, None, step);
+        return;
     }
 }

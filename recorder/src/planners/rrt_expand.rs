@@ -22,11 +22,11 @@ impl Planner for RrtExpand {
             Q,
             ParamSpec {
                 name: "goal_bias",
-                default: 0.05,
+                default: 0.0,
                 min: 0.0,
                 max: 1.0,
                 integer: false,
-                help: "probability of growing towards the goal",
+                help: "probability of growing towards the goal (the seed's RRT-Expand has none)",
             },
         ],
         step_param: Some("q"),

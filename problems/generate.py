@@ -120,14 +120,14 @@ write("rigid-windows",
 # --- rigid-maze (seed IV.B): "a 6-DOF rigid-body robot that should pass through a series of
 # tunnels with some dead-ends from the top to the bottom"; "its C-Space resembles the workspace,
 # it has two clear free areas, the tunnels form a long and narrow passage with dead ends, and the
-# obstacle occupies the majority of the planning space". Here: a block over y in [-11.25, 11.25]
-# (68 % of the bounds' volume) between two free areas 5.25 deep, carved with tunnels of square
-# section 1.5 for a 1.8 x 0.6 x 0.6 rod: across a tunnel the rod does not fit (lying in the
-# section it needs 1.8 + 0.6 <= 1.5 sqrt 2), so it must align with the tunnel and turn at each
-# corner. The block's cells fill x and y of the bounds; above z = 10.5 it is solid.
-C = 1.5
-NX, NY, NZ = 10, 15, 13
-X0, Y0, Z0 = -8.0, -11.25, -9.0
+# obstacle occupies the majority of the planning space". Here: a block over y in [-11.67, 11.67]
+# (71 % of the bounds' volume) between two free areas 4.8 deep, carved with tunnels of square
+# section 5/3 for a 1.8 x 0.6 x 0.6 rod: across a tunnel the rod does not fit (lying in the
+# section it would need 1.8 + 0.6 <= 5/3 sqrt 2 = 2.36), so it must align with the tunnel and
+# turn in the rooms at the main tunnel's corners. The block's cells fill x and z of the bounds.
+C = 5.0 / 3.0
+NX, NY, NZ = 9, 14, 12
+X0, Y0, Z0 = -8.0, -NY * C / 2, -9.0
 def seg(a, b):
     """Cells from a to b (inclusive), along one axis."""
     out = [a]
@@ -142,15 +142,22 @@ def polyline(pts):
     for a, b in zip(pts, pts[1:]):
         out += seg(a, b)[(1 if out else 0):]
     return out
-main = polyline([(5, 14, 6), (5, 11, 6), (8, 11, 6), (8, 8, 6), (8, 8, 2), (2, 8, 2),
-                 (2, 4, 2), (2, 4, 10), (7, 4, 10), (7, 0, 10)])
-dead = [polyline([(5, 11, 6), (1, 11, 6), (1, 11, 10)]),
-        polyline([(8, 11, 6), (8, 11, 11)]),
-        polyline([(8, 8, 2), (8, 6, 2)]),
-        polyline([(5, 8, 2), (5, 8, 0)]),
-        polyline([(2, 4, 6), (5, 4, 6)]),
-        polyline([(7, 4, 10), (9, 4, 10), (9, 1, 10)])]
-carved = set(main)
+main = polyline([(4, 13, 6), (4, 9, 6), (7, 9, 6), (7, 5, 6), (7, 5, 2), (7, 0, 2)])
+dead = [polyline([(4, 9, 6), (1, 9, 6), (1, 9, 9)]),
+        polyline([(7, 9, 6), (7, 9, 10)]),
+        polyline([(7, 5, 6), (3, 5, 6), (3, 2, 6)]),
+        polyline([(7, 5, 2), (2, 5, 2)])]
+# At each turn of the main tunnel a room of 2 x 2 x 2 cells, where the rod can turn: the
+# tunnels between them are too narrow for it to turn in.
+TURNS = [(4, 9, 6), (7, 9, 6), (7, 5, 6), (7, 5, 2)]
+rooms = set()
+for t in TURNS:
+    lo = [min(max(t[a] - 1, 0), n - 2) for a, n in zip(range(3), (NX, NY, NZ))]
+    for di in range(2):
+        for dj in range(2):
+            for dk in range(2):
+                rooms.add((lo[0] + di, lo[1] + dj, lo[2] + dk))
+carved = set(main) | rooms
 for d in dead:
     carved.update(d)
 obst = []
@@ -178,11 +185,12 @@ for j in range(NY):
             zl, zh = Z0 + k * C, Z0 + (k1 + 1) * C
             obst.append(box([(hi - lo) / 2, C / 2, (zh - zl) / 2], [(lo + hi) / 2, Y0 + (j + 0.5) * C, (zl + zh) / 2]))
         k = k1 + 1
-# Solid margins: above the cells (z in [10.5, 11]) and around the block beyond the bounds.
-obst.append(box([9.5, 11.25, 1.5], [-0.5, 0.0, Z0 + NZ * C + 1.5]))
-obst.append(box([9.5, 11.25, 1.0], [-0.5, 0.0, Z0 - 1.0]))
-obst.append(box([1.0, 11.25, 12.0], [X0 - 1.0, 0.0, 1.0]))
-obst.append(box([1.0, 11.25, 12.0], [X0 + NX * C + 1.0, 0.0, 1.0]))
+# Solid margins around the block, beyond the bounds.
+HY = NY * C / 2
+obst.append(box([9.5, HY, 1.5], [-0.5, 0.0, Z0 + NZ * C + 1.5]))
+obst.append(box([9.5, HY, 1.0], [-0.5, 0.0, Z0 - 1.0]))
+obst.append(box([1.0, HY, 12.0], [X0 - 1.0, 0.0, 1.0]))
+obst.append(box([1.0, HY, 12.0], [X0 + NX * C + 1.0, 0.0, 1.0]))
 def cell(c):
     i, j, k = c
     return [X0 + (i + 0.5) * C, Y0 + (j + 0.5) * C, Z0 + (k + 0.5) * C]
@@ -192,34 +200,36 @@ top, bottom = cell(main[0]), cell(main[-1])
 start = [top[0], 14.0, top[2]] + ID
 goal = [bottom[0], -14.0, bottom[2]] + ID
 open("rigid-maze.cells", "w").write(
-    "# Tunnel cells of rigid-maze (i j k; cell centre x = -8 + 1.5 (i + 0.5), y = -11.25 + 1.5 (j + 0.5),\n"
-    "# z = -9 + 1.5 (k + 0.5)); the first list is the main tunnel, top to bottom. Written by generate.py.\n"
+    "# Tunnel cells of rigid-maze, i j k: the centre of cell (i, j, k) is origin + size (i + 0.5, j + 0.5, k + 0.5).\n"
+    "# The first list is the main tunnel, top to bottom. Written by generate.py.\n"
+    + "grid %r %r %r %r\n" % (C, X0, Y0, Z0)
     + "main " + " ".join("%d,%d,%d" % c for c in main) + "\n"
+    + "rooms " + " ".join("%d,%d,%d" % c for c in sorted(rooms)) + "\n"
     + "".join("dead " + " ".join("%d,%d,%d" % c for c in d) + "\n" for d in dead))
 write("rigid-maze",
       ['description = "6-DOF rod (1.8 x 0.6 x 0.6) from a free area on top, through tunnels with dead ends too narrow for the rod to turn across, to a free area below"',
        "workspace = 3", 'rotation = "so3"', f"start = {fmt(start)}", f"goal = {fmt(goal)}",
        "", "[bounds]", "x = [-8.0, 7.0]", "y = [-16.5, 16.5]", "z = [-9.0, 11.0]",
        "", "[local_planner]", "resolution = 0.05",
-       "", "[goal_region]", f"center = {fmt([bottom[0], -12.75, bottom[2]])}", "radius = 1.5"],
+       "", "[goal_region]", f"center = {fmt([bottom[0], -13.25, bottom[2]])}", "radius = 1.5"],
       [{"shapes": ["{ box = [0.9, 0.3, 0.3] }"]}],
       obst,
-      queries=[("into-tunnel", start, cell(main[8]) + ALONG_Y)],
+      queries=[("into-tunnel", start, cell(main[2]) + ALONG_Y)],
       planner={"d": 10.0, "q": 0.03})
 
 # --- rigid-hook (seed IV.B): "a 6-DOF rigid-body hook robot that should pass through the narrow
 # openings in the two walls that divide the environment into three chambers"; it "requires
 # simultaneous translational and rotational motions" (Fig. 5: "the 6-DOF robot needs to perform
 # translations and rotations"). The J (shaft 8 x 8 x 60, foot 24 long, tip 16 high) meets square
-# openings of 20 x 20: the shaft and the foot each fit, the J at no fixed orientation does (some
+# openings of 21 x 21: the shaft and the foot each fit, the J at no fixed orientation does (some
 # slice of it is wider than 21.8 at every orientation: tests/problems.rs checks a family).
 hook = ["{ box = [4.0, 4.0, 30.0] }", "{ box = [12.0, 4.0, 4.0], at = [8.0, 0.0, -26.0] }",
         "{ box = [4.0, 4.0, 8.0], at = [16.0, 0.0, -18.0] }"]
-HOOK_HOLE = 10.0
+HOOK_HOLE = 10.5
 walls = wall_with_hole(-100.0, 10.0, 150.0, (40.0, 0.0), (HOOK_HOLE, HOOK_HOLE)) + \
         wall_with_hole(50.0, 10.0, 150.0, (-40.0, 30.0), (HOOK_HOLE, HOOK_HOLE))
 write("rigid-hook",
-      ['description = "6-DOF J-shaped hook through 20 x 20 openings in two walls making three chambers: it must turn as it passes"',
+      ['description = "6-DOF J-shaped hook through 21 x 21 openings in two walls making three chambers: it must turn as it passes"',
        "workspace = 3", 'rotation = "so3"', f"start = {fmt([0.0, 0.0, -300.0] + ID)}", f"goal = {fmt([0.0, 0.0, 150.0] + ID)}",
        "", "[bounds]", "x = [-100.0, 100.0]", "y = [-100.0, 100.0]", "z = [-400.0, 200.0]",
        "", "[local_planner]", "resolution = 1.0",

@@ -231,35 +231,67 @@ fn rigid_maze_has_free_areas_and_a_rod_that_must_align() {
             assert!(p.is_valid(&c), "rod at {c:?} in a free area");
         }
     }
-    // Every straight stretch of the main tunnel: the rod along it is free, across it is not.
+    // Every straight stretch of a tunnel (main or dead end) away from the rooms where it turns:
+    // the rod along it is free, across it is not.
     let cells =
         std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("rigid-maze.cells"))
             .unwrap();
-    let main: Vec<[i32; 3]> = cells
+    let list = |key: &str| -> Vec<[i32; 3]> {
+        cells
+            .lines()
+            .find_map(|l| l.strip_prefix(key))
+            .unwrap()
+            .split_whitespace()
+            .map(|c| {
+                let v: Vec<i32> = c.split(',').map(|x| x.parse().unwrap()).collect();
+                [v[0], v[1], v[2]]
+            })
+            .collect()
+    };
+    let main = list("main ");
+    let rooms = list("rooms ");
+    let grid: Vec<f64> = cells
         .lines()
-        .find_map(|l| l.strip_prefix("main "))
+        .find_map(|l| l.strip_prefix("grid "))
         .unwrap()
         .split_whitespace()
-        .map(|c| {
-            let v: Vec<i32> = c.split(',').map(|x| x.parse().unwrap()).collect();
-            [v[0], v[1], v[2]]
-        })
+        .map(|x| x.parse().unwrap())
         .collect();
-    assert!(main.len() > 30, "a long passage: {} cells", main.len());
-    let centre = |c: [i32; 3]| {
-        [
-            -8.0 + 1.5 * (c[0] as f64 + 0.5),
-            -11.25 + 1.5 * (c[1] as f64 + 0.5),
-            -9.0 + 1.5 * (c[2] as f64 + 0.5),
-        ]
+    assert!(main.len() > 20, "a long passage: {} cells", main.len());
+    let (size, origin) = (grid[0], [grid[1], grid[2], grid[3]]);
+    assert!(
+        1.8 > size && 1.8 + 0.6 > size * std::f64::consts::SQRT_2,
+        "a tunnel of section {size} lets the rod lie across it"
+    );
+    let centre = |c: [i32; 3]| [0, 1, 2].map(|a| origin[a] + size * (c[a] as f64 + 0.5));
+    let near_room = |c: [i32; 3]| {
+        rooms
+            .iter()
+            .any(|r| (0..3).map(|a| (r[a] - c[a]).abs()).sum::<i32>() <= 1)
     };
     // Quaternions putting the rod's long axis (x) along x, y and z.
     let h = std::f64::consts::FRAC_1_SQRT_2;
     let along = [[0.0, 0.0, 0.0, 1.0], [0.0, 0.0, h, h], [0.0, -h, 0.0, h]];
+    let dead: Vec<Vec<[i32; 3]>> = cells
+        .lines()
+        .filter_map(|l| l.strip_prefix("dead "))
+        .map(|l| {
+            l.split_whitespace()
+                .map(|c| {
+                    let v: Vec<i32> = c.split(',').map(|x| x.parse().unwrap()).collect();
+                    [v[0], v[1], v[2]]
+                })
+                .collect()
+        })
+        .collect();
+    assert!(dead.len() >= 3, "dead ends");
     let mut straight = 0;
-    for w in main.windows(3) {
+    for w in std::iter::once(&main)
+        .chain(&dead)
+        .flat_map(|t| t.windows(3))
+    {
         let axis = (0..3).find(|&a| w[0][a] != w[1][a]).unwrap();
-        if (0..3).find(|&a| w[1][a] != w[2][a]) != Some(axis) {
+        if (0..3).find(|&a| w[1][a] != w[2][a]) != Some(axis) || near_room(w[1]) {
             continue;
         }
         straight += 1;
@@ -275,7 +307,7 @@ fn rigid_maze_has_free_areas_and_a_rod_that_must_align() {
             }
         }
     }
-    assert!(straight > 20);
+    assert!(straight > 5, "{straight} straight stretches");
     // The start-goal line crosses the block.
     let (s, g) = (p.start.clone().unwrap(), p.goal.clone().unwrap());
     assert!(!p.motion(&s, &g).success);

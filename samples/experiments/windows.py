@@ -12,9 +12,9 @@ import sys
 
 from mcap.reader import make_reader
 
-# Window openings along x (from problems/rigid-windows.toml: wall boxes at x = -10, -5, -1.5,
-# 1.625, 5.5 with half-widths 1, 0.5, 0.5, 0.875, 1.5).
-WINDOWS = [("3.50", -9.0, -5.5), ("2.50", -4.5, -2.0), ("1.75", -1.0, 0.75), ("1.50", 2.5, 4.0)]
+# Window openings along x, left to right (problems/generate.py: square windows centred at
+# x = -7.25, -3.875, -0.75, 3.25, 1.5, 1.75, 2.5 and 3.5 wide).
+WINDOWS = [("1.50", -8.0, -6.5), ("1.75", -4.75, -3.0), ("2.50", -2.0, 0.5), ("3.50", 1.5, 5.0)]
 
 
 def main(path):

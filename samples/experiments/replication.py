@@ -1,0 +1,169 @@
+#!/usr/bin/env python3
+"""The tables of EXPERIMENTS.md, row by row beside the seed's: reads the outputs of the commands
+in samples/sweeps/seed-replication.toml and prints Markdown.
+
+Usage: python3 samples/experiments/replication.py RUNS CMP   (pip install mcap, for Table III)
+"""
+import csv
+import json
+import os
+import statistics
+import subprocess
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+
+# The seed's values (Morales 2007), by table.
+TABLE_III = {"1.50": 156, "1.75": 71, "2.50": 53, "3.50": 11}
+TABLE_VI = {"basic-prm": (10, 20), "obprm": (40, 80), "gauss-prm": (35, 220), "maprm": (25, 70),
+            "bridge-test": (60, 180)}
+TABLE_VII = {"rpp": (25, 30), "est": (10, 15), "rrt-expand": (10, 20), "rrt-connect": (10, 15)}
+TABLE_VIII = {"basic-prm": (30, 80), "obprm": (55, 150), "gauss-prm": (30, 140), "maprm": (200, 240),
+              "bridge-test": (80, 210)}
+TABLE_IX = {"rpp": (15, 189), "est": (10, 40), "rrt-expand": (25, 166), "rrt-connect": (20, 108)}
+TABLE_X = {("rigid-walls", "rrt-expand"): 1000, ("rigid-walls", "est"): 1400,
+           ("rigid-walls", "rrt-connect"): 500, ("rigid-walls", "rpp"): 2300,
+           ("rigid-maze", "rrt-expand"): 5800, ("rigid-maze", "est"): None,
+           ("rigid-maze", "rrt-connect"): 700, ("rigid-maze", "rpp"): 1800}
+DECAY = {
+    "rigid-maze": {"basic-prm": (610, 226, 624, 0), "obprm": (1955, 648, 700, 100),
+                   "maprm": (810, 600, 610, 100), "gauss-prm": (1300, 612, 631, 100),
+                   "bridge-test": (3000, 1155, 1774, 100)},
+    "rigid-hook": {"basic-prm": (2558, 57, 158, 0), "obprm": (1998, 144, 147, 100),
+                   "maprm": (2100, 85, 263, 0), "gauss-prm": (2963, 177, 250, 60),
+                   "bridge-test": (2048, 169, 200, 100)},
+    "serial-hook-5": {"basic-prm": (1430, 324, 550, 30), "obprm": (1750, 471, 578, 80),
+                      "maprm": (1478, 478, 591, 60), "gauss-prm": (1473, 356, 545, 30),
+                      "bridge-test": (1600, 529, 711, 60)},
+}
+TABLE_I = {"rpp": (97, 31, 13, 53), "rrt-connect": (83, 12, 11, 60)}
+ORDER = ["basic-prm", "obprm", "gauss-prm", "maprm", "bridge-test", "rpp", "est", "rrt-expand",
+         "rrt-connect"]
+
+
+def rows(path):
+    if not os.path.exists(path):
+        return {}
+    return {r["planner"]: r for r in csv.DictReader(open(path))}
+
+
+def within2(ours, seed):
+    return seed / 2 <= ours <= seed * 2
+
+
+def num(x, digits=0):
+    if x in (None, ""):
+        return "-"
+    return f"{float(x):.{digits}f}"
+
+
+def table_iii(runs):
+    out = ["| window width | seed: nodes to model passage (1 run) | ours: median (range) of 10 runs | order |",
+           "|---|---|---|---|"]
+    seen = {w: [] for w in TABLE_III}
+    for s in range(10):
+        log = os.path.join(runs, f"rigid-windows__basic-prm__s{s:02d}.mcap")
+        text = subprocess.run([sys.executable, os.path.join(HERE, "windows.py"), log],
+                              capture_output=True, text=True, check=True).stdout
+        for line in text.splitlines()[2:]:
+            w, n = [x.strip() for x in line.split("|")]
+            seen[w].append(float("inf") if n == "never" else int(n))
+    med = {w: statistics.median(v) for w, v in seen.items()}
+    rank = sorted(med, key=med.get)
+    for w in ["1.50", "1.75", "2.50", "3.50"]:
+        v = seen[w]
+        never = sum(x == float("inf") for x in v)
+        finite = [x for x in v if x != float("inf")]
+        rng = f"{min(finite)}-{max(finite)}" + (f", {never} never in 300" if never else "")
+        out.append(f"| {w} | {TABLE_III[w]} | {med[w]:g} ({rng}) | {rank.index(w) + 1} of 4 (seed: "
+                   f"{sorted(TABLE_III, key=TABLE_III.get).index(w) + 1}) |")
+    return "\n".join(out)
+
+
+def std_table(path, seed, node_cols, name):
+    r = rows(path)
+    out = [f"| planner | seed < 0.10 | seed < 0.05 | ours < 0.10 | ours < 0.05 |", "|---|---|---|---|---|"]
+    for p in ORDER:
+        if p in seed and p in r:
+            a, b = node_cols
+            out.append(f"| {p} | {seed[p][0]} | {seed[p][1]} | {r[p][a]} | {r[p][b]} |")
+    return "\n".join(out)
+
+
+def table_x(cmp):
+    out = ["| problem | planner | seed: samples | ours: runs reaching | ours: samples (mean) | ours: nodes (mean) | within 2x |",
+           "|---|---|---|---|---|---|---|"]
+    for prob, folder in [("rigid-walls", "walls-trees"), ("rigid-maze", "maze-trees")]:
+        r = rows(os.path.join(cmp, folder, "goal_region.csv"))
+        for p in ["rrt-expand", "est", "rrt-connect", "rpp"]:
+            seed = TABLE_X[(prob, p)]
+            if p not in r:
+                continue
+            x = r[p]
+            ours = x["samples_mean"] if p != "rpp" else x["nodes_mean"]
+            reached = int(x["reached"])
+            verdict = ("-" if seed is None else ("yes" if reached and within2(float(ours), seed) else "no"))
+            if seed is None:
+                verdict = "agrees (fails)" if reached == 0 else "differs (seed: failed)"
+            samples = num(x["samples_mean"]) if reached else "-"
+            if p == "rpp":
+                samples = "(RPP logs no samples)"
+            nodes = num(x["nodes_mean"]) if reached else "-"
+            out.append(f"| {prob} | {p} | {seed or 'failed'} | {reached}/{x['runs']} | {samples} | {nodes} | {verdict} |")
+    return "\n".join(out)
+
+
+def decay(cmp, prob, folder):
+    r = rows(os.path.join(cmp, folder, "learning_decay.csv"))
+    out = ["| planner | seed nodes | ours nodes (runs reaching) | within 2x | seed max / sum | ours max / sum | seed witness % | ours witness % |",
+           "|---|---|---|---|---|---|---|---|"]
+    for p in ORDER:
+        if p not in DECAY[prob] or p not in r:
+            continue
+        n, mx, sm, w = DECAY[prob][p]
+        x = r[p]
+        ours = x["nodes_mean"]
+        ok = "yes" if ours and within2(float(ours), n) else "no"
+        out.append(f"| {p} | {n} | {num(ours)} ({x['reached']}/{x['runs']}) | {ok} | {mx} / {sm} | "
+                   f"{num(x['max_diameter_mean'], 1)} / {num(x['sum_diameter_mean'], 1)} | {w} | {num(x['queries_solved_percent_mean'])} |")
+    return "\n".join(out)
+
+
+def table_i(cmp):
+    out = ["| planner | seed: growth sites | ours | seed low / mid / high (of all nodes) | ours, of all nodes | ours, of growth sites |",
+           "|---|---|---|---|---|---|"]
+    d = os.path.join(cmp, "table-i")
+    for p in ["rpp", "rrt-connect"]:
+        v = []
+        for run in sorted(os.listdir(d)) if os.path.isdir(d) else []:
+            if f"__{p}__" in run:
+                v.append(json.load(open(os.path.join(d, run, "summary.json")))["visibility"])
+        if not v:
+            continue
+        m = lambda f: 100 * statistics.mean(f(x) for x in v)
+        s = TABLE_I[p]
+        out.append(f"| {p} | {s[0]} % | {m(lambda x: x['growth_site_fraction']):.0f} % | {s[1]} / {s[2]} / {s[3]} | "
+                   f"{m(lambda x: x['of_nodes']['low']):.0f} / {m(lambda x: x['of_nodes']['mid']):.0f} / {m(lambda x: x['of_nodes']['high']):.0f} | "
+                   f"{m(lambda x: x['low']):.0f} / {m(lambda x: x['mid']):.0f} / {m(lambda x: x['high']):.0f} |")
+    return "\n".join(out)
+
+
+def main(runs, cmp):
+    print("### Table III\n" + table_iii(runs) + "\n")
+    print("### Table VI\n" + std_table(os.path.join(cmp, "maze-prm", "std_thresholds.csv"), TABLE_VI,
+                                          ("node_types_std_below_0.10", "node_types_std_below_0.05"), "VI") + "\n")
+    print("### Table VII\n" + std_table(os.path.join(cmp, "walls-trees", "std_thresholds.csv"), TABLE_VII,
+                                           ("node_types_std_below_0.10", "node_types_std_below_0.05"), "VII") + "\n")
+    print("### Table VIII\n" + std_table(os.path.join(cmp, "maze-prm", "std_thresholds.csv"), TABLE_VIII,
+                                            ("regions_std_below_0.10", "regions_std_below_0.05"), "VIII") + "\n")
+    print("### Table IX\n" + std_table(os.path.join(cmp, "walls-trees", "std_thresholds.csv"), TABLE_IX,
+                                          ("regions_std_below_0.10", "regions_std_below_0.05"), "IX") + "\n")
+    print("### Table X\n" + table_x(cmp) + "\n")
+    for t, prob, folder in [("XI", "rigid-maze", "maze-decay"), ("XII", "rigid-hook", "hook"),
+                            ("XIII", "serial-hook-5", "serial-hook")]:
+        print(f"### Table {t}\n" + decay(cmp, prob, folder) + "\n")
+    print("### Table I\n" + table_i(cmp) + "\n")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1], sys.argv[2])

@@ -221,6 +221,16 @@ fn rigid_windows_are_square_and_widen_left_to_right() {
     assert!(!p.is_valid(&[5.5, 0.0, 0.99]));
 }
 
+/// Cells `i,j,k` separated by spaces (a line of `rigid-maze.cells`).
+fn cell_list(line: &str) -> Vec<[i32; 3]> {
+    line.split_whitespace()
+        .map(|c| {
+            let v: Vec<i32> = c.split(',').map(|x| x.parse().unwrap()).collect();
+            [v[0], v[1], v[2]]
+        })
+        .collect()
+}
+
 #[test]
 fn rigid_maze_has_free_areas_and_a_rod_that_must_align() {
     let p = problem("rigid-maze");
@@ -236,18 +246,7 @@ fn rigid_maze_has_free_areas_and_a_rod_that_must_align() {
     let cells =
         std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("rigid-maze.cells"))
             .unwrap();
-    let list = |key: &str| -> Vec<[i32; 3]> {
-        cells
-            .lines()
-            .find_map(|l| l.strip_prefix(key))
-            .unwrap()
-            .split_whitespace()
-            .map(|c| {
-                let v: Vec<i32> = c.split(',').map(|x| x.parse().unwrap()).collect();
-                [v[0], v[1], v[2]]
-            })
-            .collect()
-    };
+    let list = |key: &str| cell_list(cells.lines().find_map(|l| l.strip_prefix(key)).unwrap());
     let main = list("main ");
     let rooms = list("rooms ");
     let grid: Vec<f64> = cells
@@ -275,14 +274,7 @@ fn rigid_maze_has_free_areas_and_a_rod_that_must_align() {
     let dead: Vec<Vec<[i32; 3]>> = cells
         .lines()
         .filter_map(|l| l.strip_prefix("dead "))
-        .map(|l| {
-            l.split_whitespace()
-                .map(|c| {
-                    let v: Vec<i32> = c.split(',').map(|x| x.parse().unwrap()).collect();
-                    [v[0], v[1], v[2]]
-                })
-                .collect()
-        })
+        .map(cell_list)
         .collect();
     assert!(dead.len() >= 3, "dead ends");
     let mut straight = 0;

@@ -46,20 +46,10 @@ impl Params {
             out.insert(s.name.to_string(), v);
         }
         let names = || specs.iter().map(|s| s.name).collect::<Vec<_>>().join(", ");
-        if let Some(k) = problem
-            .planner_own
-            .keys()
-            .find(|k| !super::PLANNERS.iter().any(|p| p.name == *k))
-        {
-            return Err(Error::Planner(format!(
-                "problem '{}': [planner.{k}]: no planner is called '{k}' (planners: {})",
-                problem.name,
-                super::PLANNERS
-                    .iter()
-                    .map(|p| p.name)
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            )));
+        for k in problem.planner_own.keys() {
+            super::planner(k).map_err(|e| {
+                Error::Planner(format!("problem '{}': [planner.{k}]: {e}", problem.name))
+            })?;
         }
         if let Some(own) = own {
             if let Some(k) = own.keys().find(|k| !specs.iter().any(|s| s.name == *k)) {

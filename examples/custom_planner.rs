@@ -1,5 +1,6 @@
 //! A planner written outside planscope, recorded to an MCAP log through the public traits and
-//! analyzed like any other: `cargo run --example custom_planner [-- OUT.mcap]`.
+//! analyzed and compared with a bundled planner like any other:
+//! `cargo run --example custom_planner [-- OUT_DIR]`.
 //!
 //! The planner, "sparse-prm", keeps a free sample only when no node lies within `delta` of it
 //! (a coarse version of SPARS' visibility criterion), and connects it to its `k` nearest nodes.
@@ -13,6 +14,7 @@ use planscope_recorder::planners::{Ctx, ParamSpec, Params, Planner, PlannerInfo,
 use planscope_recorder::record::Recorder;
 use planscope_recorder::{session, Problem};
 use planscope_schemas::{Clock, StopReason};
+use planscope_study::compare;
 
 /// A PRM that keeps only samples at least `delta` from every node.
 struct SparsePrm {
@@ -79,49 +81,91 @@ impl Planner for SparsePrm {
 
 fn main() -> anyhow::Result<()> {
     let problem = Problem::open("rigid-windows")?;
-    let info = SparsePrm::INFO;
-    let params = Params::resolve(info.name, info.params, &problem, &[])?;
-    let mut planner = SparsePrm::from_params(&params)?;
-    let cfg = RunConfig {
-        seed: 7,
+    let dir = tempfile::tempdir()?;
+    let out = match std::env::args_os().nth(1) {
+        Some(path) => std::path::PathBuf::from(path),
+        None => dir.path().to_path_buf(),
+    };
+    std::fs::create_dir_all(&out)?;
+    let cfg = |seed| RunConfig {
+        seed,
         max_nodes: Some(100),
         // A sparse roadmap can fill its space before it has 100 nodes: this bounds the run.
         max_iterations: Some(20_000),
         ..RunConfig::default()
     };
-    let dir = tempfile::tempdir()?;
-    let log = match std::env::args_os().nth(1) {
-        Some(path) => path.into(),
-        None => dir.path().join("sparse-prm.mcap"),
-    };
-    let (end, _) = session::record_planner(
-        &problem,
-        &mut planner,
-        &params,
-        &cfg,
-        Clock::Logical,
-        Some(&log),
-    )?;
-    let report = analyze(&log, &Config::default())?;
-    let last = report
-        .bins
-        .last()
-        .ok_or_else(|| anyhow::anyhow!("the analysis has no bins"))?;
+    let mut logs = Vec::new();
+    for seed in [7, 8] {
+        // The planner of this file, through the same session as the bundled ones.
+        let info = SparsePrm::INFO;
+        let params = Params::resolve(info.name, info.params, &problem, &[])?;
+        let mut planner = SparsePrm::from_params(&params)?;
+        let log = out.join(format!("sparse-prm-{seed}.mcap"));
+        let (end, _) = session::record_planner(
+            &problem,
+            &mut planner,
+            &params,
+            &cfg(seed),
+            Clock::Logical,
+            Some(&log),
+        )?;
+        let report = analyze(&log, &Config::default())?;
+        let last = report
+            .bins
+            .last()
+            .ok_or_else(|| anyhow::anyhow!("the analysis has no bins"))?;
+        anyhow::ensure!(
+            last.nodes == end.counts.nodes,
+            "the analysis saw {} nodes, the planner added {}",
+            last.nodes,
+            end.counts.nodes
+        );
+        println!(
+            "sparse-prm on {} (seed {seed}): {} nodes, {} edge attempts ({} added), {} components, stopped on {:?}",
+            problem.name, end.counts.nodes, end.counts.edges, end.counts.edges_added, last.components, end.stop_reason
+        );
+        logs.push(log);
+        // A bundled planner beside it, for the comparison.
+        let basic = planner_info("basic-prm")?;
+        let params = Params::resolve(basic.name, basic.params, &problem, &[])?;
+        let log = out.join(format!("basic-prm-{seed}.mcap"));
+        session::record(
+            &problem,
+            basic,
+            &params,
+            &cfg(seed),
+            Clock::Logical,
+            Some(&log),
+        )?;
+        logs.push(log);
+    }
+    // Compared like any sweep's logs: grouped per planner, each group's means over its seeds.
+    let (runs, skipped) = compare::analyze_all(&logs, &Config::default(), 2, &|_| {});
     anyhow::ensure!(
-        last.nodes == end.counts.nodes,
-        "the analysis saw {} nodes, the planner added {}",
-        last.nodes,
-        end.counts.nodes
+        skipped.is_empty(),
+        "logs left out of the comparison: {skipped:?}"
     );
-    println!(
-        "sparse-prm on {}: {} nodes, {} edge attempts ({} added), stopped on {:?}",
-        problem.name, end.counts.nodes, end.counts.edges, end.counts.edges_added, end.stop_reason
+    let groups = compare::compare(&runs);
+    let names: Vec<&str> = groups.iter().map(|g| g.planner.as_str()).collect();
+    anyhow::ensure!(
+        names == ["basic-prm", "sparse-prm"] && groups.iter().all(|g| g.logs.len() == 2),
+        "expected a group of two runs per planner, got {names:?}"
     );
-    println!(
-        "analysis: {} bins, {} components at the end; log {}",
-        report.bins.len(),
-        last.components,
-        log.display()
-    );
+    for g in &groups {
+        println!(
+            "{}: {} runs, final nodes {:.0} (std {:.1}), solved {}/{}",
+            g.name,
+            g.logs.len(),
+            g.final_nodes.mean,
+            g.final_nodes.std,
+            g.benchmark.solved,
+            g.logs.len()
+        );
+    }
+    println!("logs in {}", out.display());
     Ok(())
+}
+
+fn planner_info(name: &str) -> anyhow::Result<&'static PlannerInfo> {
+    Ok(planscope_recorder::planners::planner(name)?)
 }

@@ -334,6 +334,11 @@ pub fn markdown_table<R>(columns: &[Column<R>]) -> String {
     s
 }
 
+/// `s` as one CSV field (quoted when it holds a comma or quote).
+pub(crate) fn field(s: &str) -> impl fmt::Display + '_ {
+    CsvField(s)
+}
+
 /// Quotes a CSV field when it holds a comma or quote (box names hold `<`, `&`, `;` only).
 struct CsvField<'a>(&'a str);
 

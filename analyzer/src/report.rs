@@ -421,6 +421,45 @@ impl Report {
         columns::csv(columns::REGIONS, &self.regions)
     }
 
+    /// `memberships.csv`: the final region memberships of `nodes.csv` as a long table, one row
+    /// per (node, family, region), so no cell holds a list.
+    pub fn memberships_csv(&self) -> String {
+        let mut s = String::from("node,family,region\n");
+        for n in &self.nodes {
+            for (family, names) in ["feature", "coverage", "gap", "gain"]
+                .iter()
+                .zip(&n.regions)
+            {
+                for r in names.split(';').filter(|r| !r.is_empty()) {
+                    let _ = writeln!(s, "{},{family},{}", n.node, columns::field(r));
+                }
+            }
+        }
+        s
+    }
+
+    /// `region_dofs.csv`: `regions.csv`'s per-coordinate lists as a long table, one row per
+    /// (bin, family, region, coordinate): its standard deviation and its rank from the most
+    /// constrained (0) on.
+    pub fn region_dofs_csv(&self) -> String {
+        let mut s = String::from("bin,family,region,coordinate,dof,std,constrained_rank\n");
+        for r in &self.regions {
+            for (rank, &i) in r.order.iter().enumerate() {
+                let name = r.constrained.get(rank).map(String::as_str).unwrap_or("");
+                let std = r.dof_std.get(i).copied().unwrap_or(f64::NAN);
+                let _ = writeln!(
+                    s,
+                    "{},{},{},{},{i},{std:.6},{rank}",
+                    r.bin,
+                    r.family,
+                    columns::field(&r.region),
+                    columns::field(name)
+                );
+            }
+        }
+        s
+    }
+
     /// `summary.json`.
     pub fn summary_json(&self) -> String {
         let mut j = serde_json::to_string_pretty(&self.summary)
@@ -440,6 +479,8 @@ impl Report {
             ("bins.csv", self.bins_csv()),
             ("nodes.csv", self.nodes_csv()),
             ("regions.csv", self.regions_csv()),
+            ("memberships.csv", self.memberships_csv()),
+            ("region_dofs.csv", self.region_dofs_csv()),
             ("summary.json", self.summary_json()),
         ] {
             let p = dir.join(name);

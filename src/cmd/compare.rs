@@ -60,6 +60,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         groups: compare::compare(&runs),
         skipped,
     };
+    for w in tables.warnings() {
+        eprintln!("warning: {w}");
+    }
     out!("{}", tables.text());
     if let Some(out) = &a.out {
         compare::write(out, &tables)?;

@@ -156,3 +156,68 @@ fn bad_configs_are_named() {
         &["/nonexistent/c.toml"],
     );
 }
+
+/// The long tables hold exactly the lists of `nodes.csv` and `regions.csv`, one item a row.
+#[test]
+fn long_tables_spell_out_every_list_cell() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("t.mcap");
+    let l = log.to_str().unwrap();
+    crate::succeeds(&[
+        "record",
+        "--problem",
+        "planar-box",
+        "--planner",
+        "rrt-connect",
+        "--nodes",
+        "150",
+        "-o",
+        l,
+    ]);
+    let out = dir.path().join("a");
+    crate::succeeds(&["analyze", l, "--out", out.to_str().unwrap()]);
+    let read = |f: &str| std::fs::read_to_string(out.join(f)).unwrap();
+    let (nodes, members) = (read("nodes.csv"), read("memberships.csv"));
+    let header: Vec<&str> = nodes.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let mut want = Vec::new();
+    for row in nodes.lines().skip(1) {
+        let f: Vec<&str> = row.split(',').collect();
+        for (fam, c) in [
+            ("feature", "feature_region"),
+            ("coverage", "coverage_regions"),
+        ] {
+            for r in f[col(c)].split(';').filter(|r| !r.is_empty()) {
+                want.push(format!("{},{fam},{r}", f[0]));
+            }
+        }
+    }
+    let got: Vec<&str> = members
+        .lines()
+        .skip(1)
+        .filter(|l| l.contains(",feature,") || l.contains(",coverage,"))
+        .collect();
+    assert!(want.len() > 150, "{}", want.len());
+    assert_eq!(got, want);
+    let (regions, dofs) = (read("regions.csv"), read("region_dofs.csv"));
+    let rh: Vec<&str> = regions.lines().next().unwrap().split(',').collect();
+    let std_col = rh.iter().position(|h| *h == "dof_std").unwrap();
+    let listed: usize = regions
+        .lines()
+        .skip(1)
+        .map(|r| {
+            r.split(',')
+                .nth(std_col)
+                .unwrap()
+                .split(';')
+                .filter(|x| !x.is_empty())
+                .count()
+        })
+        .sum();
+    assert!(listed > 0);
+    assert_eq!(dofs.lines().count() - 1, listed);
+    assert!(
+        dofs.lines().skip(1).all(|l| l.split(',').count() == 7),
+        "{dofs}"
+    );
+}

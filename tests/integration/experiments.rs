@@ -544,3 +544,51 @@ fn first_solution_is_the_same_in_record_info_analyze_and_compare() {
     nodes.sort_unstable();
     assert_eq!(col("nodes_median").parse::<f64>().unwrap(), nodes[1] as f64);
 }
+
+#[test]
+fn compare_names_groups_by_label_or_integer_parameters_and_warns_on_shared_seeds() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = |f: &str| dir.path().join(f).to_str().unwrap().to_string();
+    for (k, seed, f) in [
+        ("3", "1", "a.mcap"),
+        ("10", "1", "b.mcap"),
+        ("10", "1", "c.mcap"),
+    ] {
+        let kk = format!("k={k}");
+        let args = [
+            "record",
+            "--problem",
+            "planar-point",
+            "--planner",
+            "basic-prm",
+        ];
+        succeeds(
+            &[
+                &args[..],
+                &["--nodes", "30", "--seed", seed, "--set", &kk, "-o", &d(f)],
+            ]
+            .concat(),
+        );
+    }
+    let o = run(&["compare", &d("a.mcap"), &d("b.mcap"), &d("c.mcap")]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("basic-prm[k=10]") && text.contains("basic-prm[k=3]"),
+        "{text}"
+    );
+    assert!(!text.contains("k=10.0"), "{text}");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("group planar-point/basic-prm[k=10]: several runs have seed 1"),
+        "{err}"
+    );
+    assert!(!err.contains("basic-prm[k=3]"), "{err}");
+
+    // A sweep's labels name its groups.
+    let m = manifest(dir.path(), MANIFEST);
+    let out = dir.path().join("out");
+    stderr_of(&["sweep", &m, "--out", out.to_str().unwrap()]);
+    let text = ok(&["compare", out.to_str().unwrap()]);
+    assert!(text.contains("planar-point/rrt-expand[big]"), "{text}");
+}

@@ -65,6 +65,9 @@ pub struct RegionRow {
     pub dof_std: Vec<f64>,
     /// Coordinates from the most constrained (smallest spread relative to its bounds) on.
     pub constrained: Vec<String>,
+    /// The same order as coordinate indices into `dof_std` (for `region_dofs.csv`).
+    #[serde(skip)]
+    pub order: Vec<usize>,
     /// Nodes that joined in this bin.
     pub recent_nodes: u64,
     /// Their classes (as known at the bin's end).
@@ -426,6 +429,7 @@ impl Regions {
                         .iter()
                         .map(|&i| names.get(i).cloned().unwrap_or_else(|| format!("q{i}")))
                         .collect(),
+                    order,
                     dof_std,
                     recent_nodes: region.recent_nodes.len() as u64,
                     recent_classes,

@@ -35,6 +35,45 @@ pub struct Run {
     pub bins: Vec<Bin>,
     /// Growth sites per tenth of V_g ([0, 0.1), ..., [0.9, 1]) at the end.
     pub vg_histogram: [u64; 10],
+    /// The planner's label in the sweep manifest that made the log (`manifest.json` beside
+    /// it), if any: runs with different labels are different groups, named by the label.
+    pub label: Option<String>,
+}
+
+/// The sweep labels of `logs`, read from the `manifest.json` a sweep writes beside its logs
+/// (keyed by log path). A folder without one, or a manifest that does not parse, gives none:
+/// labels only name groups, so their absence is not an error.
+pub fn manifest_labels(logs: &[PathBuf]) -> BTreeMap<PathBuf, String> {
+    let mut dirs: BTreeMap<PathBuf, BTreeMap<String, String>> = BTreeMap::new();
+    let mut out = BTreeMap::new();
+    for log in logs {
+        let dir = log.parent().map(PathBuf::from).unwrap_or_default();
+        let labels = dirs.entry(dir.clone()).or_insert_with(|| {
+            let path = if dir.as_os_str().is_empty() {
+                PathBuf::from("manifest.json")
+            } else {
+                dir.join("manifest.json")
+            };
+            std::fs::read(path)
+                .ok()
+                .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok())
+                .and_then(|v| v.get("runs")?.as_array().cloned())
+                .unwrap_or_default()
+                .iter()
+                .filter_map(|r| {
+                    Some((
+                        r.get("log")?.as_str()?.to_string(),
+                        r.get("label")?.as_str()?.to_string(),
+                    ))
+                })
+                .collect()
+        });
+        let name = log.file_name().and_then(|n| n.to_str()).unwrap_or_default();
+        if let Some(l) = labels.get(name) {
+            out.insert(log.clone(), l.clone());
+        }
+    }
+    out
 }
 
 /// Growth sites per tenth of V_g.
@@ -97,6 +136,7 @@ pub fn analyze_all(
     let slots: Mutex<Vec<Option<std::result::Result<Run, String>>>> =
         Mutex::new(vec![None; logs.len()]);
     let workers = jobs.clamp(1, logs.len().max(1));
+    let labels = manifest_labels(logs);
     // One log per core: each reads its own log inline rather than with a second thread.
     let reading = if workers > 1 {
         Reading::Inline
@@ -121,6 +161,7 @@ pub fn analyze_all(
                     ),
                     Ok(Ok(rep)) => Ok(Run {
                         log: log.clone(),
+                        label: labels.get(log).cloned(),
                         vg_histogram: vg_histogram(&rep.nodes),
                         summary: rep.summary,
                         bins: rep.bins,
@@ -364,6 +405,11 @@ pub struct Group {
     pub logs: Vec<String>,
     /// Seeds, in the order of `logs`.
     pub seeds: Vec<u64>,
+    /// Seeds more than one run of the group used: such runs repeat each other, so the group's
+    /// deviations understate the spread (`compare` warns).
+    pub repeated_seeds: Vec<u64>,
+    /// The sweep label of the group's runs, if they had one.
+    pub label: Option<String>,
     /// Final node count per run.
     pub final_nodes: Stat,
     /// Growth sites per tenth of V_g at the end, over the runs.
@@ -389,13 +435,19 @@ pub struct Group {
 /// Groups `runs` and aggregates each group. Groups are ordered by problem, then planner, then
 /// parameters, so the output does not depend on the order logs were given in.
 pub fn compare(runs: &[Run]) -> Vec<Group> {
-    let mut by: BTreeMap<(String, String, String), Vec<&Run>> = BTreeMap::new();
+    type Key = (String, String, String, Option<String>);
+    let mut by: BTreeMap<Key, Vec<&Run>> = BTreeMap::new();
     for r in runs {
         let s = &r.summary;
         let params = serde_json::to_string(&s.params).unwrap_or_default();
-        by.entry((s.problem.clone(), s.planner.clone(), params))
-            .or_default()
-            .push(r);
+        by.entry((
+            s.problem.clone(),
+            s.planner.clone(),
+            params,
+            r.label.clone(),
+        ))
+        .or_default()
+        .push(r);
     }
     let mut same: BTreeMap<(&str, &str), Vec<&BTreeMap<String, serde_json::Value>>> =
         BTreeMap::new();
@@ -409,7 +461,11 @@ pub fn compare(runs: &[Run]) -> Vec<Group> {
         .map(|rs| {
             let s = &rs[0].summary;
             let peers = &same[&(s.problem.as_str(), s.planner.as_str())];
-            group(rs, name(s, peers))
+            let name = match &rs[0].label {
+                Some(l) => format!("{}/{}[{l}]", s.problem, s.planner),
+                None => name(s, peers),
+            };
+            group(rs, name)
         })
         .collect()
 }
@@ -425,9 +481,34 @@ fn name(s: &Summary, peers: &[&BTreeMap<String, serde_json::Value>]) -> String {
         .params
         .iter()
         .filter(|(k, v)| peers.iter().any(|p| p.get(*k) != Some(*v)))
-        .map(|(k, v)| format!("{k}={v}"))
+        .map(|(k, v)| format!("{k}={}", param_text(v)))
         .collect();
     format!("{base}[{}]", differ.join(","))
+}
+
+/// A recorded parameter as a person writes it: `10`, not `10.0` (parameters are recorded as
+/// floats, integer ones included).
+pub fn param_text(v: &serde_json::Value) -> String {
+    match v.as_f64() {
+        Some(x) if x.fract() == 0.0 && x.abs() < 1e15 => format!("{}", x as i64),
+        _ => match v {
+            serde_json::Value::String(s) => s.clone(),
+            _ => v.to_string(),
+        },
+    }
+}
+
+/// The seeds that appear more than once in `seeds`, sorted.
+fn repeated(seeds: &[u64]) -> Vec<u64> {
+    let mut count: BTreeMap<u64, usize> = BTreeMap::new();
+    for &s in seeds {
+        *count.entry(s).or_default() += 1;
+    }
+    count
+        .into_iter()
+        .filter(|(_, n)| *n > 1)
+        .map(|(s, _)| s)
+        .collect()
 }
 
 fn group(rs: &[&Run], name: String) -> Group {
@@ -457,6 +538,8 @@ fn group(rs: &[&Run], name: String) -> Group {
         params: s0.params.clone(),
         logs: rs.iter().map(|r| r.log.display().to_string()).collect(),
         seeds: rs.iter().map(|r| r.summary.seed).collect(),
+        repeated_seeds: repeated(&rs.iter().map(|r| r.summary.seed).collect::<Vec<_>>()),
+        label: rs[0].label.clone(),
         final_nodes: Stat::of(rs.iter().map(|r| r.summary.nodes as f64)),
         vg_histogram: (0..10)
             .map(|k| Stat::of(rs.iter().map(|r| r.vg_histogram[k] as f64)))
@@ -560,6 +643,33 @@ mod tests {
             runs,
             stats: vec![Stat { mean: 0.5, std }; SERIES.len()],
         }
+    }
+
+    #[test]
+    fn integer_parameters_print_as_integers() {
+        assert_eq!(param_text(&serde_json::json!(10.0)), "10");
+        assert_eq!(param_text(&serde_json::json!(0.25)), "0.25");
+        assert_eq!(param_text(&serde_json::json!("a")), "a");
+    }
+
+    #[test]
+    fn repeated_seeds_are_found_once_each() {
+        assert_eq!(repeated(&[3, 1, 3, 2, 1, 3]), vec![1, 3]);
+        assert!(repeated(&[1, 2, 3]).is_empty());
+    }
+
+    #[test]
+    fn labels_come_from_the_manifest_beside_the_logs() {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(
+            dir.path().join("manifest.json"),
+            r#"{"runs": [{"log": "a.mcap", "label": "k10"}, {"log": "b.mcap", "label": null}]}"#,
+        )
+        .unwrap();
+        let logs = ["a.mcap", "b.mcap", "c.mcap"].map(|f| dir.path().join(f));
+        let labels = manifest_labels(&logs);
+        assert_eq!(labels.get(&logs[0]).map(String::as_str), Some("k10"));
+        assert_eq!(labels.len(), 1);
     }
 
     #[test]

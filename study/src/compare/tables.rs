@@ -55,6 +55,23 @@ impl Tables {
         s
     }
 
+    /// One warning per group whose runs share a seed: they repeat each other, so means and
+    /// deviations over them are not over independent runs.
+    pub fn warnings(&self) -> Vec<String> {
+        self.groups
+            .iter()
+            .filter(|g| !g.repeated_seeds.is_empty())
+            .map(|g| {
+                let seeds: Vec<String> = g.repeated_seeds.iter().map(u64::to_string).collect();
+                format!(
+                    "group {}: several runs have seed {} (they repeat each other; its deviations are not over independent runs)",
+                    g.name,
+                    seeds.join(", ")
+                )
+            })
+            .collect()
+    }
+
     /// `std_thresholds.csv` (Tables VI-IX).
     pub fn thresholds_csv(&self) -> String {
         let mut s = String::from(

@@ -224,6 +224,10 @@ pub struct Summary {
     pub problem: String,
     /// Seed of the run.
     pub seed: u64,
+    /// When the run started (RFC 3339; null under the logical clock).
+    pub started_at: Option<String>,
+    /// SHA-256 of the embedded problem file.
+    pub problem_sha256: String,
     /// How the log's times were stamped (modeling times need `wall`).
     pub clock: planscope_schemas::Clock,
     /// The log ended without its footer or `/run/end`.
@@ -375,6 +379,8 @@ impl Report {
             params: start.planner.params.clone(),
             problem: start.problem.name.clone(),
             seed: start.seed,
+            started_at: start.started_at.clone(),
+            problem_sha256: start.problem.sha256.clone(),
             clock: start.clock,
             truncated,
             nodes: n,

@@ -22,6 +22,7 @@ mod check;
 mod common;
 mod compare;
 mod demo;
+mod export;
 mod info;
 mod list;
 mod record;
@@ -47,6 +48,9 @@ enum Command {
     Sweep(sweep::Args),
     /// Analyze many logs (or sweep folders) and compare them per problem, planner and parameters.
     Compare(compare::Args),
+    /// Write logs in other tools' formats (OMPL's benchmark log).
+    #[command(subcommand)]
+    Export(export::Command),
     /// Show what a log holds: planner, problem, seed, counts per topic, attachments.
     Info(info::Args),
     /// Record a bundled problem with a default planner, analyze it, and say where the outputs are.
@@ -66,6 +70,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Analyze(a) => analyze::run(a),
         Command::Sweep(a) => sweep::run(a),
         Command::Compare(a) => compare::run(a),
+        Command::Export(c) => export::run(c),
         Command::Info(a) => info::run(a),
         Command::Demo(a) => demo::run(a),
         Command::Problems => list::problems(),

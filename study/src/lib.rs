@@ -1,5 +1,6 @@
 //! planscope's studies: many runs planned from a manifest ([`sweep`]), their logs analyzed and
-//! aggregated by group into the dissertation's tables ([`compare`]), and figures ([`plots`]).
+//! aggregated by group into the dissertation's tables ([`compare`]), figures ([`plots`]), and
+//! other tools' formats ([`export`]).
 //!
 //! This is the only crate that compiles plotters and the font; the analyzer stays a small
 //! reader and a set of folds.
@@ -8,6 +9,7 @@
 
 pub mod compare;
 pub mod error;
+pub mod export;
 pub mod plots;
 pub mod sweep;
 

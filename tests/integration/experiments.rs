@@ -592,3 +592,73 @@ fn compare_names_groups_by_label_or_integer_parameters_and_warns_on_shared_seeds
     let text = ok(&["compare", out.to_str().unwrap()]);
     assert!(text.contains("planar-point/rrt-expand[big]"), "{text}");
 }
+
+#[test]
+fn ompl_benchmark_export_writes_one_experiment_per_problem_and_names_bad_inputs() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = |f: &str| dir.path().join(f).to_str().unwrap().to_string();
+    for (problem, planner, f) in [
+        ("planar-point", "basic-prm", "a.mcap"),
+        ("planar-point", "rrt-expand", "b.mcap"),
+        ("planar-box", "basic-prm", "c.mcap"),
+    ] {
+        let args = [
+            "record",
+            "--problem",
+            problem,
+            "--planner",
+            planner,
+            "--nodes",
+            "40",
+        ];
+        succeeds(&[&args[..], &["-o", &d(f)]].concat());
+    }
+    succeeds(&[
+        "export",
+        "ompl-benchmark",
+        &d("a.mcap"),
+        &d("b.mcap"),
+        "-o",
+        &d("one.log"),
+    ]);
+    let one = std::fs::read_to_string(d("one.log")).unwrap();
+    assert!(one.starts_with("planscope version "), "{one}");
+    assert!(
+        one.contains("\nExperiment planar-point\n") && one.contains("\n2 planners\n"),
+        "{one}"
+    );
+    assert_eq!(one.matches("\n1 runs\n").count(), 2, "{one}");
+    succeeds(&[
+        "export",
+        "ompl-benchmark",
+        &d("a.mcap"),
+        &d("c.mcap"),
+        "-o",
+        &d("r.log"),
+    ]);
+    for p in ["planar-point", "planar-box"] {
+        let t = std::fs::read_to_string(d(&format!("r.{p}.log"))).unwrap();
+        assert!(t.contains(&format!("\nExperiment {p}\n")), "{t}");
+    }
+    fails(
+        &[
+            "export",
+            "ompl-benchmark",
+            &d("none.mcap"),
+            "-o",
+            &d("x.log"),
+        ],
+        &["none.mcap"],
+    );
+    std::fs::write(d("junk.mcap"), b"junk").unwrap();
+    fails(
+        &[
+            "export",
+            "ompl-benchmark",
+            &d("junk.mcap"),
+            "-o",
+            &d("x.log"),
+        ],
+        &["junk.mcap"],
+    );
+}

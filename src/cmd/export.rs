@@ -1,0 +1,61 @@
+//! `planscope export`: logs in other tools' formats.
+
+use anyhow::bail;
+use planscope_study::compare;
+use planscope_study::export::ompl_benchmark;
+use std::path::PathBuf;
+
+#[derive(clap::Subcommand)]
+pub enum Command {
+    /// OMPL's benchmark log (one experiment per problem, a planner per group, a run per log),
+    /// for `ompl_benchmark_statistics.py` and Planner Arena.
+    OmplBenchmark(OmplBenchmark),
+}
+
+#[derive(clap::Args)]
+pub struct OmplBenchmark {
+    /// Logs, or folders whose `.mcap` files are exported (a sweep's output folder).
+    #[arg(required = true)]
+    pub inputs: Vec<PathBuf>,
+    /// Output file; logs of several problems write `STEM.PROBLEM.EXT` beside it, one each.
+    #[arg(short, long)]
+    pub out: PathBuf,
+    #[command(flatten)]
+    pub cfg: super::common::ConfigArgs,
+    /// Logs analyzed at a time (default: the number of cores).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+}
+
+pub fn run(c: Command) -> anyhow::Result<()> {
+    match c {
+        Command::OmplBenchmark(a) => ompl(a),
+    }
+}
+
+fn ompl(a: OmplBenchmark) -> anyhow::Result<()> {
+    let cfg = a.cfg.load()?;
+    let logs = compare::collect_logs(&a.inputs)?;
+    if logs.is_empty() {
+        bail!("no .mcap logs in the inputs");
+    }
+    let (runs, skipped) = compare::analyze_all(&logs, &cfg, super::common::jobs(a.jobs), &|_| {});
+    for s in &skipped {
+        eprintln!("warning: skipped {}: {}", s.log, s.reason);
+    }
+    if runs.is_empty() {
+        bail!("none of the {} logs could be exported", logs.len());
+    }
+    for f in ompl_benchmark::write(&a.out, &runs)? {
+        eprintln!("wrote {}", f.display());
+    }
+    if !skipped.is_empty() {
+        bail!(
+            "{} of {} logs were left out (listed above); the benchmark log holds the other {}",
+            skipped.len(),
+            logs.len(),
+            runs.len()
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,4 @@
+//! Runs written in other tools' formats: OMPL's benchmark log ([`ompl_benchmark`]), which
+//! `ompl_benchmark_statistics.py` turns into the database Planner Arena reads.
+
+pub mod ompl_benchmark;

@@ -135,12 +135,9 @@ fn every_version_of_the_corpus_analyzes_as_it_did() {
                 let tmp = tempfile::tempdir().unwrap();
                 analyze_into(&log, &sets, tmp.path());
                 let (want, got) = (outputs(&case), outputs(tmp.path()));
-                assert_eq!(
-                    want.keys().collect::<Vec<_>>(),
-                    got.keys().collect::<Vec<_>>(),
-                    "{}",
-                    case.display()
-                );
+                // Later analyzers may write more files; every file the corpus has must be there.
+                let missing: Vec<&String> = want.keys().filter(|k| !got.contains_key(*k)).collect();
+                assert!(missing.is_empty(), "{}: no {missing:?}", case.display());
                 for (name, text) in &want {
                     if name == "summary.json" {
                         // Later analyzers may add keys to the summary; every key the corpus

@@ -100,6 +100,24 @@ pub const MESSAGE_SCHEMAS: [MessageSchema; 7] = [
     schema!(topics::RUN_END, "RunEnd"),
 ];
 
+/// `schemas/contract.json`: what a writer in another language needs beside the message
+/// schemas (version, MCAP profile, metadata and attachment names, topic -> schema file), so
+/// it reads them from here rather than copying them by hand.
+pub fn contract_json() -> serde_json::Value {
+    serde_json::json!({
+        "schema_version": SCHEMA_VERSION,
+        "profile": PROFILE,
+        "metadata_name": METADATA_NAME,
+        "problem_attachment_prefix": PROBLEM_ATTACHMENT_PREFIX,
+        "message_encoding": "json",
+        "schema_encoding": "jsonschema",
+        "topics": MESSAGE_SCHEMAS
+            .iter()
+            .map(|s| serde_json::json!({"topic": s.topic, "schema": s.name, "file": s.file}))
+            .collect::<Vec<_>>(),
+    })
+}
+
 /// The schema of the messages on `topic`, if it is a planscope topic.
 pub fn schema_for(topic: &str) -> Option<&'static MessageSchema> {
     MESSAGE_SCHEMAS.iter().find(|s| s.topic == topic)

@@ -321,6 +321,22 @@ fn schema_files_are_what_the_types_generate() {
 }
 
 #[test]
+fn contract_file_is_what_the_crate_generates() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("contract.json");
+    let text = serde_json::to_string_pretty(&planscope_schemas::contract_json()).unwrap() + "\n";
+    if std::env::var_os("PLANSCOPE_BLESS").is_some() {
+        std::fs::write(&path, &text).unwrap();
+    }
+    let on_disk = std::fs::read_to_string(&path).unwrap_or_default();
+    assert_eq!(
+        on_disk, text,
+        "schemas/contract.json is not what contract_json() generates: rerun with PLANSCOPE_BLESS=1"
+    );
+    let v: Value = serde_json::from_str(&on_disk).unwrap();
+    assert_eq!(v["topics"].as_array().unwrap().len(), MESSAGE_SCHEMAS.len());
+}
+
+#[test]
 fn every_field_has_a_description() {
     fn walk(v: &Value, at: &str) {
         if let Some(props) = v.get("properties").and_then(Value::as_object) {

@@ -1,0 +1,247 @@
+"""Writes a planscope log (MCAP, JSON messages) from any planner written in Python.
+
+The message schemas, topics and version come from the repository's ``schemas/`` folder (the
+Rust crate generates them; nothing here is copied by hand), and every message is validated
+against its schema before it is written, so a log this writer finishes is one
+``planscope analyze`` reads. The writer also keeps the analyzer's invariants (node ids count up
+from 0, edges and growth name nodes already added, an added edge succeeded) and raises
+:class:`LogError` naming the call that broke one.
+"""
+
+import datetime
+import hashlib
+import json
+import os
+import time
+from pathlib import Path
+
+import jsonschema
+from mcap.writer import CompressionType, Writer as McapWriter
+
+
+class LogError(ValueError):
+    """A message that would make the log unreadable to planscope."""
+
+
+def schema_dir():
+    """Where the contract lives: ``$PLANSCOPE_SCHEMAS``, else the repository's ``schemas/``."""
+    env = os.environ.get("PLANSCOPE_SCHEMAS")
+    return Path(env) if env else Path(__file__).resolve().parents[2] / "schemas"
+
+
+def load_contract(root=None):
+    """The contract (``contract.json``) and each topic's schema text, from ``root``."""
+    root = Path(root) if root else schema_dir()
+    try:
+        contract = json.loads((root / "contract.json").read_text())
+        schemas = {t["topic"]: (t["schema"], (root / "schemas" / t["file"]).read_bytes())
+                   for t in contract["topics"]}
+    except (OSError, KeyError, ValueError) as e:
+        raise LogError(f"{root}: not planscope's schemas folder ({e}); set PLANSCOPE_SCHEMAS")
+    return contract, schemas
+
+
+class Writer:
+    """One run's log. Use as a context manager; :meth:`close` writes ``/run/end``.
+
+    ``problem`` is the planscope problem file the planner ran on (TOML), embedded in the log;
+    ``space`` its :class:`planscope_log.Space`. ``params`` are the planner's parameters as
+    recorded (numbers). ``expansion_step`` is a tree planner's step in the metric, if it has one
+    (the analyzer then defaults node expansion to p = 1 and sizes coverage regions by it).
+    ``extra_files`` maps names to bytes for meshes the problem file names; ``name`` is the
+    problem's name (default: the TOML's ``name``, else the file's stem).
+    """
+
+    def __init__(self, path, problem, space, planner, params=None, seed=0,
+                 resolution=None, expansion_step=None, goal_region=None, extra_files=None,
+                 name=None, software=("planscope_log", "0.1.0")):
+        self.contract, schemas = load_contract()
+        problem = Path(problem)
+        data = problem.read_bytes()
+        if resolution is None:
+            import tomllib
+            resolution = tomllib.loads(data.decode()).get("local_planner", {}).get(
+                "resolution", 0.05)
+        self.space = space
+        self.counts = dict(iterations=0, samples=0, nodes=0, edges=0, edges_added=0, growth=0,
+                           queries=0, checks=0)
+        self._validators = {}
+        self._channels = {}
+        self._seq = 0
+        self._t0 = time.monotonic_ns()
+        self._tree_mode = None
+        self._closed = False
+        self._file = open(path, "wb")
+        self._w = McapWriter(self._file, compression=CompressionType.ZSTD)
+        self._w.start(profile=self.contract["profile"], library=f"{software[0]} {software[1]}")
+        for topic, (schema_name, text) in schemas.items():
+            doc = json.loads(text)
+            self._validators[topic] = jsonschema.Draft202012Validator(doc)
+            sid = self._w.register_schema(name=schema_name,
+                                          encoding=self.contract["schema_encoding"],
+                                          data=text)
+            self._channels[topic] = self._w.register_channel(
+                topic=topic, message_encoding=self.contract["message_encoding"], schema_id=sid)
+        prefix = self.contract["problem_attachment_prefix"]
+        started = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+        self._started_ns = time.time_ns()
+        name = name or _problem_name(data, problem)
+        #: Written in ``/run/end`` when the ``with`` block ends normally.
+        self.stop_reason = "nodes"
+        start = {
+            "schema_version": self.contract["schema_version"],
+            "planner": {"name": planner, "params": dict(sorted((params or {}).items())),
+                        "expansion_step": expansion_step},
+            "problem": {"name": name, "sha256": hashlib.sha256(data).hexdigest(),
+                        "attachment": prefix + problem.name, "dof": space.dof(),
+                        "dof_names": space.names(), "bounds": space.bounds(),
+                        "weights": space.weights()},
+            "seed": int(seed),
+            "local_planner": {"name": "straight-line", "resolution": float(resolution)},
+            "distance": {"metric": space.metric, "translation_weight": space.translation_weight,
+                         "rotation_weight": space.rotation_weight},
+            "software": {"name": software[0], "version": software[1]},
+            "clock": "wall",
+            "started_at": started,
+            "goal_region": goal_region,
+        }
+        self._w.add_metadata(self.contract["metadata_name"], {
+            "clock": "wall", "planner": planner, "problem": name, "seed": str(int(seed)),
+            "schema_version": self.contract["schema_version"],
+            "software": f"{software[0]} {software[1]}", "started_at": started})
+        for fname, blob in [(problem.name, data)] + sorted((extra_files or {}).items()):
+            self._w.add_attachment(log_time=0, create_time=self._started_ns,
+                                   name=prefix + fname, media_type=_media_type(fname),
+                                   data=blob)
+        self._emit("/run/start", start)
+
+    # -- events ---------------------------------------------------------------------------
+
+    def sample(self, config, valid, purpose="node", checks=1, iteration=None):
+        """A configuration the planner drew and checked; returns its sample id."""
+        sid = self.counts["samples"]
+        self._config(config, "sample")
+        self._emit("/samples", {"id": sid, "iteration": self._it(iteration),
+                                "config": list(map(float, config)), "valid": bool(valid),
+                                "purpose": purpose, "checks": int(checks)})
+        self.counts["samples"] += 1
+        self.counts["checks"] += int(checks)
+        return sid
+
+    def node(self, config, sample=None, tree=None, parent=None, iteration=None):
+        """A roadmap node (``tree=None``) or a tree node; returns its node id."""
+        nid = self.counts["nodes"]
+        self._config(config, "node")
+        if self._tree_mode is None:
+            self._tree_mode = tree is not None
+        elif self._tree_mode != (tree is not None):
+            raise LogError(f"node {nid}: every node of a log names a tree, or none does")
+        if parent is not None:
+            self._known(parent, f"node {nid}'s parent")
+        self._emit("/nodes", {"node": nid, "sample": sample, "iteration": self._it(iteration),
+                              "config": list(map(float, config)), "tree": tree,
+                              "parent": parent})
+        self.counts["nodes"] += 1
+        return nid
+
+    def edge(self, frm, to=None, success=False, added=False, checks=1, length=None,
+             target=None, purpose="connect", iteration=None):
+        """One local-planner call from node ``frm`` to node ``to`` (or to ``target``)."""
+        self._known(frm, "edge 'from'")
+        if to is not None:
+            self._known(to, "edge 'to'")
+        elif added:
+            raise LogError("an added edge needs a 'to' node")
+        if added and not success:
+            raise LogError("an edge cannot be added when its motion failed")
+        if length is None:
+            raise LogError("edge length: give the motion's length in the space's metric")
+        self._emit("/edges", {"from": frm, "to": to,
+                              "target": None if target is None else list(map(float, target)),
+                              "success": bool(success), "added": bool(added),
+                              "checks": int(checks), "length": float(length),
+                              "iteration": self._it(iteration), "purpose": purpose})
+        self.counts["edges"] += 1
+        self.counts["edges_added"] += bool(added)
+        self.counts["checks"] += int(checks)
+
+    def growth(self, site, target, outcome, step, tree=None, new_node=None, iteration=None):
+        """A tree growth attempt from ``site``: outcome ``reached``, ``advanced`` or ``trapped``."""
+        self._known(site, "growth site")
+        self._emit("/growth", {"site": site, "tree": tree, "target": list(map(float, target)),
+                               "outcome": outcome, "new_node": new_node, "step": float(step),
+                               "iteration": self._it(iteration)})
+        self.counts["growth"] += 1
+
+    def query(self, name, start, goal, path, length=None, iteration=None):
+        """A witness-query attempt: ``path`` is the node ids found (empty: not solved)."""
+        for n in path:
+            self._known(n, f"query {name}'s path")
+        self._emit("/queries", {"name": name, "start": list(map(float, start)),
+                                "goal": list(map(float, goal)), "solved": bool(path),
+                                "path": list(path), "length": length if path else None,
+                                "iteration": self._it(iteration),
+                                "nodes": self.counts["nodes"]})
+        self.counts["queries"] += 1
+
+    def iteration(self):
+        """Starts the planner's next iteration and returns its number."""
+        self.counts["iterations"] += 1
+        return self.counts["iterations"]
+
+    def close(self, stop_reason="nodes"):
+        """Writes ``/run/end`` (counts and total time) and the file's summary and footer."""
+        if self._closed:
+            return
+        total = time.monotonic_ns() - self._t0
+        self._emit("/run/end", {"stop_reason": stop_reason, "counts": dict(self.counts),
+                                "time": {"sampling_ns": None, "connection_ns": None,
+                                         "neighbour_ns": None, "total_ns": total}})
+        self._w.finish()
+        self._file.close()
+        self._closed = True
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, kind, value, tb):
+        # A run that raised is still kept, marked interrupted: nothing recorded is lost.
+        self.close("interrupted" if kind else self.stop_reason)
+        return False
+
+    # -- checks ---------------------------------------------------------------------------
+
+    def _it(self, iteration):
+        return self.counts["iterations"] if iteration is None else int(iteration)
+
+    def _known(self, node, what):
+        if not (isinstance(node, int) and 0 <= node < self.counts["nodes"]):
+            raise LogError(f"{what} names node {node!r}, which was not added")
+
+    def _config(self, q, what):
+        if len(q) != self.space.coords:
+            raise LogError(f"{what} config has {len(q)} values for {self.space.coords} coordinates")
+
+    def _emit(self, topic, msg):
+        errors = list(self._validators[topic].iter_errors(msg))
+        if errors:
+            raise LogError(f"{topic}: {errors[0].message}")
+        # The contract's wall clock: log_time is nanoseconds since the run started.
+        t = time.monotonic_ns() - self._t0
+        self._w.add_message(channel_id=self._channels[topic], log_time=t, publish_time=t,
+                            sequence=self._seq, data=json.dumps(msg).encode())
+        self._seq += 1
+
+
+def _problem_name(data, path):
+    import tomllib
+    try:
+        return tomllib.loads(data.decode()).get("name", path.stem)
+    except (UnicodeDecodeError, tomllib.TOMLDecodeError):
+        return path.stem
+
+
+def _media_type(name):
+    ext = name.rsplit(".", 1)[-1].lower()
+    return {"toml": "application/toml", "dae": "model/vnd.collada+xml", "stl": "model/stl",
+            "obj": "model/obj"}.get(ext, "text/plain")

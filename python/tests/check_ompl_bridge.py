@@ -1,0 +1,68 @@
+#!/usr/bin/env python3
+"""CI check of planscope_ompl: OMPL's PRM, RRT, RRTConnect and KPIECE1 (PyPI `ompl`) on an
+OMPL.app problem, each log analyzed by `planscope analyze`: the nodes and edges are OMPL's
+graph's, failed motions are logged (so some growth site has V_g < 1), the problem and its meshes
+are embedded, and OMPL's solution is the log's witness-query path.
+
+Usage: python3 python/tests/check_ompl_bridge.py PLANSCOPE CFG OUT_DIR
+"""
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent))
+from planscope_ompl.bridge import PLANNERS, record  # noqa: E402
+
+
+def run_one(planscope, cfg, planner, out):
+    log = out / f"ompl-{planner}.mcap"
+    # One planner per process: OMPL's seed can only be set before its first random number.
+    code = ("import sys, json; sys.path.insert(0, sys.argv[1]);"
+            "from planscope_ompl.bridge import record;"
+            "print(json.dumps(record(sys.argv[2], sys.argv[3], sys.argv[4], 1, 2.0)))")
+    done = subprocess.run([sys.executable, "-c", code, str(HERE.parent), cfg, planner, str(log)],
+                          check=True, capture_output=True, text=True)
+    mapped = json.loads(done.stdout.strip().splitlines()[-1])
+    s = json.loads(subprocess.run([planscope, "analyze", str(log), "--format", "json"],
+                                  check=True, capture_output=True).stdout)
+    end = s["run_end"]["counts"]
+    assert s["planner"] == f"ompl-{planner}", s["planner"]
+    assert s["nodes"] == mapped["nodes"] > 1, (s["nodes"], mapped)
+    assert mapped["late_vertices"] == 0, mapped
+    assert s["edges"] == end["edges_added"] == mapped["edges_added"], (s["edges"], mapped)
+    assert end["edges"] > end["edges_added"], f"{planner}: no failed motion was logged"
+    v = s["visibility"]
+    assert v["low"] + v["mid"] > 0, f"{planner}: every growth site has V_g = 1: {v}"
+    if mapped["solved"]:
+        assert s["first_solution"] is not None, f"{planner}: OMPL solved, the log did not"
+        assert s["components"] == 1, f"{planner}: solved with {s['components']} components"
+    info = subprocess.run([planscope, "info", str(log)], check=True, capture_output=True,
+                          text=True).stdout
+    for f in ("problem/" + Path(cfg).name, ".dae"):
+        assert f in info, (f, info)
+    print(f"ompl-{planner}: {s['nodes']} nodes, {end['edges']} motions ({end['edges_added']} "
+          f"edges), V_g low+mid {v['low'] + v['mid']:.2f}, solved {mapped['solved']}")
+    return mapped["solved"]
+
+
+def main(planscope, cfg, out):
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    solved = [run_one(planscope, cfg, p, out) for p in sorted(PLANNERS)]
+    assert any(solved), "no OMPL planner solved the problem"
+    # A planner OMPL's bindings do not have is named.
+    try:
+        record(cfg, "est", str(out / "x.mcap"))
+    except ValueError as e:
+        assert "est" in str(e)
+    else:
+        raise AssertionError("an unknown planner was accepted")
+    print(f"ompl bridge: {len(solved)} planners recorded and analyzed, {sum(solved)} solved")
+
+
+if __name__ == "__main__":
+    if len(sys.argv) != 4:
+        sys.exit(__doc__)
+    main(*sys.argv[1:])

@@ -38,6 +38,12 @@ pub struct PlotArgs {
     /// What colours the roadmap projection's nodes.
     #[arg(long, value_enum, default_value_t = Colour::Class)]
     pub color_by: Colour,
+    /// Figure size in pixels, e.g. `--plot-size 1600x1000`.
+    #[arg(long, value_name = "WxH", default_value = "1000x600")]
+    pub plot_size: String,
+    /// Tick-label text size in pixels (titles and axis names scale with it).
+    #[arg(long, value_name = "PX", default_value_t = 14)]
+    pub font_size: u32,
 }
 
 impl PlotArgs {
@@ -45,7 +51,25 @@ impl PlotArgs {
         if self.dofs.len() != 2 {
             anyhow::bail!("--dofs: give two coordinate indices, e.g. --dofs 0,1");
         }
+        let size = self
+            .plot_size
+            .split_once(['x', 'X'])
+            .and_then(|(w, h)| Some((w.trim().parse::<u32>().ok()?, h.trim().parse::<u32>().ok()?)))
+            .filter(|&(w, h)| (200..=10_000).contains(&w) && (150..=10_000).contains(&h));
+        let Some(size) = size else {
+            anyhow::bail!(
+                "--plot-size {}: give WIDTHxHEIGHT in pixels, each 200 (150 high) to 10000, e.g. 1000x600",
+                self.plot_size
+            );
+        };
+        if !(6..=96).contains(&self.font_size) {
+            anyhow::bail!("--font-size {}: give 6 to 96 pixels", self.font_size);
+        }
         Ok(Options {
+            style: planscope_study::plots::Style {
+                size,
+                font: self.font_size,
+            },
             format: match self.plot_format {
                 PlotFormat::Png => Format::Png,
                 PlotFormat::Svg => Format::Svg,

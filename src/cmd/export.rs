@@ -3,6 +3,7 @@
 use anyhow::bail;
 use planscope_study::compare;
 use planscope_study::export::ompl_benchmark;
+
 use std::path::PathBuf;
 
 #[derive(clap::Subcommand)]
@@ -10,6 +11,20 @@ pub enum Command {
     /// OMPL's benchmark log (one experiment per problem, a planner per group, a run per log),
     /// for `ompl_benchmark_statistics.py` and Planner Arena.
     OmplBenchmark(OmplBenchmark),
+    /// A companion MCAP of Foxglove's well-known schemas: environment, robot, the roadmap or
+    /// trees growing (nodes coloured by class), witness-query paths, per-bin metrics.
+    Foxglove(Foxglove),
+}
+
+#[derive(clap::Args)]
+pub struct Foxglove {
+    /// The planscope log.
+    pub log: PathBuf,
+    /// Output MCAP for Foxglove.
+    #[arg(short, long)]
+    pub out: PathBuf,
+    #[command(flatten)]
+    pub cfg: super::common::ConfigArgs,
 }
 
 #[derive(clap::Args)]
@@ -30,7 +45,26 @@ pub struct OmplBenchmark {
 pub fn run(c: Command) -> anyhow::Result<()> {
     match c {
         Command::OmplBenchmark(a) => ompl(a),
+        Command::Foxglove(a) => foxglove(a),
     }
+}
+
+fn foxglove(a: Foxglove) -> anyhow::Result<()> {
+    let cfg = a.cfg.load()?;
+    let report = planscope_analyzer::replay::analyze(&a.log, &cfg)?;
+    if report.summary.truncated {
+        eprintln!(
+            "warning: {} is truncated: the view shows it up to its last complete chunk",
+            a.log.display()
+        );
+    }
+    let w = planscope_study::export::foxglove::write(&a.log, &report, &a.out)?;
+    if w.start_ns == 0 {
+        eprintln!("warning: the log has no start time (logical clock): times start at 1970");
+    }
+    let total: u64 = w.messages.iter().sum();
+    eprintln!("wrote {} ({total} messages)", a.out.display());
+    Ok(())
 }
 
 fn ompl(a: OmplBenchmark) -> anyhow::Result<()> {

@@ -48,7 +48,7 @@ enum Command {
     Sweep(sweep::Args),
     /// Analyze many logs (or sweep folders) and compare them per problem, planner and parameters.
     Compare(compare::Args),
-    /// Write logs in other tools' formats (OMPL's benchmark log).
+    /// Write logs in other tools' formats (OMPL's benchmark log, a Foxglove view).
     #[command(subcommand)]
     Export(export::Command),
     /// Show what a log holds: planner, problem, seed, counts per topic, attachments.

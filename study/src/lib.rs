@@ -11,6 +11,7 @@ pub mod compare;
 pub mod error;
 pub mod export;
 pub mod plots;
+pub mod shapes;
 pub mod sweep;
 
 pub use error::{Error, Result};

@@ -662,3 +662,34 @@ fn ompl_benchmark_export_writes_one_experiment_per_problem_and_names_bad_inputs(
         &["junk.mcap"],
     );
 }
+
+#[test]
+fn foxglove_export_writes_a_view_and_names_bad_inputs() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = |f: &str| dir.path().join(f).to_str().unwrap().to_string();
+    let args = [
+        "record",
+        "--problem",
+        "planar-box",
+        "--planner",
+        "rrt-connect",
+        "--nodes",
+        "60",
+    ];
+    succeeds(&[&args[..], &["-o", &d("t.mcap")]].concat());
+    let o = succeeds(&["export", "foxglove", &d("t.mcap"), "-o", &d("view.mcap")]);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("wrote"));
+    let bytes = std::fs::read(d("view.mcap")).unwrap();
+    assert!(bytes.starts_with(b"\x89MCAP0\r\n"), "not an MCAP");
+    assert!(!dir.path().join("view.mcap.partial").exists());
+    fails(
+        &["export", "foxglove", &d("none.mcap"), "-o", &d("v.mcap")],
+        &["none.mcap"],
+    );
+    std::fs::write(d("junk.mcap"), b"junk").unwrap();
+    fails(
+        &["export", "foxglove", &d("junk.mcap"), "-o", &d("v.mcap")],
+        &["junk.mcap"],
+    );
+    assert!(!dir.path().join("v.mcap").exists());
+}

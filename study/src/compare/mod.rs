@@ -410,6 +410,8 @@ pub struct Group {
     pub repeated_seeds: Vec<u64>,
     /// The sweep label of the group's runs, if they had one.
     pub label: Option<String>,
+    /// The diameters' unit under the analysis' `global.diameter_weight`: `hops` or `length`.
+    pub diameter_unit: String,
     /// Final node count per run.
     pub final_nodes: Stat,
     /// Growth sites per tenth of V_g at the end, over the runs.
@@ -540,6 +542,11 @@ fn group(rs: &[&Run], name: String) -> Group {
         seeds: rs.iter().map(|r| r.summary.seed).collect(),
         repeated_seeds: repeated(&rs.iter().map(|r| r.summary.seed).collect::<Vec<_>>()),
         label: rs[0].label.clone(),
+        diameter_unit: match s0.config.global.diameter_weight {
+            planscope_analyzer::config::DiameterWeight::Hops => "hops",
+            planscope_analyzer::config::DiameterWeight::Length => "length",
+        }
+        .into(),
         final_nodes: Stat::of(rs.iter().map(|r| r.summary.nodes as f64)),
         vg_histogram: (0..10)
             .map(|k| Stat::of(rs.iter().map(|r| r.vg_histogram[k] as f64)))

@@ -7,6 +7,9 @@ use plotters::prelude::*;
 use std::path::Path;
 use std::sync::Once;
 
+/// A point of the plot.
+pub type Xy = (f64, f64);
+
 /// A line, optionally with a band (mean +- std).
 pub struct Line {
     /// Legend entry.
@@ -46,20 +49,73 @@ pub struct Chart {
     pub log_x: bool,
     /// Fixed y range.
     pub y_range: Option<(f64, f64)>,
+    /// X values are integers (node counts): ticks are labelled as integers, fractions not at all.
+    pub x_integer: bool,
+    /// Y values are integers (counts).
+    pub y_integer: bool,
+    /// One unit is as long on both axes (projections of the workspace).
+    pub equal_aspect: bool,
+    /// Filled polygons under everything (obstacles), with their legend entry.
+    pub polygons: Vec<Vec<(f64, f64)>>,
+    /// Legend entry and colour of `polygons`.
+    pub polygon_style: Option<(String, RGBColor)>,
+    /// Coloured segments (tree edges): colour index into `segment_legend`.
+    pub colored_segments: Vec<(Xy, Xy, usize)>,
+    /// Names and colours of the segment categories.
+    pub segment_legend: Vec<(String, RGBColor)>,
+    /// Thick polylines over the points (solution paths): name, colour, points.
+    pub paths: Vec<(String, RGBColor, Vec<Xy>)>,
+    /// Labelled markers over everything (start, goal): name, colour, point.
+    pub markers: Vec<(String, RGBColor, (f64, f64))>,
+}
+
+/// Where a drawn chart's parts are, in pixels (left, top, right, bottom).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Layout {
+    /// The plotted data's area.
+    pub plot: (i32, i32, i32, i32),
+    /// The legend's box, if there is a legend.
+    pub legend: Option<(i32, i32, i32, i32)>,
+}
+
+impl Layout {
+    /// Whether the legend box and the plotted area share a pixel.
+    pub fn legend_overlaps(&self) -> bool {
+        self.legend.is_some_and(|(l, t, r, b)| {
+            let (pl, pt, pr, pb) = self.plot;
+            l <= pr && pl <= r && t <= pb && pt <= b
+        })
+    }
+}
+
+/// Figure size and text size.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Style {
+    /// Width and height in pixels (SVG: in user units).
+    pub size: (u32, u32),
+    /// Text size of tick labels in pixels; titles and axis names scale with it.
+    pub font: u32,
+}
+
+impl Default for Style {
+    fn default() -> Self {
+        Style {
+            size: (1000, 600),
+            font: 14,
+        }
+    }
 }
 
 /// PNG, SVG, or both.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Format {
-    /// PNG (800 x 500).
+    /// PNG.
     Png,
     /// SVG.
     Svg,
     /// Both files.
     Both,
 }
-
-const SIZE: (u32, u32) = (800, 500);
 
 fn fonts() {
     static ONCE: Once = Once::new();
@@ -75,7 +131,7 @@ fn fonts() {
 
 impl Chart {
     /// Writes `<stem>.png` and/or `<stem>.svg`; returns the files written.
-    pub fn write(&self, stem: &Path, format: Format) -> Result<usize> {
+    pub fn write(&self, stem: &Path, format: Format, style: &Style) -> Result<usize> {
         fonts();
         let fail = |p: &Path, e: String| Error::Report {
             path: p.into(),
@@ -84,17 +140,46 @@ impl Chart {
         let mut n = 0;
         if matches!(format, Format::Png | Format::Both) {
             let p = stem.with_extension("png");
-            let root = BitMapBackend::new(&p, SIZE).into_drawing_area();
-            self.draw(&root).map_err(|e| fail(&p, e))?;
+            let root = BitMapBackend::new(&p, style.size).into_drawing_area();
+            self.draw(&root, style).map_err(|e| fail(&p, e))?;
             n += 1;
         }
         if matches!(format, Format::Svg | Format::Both) {
             let p = stem.with_extension("svg");
-            let root = SVGBackend::new(&p, SIZE).into_drawing_area();
-            self.draw(&root).map_err(|e| fail(&p, e))?;
+            let root = SVGBackend::new(&p, style.size).into_drawing_area();
+            self.draw(&root, style).map_err(|e| fail(&p, e))?;
             n += 1;
         }
         Ok(n)
+    }
+
+    /// Draws into an RGB buffer and returns the pixels and where the parts went.
+    pub fn render(&self, style: &Style) -> Result<(Vec<u8>, Layout)> {
+        fonts();
+        let (w, h) = style.size;
+        let mut buf = vec![0u8; (w * h * 3) as usize];
+        let layout = {
+            let root = BitMapBackend::with_buffer(&mut buf, style.size).into_drawing_area();
+            self.draw(&root, style).map_err(|e| Error::Report {
+                path: "<memory>".into(),
+                message: e,
+            })?
+        };
+        Ok((buf, layout))
+    }
+
+    /// Legend entries: (name, colour, kind) with kind 0 line, 1 dot, 2 filled box.
+    fn legend_entries(&self) -> Vec<(String, RGBColor, u8)> {
+        let mut v: Vec<(String, RGBColor, u8)> = Vec::new();
+        if let Some((n, c)) = &self.polygon_style {
+            v.push((n.clone(), *c, 2));
+        }
+        v.extend(self.lines.iter().map(|l| (l.name.clone(), l.color, 0)));
+        v.extend(self.segment_legend.iter().map(|(n, c)| (n.clone(), *c, 0)));
+        v.extend(self.legend.iter().map(|(n, c)| (n.clone(), *c, 1)));
+        v.extend(self.paths.iter().map(|(n, c, _)| (n.clone(), *c, 0)));
+        v.extend(self.markers.iter().map(|(n, c, _)| (n.clone(), *c, 1)));
+        v
     }
 
     fn x(&self, x: f64) -> f64 {
@@ -119,7 +204,14 @@ impl Chart {
             xs.extend([a, b]);
             ys.extend([0.0, h]);
         }
-        for &(x, y, _) in &self.points {
+        let pts = self
+            .points
+            .iter()
+            .map(|p| (p.0, p.1))
+            .chain(self.polygons.iter().flatten().copied())
+            .chain(self.paths.iter().flat_map(|p| p.2.iter().copied()))
+            .chain(self.markers.iter().map(|m| m.2));
+        for (x, y) in pts {
             xs.push(x);
             ys.push(y);
         }
@@ -139,7 +231,8 @@ impl Chart {
             Some(r) => r,
             None => fin(&ys),
         };
-        if self.points.is_empty() && self.y_range.is_none() {
+        let spatial = !self.points.is_empty() || !self.polygons.is_empty();
+        if !spatial && self.y_range.is_none() {
             y0 = y0.min(0.0);
         }
         if x1 <= x0 {
@@ -148,7 +241,7 @@ impl Chart {
         if y1 <= y0 {
             y1 = y0 + 1.0;
         }
-        if !self.points.is_empty() {
+        if spatial {
             let (dx, dy) = ((x1 - x0) * 0.03, (y1 - y0) * 0.03);
             (x0, x1, y0, y1) = (x0 - dx, x1 + dx, y0 - dy, y1 + dy);
         } else if self.y_range.is_none() {
@@ -157,44 +250,95 @@ impl Chart {
         ((x0, x1), (y0, y1))
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        style: &Style,
+    ) -> Result<Layout, String> {
         let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
         root.fill(&WHITE).map_err(e)?;
-        let ((x0, x1), (y0, y1)) = self.ranges();
-        let mut chart = ChartBuilder::on(root)
-            .caption(
-                &self.title,
-                ("sans-serif", if self.title.len() > 64 { 15 } else { 20 }),
-            )
-            .margin(14)
-            .x_label_area_size(44)
-            .y_label_area_size(64)
+        let f = style.font.max(6) as i32;
+        let (w, _) = root.dim_in_pixel();
+        let entries = self.legend_entries();
+        // The legend has a column of its own right of the plot, so it never covers data.
+        let longest = entries
+            .iter()
+            .map(|x| x.0.chars().count())
+            .max()
+            .unwrap_or(0) as i32;
+        let legend_w = if entries.is_empty() {
+            0
+        } else {
+            (longest * f * 62 / 100 + 3 * f + 24).min(w as i32 / 2)
+        };
+        let (left, legend_area) = root.split_horizontally(w as i32 - legend_w);
+        let title_px = if self.title.len() > 64 {
+            f + 1
+        } else {
+            f * 10 / 7
+        };
+        let body = left
+            .titled(&self.title, ("sans-serif", title_px))
+            .map_err(e)?;
+        let (margin, x_area, y_area) = (14, 3 * f + 2, 4 * f + 8);
+        let ((mut x0, mut x1), (mut y0, mut y1)) = self.ranges();
+        if self.equal_aspect {
+            let (bw, bh) = body.dim_in_pixel();
+            let pw = (bw as i32 - 2 * margin - y_area).max(1) as f64;
+            let ph = (bh as i32 - 2 * margin - x_area).max(1) as f64;
+            let s = ((x1 - x0) / pw).max((y1 - y0) / ph);
+            let (cx, cy) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
+            (x0, x1) = (cx - s * pw / 2.0, cx + s * pw / 2.0);
+            (y0, y1) = (cy - s * ph / 2.0, cy + s * ph / 2.0);
+        }
+        let mut chart = ChartBuilder::on(&body)
+            .margin(margin)
+            .x_label_area_size(x_area)
+            .y_label_area_size(y_area)
             .build_cartesian_2d(x0..x1, y0..y1)
             .map_err(e)?;
         let log_x = self.log_x;
+        let (x_int, y_int) = (self.x_integer, self.y_integer);
         let fmt_x = move |v: &f64| {
             let x = if log_x { 10f64.powf(*v) } else { *v };
-            if x.abs() >= 100.0 || x.fract() == 0.0 {
-                format!("{x:.0}")
-            } else {
-                format!("{x:.2}")
-            }
+            tick(x, x_int)
         };
+        let fmt_y = move |v: &f64| tick(*v, y_int);
         chart
             .configure_mesh()
             .x_desc(self.x_label.as_str())
             .y_desc(self.y_label.as_str())
             .x_label_formatter(&fmt_x)
-            .label_style(("sans-serif", 14))
-            .axis_desc_style(("sans-serif", 15))
+            .y_label_formatter(&fmt_y)
+            .label_style(("sans-serif", f))
+            .axis_desc_style(("sans-serif", f + 1))
             .light_line_style(WHITE.mix(0.0))
             .draw()
             .map_err(e)?;
+        if let Some((_, color)) = &self.polygon_style {
+            let color = *color;
+            chart
+                .draw_series(
+                    self.polygons
+                        .iter()
+                        .map(|p| Polygon::new(p.clone(), color.mix(0.45).filled())),
+                )
+                .map_err(e)?;
+        }
         for &(a, b) in &self.segments {
             chart
                 .draw_series(std::iter::once(PathElement::new(
                     vec![a, b],
                     RGBColor(150, 150, 150).mix(0.5).stroke_width(1),
+                )))
+                .map_err(e)?;
+        }
+        for &(a, b, k) in &self.colored_segments {
+            let c = self.segment_legend.get(k).map_or(BLACK, |x| x.1);
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    vec![a, b],
+                    c.mix(0.7).stroke_width(1),
                 )))
                 .map_err(e)?;
         }
@@ -223,32 +367,78 @@ impl Chart {
                     l.points.iter().map(|p| (self.x(p.0), p.1)),
                     color.stroke_width(2),
                 ))
-                .map_err(e)?
-                .label(l.name.as_str())
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-                });
+                .map_err(e)?;
         }
-        for (i, (name, color)) in self.legend.iter().enumerate() {
+        for (i, (_, color)) in self.legend.iter().enumerate() {
             let color = *color;
             let pts = self.points.iter().filter(|p| p.2 == i);
             chart
                 .draw_series(pts.map(|p| Circle::new((p.0, p.1), 2, color.filled())))
-                .map_err(e)?
-                .label(name.as_str())
-                .legend(move |(x, y)| Circle::new((x + 10, y), 4, color.filled()));
-        }
-        // The legend goes under the markers, whose labels must stay readable.
-        if !self.lines.is_empty() || !self.legend.is_empty() {
-            chart
-                .configure_series_labels()
-                .label_font(("sans-serif", 13))
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK.mix(0.4))
-                .position(SeriesLabelPosition::UpperRight)
-                .draw()
                 .map_err(e)?;
         }
+        for (_, color, pts) in &self.paths {
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    pts.clone(),
+                    color.stroke_width(3),
+                )))
+                .map_err(e)?;
+        }
+        for (_, color, at) in &self.markers {
+            chart
+                .draw_series([
+                    Circle::new(*at, 7, BLACK.filled()),
+                    Circle::new(*at, 5, color.filled()),
+                ])
+                .map_err(e)?;
+        }
+        let (px, py) = chart.plotting_area().get_pixel_range();
+        let plot = (px.start, py.start, px.end - 1, py.end - 1);
+        let legend = if entries.is_empty() {
+            None
+        } else {
+            let row = f + 8;
+            let top = py.start;
+            let height = row * entries.len() as i32 + 8;
+            let (lx, ly) = legend_area.get_base_pixel();
+            let (lw, _) = legend_area.dim_in_pixel();
+            let right = lw as i32 - 6;
+            legend_area
+                .draw(&Rectangle::new(
+                    [(6, top - ly), (right, top - ly + height)],
+                    BLACK.mix(0.4).stroke_width(1),
+                ))
+                .map_err(e)?;
+            for (k, (name, color, kind)) in entries.iter().enumerate() {
+                let y = top - ly + 4 + row * k as i32 + row / 2;
+                let x = 14;
+                match kind {
+                    0 => legend_area
+                        .draw(&PathElement::new(
+                            vec![(x, y), (x + 2 * f, y)],
+                            color.stroke_width(3),
+                        ))
+                        .map_err(e)?,
+                    1 => legend_area
+                        .draw(&Circle::new((x + f, y), 5, color.filled()))
+                        .map_err(e)?,
+                    _ => legend_area
+                        .draw(&Rectangle::new(
+                            [(x, y - f / 2), (x + 2 * f, y + f / 2)],
+                            color.mix(0.45).filled(),
+                        ))
+                        .map_err(e)?,
+                }
+                legend_area
+                    .draw(&Text::new(
+                        name.clone(),
+                        (x + 2 * f + 8, y - f / 2),
+                        ("sans-serif", f - 1),
+                    ))
+                    .map_err(e)?;
+            }
+            Some((lx + 6, top, lx + right, top + height))
+        };
         let marker = RGBColor(60, 60, 60);
         // Markers at the same x share one line and one label.
         let mut vlines: Vec<(f64, String)> = Vec::new();
@@ -275,7 +465,7 @@ impl Chart {
                 .draw_series(std::iter::once(Text::new(
                     label.clone(),
                     (x, y1 - (y1 - y0) * drop),
-                    ("sans-serif", 13),
+                    ("sans-serif", f - 1),
                 )))
                 .map_err(e)?;
         }
@@ -292,11 +482,40 @@ impl Chart {
                 .draw_series(std::iter::once(Text::new(
                     label.clone(),
                     (x0 + (x1 - x0) * along, *y),
-                    ("sans-serif", 12),
+                    ("sans-serif", f - 2),
                 )))
                 .map_err(e)?;
         }
         root.present().map_err(e)?;
-        Ok(())
+        Ok(Layout { plot, legend })
+    }
+}
+
+/// A tick label: integers for integer axes (no label between them), else two decimals below
+/// 100.
+fn tick(x: f64, integer: bool) -> String {
+    if integer {
+        if (x - x.round()).abs() < 1e-9 {
+            format!("{:.0}", x.round())
+        } else {
+            String::new()
+        }
+    } else if x.abs() >= 100.0 || x.fract() == 0.0 {
+        format!("{x:.0}")
+    } else {
+        format!("{x:.2}")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::tick;
+
+    #[test]
+    fn integer_ticks_have_no_fraction_and_fractions_no_label() {
+        assert_eq!(tick(300.0, true), "300");
+        assert_eq!(tick(2.5, true), "");
+        assert_eq!(tick(2.5, false), "2.50");
+        assert_eq!(tick(300.0, false), "300");
     }
 }

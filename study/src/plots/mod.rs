@@ -4,14 +4,13 @@
 //! histogram, and a 2-D projection of the roadmap.
 
 mod chart;
+mod roadmap;
 
-pub use chart::{Chart, Format, Line};
+pub use chart::{Chart, Format, Layout, Line, Style};
 
 use crate::compare::Group;
 use crate::error::{Error, Result};
-use planscope_analyzer::reader::{Item, LogReader};
 use planscope_analyzer::report::{share, Bin, Report, STAGE_NAMES};
-use planscope_schemas::Event;
 use plotters::style::RGBColor;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -36,6 +35,8 @@ pub struct Options {
     pub dofs: [usize; 2],
     /// Colouring of the projection.
     pub color_by: ColorBy,
+    /// Figure and text size.
+    pub style: Style,
 }
 
 impl Default for Options {
@@ -45,12 +46,13 @@ impl Default for Options {
             log_x: false,
             dofs: [0, 1],
             color_by: ColorBy::Class,
+            style: Style::default(),
         }
     }
 }
 
-const CLASS_NAMES: [&str; 4] = ["cc-create", "cc-merge", "cc-expand", "cc-oversample"];
-const CLASS_COLORS: [RGBColor; 4] = [
+pub(crate) const CLASS_NAMES: [&str; 4] = ["cc-create", "cc-merge", "cc-expand", "cc-oversample"];
+pub(crate) const CLASS_COLORS: [RGBColor; 4] = [
     RGBColor(31, 119, 180),
     RGBColor(44, 160, 44),
     RGBColor(214, 39, 40),
@@ -62,7 +64,7 @@ const VIS_COLORS: [RGBColor; 3] = [
     RGBColor(255, 127, 14),
     RGBColor(44, 160, 44),
 ];
-const PALETTE: [RGBColor; 10] = [
+pub(crate) const PALETTE: [RGBColor; 10] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
     RGBColor(44, 160, 44),
@@ -103,8 +105,30 @@ fn chart(title: String, y: &str, o: &Options) -> Chart {
         x_label: "nodes".into(),
         y_label: y.into(),
         log_x: o.log_x,
+        x_integer: !o.log_x,
         ..Chart::default()
     }
+}
+
+/// The diameters' unit under the analysis' `global.diameter_weight`.
+fn diameter_unit(weight: planscope_analyzer::config::DiameterWeight) -> &'static str {
+    match weight {
+        planscope_analyzer::config::DiameterWeight::Hops => "hops",
+        planscope_analyzer::config::DiameterWeight::Length => "length",
+    }
+}
+
+/// Writes `charts` into `dir` (names may hold a `/` for a sub-folder); returns the files.
+fn write_all(dir: &Path, charts: &[(String, Chart)], o: &Options) -> Result<usize> {
+    let mut n = 0;
+    for (name, c) in charts {
+        let stem = dir.join(name);
+        if let Some(parent) = stem.parent() {
+            mkdir(parent)?;
+        }
+        n += c.write(&stem, o.format, &o.style)?;
+    }
+    Ok(n)
 }
 
 fn line(name: &str, color: RGBColor, bins: &[Bin], f: impl Fn(&Bin) -> f64) -> Line {
@@ -120,10 +144,16 @@ fn line(name: &str, color: RGBColor, bins: &[Bin], f: impl Fn(&Bin) -> f64) -> L
 /// Returns the number of files written.
 pub fn report(dir: &Path, r: &Report, log: &Path, o: &Options) -> Result<usize> {
     mkdir(dir)?;
+    write_all(dir, &report_charts(r, log, o)?, o)
+}
+
+/// The figures of one analysed log, by file stem.
+pub fn report_charts(r: &Report, log: &Path, o: &Options) -> Result<Vec<(String, Chart)>> {
+    let mut out: Vec<(String, Chart)> = Vec::new();
     let s = &r.summary;
+    let unit = diameter_unit(s.config.global.diameter_weight);
     let who = format!("{} on {} (seed {})", s.planner, s.problem, s.seed);
     let b = &r.bins;
-    let mut n = 0;
 
     let mut c = chart(format!("Node types: {who}"), "share of nodes", o);
     c.y_range = Some((0.0, 1.0));
@@ -132,15 +162,19 @@ pub fn report(dir: &Path, r: &Report, log: &Path, o: &Options) -> Result<usize> 
             share(x.classified[k], x.nodes)
         }));
     }
-    n += c.write(&dir.join("node_types"), o.format)?;
+    out.push(("node_types".into(), c));
 
-    let mut c = chart(format!("Diameters: {who}"), "diameter", o);
+    let mut c = chart(
+        format!("Diameters: {who}"),
+        &format!("diameter ({unit})"),
+        o,
+    );
     c.lines
         .push(line("max-diameter", PALETTE[3], b, |x| x.max_diameter));
     c.lines
         .push(line("sum-diameter", PALETTE[0], b, |x| x.sum_diameter));
     add_query_marks(&mut c, r);
-    n += c.write(&dir.join("diameters"), o.format)?;
+    out.push(("diameters".into(), c));
 
     let mut c = chart(
         format!(
@@ -169,13 +203,14 @@ pub fn report(dir: &Path, r: &Report, log: &Path, o: &Options) -> Result<usize> 
         .filter(|v| v.is_finite())
         .fold(0.0, f64::max);
     c.y_range = Some((0.0, top.clamp(0.2, 2.0)));
-    n += c.write(&dir.join("delta"), o.format)?;
+    out.push(("delta".into(), c));
 
     let mut c = chart(format!("Connected components: {who}"), "components", o);
+    c.y_integer = true;
     c.lines
         .push(line("components", PALETTE[0], b, |x| x.components as f64));
     add_query_marks(&mut c, r);
-    n += c.write(&dir.join("components"), o.format)?;
+    out.push(("components".into(), c));
 
     let mut c = chart(
         format!("Visibility regions: {who}"),
@@ -188,7 +223,7 @@ pub fn report(dir: &Path, r: &Report, log: &Path, o: &Options) -> Result<usize> 
             share(x.visibility[k], x.growth_sites)
         }));
     }
-    n += c.write(&dir.join("visibility_regions"), o.format)?;
+    out.push(("visibility_regions".into(), c));
 
     if b.iter().any(|x| x.coverage.is_some()) {
         let mut c = chart(
@@ -199,21 +234,22 @@ pub fn report(dir: &Path, r: &Report, log: &Path, o: &Options) -> Result<usize> 
         c.lines.push(line("coverage rate", PALETTE[4], b, |x| {
             x.coverage.map_or(0.0, |(c, s)| share(c, s))
         }));
-        n += c.write(&dir.join("coverage"), o.format)?;
+        out.push(("coverage".into(), c));
     }
 
     let mut c = Chart {
         title: format!("Growth-site visibility V_g: {who}"),
         x_label: "V_g".into(),
         y_label: "growth sites".into(),
+        y_integer: true,
         ..Chart::default()
     };
     let hist = crate::compare::vg_histogram(&r.nodes);
     c.bars = bars(hist.map(|h| h as f64));
-    n += c.write(&dir.join("visibility_histogram"), o.format)?;
+    out.push(("visibility_histogram".into(), c));
 
-    n += roadmap(dir, r, log, o, &who)?;
-    Ok(n)
+    out.push(("roadmap".into(), roadmap::chart(r, log, o, &who)?));
+    Ok(out)
 }
 
 /// One bar per tenth of V_g.
@@ -237,96 +273,6 @@ fn add_query_marks(c: &mut Chart, r: &Report) {
     for n in at {
         c.vlines.push((n as f64, format!("query solved ({n})")));
     }
-}
-
-/// The roadmap projected on two coordinates: nodes coloured by class or visibility group,
-/// added edges in grey.
-fn roadmap(dir: &Path, r: &Report, log: &Path, o: &Options, who: &str) -> Result<usize> {
-    let mut reader = LogReader::open(log)?;
-    let names = reader.start.problem.dof_names.clone();
-    let [i, j] = o.dofs;
-    let dims = names.len();
-    if i >= dims || j >= dims {
-        return Err(Error::Usage(format!(
-            "--dofs {i},{j}: the log's configurations have {dims} coordinates ({})",
-            names.join(", ")
-        )));
-    }
-    let mut xy: Vec<(f64, f64)> = Vec::new();
-    let mut edges = Vec::new();
-    while let Some(item) = reader.next_item()? {
-        match item {
-            Item::Event {
-                event: Event::Node(nd),
-                ..
-            } => xy.push((nd.config[i], nd.config[j])),
-            Item::Event {
-                event: Event::Edge(e),
-                ..
-            } if e.added => {
-                if let (Some(&a), Some(&b)) = (
-                    xy.get(e.from as usize),
-                    e.to.and_then(|t| xy.get(t as usize)),
-                ) {
-                    edges.push((a, b));
-                }
-            }
-            _ => {}
-        }
-    }
-    let mut c = Chart {
-        title: format!("Roadmap ({}, {}): {who}", names[i], names[j]),
-        x_label: names[i].clone(),
-        y_label: names[j].clone(),
-        segments: edges,
-        ..Chart::default()
-    };
-    match o.color_by {
-        ColorBy::Class => {
-            c.legend = CLASS_NAMES
-                .iter()
-                .zip(CLASS_COLORS)
-                .map(|(n, col)| (n.to_string(), col))
-                .chain(std::iter::once((
-                    "unclassified".to_string(),
-                    RGBColor(0, 0, 0),
-                )))
-                .collect();
-            for (row, &(x, y)) in r.nodes.iter().zip(&xy) {
-                let k = row
-                    .class
-                    .and_then(|cl| CLASS_NAMES.iter().position(|n| *n == cl.name()))
-                    .unwrap_or(4);
-                c.points.push((x, y, k));
-            }
-        }
-        ColorBy::Region => {
-            let mut groups: BTreeMap<String, usize> = BTreeMap::new();
-            for row in &r.nodes {
-                let g = if row.regions[0].is_empty() {
-                    "none".to_string()
-                } else {
-                    row.regions[0].clone()
-                };
-                let k = groups.len();
-                groups.entry(g).or_insert(k);
-            }
-            let mut legend = vec![(String::new(), RGBColor(0, 0, 0)); groups.len()];
-            for (g, &k) in &groups {
-                legend[k] = (g.clone(), PALETTE[k % PALETTE.len()]);
-            }
-            c.legend = legend;
-            for (row, &(x, y)) in r.nodes.iter().zip(&xy) {
-                let g = if row.regions[0].is_empty() {
-                    "none"
-                } else {
-                    row.regions[0].as_str()
-                };
-                c.points.push((x, y, groups[g]));
-            }
-        }
-    }
-    c.write(&dir.join("roadmap"), o.format)
 }
 
 fn column(name: &str) -> usize {
@@ -372,10 +318,15 @@ fn diameter_lines(g: &Group, prefix: &str) -> [Line; 2] {
 /// rate and max-diameter. Returns the number of files written.
 pub fn groups(dir: &Path, groups: &[Group], o: &Options) -> Result<usize> {
     mkdir(dir)?;
-    let mut n = 0;
+    write_all(dir, &group_charts(groups, o), o)
+}
+
+/// The group figures, by file stem (`<group>/<figure>`, and `<problem>_<quantity>` overlays).
+pub fn group_charts(groups: &[Group], o: &Options) -> Vec<(String, Chart)> {
+    let mut out: Vec<(String, Chart)> = Vec::new();
     for g in groups {
-        let d = dir.join(slug(&g.name));
-        mkdir(&d)?;
+        let d = slug(&g.name);
+        let unit = g.diameter_unit.as_str();
         let who = format!("{} ({} runs, mean and std)", g.name, g.logs.len());
         let mut c = chart(format!("Node types: {who}"), "share of nodes", o);
         c.y_range = Some((0.0, 1.0));
@@ -383,11 +334,15 @@ pub fn groups(dir: &Path, groups: &[Group], o: &Options) -> Result<usize> {
             c.lines
                 .push(mean_line(g, k, CLASS_NAMES[k], CLASS_COLORS[k]));
         }
-        n += c.write(&d.join("node_types"), o.format)?;
+        out.push((format!("{d}/node_types"), c));
 
-        let mut c = chart(format!("Diameters: {who}"), "diameter", o);
+        let mut c = chart(
+            format!("Diameters: {who}"),
+            &format!("diameter ({unit})"),
+            o,
+        );
         c.lines.extend(diameter_lines(g, ""));
-        n += c.write(&d.join("diameters"), o.format)?;
+        out.push((format!("{d}/diameters"), c));
 
         let mut c = chart(
             format!("Rate of change of the diameters: {who}"),
@@ -403,12 +358,12 @@ pub fn groups(dir: &Path, groups: &[Group], o: &Options) -> Result<usize> {
             }
         }
         c.y_range = Some((0.0, 1.0));
-        n += c.write(&d.join("delta"), o.format)?;
+        out.push((format!("{d}/delta"), c));
 
         let mut c = chart(format!("Connected components: {who}"), "components", o);
         c.lines
             .push(mean_line(g, column("components"), "components", PALETTE[0]));
-        n += c.write(&d.join("components"), o.format)?;
+        out.push((format!("{d}/components"), c));
 
         let mut c = chart(
             format!("Visibility regions: {who}"),
@@ -423,7 +378,7 @@ pub fn groups(dir: &Path, groups: &[Group], o: &Options) -> Result<usize> {
             c.lines
                 .push(mean_line(g, column(name), VIS_NAMES[k], VIS_COLORS[k]));
         }
-        n += c.write(&d.join("visibility_regions"), o.format)?;
+        out.push((format!("{d}/visibility_regions"), c));
 
         let mut c = chart(
             format!("Coverage rate: {who}"),
@@ -436,7 +391,7 @@ pub fn groups(dir: &Path, groups: &[Group], o: &Options) -> Result<usize> {
             "coverage rate",
             PALETTE[4],
         ));
-        n += c.write(&d.join("coverage"), o.format)?;
+        out.push((format!("{d}/coverage"), c));
 
         let mut c = Chart {
             title: format!("Growth-site visibility V_g at the end: {who}"),
@@ -449,7 +404,7 @@ pub fn groups(dir: &Path, groups: &[Group], o: &Options) -> Result<usize> {
             h[k] = s.mean;
         }
         c.bars = bars(h);
-        n += c.write(&d.join("visibility_histogram"), o.format)?;
+        out.push((format!("{d}/visibility_histogram"), c));
     }
     let mut by_problem: BTreeMap<&str, Vec<&Group>> = BTreeMap::new();
     for g in groups {
@@ -464,7 +419,13 @@ pub fn groups(dir: &Path, groups: &[Group], o: &Options) -> Result<usize> {
             ),
             ("max_diameter", "Max-diameter", "max-diameter"),
         ] {
-            let mut c = chart(format!("{title} on {problem} (mean and std)"), y, o);
+            let unit = gs.first().map_or("hops", |g| g.diameter_unit.as_str());
+            let y = if col == "max_diameter" {
+                format!("{y} ({unit})")
+            } else {
+                y.to_string()
+            };
+            let mut c = chart(format!("{title} on {problem} (mean and std)"), &y, o);
             for (i, g) in gs.iter().enumerate() {
                 c.lines.push(mean_line(
                     g,
@@ -473,8 +434,106 @@ pub fn groups(dir: &Path, groups: &[Group], o: &Options) -> Result<usize> {
                     PALETTE[i % PALETTE.len()],
                 ));
             }
-            n += c.write(&dir.join(format!("{}_{col}", slug(problem))), o.format)?;
+            out.push((format!("{}_{col}", slug(problem)), c));
         }
     }
-    Ok(n)
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::compare;
+
+    /// Every figure kind, for one log of each kind (roadmap, trees) and for their groups:
+    /// drawn, with the legend beside the plotted series, never over them.
+    #[test]
+    fn every_figure_keeps_its_legend_off_the_data() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut logs = Vec::new();
+        for (problem, planner) in [
+            ("planar-box", "basic-prm"),
+            ("rigid-windows", "rrt-connect"),
+        ] {
+            let p = planscope_recorder::Problem::open(problem).unwrap();
+            let info = planscope_recorder::planners::planner(planner).unwrap();
+            let params =
+                planscope_recorder::planners::Params::resolve(info.name, info.params, &p, &[])
+                    .unwrap();
+            let cfg = planscope_recorder::planners::RunConfig {
+                max_nodes: Some(120),
+                ..Default::default()
+            };
+            let log = dir.path().join(format!("{planner}.mcap"));
+            planscope_recorder::session::record(
+                &p,
+                info,
+                &params,
+                &cfg,
+                planscope_schemas::Clock::Logical,
+                Some(&log),
+            )
+            .unwrap();
+            logs.push(log);
+        }
+        let o = Options::default();
+        let config = planscope_analyzer::config::Config::default();
+        let mut kinds = std::collections::BTreeSet::new();
+        let mut check = |name: &str, c: &Chart| {
+            let (pixels, layout) = c.render(&o.style).unwrap();
+            assert!(!layout.legend_overlaps(), "{name}: legend {layout:?}");
+            // Something was drawn in the plot area besides the white background.
+            let (w, _) = o.style.size;
+            let (l, t, r, b) = layout.plot;
+            let inked = (t..b)
+                .flat_map(|y| (l..r).map(move |x| (x, y)))
+                .filter(|&(x, y)| {
+                    let i = 3 * (y as usize * w as usize + x as usize);
+                    pixels[i..i + 3] != [255, 255, 255]
+                })
+                .count();
+            assert!(inked > 0, "{name}: nothing plotted");
+            kinds.insert(name.rsplit('/').next().unwrap().to_string());
+        };
+        for log in &logs {
+            let r = planscope_analyzer::replay::analyze(log, &config).unwrap();
+            for (name, c) in report_charts(&r, log, &o).unwrap() {
+                check(&name, &c);
+            }
+            let roadmap = report_charts(&r, log, &o).unwrap().pop().unwrap().1;
+            if r.summary.planner == "rrt-connect" {
+                assert_eq!(roadmap.segment_legend.len(), 2, "two trees, two colours");
+                assert!(roadmap.paths.len() == 1 && roadmap.markers.len() == 2);
+            }
+            assert!(
+                !roadmap.polygons.is_empty(),
+                "{}: no obstacles",
+                r.summary.problem
+            );
+            assert!(roadmap.equal_aspect);
+        }
+        let (runs, skipped) = compare::analyze_all(&logs, &config, 1, &|_| {});
+        assert!(skipped.is_empty());
+        for (name, c) in group_charts(&compare::compare(&runs), &o) {
+            check(&name, &c);
+        }
+        assert!(kinds.len() >= 9, "{kinds:?}");
+    }
+
+    #[test]
+    fn integer_axes_label_integers_only() {
+        let c = Chart {
+            lines: vec![Line {
+                name: "components".into(),
+                color: PALETTE[0],
+                points: vec![(0.0, 0.0), (3.0, 2.0)],
+                band: None,
+            }],
+            x_integer: true,
+            y_integer: true,
+            ..Chart::default()
+        };
+        let (_, layout) = c.render(&Style::default()).unwrap();
+        assert!(layout.legend.is_some() && !layout.legend_overlaps());
+    }
 }

@@ -161,19 +161,8 @@ fn bad_configs_are_named() {
 #[test]
 fn long_tables_spell_out_every_list_cell() {
     let dir = tempfile::tempdir().unwrap();
-    let log = dir.path().join("t.mcap");
+    let log = super::record(dir.path(), "planar-box", "rrt-connect", 150, &[]);
     let l = log.to_str().unwrap();
-    crate::succeeds(&[
-        "record",
-        "--problem",
-        "planar-box",
-        "--planner",
-        "rrt-connect",
-        "--nodes",
-        "150",
-        "-o",
-        l,
-    ]);
     let out = dir.path().join("a");
     crate::succeeds(&["analyze", l, "--out", out.to_str().unwrap()]);
     let read = |f: &str| std::fs::read_to_string(out.join(f)).unwrap();

@@ -548,29 +548,18 @@ fn first_solution_is_the_same_in_record_info_analyze_and_compare() {
 #[test]
 fn compare_names_groups_by_label_or_integer_parameters_and_warns_on_shared_seeds() {
     let dir = tempfile::tempdir().unwrap();
-    let d = |f: &str| dir.path().join(f).to_str().unwrap().to_string();
-    for (k, seed, f) in [
-        ("3", "1", "a.mcap"),
-        ("10", "1", "b.mcap"),
-        ("10", "1", "c.mcap"),
-    ] {
-        let kk = format!("k={k}");
-        let args = [
-            "record",
-            "--problem",
-            "planar-point",
-            "--planner",
-            "basic-prm",
-        ];
-        succeeds(
-            &[
-                &args[..],
-                &["--nodes", "30", "--seed", seed, "--set", &kk, "-o", &d(f)],
-            ]
-            .concat(),
-        );
-    }
-    let o = run(&["compare", &d("a.mcap"), &d("b.mcap"), &d("c.mcap")]);
+    let logs: Vec<String> = [("3", "a"), ("10", "b"), ("10", "c")]
+        .iter()
+        .map(|(k, sub)| {
+            let sub = dir.path().join(sub);
+            std::fs::create_dir(&sub).unwrap();
+            let kk = format!("k={k}");
+            let extra = ["--seed", "1", "--set", &kk];
+            let log = super::record(&sub, "planar-point", "basic-prm", 30, &extra);
+            log.to_str().unwrap().to_string()
+        })
+        .collect();
+    let o = run(&["compare", &logs[0], &logs[1], &logs[2]]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(
@@ -597,30 +586,16 @@ fn compare_names_groups_by_label_or_integer_parameters_and_warns_on_shared_seeds
 fn ompl_benchmark_export_writes_one_experiment_per_problem_and_names_bad_inputs() {
     let dir = tempfile::tempdir().unwrap();
     let d = |f: &str| dir.path().join(f).to_str().unwrap().to_string();
-    for (problem, planner, f) in [
-        ("planar-point", "basic-prm", "a.mcap"),
-        ("planar-point", "rrt-expand", "b.mcap"),
-        ("planar-box", "basic-prm", "c.mcap"),
-    ] {
-        let args = [
-            "record",
-            "--problem",
-            problem,
-            "--planner",
-            planner,
-            "--nodes",
-            "40",
-        ];
-        succeeds(&[&args[..], &["-o", &d(f)]].concat());
-    }
-    succeeds(&[
-        "export",
-        "ompl-benchmark",
-        &d("a.mcap"),
-        &d("b.mcap"),
-        "-o",
-        &d("one.log"),
-    ]);
+    let [a, b, c] = [
+        ("planar-point", "basic-prm"),
+        ("planar-point", "rrt-expand"),
+        ("planar-box", "basic-prm"),
+    ]
+    .map(|(problem, planner)| {
+        let log = super::record(dir.path(), problem, planner, 40, &[]);
+        log.to_str().unwrap().to_string()
+    });
+    succeeds(&["export", "ompl-benchmark", &a, &b, "-o", &d("one.log")]);
     let one = std::fs::read_to_string(d("one.log")).unwrap();
     assert!(one.starts_with("planscope version "), "{one}");
     assert!(
@@ -628,14 +603,7 @@ fn ompl_benchmark_export_writes_one_experiment_per_problem_and_names_bad_inputs(
         "{one}"
     );
     assert_eq!(one.matches("\n1 runs\n").count(), 2, "{one}");
-    succeeds(&[
-        "export",
-        "ompl-benchmark",
-        &d("a.mcap"),
-        &d("c.mcap"),
-        "-o",
-        &d("r.log"),
-    ]);
+    succeeds(&["export", "ompl-benchmark", &a, &c, "-o", &d("r.log")]);
     for p in ["planar-point", "planar-box"] {
         let t = std::fs::read_to_string(d(&format!("r.{p}.log"))).unwrap();
         assert!(t.contains(&format!("\nExperiment {p}\n")), "{t}");
@@ -667,17 +635,9 @@ fn ompl_benchmark_export_writes_one_experiment_per_problem_and_names_bad_inputs(
 fn foxglove_export_writes_a_view_and_names_bad_inputs() {
     let dir = tempfile::tempdir().unwrap();
     let d = |f: &str| dir.path().join(f).to_str().unwrap().to_string();
-    let args = [
-        "record",
-        "--problem",
-        "planar-box",
-        "--planner",
-        "rrt-connect",
-        "--nodes",
-        "60",
-    ];
-    succeeds(&[&args[..], &["-o", &d("t.mcap")]].concat());
-    let o = succeeds(&["export", "foxglove", &d("t.mcap"), "-o", &d("view.mcap")]);
+    let log = super::record(dir.path(), "planar-box", "rrt-connect", 60, &[]);
+    let t = log.to_str().unwrap();
+    let o = succeeds(&["export", "foxglove", t, "-o", &d("view.mcap")]);
     assert!(String::from_utf8_lossy(&o.stderr).contains("wrote"));
     let bytes = std::fs::read(d("view.mcap")).unwrap();
     assert!(bytes.starts_with(b"\x89MCAP0\r\n"), "not an MCAP");

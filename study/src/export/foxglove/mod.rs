@@ -97,6 +97,14 @@ fn color((r, g, b): (u8, u8, u8), a: f64) -> Color {
     rgba(r, g, b, a)
 }
 
+/// A scene update that adds or replaces `entities`.
+fn scene(entities: Vec<SceneEntity>) -> SceneUpdate {
+    SceneUpdate {
+        deletions: vec![],
+        entities,
+    }
+}
+
 fn entity(id: &str, ns: u64) -> SceneEntity {
     SceneEntity {
         timestamp: Some(stamp(ns)),
@@ -162,13 +170,7 @@ pub fn write(log: &Path, report: &Report, out: &Path) -> Result<Written> {
             env.triangles
                 .push(triangle_list(m.shape.as_ref(), &PPose::IDENTITY, grey));
         }
-        env_ch.log_with_time(
-            &SceneUpdate {
-                deletions: vec![],
-                entities: vec![env],
-            },
-            start_ns,
-        );
+        env_ch.log_with_time(&scene(vec![env]), start_ns);
         w.messages[0] += 1;
         let links: Vec<SceneEntity> = p
             .checker
@@ -187,13 +189,7 @@ pub fn write(log: &Path, report: &Report, out: &Path) -> Result<Written> {
                 ..entity(&format!("robot-link{i}"), start_ns)
             })
             .collect();
-        robot_ch.log_with_time(
-            &SceneUpdate {
-                deletions: vec![],
-                entities: links,
-            },
-            start_ns,
-        );
+        robot_ch.log_with_time(&scene(links), start_ns);
         w.messages[2] += 1;
     }
 
@@ -269,13 +265,7 @@ pub fn write(log: &Path, report: &Report, out: &Path) -> Result<Written> {
         }
         nodes.clear();
         edges.clear();
-        map_ch.log_with_time(
-            &SceneUpdate {
-                deletions: vec![],
-                entities: vec![e],
-            },
-            ns,
-        );
+        map_ch.log_with_time(&scene(vec![e]), ns);
         w.messages[1] += 1;
     };
     while let Some(item) = reader.next_item()? {
@@ -358,13 +348,7 @@ pub fn write(log: &Path, report: &Report, out: &Path) -> Result<Written> {
                 line.points.push(position(&q.goal, translation));
                 let mut e = entity(&format!("query-{}", q.name), ns);
                 e.lines.push(line);
-                query_ch.log_with_time(
-                    &SceneUpdate {
-                        deletions: vec![],
-                        entities: vec![e],
-                    },
-                    ns,
-                );
+                query_ch.log_with_time(&scene(vec![e]), ns);
                 w.messages[4] += 1;
             }
             _ => {}

@@ -20,6 +20,9 @@ use planscope_study::compare;
 struct SparsePrm {
     k: usize,
     delta: f64,
+    /// Stop itself once the live analysis says learning decay has started (IMG's use of the
+    /// metrics); the stage is there only when the run is recorded with the live folds.
+    stop_at_decay: bool,
 }
 
 impl Planner for SparsePrm {
@@ -53,6 +56,7 @@ impl Planner for SparsePrm {
         Ok(SparsePrm {
             k: p.int("k")?,
             delta: p.get("delta")?,
+            stop_at_decay: false,
         })
     }
 
@@ -60,6 +64,9 @@ impl Planner for SparsePrm {
         loop {
             if let Some(reason) = ctx.should_stop() {
                 return reason;
+            }
+            if self.stop_at_decay && ctx.stage() == Some("learning-decay") {
+                return StopReason::Planner;
             }
             ctx.iteration += 1;
             let q = ctx.problem.sample(&mut ctx.rng);
@@ -162,6 +169,44 @@ fn main() -> anyhow::Result<()> {
             g.logs.len()
         );
     }
+
+    // The same planner asks the analyzer's folds, fed live, for the learning stage, and stops
+    // itself when learning decay starts; `analyze` on its log finds that crossing.
+    let info = SparsePrm::INFO;
+    let params = Params::resolve(info.name, info.params, &problem, &[])?;
+    let mut planner = SparsePrm {
+        stop_at_decay: true,
+        ..SparsePrm::from_params(&params)?
+    };
+    let log = out.join("sparse-prm-img.mcap");
+    let long = RunConfig {
+        max_nodes: Some(5000),
+        ..cfg(9)
+    };
+    let (end, _, _) = planscope_study::live::record_planner(
+        &problem,
+        &mut planner,
+        &params,
+        &long,
+        Clock::Logical,
+        Some(&log),
+        &Config::default(),
+        None,
+    )?;
+    let report = analyze(&log, &Config::default())?;
+    let decay = report.summary.stages[2].bin.ok_or_else(|| {
+        anyhow::anyhow!("analyze finds no learning decay in the self-stopped run")
+    })?;
+    anyhow::ensure!(
+        end.stop_reason == StopReason::Planner && report.bins.len() as u64 <= decay + 2,
+        "stopped on {:?} with {} bins, learning decay at bin {decay}",
+        end.stop_reason,
+        report.bins.len()
+    );
+    println!(
+        "sparse-prm stopped itself at learning decay: bin {decay}, {} nodes",
+        end.counts.nodes
+    );
     println!("logs in {}", out.display());
     Ok(())
 }

@@ -269,11 +269,10 @@ pub fn analyze_on(
         // No thread to be had: hash here.
         Err(_) => file_sha256(path)?,
     };
-    Ok(Report::new(
-        path,
-        &start,
-        log_sha256,
-        config.clone(),
-        findings,
-    ))
+    let mut report = Report::new(path, &start, log_sha256, config.clone(), findings);
+    report.summary.stop_at = r.metadata.get(STOP_AT_METADATA).cloned();
+    Ok(report)
 }
+
+/// Name of the metadata record in which `record --stop-at` keeps its decision.
+pub const STOP_AT_METADATA: &str = "planscope.stop-at";

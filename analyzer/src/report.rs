@@ -271,6 +271,10 @@ pub struct Summary {
     pub diameter_lower_bounds: u64,
     /// Region-level metrics (null when disabled).
     pub regions: Option<RegionsSummary>,
+    /// What `record --stop-at` decided while planning (the log's `planscope.stop-at` record:
+    /// stage, threshold, rule, bin, nodes, config), if it did; `stages` holds the same
+    /// crossing, found again after the fact.
+    pub stop_at: Option<BTreeMap<String, String>>,
     /// The run's `/run/end`, if present.
     pub run_end: Option<RunEnd>,
 }
@@ -402,6 +406,7 @@ impl Report {
             diameter_computations,
             diameter_lower_bounds,
             regions: regions_summary,
+            stop_at: None,
             run_end,
         };
         Report {
@@ -613,6 +618,16 @@ impl Report {
                     let _ = writeln!(t, "  query {q}: not solved");
                 }
             }
+        }
+        if let Some(d) = &s.stop_at {
+            let get = |k: &str| d.get(k).map_or("?", String::as_str);
+            let _ = writeln!(
+                t,
+                "  stopped while planning at the start of {} (bin {}, {} nodes; recorded)",
+                get("stage"),
+                get("bin"),
+                get("nodes")
+            );
         }
         t
     }

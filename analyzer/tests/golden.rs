@@ -46,7 +46,8 @@ fn outputs(dir: &Path) -> BTreeMap<String, String> {
 
 /// The analysis defaults the corpus was written with (contract 1.0 to 2.1, analyzers before
 /// the seed's defaults: hop diameters by bounded sweeps, the stay-below stage rule, p = 0).
-/// A case's `sets.txt` applies on top of them; cases named `now-*` use today's defaults.
+/// A case's `sets.txt` applies on top of them; cases named `now-*`, and every case of the 2.2
+/// corpus on, use today's defaults.
 const CORPUS_DEFAULTS: &[&str] = &[
     "global.diameter=sweep",
     "global.diameter_weight=hops",
@@ -56,7 +57,13 @@ const CORPUS_DEFAULTS: &[&str] = &[
 
 fn case_sets(case: &Path) -> Vec<String> {
     let named = case.file_name().unwrap().to_string_lossy();
-    let pins: &[&str] = if named.starts_with("now-") {
+    // Corpora from 2.2 on were written under today's defaults.
+    let version = case
+        .parent()
+        .and_then(Path::parent)
+        .and_then(Path::file_name);
+    let pinned = version.is_some_and(|v| ["1.0", "2.0", "2.1"].contains(&&*v.to_string_lossy()));
+    let pins: &[&str] = if named.starts_with("now-") || !pinned {
         &[]
     } else {
         CORPUS_DEFAULTS

@@ -7,6 +7,7 @@
 mod analyze;
 mod collision;
 mod fcl;
+mod live;
 mod nn;
 mod peers;
 mod plan;
@@ -68,6 +69,8 @@ enum What {
     Record(record::Args),
     /// Analysis cost against recording, events per second against a bare read, p costs, big logs.
     Analyze(analyze::Args),
+    /// The live analysis' cost on the planner thread (record --live / --stop-at).
+    Live(live::Args),
     /// Sweep throughput with --jobs 2 against --jobs 1, and compare over many logs.
     Sweep(sweep::Args),
 }
@@ -81,6 +84,7 @@ fn run(a: Args) -> anyhow::Result<()> {
         What::Record(a) => record::run(a),
         What::Analyze(a) => analyze::run(a),
         What::Sweep(a) => sweep::run(a),
+        What::Live(a) => live::run(a),
     }
 }
 

@@ -32,7 +32,7 @@ fn seeds(target: &str) -> Vec<PathBuf> {
     let mut v = files_in(&root().join("corpus").join(target), &[]);
     match target {
         "log" => {
-            for version in ["1.0", "2.0", "2.1"] {
+            for version in ["1.0", "2.0", "2.1", "2.2"] {
                 v.extend(files_in(
                     &repo.join("schemas/golden").join(version),
                     &["mcap"],

@@ -169,6 +169,25 @@ pub fn record_planner<P: Planner>(
     };
     planners::check_applicable(info, problem)?;
     let start = run_start(problem, info, params, cfg.seed, clock)?;
+    let meta = log_metadata(problem, info, cfg, clock, &start);
+    let mut rec =
+        McapOptions::new()
+            .clock(clock)
+            .create(out, &start, &attachments(problem), meta)?;
+    let end = planners::run_started(planner, problem, cfg, &start, &mut rec)?;
+    let summary = rec.finish(end.clone())?;
+    Ok((end, Some(summary)))
+}
+
+/// The `planscope` metadata record of a run's log: schema version, planner, problem, seed,
+/// clock, software, stop rule and start time.
+pub fn log_metadata(
+    problem: &Problem,
+    info: &PlannerInfo,
+    cfg: &RunConfig,
+    clock: s::Clock,
+    start: &s::RunStart,
+) -> BTreeMap<String, String> {
     let mut meta = BTreeMap::new();
     meta.insert("schema_version".into(), s::SCHEMA_VERSION.into());
     meta.insert("planner".into(), info.name.into());
@@ -189,13 +208,7 @@ pub fn record_planner<P: Planner>(
     if let Some(t) = &start.started_at {
         meta.insert("started_at".into(), t.clone());
     }
-    let mut rec =
-        McapOptions::new()
-            .clock(clock)
-            .create(out, &start, &attachments(problem), meta)?;
-    let end = planners::run_started(planner, problem, cfg, &start, &mut rec)?;
-    let summary = rec.finish(end.clone())?;
-    Ok((end, Some(summary)))
+    meta
 }
 
 /// The key of the `planscope` metadata record that holds the run's stop rule.

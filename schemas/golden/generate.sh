@@ -20,7 +20,14 @@ analyze() { # log config-name sets...
   touch "$out/sets.txt"
   (cd "$dir" && "$bin" analyze "$log" --out "${log%.mcap}/$name" "${args[@]}" >/dev/null 2>&1)
 }
+# From 2.2: a log that `record --stop-at` ended (stop reason `stage`, a `planscope.stop-at` record).
+if "$bin" record --help | grep -q -- --stop-at; then
+  "$bin" record --problem rigid-maze --planner basic-prm --stop-at model-enhancement --seed 1 --clock logical -o "$dir/rigid-maze-basic-prm-stop-at.mcap" >/dev/null 2>&1
+fi
 analyze rigid-windows-basic-prm.mcap default
 analyze rigid-windows-basic-prm.mcap p0.5 node.expansion_probability=0.5
 analyze planar-box-rrt-connect.mcap default
 analyze planar-box-rrt-connect.mcap exact-length global.diameter=exact global.diameter_weight=length
+if [ -f "$dir/rigid-maze-basic-prm-stop-at.mcap" ]; then
+  analyze rigid-maze-basic-prm-stop-at.mcap default
+fi

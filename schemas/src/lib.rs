@@ -33,7 +33,7 @@ pub use messages::*;
 
 /// Version of the log contract, `MAJOR.MINOR.PATCH`. Readers accept any log whose major version
 /// is not newer than [`SCHEMA_MAJOR`]; minor versions only add optional fields.
-pub const SCHEMA_VERSION: &str = "2.1.0";
+pub const SCHEMA_VERSION: &str = "2.2.0";
 
 /// Major part of [`SCHEMA_VERSION`].
 pub const SCHEMA_MAJOR: u64 = 2;

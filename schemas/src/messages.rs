@@ -242,6 +242,11 @@ pub enum StopReason {
     /// The planner's own stop rule (visibility-PRM: `max_failures` free samples in a row that
     /// added neither a guard nor a connector). Since 2.1.
     Planner,
+    /// `record --stop-at`: the learning stage named there started (the first bin at which both
+    /// diameters' rates of change fall below its threshold), as the analysis folds fed live
+    /// found; the `planscope.stop-at` metadata record says which stage, bin and configuration.
+    /// Since 2.2.
+    Stage,
     /// A reason this reader does not know (a newer minor version's); never written. Since 2.1.
     #[serde(other)]
     Other,

@@ -41,9 +41,23 @@ pub struct Args {
     /// Seed of the run's ChaCha8 RNG.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Planner parameter override, `key=value` (repeatable).
+    /// Planner parameter override, `key=value` (repeatable); a dotted key
+    /// (`stages.thresholds=...`, `node.expansion_probability=0`) sets the live analysis'
+    /// configuration instead, with `analyze`'s keys.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
+    /// Analyze while recording, with the analyzer's own folds, and stop when this learning
+    /// stage starts (its first crossing by the first-fall rule): quick-learning (t_hg),
+    /// model-enhancement (t_md) or learning-decay (t_lw). With no other stop rule the run is
+    /// capped at 20000 nodes.
+    #[arg(long, value_name = "STAGE")]
+    pub stop_at: Option<String>,
+    /// Analyze while recording (the stage is reported at the end; `Ctx::stage` for planners).
+    #[arg(long)]
+    pub live: bool,
+    /// Analysis configuration for the live analysis (TOML, as `analyze --config`).
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
     /// `logical`: log_time = sequence and no wall time written (byte-identical reruns).
     #[arg(long, value_enum, default_value_t = ClockArg::Wall)]
     pub clock: ClockArg,
@@ -67,10 +81,27 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             bail!("--time {t}: must be a positive number of seconds");
         }
     }
+    let stop_at = a
+        .stop_at
+        .as_deref()
+        .map(planscope_study::live::stage_index)
+        .transpose()?;
+    // Analysis keys are `section.key`; planner parameters never have a dot.
+    let (analysis_sets, planner_sets): (Vec<String>, Vec<String>) = a
+        .set
+        .iter()
+        .cloned()
+        .partition(|s| s.split_once('=').is_some_and(|(k, _)| k.contains('.')));
+    let live = a.live || stop_at.is_some();
+    if !live && (a.config.is_some() || !analysis_sets.is_empty()) {
+        bail!(
+            "--config and dotted --set keys configure the live analysis: add --live or --stop-at"
+        );
+    }
+    let analysis = planscope_analyzer::config::Config::load(a.config.as_deref(), &analysis_sets)?;
     let problem = Problem::open(&a.problem)?;
     let info = planners::planner(&a.planner)?;
-    let overrides = a
-        .set
+    let overrides = planner_sets
         .iter()
         .map(|s| parse_assignment(s))
         .collect::<Result<Vec<_>, _>>()?;
@@ -88,9 +119,14 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     };
     let no_rule =
         a.nodes.is_none() && a.iterations.is_none() && a.time.is_none() && !a.until_solved;
+    let default_nodes = if stop_at.is_some() { 20_000 } else { 500 };
     let cfg = RunConfig {
         seed: a.seed,
-        max_nodes: if no_rule { Some(500) } else { a.nodes },
+        max_nodes: if no_rule {
+            Some(default_nodes)
+        } else {
+            a.nodes
+        },
         max_iterations: a.iterations,
         max_time: a.time.map(Duration::from_secs_f64),
         stop_when_solved: a.until_solved,
@@ -103,9 +139,18 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let first = cfg.first_solution.clone();
     let began = std::time::Instant::now();
     let out = if a.no_record { None } else { a.out.as_deref() };
+    let mut decision = None;
     let (end, summary) = with_progress(cfg, |cfg| {
-        session::record(&problem, info, &params, cfg, clock, out)
-            .with_context(|| format!("recording {} on {}", info.name, problem.name))
+        if live {
+            let (end, summary, d) = planscope_study::live::record(
+                &problem, info, &params, cfg, clock, out, &analysis, stop_at,
+            )?;
+            decision = d;
+            Ok((end, summary))
+        } else {
+            session::record(&problem, info, &params, cfg, clock, out).map_err(anyhow::Error::from)
+        }
+        .with_context(|| format!("recording {} on {}", info.name, problem.name))
     })?;
     let c = &end.counts;
     let seconds = end
@@ -134,6 +179,19 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         c.checks,
         end.stop_reason
     );
+    if let Some(k) = stop_at {
+        let stage = planscope_study::live::STAGES[k];
+        match &decision {
+            Some(d) => eprintln!(
+                "stop-at {stage}: started at bin {} ({} nodes; t = {}), decided at {} nodes",
+                d.bin, d.nodes, d.threshold, d.nodes_at_decision
+            ),
+            None => eprintln!(
+                "stop-at {stage}: not reached; the run ended on its other stop rule ({:?})",
+                end.stop_reason
+            ),
+        }
+    }
     if let (Some(s), Some(p)) = (summary, out) {
         eprintln!(
             "wrote {} ({} messages, {} bytes)",

@@ -10,6 +10,7 @@
 pub mod compare;
 pub mod error;
 pub mod export;
+pub mod live;
 pub mod plots;
 pub mod shapes;
 pub mod sweep;

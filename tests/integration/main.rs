@@ -4,6 +4,7 @@ mod analysis;
 mod bad_input;
 mod crash;
 mod experiments;
+mod live;
 mod planners;
 
 use std::path::{Path, PathBuf};

@@ -165,7 +165,7 @@ pub fn run_planner<P: Planner, R: Recorder>(
 }
 
 /// [`run_planner`] with the `/run/start` already made.
-pub(crate) fn run_started<P: Planner, R: Recorder>(
+pub fn run_started<P: Planner, R: Recorder>(
     planner: &mut P,
     problem: &Problem,
     cfg: &RunConfig,

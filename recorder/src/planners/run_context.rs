@@ -329,6 +329,9 @@ impl<'a, R: Recorder> Ctx<'a, R> {
             // Nothing more can be kept; the recorder reports why when it is finished.
             return Some(StopReason::Interrupted);
         }
+        if self.rec.stop_requested() {
+            return Some(StopReason::Stage);
+        }
         let n = self.nodes.len() as u64;
         if n >= self.queries.last_round_nodes + self.cfg.query_every || self.trees_just_joined() {
             self.queries.last_round_nodes = n;
@@ -336,6 +339,13 @@ impl<'a, R: Recorder> Ctx<'a, R> {
         }
         self.cfg
             .stop_reason(n, self.iteration, self.started, self.queries.all_solved())
+    }
+
+    /// The learning stage the run is in, when the recorder analyzes the events live
+    /// (`record --live` or `--stop-at`; `None` otherwise): a planner can change strategy, or
+    /// stop, on it.
+    pub fn stage(&self) -> Option<&'static str> {
+        self.rec.stage()
     }
 
     /// Under `stop_when_solved`, whether the first two trees (start and goal) have joined and

@@ -214,7 +214,12 @@ struct Stamped {
 
 enum Batch {
     Events(Vec<Stamped>),
-    End(u32, u64, Box<RunEnd>),
+    End(
+        u32,
+        u64,
+        Box<RunEnd>,
+        Vec<(String, BTreeMap<String, String>)>,
+    ),
 }
 
 /// An open MCAP log. Dropping it without [`McapRecorder::finish`] leaves a log without summary
@@ -271,12 +276,22 @@ impl McapRecorder {
 
     /// Writes `/run/end`, the summary and the footer, and reports the first error met while
     /// recording, if any.
-    pub fn finish(mut self, end: RunEnd) -> Result<RecordSummary> {
+    pub fn finish(self, end: RunEnd) -> Result<RecordSummary> {
+        self.finish_with(end, Vec::new())
+    }
+
+    /// [`McapRecorder::finish`], with metadata records known only at the end (name, keys),
+    /// written after `/run/end` (`record --stop-at`'s decision).
+    pub fn finish_with(
+        mut self,
+        end: RunEnd,
+        metadata: Vec<(String, BTreeMap<String, String>)>,
+    ) -> Result<RecordSummary> {
         let began = Instant::now();
         self.send();
         let (seq, t) = self.stamp();
         if let Some(tx) = self.tx.take() {
-            let _ = tx.send(Batch::End(seq, t, Box::new(end)));
+            let _ = tx.send(Batch::End(seq, t, Box::new(end), metadata));
         }
         let handle = self.handle.take().ok_or_else(|| Error::Log {
             path: self.path.clone(),
@@ -419,11 +434,16 @@ impl WriterThread {
                     // channel (or a recorder gone) drops them here instead.
                     let _ = free.try_send(events);
                 }
-                Some(Batch::End(seq, t, end)) => {
+                Some(Batch::End(seq, t, end, metadata)) => {
                     buf.clear();
                     serde_json::to_writer(&mut buf, &*end).map_err(|e| self.err(e))?;
                     self.write(topics::RUN_END, seq, t, &buf)?;
                     self.flush()?;
+                    for (name, metadata) in metadata {
+                        self.w
+                            .write_metadata(&mcap::records::Metadata { name, metadata })
+                            .map_err(|e| self.mcap_err(e))?;
+                    }
                     self.w.finish().map_err(|e| self.mcap_err(e))?;
                     let bytes = std::fs::metadata(&self.path).map(|m| m.len()).unwrap_or(0);
                     return Ok(RecordSummary {

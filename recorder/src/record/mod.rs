@@ -87,6 +87,20 @@ pub trait Recorder {
         false
     }
 
+    /// The learning stage the run is in, if this recorder analyzes the events as they come
+    /// (`quick-learning`, `model-enhancement`, `learning-decay`); `None` by default. A planner
+    /// reads it through [`crate::planners::Ctx::stage`].
+    fn stage(&self) -> Option<&'static str> {
+        None
+    }
+
+    /// Whether the run should stop because of what the recorder found (`record --stop-at`: the
+    /// stage asked for started); the run then ends with [`planscope_schemas::StopReason::Stage`].
+    /// Never, by default.
+    fn stop_requested(&self) -> bool {
+        false
+    }
+
     /// Builds and records an event of `kind` only when such events are wanted.
     #[inline(always)]
     fn emit(&mut self, kind: EventKind, build: impl FnOnce() -> Event)
@@ -143,6 +157,14 @@ macro_rules! forward {
             fn failed(&self) -> bool {
                 (**self).failed()
             }
+
+            fn stage(&self) -> Option<&'static str> {
+                (**self).stage()
+            }
+
+            fn stop_requested(&self) -> bool {
+                (**self).stop_requested()
+            }
         }
     )*};
 }
@@ -182,5 +204,13 @@ impl<R: Recorder> Recorder for Option<R> {
 
     fn failed(&self) -> bool {
         self.as_ref().is_some_and(|r| r.failed())
+    }
+
+    fn stage(&self) -> Option<&'static str> {
+        self.as_ref().and_then(|r| r.stage())
+    }
+
+    fn stop_requested(&self) -> bool {
+        self.as_ref().is_some_and(|r| r.stop_requested())
     }
 }

@@ -1,0 +1,83 @@
+//! The live analysis' cost (`record --live` / `--stop-at`): the same planner, seed and problem
+//! run with a recorder that builds every event and drops it, and with the same recorder behind
+//! the analyzer's folds fed live (p = 0, on their own thread), alternately; the planner thread's
+//! CPU time compared (it copies and hands over the events; the folds run beside it).
+
+use super::median;
+use planscope_analyzer::config::Config;
+use planscope_recorder::planners;
+use planscope_recorder::record::Recorder;
+use planscope_recorder::session;
+use planscope_schemas::{Clock, Event};
+use planscope_study::live::Live;
+
+/// Builds every event and drops it: the planner's own work plus making its events.
+struct Discard;
+
+impl Recorder for Discard {
+    fn enabled(&self) -> bool {
+        true
+    }
+    fn record(&mut self, event: Event) {
+        drop(event);
+    }
+}
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// Runs per side.
+    #[arg(long, default_value_t = 5)]
+    runs: usize,
+    /// Nodes per run.
+    #[arg(long, default_value_t = 3000)]
+    nodes: u64,
+}
+
+pub fn run(a: Args) -> anyhow::Result<()> {
+    let sets: Vec<String> = std::env::var("LIVE_SETS")
+        .map(|s| s.split_whitespace().map(String::from).collect())
+        .unwrap_or_default();
+    let config = Config::load(
+        None,
+        &[vec!["node.expansion_probability=0".to_string()], sets].concat(),
+    )?;
+    println!(
+        "## Live analysis overhead (p = 0, {} nodes, median of {} runs per side, alternating)\n",
+        a.nodes, a.runs
+    );
+    println!("| planner | problem | CPU without s | CPU with live folds s | overhead (median) | overhead (min) |");
+    println!("|---|---|---|---|---|---|");
+    for (planner, problem) in [("basic-prm", "rigid-maze"), ("rrt-connect", "rigid-walls")] {
+        let (p, info, params, cfg) = super::setup(planner, problem, a.nodes)?;
+        let start = session::run_start(&p, info, &params, cfg.seed, Clock::Wall)?;
+        let config = config.for_run(&start);
+        let (mut without, mut with) = (Vec::new(), Vec::new());
+        for round in 0..a.runs.max(1) {
+            for side in 0..2 {
+                let cpu = cpu_time::ThreadTime::now();
+                if (round + side) % 2 == 0 {
+                    planners::run(info, &params, &p, &cfg, Discard)?;
+                    without.push(cpu.elapsed());
+                } else {
+                    let mut live = Live::new(Discard, &start, &p, &config, None)?;
+                    planners::run(info, &params, &p, &cfg, &mut live)?;
+                    // Waiting for the analysis thread to drain costs this thread no CPU.
+                    let _ = live.finish();
+                    with.push(cpu.elapsed());
+                }
+            }
+        }
+        let pct = |a: f64, b: f64| 100.0 * (b / a - 1.0);
+        let (w0, w1) = (median(without.clone()), median(with.clone()));
+        let min0 = without.iter().min().copied().unwrap_or_default();
+        let min1 = with.iter().min().copied().unwrap_or_default();
+        println!(
+            "| {planner} | {problem} | {:.3} | {:.3} | {:+.1} % | {:+.1} % |",
+            w0.as_secs_f64(),
+            w1.as_secs_f64(),
+            pct(w0.as_secs_f64(), w1.as_secs_f64()),
+            pct(min0.as_secs_f64(), min1.as_secs_f64())
+        );
+    }
+    Ok(())
+}

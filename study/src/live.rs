@@ -1,0 +1,414 @@
+//! The analysis while planning: a recorder that feeds every event to the analyzer's own folds
+//! (the same [`Replay`] `analyze` runs on a log) as it passes it on to the log, knows the
+//! learning stage as bins close, and asks the run to stop when the stage given to
+//! `record --stop-at` starts (the seed's IMG use of the metrics, VIII.B.2).
+
+use crate::error::{Error, Result};
+use planscope_analyzer::config::{Config, StageRule};
+use planscope_analyzer::metrics::offline::Offline;
+use planscope_analyzer::metrics::rate_of_change::{first_fall, stage};
+use planscope_analyzer::stream::{Replay, Setup};
+use planscope_recorder::planners::{self, Params, Planner, PlannerInfo, RunConfig, WithPlanner};
+use planscope_recorder::record::{
+    McapOptions, McapRecorder, NullRecorder, RecordSummary, Recorder,
+};
+use planscope_recorder::{session, Problem};
+use planscope_schemas::{Clock, Event, RunEnd, RunStart};
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, AtomicU8, Ordering};
+use std::sync::mpsc::{sync_channel, Receiver, SyncSender};
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
+use std::time::Instant;
+
+/// The stages `--stop-at` names, in order; each starts at the first fall of both diameters'
+/// rates below its threshold (t_hg, t_md, t_lw).
+pub const STAGES: [&str; 3] = ["quick-learning", "model-enhancement", "learning-decay"];
+
+pub use planscope_analyzer::replay::STOP_AT_METADATA;
+
+/// The index in [`STAGES`] (and in `stages.thresholds`) of stage `name`.
+pub fn stage_index(name: &str) -> Result<usize> {
+    STAGES.iter().position(|s| *s == name).ok_or_else(|| {
+        Error::Usage(format!(
+            "--stop-at {name}: not a learning stage ({})",
+            STAGES.join(", ")
+        ))
+    })
+}
+
+/// What the live analysis decided.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Decision {
+    /// The stage asked for.
+    pub stage: &'static str,
+    /// Its threshold.
+    pub threshold: f64,
+    /// The bin its crossing was found at (`analyze` reports the same bin).
+    pub bin: u64,
+    /// Nodes at the start of that bin (as `analyze`'s `stages[k].nodes`).
+    pub nodes: u64,
+    /// Nodes when the decision was taken (the node that closed the bin).
+    pub nodes_at_decision: u64,
+}
+
+impl Decision {
+    /// The `planscope.stop-at` metadata record's keys: stage, threshold, rule, bin, nodes, and
+    /// the analysis configuration used (JSON).
+    pub fn metadata(&self, config: &Config) -> BTreeMap<String, String> {
+        BTreeMap::from([
+            ("stage".into(), self.stage.into()),
+            ("threshold".into(), self.threshold.to_string()),
+            ("rule".into(), "first-fall".into()),
+            ("bin".into(), self.bin.to_string()),
+            ("nodes".into(), self.nodes.to_string()),
+            (
+                "nodes_at_decision".into(),
+                self.nodes_at_decision.to_string(),
+            ),
+            (
+                "config".into(),
+                serde_json::to_string(config).unwrap_or_default(),
+            ),
+        ])
+    }
+}
+
+/// What the analysis thread tells the planner thread.
+#[derive(Default)]
+struct Shared {
+    /// The decision is taken: the run should stop.
+    stop: AtomicBool,
+    /// The current stage, as an index into [`STAGES`] plus one (0: none yet).
+    stage: AtomicU8,
+    decision: Mutex<Option<Decision>>,
+    broken: Mutex<Option<String>>,
+}
+
+/// Events handed to the analysis thread at a time.
+const BATCH: usize = 256;
+
+/// A recorder that analyzes what it records: events go to `inner` and, in batches, to the
+/// analyzer's folds on a thread of their own (as the MCAP writer has), so the planner's thread
+/// only copies them. At the node that closes a bin the planner's thread waits (blocked, no CPU)
+/// until the folds have closed it too, so the stage it reads and the stop it is asked for are
+/// those of every bin so far, at the same node in every rerun (same seed, same run).
+pub struct Live<R: Recorder> {
+    inner: R,
+    tx: Option<SyncSender<(Vec<Event>, bool)>>,
+    ack: Receiver<()>,
+    batch: Vec<Event>,
+    bin_size: u64,
+    shared: Arc<Shared>,
+    handle: Option<JoinHandle<()>>,
+}
+
+/// The analysis thread's state: the same [`Replay`] `analyze` runs.
+struct Analysis {
+    replay: Replay,
+    window: usize,
+    thresholds: [f64; 3],
+    stop_at: Option<usize>,
+    seen_bins: usize,
+    sequence: u32,
+    started: Instant,
+    nodes: u64,
+    shared: Arc<Shared>,
+}
+
+impl Analysis {
+    fn push(&mut self, event: &Event) -> std::result::Result<(), String> {
+        if matches!(event, Event::Node(_)) {
+            self.nodes += 1;
+        }
+        let t = self.started.elapsed().as_nanos() as u64;
+        self.replay
+            .push(self.sequence, t, event)
+            .map_err(|e| e.to_string())?;
+        self.sequence += 1;
+        if self.replay.bins().len() > self.seen_bins {
+            self.bins_closed();
+        }
+        Ok(())
+    }
+
+    /// New bins closed: the crossings by the first-fall rule, computed by the analyzer's own
+    /// function on the rates its folds wrote.
+    fn bins_closed(&mut self) {
+        let bins = self.replay.bins();
+        self.seen_bins = bins.len();
+        let a: Vec<f64> = bins.iter().map(|b| b.delta_max_diameter).collect();
+        let b: Vec<f64> = bins.iter().map(|b| b.delta_sum_diameter).collect();
+        let crossings = first_fall(&a, &b, self.window, &self.thresholds);
+        let now = stage(self.seen_bins - 1, &crossings);
+        let k = STAGES
+            .iter()
+            .position(|s| *s == now)
+            .map_or(0, |k| k as u8 + 1);
+        self.shared.stage.store(k, Ordering::Relaxed);
+        let Some(k) = self.stop_at else { return };
+        if self.shared.stop.load(Ordering::Relaxed) {
+            return;
+        }
+        if let Some(at) = crossings[k] {
+            let nodes = if at == 0 { 0 } else { bins[at - 1].nodes };
+            if let Ok(mut d) = self.shared.decision.lock() {
+                *d = Some(Decision {
+                    stage: STAGES[k],
+                    threshold: self.thresholds[k],
+                    bin: at as u64,
+                    nodes,
+                    nodes_at_decision: self.nodes,
+                });
+            }
+            self.shared.stop.store(true, Ordering::Relaxed);
+        }
+    }
+}
+
+impl<R: Recorder> Live<R> {
+    /// Analyzes under `config` (resolved for this run) what `inner` records; `problem` gives
+    /// the goal region and, for p > 0, the offline tests. `stop_at`: a [`STAGES`] index.
+    pub fn new(
+        inner: R,
+        start: &RunStart,
+        problem: &Problem,
+        config: &Config,
+        stop_at: Option<usize>,
+    ) -> Result<Live<R>> {
+        if stop_at.is_some() && config.stages.rule != StageRule::FirstFall {
+            return Err(Error::Usage(
+                "--stop-at needs stages.rule = first-fall: stay-below looks at bins after the crossing, which a running planner does not have".into(),
+            ));
+        }
+        let shared = Arc::new(Shared::default());
+        let (tx, rx) = sync_channel::<(Vec<Event>, bool)>(16);
+        let (ack_tx, ack) = sync_channel::<()>(1);
+        let bin_size = config.bin_size;
+        let (start, problem, config) = (start.clone(), problem.clone(), config.clone());
+        let theirs = shared.clone();
+        let handle = std::thread::Builder::new()
+            .name("planscope-live".into())
+            .spawn(move || {
+                let offline = config.needs_problem().then(|| {
+                    Offline::new(
+                        problem.clone(),
+                        start.local_planner.resolution,
+                        config.node.expansion_probability,
+                        config.node.seed,
+                    )
+                });
+                let replay = Replay::new(Setup {
+                    start: &start,
+                    config: &config,
+                    goal: problem
+                        .goal_region
+                        .as_ref()
+                        .map(|g| (g.center.clone(), g.radius)),
+                    offline,
+                    region_rows: false,
+                });
+                let mut a = Analysis {
+                    replay,
+                    window: config.global.window,
+                    thresholds: config.stages.thresholds,
+                    stop_at,
+                    seen_bins: 0,
+                    sequence: 1,
+                    started: Instant::now(),
+                    nodes: 0,
+                    shared: theirs,
+                };
+                let mut ok = true;
+                for (events, sync) in rx {
+                    for e in &events {
+                        if !ok {
+                            break;
+                        }
+                        if let Err(why) = a.push(e) {
+                            if let Ok(mut b) = a.shared.broken.lock() {
+                                *b = Some(why);
+                            }
+                            // The log goes on; the analysis stops at the first bad event.
+                            ok = false;
+                        }
+                    }
+                    if sync && ack_tx.send(()).is_err() {
+                        return;
+                    }
+                }
+            })
+            .map_err(|e| Error::Usage(format!("cannot start the live analysis thread: {e}")))?;
+        Ok(Live {
+            inner,
+            tx: Some(tx),
+            ack,
+            batch: Vec::with_capacity(BATCH),
+            bin_size,
+            shared,
+            handle: Some(handle),
+        })
+    }
+
+    /// Hands the rest to the analysis, waits for it, and returns the recorder it recorded
+    /// into, the decision (if one was taken) and the first event the folds refused (a planner
+    /// that breaks the stream's invariants), if any.
+    pub fn finish(mut self) -> (R, Option<Decision>, Option<String>) {
+        self.send(false);
+        self.tx.take();
+        if let Some(h) = self.handle.take() {
+            let _ = h.join();
+        }
+        let decision = self.shared.decision.lock().ok().and_then(|d| d.clone());
+        let broken = self.shared.broken.lock().ok().and_then(|b| b.clone());
+        (self.inner, decision, broken)
+    }
+
+    /// Hands the batch over; with `sync`, waits until the folds have taken all of it.
+    fn send(&mut self, sync: bool) {
+        if self.batch.is_empty() && !sync {
+            return;
+        }
+        let batch = std::mem::replace(&mut self.batch, Vec::with_capacity(BATCH));
+        if let Some(tx) = &self.tx {
+            // A gone analysis thread just drops them; then there is no answer to wait for.
+            if tx.send((batch, sync)).is_ok() && sync {
+                let _ = self.ack.recv();
+            }
+        }
+    }
+}
+
+impl<R: Recorder> Recorder for Live<R> {
+    fn begin(&mut self, start: &RunStart) {
+        self.inner.begin(start);
+    }
+
+    fn record(&mut self, event: Event) {
+        // The node after a bin's last closes that bin (the replay's rule).
+        let closes = matches!(&event, Event::Node(n) if n.node > 0 && n.node % self.bin_size == 0);
+        self.batch.push(event.clone());
+        if closes || self.batch.len() >= BATCH {
+            self.send(closes);
+        }
+        self.inner.record(event);
+    }
+
+    fn end(&mut self, end: &RunEnd) {
+        self.inner.end(end);
+    }
+
+    fn failed(&self) -> bool {
+        self.inner.failed()
+    }
+
+    fn stage(&self) -> Option<&'static str> {
+        match self.shared.stage.load(Ordering::Relaxed) {
+            0 => None,
+            k => STAGES.get(k as usize - 1).copied(),
+        }
+    }
+
+    fn stop_requested(&self) -> bool {
+        self.shared.stop.load(Ordering::Relaxed)
+    }
+}
+
+/// Records the registered planner `info` to `out` (`None`: nothing written) with the analysis
+/// running live under
+/// `analysis` (`stop_at`: stop when that [`STAGES`] index starts). Returns the run's end, the
+/// log's summary and the decision, if one was taken.
+#[allow(clippy::too_many_arguments)]
+pub fn record(
+    problem: &Problem,
+    info: &PlannerInfo,
+    params: &Params,
+    cfg: &RunConfig,
+    clock: Clock,
+    out: Option<&Path>,
+    analysis: &Config,
+    stop_at: Option<usize>,
+) -> Result<(RunEnd, Option<RecordSummary>, Option<Decision>)> {
+    struct Go<'a> {
+        problem: &'a Problem,
+        params: &'a Params,
+        cfg: &'a RunConfig,
+        clock: Clock,
+        out: Option<&'a Path>,
+        analysis: &'a Config,
+        stop_at: Option<usize>,
+    }
+    impl WithPlanner for Go<'_> {
+        type Output = (RunEnd, Option<RecordSummary>, Option<Decision>);
+        fn with<P: Planner>(self) -> planscope_recorder::Result<Self::Output> {
+            let mut planner = P::from_params(self.params)?;
+            record_planner(
+                self.problem,
+                &mut planner,
+                self.params,
+                self.cfg,
+                self.clock,
+                self.out,
+                self.analysis,
+                self.stop_at,
+            )
+            .map_err(|e| planscope_recorder::Error::Planner(e.to_string()))
+        }
+    }
+    Ok(planners::dispatch(
+        info.name,
+        Go {
+            problem,
+            params,
+            cfg,
+            clock,
+            out,
+            analysis,
+            stop_at,
+        },
+    )?)
+}
+
+/// [`record`] for any planner, registered or not.
+#[allow(clippy::too_many_arguments)]
+pub fn record_planner<P: Planner>(
+    problem: &Problem,
+    planner: &mut P,
+    params: &Params,
+    cfg: &RunConfig,
+    clock: Clock,
+    out: Option<&Path>,
+    analysis: &Config,
+    stop_at: Option<usize>,
+) -> Result<(RunEnd, Option<RecordSummary>, Option<Decision>)> {
+    planners::check_applicable(&P::INFO, problem)?;
+    let start = session::run_start(problem, &P::INFO, params, cfg.seed, clock)?;
+    let config = analysis.for_run(&start);
+    let Some(out) = out else {
+        // Nothing written (overhead measurements): the folds still see every event.
+        let mut live = Live::new(NullRecorder, &start, problem, &config, stop_at)?;
+        let end = planners::run_started(planner, problem, cfg, &start, &mut live)?;
+        let (_, decision, _) = live.finish();
+        return Ok((end, None, decision));
+    };
+    let meta = session::log_metadata(problem, &P::INFO, cfg, clock, &start);
+    let rec: McapRecorder = McapOptions::new().clock(clock).create(
+        out,
+        &start,
+        &session::attachments(problem),
+        meta,
+    )?;
+    let mut live = Live::new(rec, &start, problem, &config, stop_at)?;
+    let end = planners::run_started(planner, problem, cfg, &start, &mut live)?;
+    let (rec, decision, broken) = live.finish();
+    if let Some(b) = &broken {
+        eprintln!("warning: the live analysis stopped: {b}");
+    }
+    let extra = decision
+        .iter()
+        .map(|d| (STOP_AT_METADATA.to_string(), d.metadata(&config)))
+        .collect();
+    let summary = rec.finish_with(end.clone(), extra)?;
+    Ok((end, Some(summary), decision))
+}

@@ -190,8 +190,7 @@ fn main() -> anyhow::Result<()> {
         &long,
         Clock::Logical,
         Some(&log),
-        &Config::default(),
-        None,
+        &planscope_study::live::LiveOptions::default(),
     )?;
     let report = analyze(&log, &Config::default())?;
     let decay = report.summary.stages[2].bin.ok_or_else(|| {

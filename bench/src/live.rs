@@ -6,22 +6,11 @@
 use super::median;
 use planscope_analyzer::config::Config;
 use planscope_recorder::planners;
-use planscope_recorder::record::Recorder;
 use planscope_recorder::session;
-use planscope_schemas::{Clock, Event};
+use planscope_schemas::Clock;
 use planscope_study::live::Live;
 
-/// Builds every event and drops it: the planner's own work plus making its events.
-struct Discard;
-
-impl Recorder for Discard {
-    fn enabled(&self) -> bool {
-        true
-    }
-    fn record(&mut self, event: Event) {
-        drop(event);
-    }
-}
+use super::record::Discard;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -56,10 +45,10 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             for side in 0..2 {
                 let cpu = cpu_time::ThreadTime::now();
                 if (round + side) % 2 == 0 {
-                    planners::run(info, &params, &p, &cfg, Discard)?;
+                    planners::run(info, &params, &p, &cfg, Discard(0))?;
                     without.push(cpu.elapsed());
                 } else {
-                    let mut live = Live::new(Discard, &start, &p, &config, None)?;
+                    let mut live = Live::new(Discard(0), &start, &p, &config, None)?;
                     planners::run(info, &params, &p, &cfg, &mut live)?;
                     // Waiting for the analysis thread to drain costs this thread no CPU.
                     let _ = live.finish();

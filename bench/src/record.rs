@@ -20,7 +20,7 @@ fn timed<T>(f: impl FnOnce() -> T) -> (Duration, Duration, T) {
 }
 
 /// Builds every event and drops it: the planner-thread share of recording.
-struct Discard(u64);
+pub(crate) struct Discard(pub(crate) u64);
 
 impl Recorder for Discard {
     fn enabled(&self) -> bool {

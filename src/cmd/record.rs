@@ -142,9 +142,12 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let mut decision = None;
     let (end, summary) = with_progress(cfg, |cfg| {
         if live {
-            let (end, summary, d) = planscope_study::live::record(
-                &problem, info, &params, cfg, clock, out, &analysis, stop_at,
-            )?;
+            let options = planscope_study::live::LiveOptions {
+                config: analysis.clone(),
+                stop_at,
+            };
+            let (end, summary, d) =
+                planscope_study::live::record(&problem, info, &params, cfg, clock, out, &options)?;
             decision = d;
             Ok((end, summary))
         } else {

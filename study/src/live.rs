@@ -38,6 +38,16 @@ pub fn stage_index(name: &str) -> Result<usize> {
     })
 }
 
+/// How to analyze a run live: the analysis configuration (`analyze`'s keys) and the stage to
+/// stop at (an index into [`STAGES`]), if any.
+#[derive(Debug, Clone, Default)]
+pub struct LiveOptions {
+    /// The analysis configuration; resolved per run (`Config::for_run`).
+    pub config: Config,
+    /// Stop when this stage starts.
+    pub stop_at: Option<usize>,
+}
+
 /// What the live analysis decided.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Decision {
@@ -319,7 +329,6 @@ impl<R: Recorder> Recorder for Live<R> {
 /// running live under
 /// `analysis` (`stop_at`: stop when that [`STAGES`] index starts). Returns the run's end, the
 /// log's summary and the decision, if one was taken.
-#[allow(clippy::too_many_arguments)]
 pub fn record(
     problem: &Problem,
     info: &PlannerInfo,
@@ -327,8 +336,7 @@ pub fn record(
     cfg: &RunConfig,
     clock: Clock,
     out: Option<&Path>,
-    analysis: &Config,
-    stop_at: Option<usize>,
+    live: &LiveOptions,
 ) -> Result<(RunEnd, Option<RecordSummary>, Option<Decision>)> {
     struct Go<'a> {
         problem: &'a Problem,
@@ -336,8 +344,7 @@ pub fn record(
         cfg: &'a RunConfig,
         clock: Clock,
         out: Option<&'a Path>,
-        analysis: &'a Config,
-        stop_at: Option<usize>,
+        live: &'a LiveOptions,
     }
     impl WithPlanner for Go<'_> {
         type Output = (RunEnd, Option<RecordSummary>, Option<Decision>);
@@ -350,8 +357,7 @@ pub fn record(
                 self.cfg,
                 self.clock,
                 self.out,
-                self.analysis,
-                self.stop_at,
+                self.live,
             )
             .map_err(|e| planscope_recorder::Error::Planner(e.to_string()))
         }
@@ -364,14 +370,12 @@ pub fn record(
             cfg,
             clock,
             out,
-            analysis,
-            stop_at,
+            live,
         },
     )?)
 }
 
 /// [`record`] for any planner, registered or not.
-#[allow(clippy::too_many_arguments)]
 pub fn record_planner<P: Planner>(
     problem: &Problem,
     planner: &mut P,
@@ -379,12 +383,12 @@ pub fn record_planner<P: Planner>(
     cfg: &RunConfig,
     clock: Clock,
     out: Option<&Path>,
-    analysis: &Config,
-    stop_at: Option<usize>,
+    options: &LiveOptions,
 ) -> Result<(RunEnd, Option<RecordSummary>, Option<Decision>)> {
     planners::check_applicable(&P::INFO, problem)?;
     let start = session::run_start(problem, &P::INFO, params, cfg.seed, clock)?;
-    let config = analysis.for_run(&start);
+    let config = options.config.for_run(&start);
+    let stop_at = options.stop_at;
     let Some(out) = out else {
         // Nothing written (overhead measurements): the folds still see every event.
         let mut live = Live::new(NullRecorder, &start, problem, &config, stop_at)?;

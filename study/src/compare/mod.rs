@@ -488,6 +488,14 @@ fn name(s: &Summary, peers: &[&BTreeMap<String, serde_json::Value>]) -> String {
     format!("{base}[{}]", differ.join(","))
 }
 
+/// The diameters' unit under the analysis' `global.diameter_weight`.
+pub fn diameter_unit(weight: planscope_analyzer::config::DiameterWeight) -> &'static str {
+    match weight {
+        planscope_analyzer::config::DiameterWeight::Hops => "hops",
+        planscope_analyzer::config::DiameterWeight::Length => "length",
+    }
+}
+
 /// A recorded parameter as a person writes it: `10`, not `10.0` (parameters are recorded as
 /// floats, integer ones included).
 pub fn param_text(v: &serde_json::Value) -> String {
@@ -542,11 +550,7 @@ fn group(rs: &[&Run], name: String) -> Group {
         seeds: rs.iter().map(|r| r.summary.seed).collect(),
         repeated_seeds: repeated(&rs.iter().map(|r| r.summary.seed).collect::<Vec<_>>()),
         label: rs[0].label.clone(),
-        diameter_unit: match s0.config.global.diameter_weight {
-            planscope_analyzer::config::DiameterWeight::Hops => "hops",
-            planscope_analyzer::config::DiameterWeight::Length => "length",
-        }
-        .into(),
+        diameter_unit: diameter_unit(s0.config.global.diameter_weight).into(),
         final_nodes: Stat::of(rs.iter().map(|r| r.summary.nodes as f64)),
         vg_histogram: (0..10)
             .map(|k| Stat::of(rs.iter().map(|r| r.vg_histogram[k] as f64)))

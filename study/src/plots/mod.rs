@@ -110,14 +110,6 @@ fn chart(title: String, y: &str, o: &Options) -> Chart {
     }
 }
 
-/// The diameters' unit under the analysis' `global.diameter_weight`.
-fn diameter_unit(weight: planscope_analyzer::config::DiameterWeight) -> &'static str {
-    match weight {
-        planscope_analyzer::config::DiameterWeight::Hops => "hops",
-        planscope_analyzer::config::DiameterWeight::Length => "length",
-    }
-}
-
 /// Writes `charts` into `dir` (names may hold a `/` for a sub-folder); returns the files.
 fn write_all(dir: &Path, charts: &[(String, Chart)], o: &Options) -> Result<usize> {
     let mut n = 0;
@@ -151,7 +143,7 @@ pub fn report(dir: &Path, r: &Report, log: &Path, o: &Options) -> Result<usize> 
 pub fn report_charts(r: &Report, log: &Path, o: &Options) -> Result<Vec<(String, Chart)>> {
     let mut out: Vec<(String, Chart)> = Vec::new();
     let s = &r.summary;
-    let unit = diameter_unit(s.config.global.diameter_weight);
+    let unit = crate::compare::diameter_unit(s.config.global.diameter_weight);
     let who = format!("{} on {} (seed {})", s.planner, s.problem, s.seed);
     let b = &r.bins;
 

@@ -9,6 +9,15 @@ use parry3d_f64::shape::Shape;
 pub fn triangle_list(shape: &dyn Shape, pose: &PPose, color: Color) -> TriangleListPrimitive {
     let (mut points, mut indices) = (Vec::new(), Vec::new());
     crate::shapes::triangles(shape, pose, &mut points, &mut indices);
+    triangles_in(points, indices, color)
+}
+
+/// Triangles (vertices, three indices each) as one triangle list in one colour.
+pub fn triangles_in(
+    points: Vec<[f64; 3]>,
+    indices: Vec<u32>,
+    color: Color,
+) -> TriangleListPrimitive {
     TriangleListPrimitive {
         pose: Some(identity()),
         points: points

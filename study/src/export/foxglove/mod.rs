@@ -14,7 +14,7 @@ use foxglove::messages::{
     SceneUpdate, SpherePrimitive, Timestamp, Vector3,
 };
 use foxglove::{Context, McapWriter};
-use geometry::{identity, position, rgba, triangle_list};
+use geometry::{identity, position, rgba, triangle_list, triangles_in};
 use parry3d_f64::math::Pose as PPose;
 use planscope_analyzer::reader::{Item, LogReader};
 use planscope_analyzer::report::Report;
@@ -161,15 +161,9 @@ pub fn write(log: &Path, report: &Report, out: &Path) -> Result<Written> {
     // The environment and the robot's links, once, at the run's start.
     if let Some(p) = &problem {
         let mut env = entity("environment", start_ns);
-        let grey = rgba(160, 160, 160, 0.5);
-        if let Some(s) = &p.checker.world.primitives {
-            env.triangles
-                .push(triangle_list(s.as_ref(), &PPose::IDENTITY, grey));
-        }
-        for m in &p.checker.world.meshes {
-            env.triangles
-                .push(triangle_list(m.shape.as_ref(), &PPose::IDENTITY, grey));
-        }
+        let (points, indices) = crate::shapes::world(p);
+        env.triangles
+            .push(triangles_in(points, indices, rgba(160, 160, 160, 0.5)));
         env_ch.log_with_time(&scene(vec![env]), start_ns);
         w.messages[0] += 1;
         let links: Vec<SceneEntity> = p

@@ -50,6 +50,7 @@ impl Planner for SparsePrm {
         step_param: None,
         needs_goal: false,
         grows_trees: false,
+        uses_live: false,
     };
 
     fn from_params(p: &Params) -> planscope_recorder::Result<Self> {

@@ -3,6 +3,7 @@
 //! test keeps equal to these) and how its cell is written from a row (the CSV rows). The
 //! folds fill the rows; nothing else spells a column.
 
+use crate::metrics::phases::PhaseRow;
 use crate::regions::RegionRow;
 use crate::report::{share, Bin, NodeRow};
 use std::fmt::{self, Write as _};
@@ -296,6 +297,32 @@ pub const REGIONS: &[Column<RegionRow>] = &[
         "{:.6}",
         |r| r.recent_entropy
     ),
+];
+
+/// `phases.csv`: one row per phase of a `record --switch-at` run (one row for a run of one
+/// planner); counts are the phase's own unless said otherwise.
+pub const PHASES: &[Column<PhaseRow>] = &[
+    col!("phase", "index", "phase index from 0", "{}", |r| r.phase),
+    col!("planner", "name", "the phase's planner", "{}", |r| CsvField(&r.planner)),
+    col!("first_node", "id", "the phase's first node", "{}", |r| r.first_node),
+    col!("first_bin", "index", "the bin of its first node; its crossings are over bins from here on", "{}", |r| r.first_bin),
+    col!("nodes", "count", "nodes it added", "{}", |r| r.nodes),
+    col!("samples", "count", "samples it drew", "{}", |r| r.samples),
+    col!("valid_samples", "count", "of those, valid", "{}", |r| r.valid_samples),
+    col!("checks", "count", "collision checks it made (samples and motions)", "{}", |r| r.checks),
+    col!("edges_tried", "count", "local-planner calls it made", "{}", |r| r.edges_tried),
+    col!("edges_added", "count", "edges it added", "{}", |r| r.edges_added),
+    col!("new_cc_create", "count", "cc-create nodes among those it added", "{}", |r| r.new_nodes[0]),
+    col!("new_cc_merge", "count", "cc-merge nodes among those it added", "{}", |r| r.new_nodes[1]),
+    col!("new_cc_expand", "count", "cc-expand nodes among those it added", "{}", |r| r.new_nodes[2]),
+    col!("new_cc_oversample", "count", "cc-oversample nodes among those it added", "{}", |r| r.new_nodes[3]),
+    col!("components", "count", "connected components of the whole roadmap when it ended", "{}", |r| r.components),
+    col!("queries_solved", "count", "witness queries solved at least once when it ended", "{}", |r| r.queries_solved),
+    col!("time_s", "s", "seconds it ran (empty under the logical clock)", "{:.6}", |r| Joined(|| r.time_s)),
+    col!("ended_by", "name", "the stage whose start switched to the next phase, or the run's stop reason", "{}", |r| CsvField(&r.ended_by)),
+    col!("t_hg_bin", "index", "first bin of quick-learning's end (t_hg) by the first-fall rule over the phase's bins (empty: not within it)", "{}", |r| Joined(|| r.crossings[0])),
+    col!("t_md_bin", "index", "the same for t_md", "{}", |r| Joined(|| r.crossings[1])),
+    col!("t_lw_bin", "index", "the same for t_lw (learning decay)", "{}", |r| Joined(|| r.crossings[2])),
 ];
 
 /// The CSV header line of `columns`, with its newline.

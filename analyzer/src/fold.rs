@@ -13,7 +13,7 @@ use crate::metrics::visibility::Visibility;
 use crate::regions::RegionRow;
 use crate::report::{Bin, GoalRegionSummary, NodeRow, RegionsSummary};
 use crate::roadmap::Roadmap;
-use planscope_schemas::{EdgeAttempt, NodeAdded, Query, RunEnd, Sample};
+use planscope_schemas::{EdgeAttempt, NodeAdded, PhaseStarted, Query, RunEnd, Sample};
 use std::collections::BTreeMap;
 
 /// What the log has built so far, shared by every fold.
@@ -78,6 +78,8 @@ pub enum Step<'a> {
     Query(&'a Query),
     /// A node's class was decided; [`Model::class_of`] already has it.
     Classified(&'a Classified),
+    /// A phase of a switching run began.
+    Phase(&'a PhaseStarted),
 }
 
 /// The kinds of [`Step`], for [`Fold::steps`].
@@ -97,11 +99,13 @@ pub enum StepKind {
     Query,
     /// [`Step::Classified`].
     Classified,
+    /// [`Step::Phase`].
+    Phase,
 }
 
 impl StepKind {
     /// Every kind.
-    pub const ALL: [StepKind; 7] = [
+    pub const ALL: [StepKind; 8] = [
         StepKind::Sample,
         StepKind::Node,
         StepKind::Edge,
@@ -109,6 +113,7 @@ impl StepKind {
         StepKind::Attempt,
         StepKind::Query,
         StepKind::Classified,
+        StepKind::Phase,
     ];
 }
 
@@ -123,6 +128,7 @@ impl Step<'_> {
             Step::Attempt { .. } => StepKind::Attempt,
             Step::Query(_) => StepKind::Query,
             Step::Classified(_) => StepKind::Classified,
+            Step::Phase(_) => StepKind::Phase,
         }
     }
 }
@@ -160,6 +166,8 @@ pub struct Findings {
     pub run_end: Option<RunEnd>,
     /// The log ended without its footer or `/run/end`.
     pub truncated: bool,
+    /// One row per phase (one for a run of one planner).
+    pub phases: Vec<crate::metrics::phases::PhaseRow>,
 }
 
 /// One metric family, folded over the event stream. Every method has a default that does

@@ -275,6 +275,9 @@ pub struct Summary {
     /// stage, threshold, rule, bin, nodes, config), if it did; `stages` holds the same
     /// crossing, found again after the fact.
     pub stop_at: Option<BTreeMap<String, String>>,
+    /// Per-phase metrics (`phases.csv`): one row per planner of a `record --switch-at` run,
+    /// one for a run of one planner.
+    pub phases: Vec<crate::metrics::phases::PhaseRow>,
     /// The run's `/run/end`, if present.
     pub run_end: Option<RunEnd>,
 }
@@ -330,6 +333,7 @@ impl Report {
             goal_region,
             run_end,
             truncated,
+            phases,
         } = findings;
         let last = bins.last().cloned().unwrap_or_default();
         let n = last.nodes;
@@ -407,6 +411,7 @@ impl Report {
             diameter_lower_bounds,
             regions: regions_summary,
             stop_at: None,
+            phases,
             run_end,
         };
         Report {
@@ -420,6 +425,11 @@ impl Report {
     /// `bins.csv`.
     pub fn bins_csv(&self) -> String {
         columns::csv(columns::BINS, &self.bins)
+    }
+
+    /// `phases.csv`.
+    pub fn phases_csv(&self) -> String {
+        columns::csv(columns::PHASES, &self.summary.phases)
     }
 
     /// `nodes.csv`.
@@ -489,6 +499,7 @@ impl Report {
         for (name, text) in [
             ("bins.csv", self.bins_csv()),
             ("nodes.csv", self.nodes_csv()),
+            ("phases.csv", self.phases_csv()),
             ("regions.csv", self.regions_csv()),
             ("memberships.csv", self.memberships_csv()),
             ("region_dofs.csv", self.region_dofs_csv()),

@@ -11,6 +11,7 @@ use crate::metrics::counts::Counts;
 use crate::metrics::diameters::Global;
 use crate::metrics::node_class::{Classes, Classified, Classifier};
 use crate::metrics::offline::Offline;
+use crate::metrics::phases::Phases;
 use crate::metrics::rate_of_change::Stages;
 use crate::metrics::solutions::Solutions;
 use crate::metrics::visibility::GrowthSites;
@@ -82,6 +83,8 @@ pub struct Replay {
     coords: usize,
     tree_mode: Option<bool>,
     run_end: Option<RunEnd>,
+    /// Phase events so far.
+    phases: u32,
 }
 
 impl Replay {
@@ -106,6 +109,12 @@ impl Replay {
                 config.stages.rule,
             )),
             Box::new(Solutions::new(goal, start.clock == Clock::Wall)),
+            Box::new(Phases::new(
+                start,
+                config.bin_size,
+                config.global.window,
+                config.stages.thresholds,
+            )),
         ];
         if config.regions.enabled {
             let mut regions = Regions::new(
@@ -131,6 +140,7 @@ impl Replay {
             coords: start.problem.dof_names.len(),
             tree_mode: None,
             run_end: None,
+            phases: 0,
         };
         for f in folds {
             replay.add(f);
@@ -329,6 +339,22 @@ impl Replay {
                 self.attempt(site, g.outcome != GrowthOutcome::Trapped);
             }
             Event::Query(q) => self.dispatch(Step::Query(q)),
+            Event::Phase(p) => {
+                if p.phase != self.phases {
+                    return Err(invalid(format!(
+                        "phase {} arrives where phase {} was expected (phases count up from 0)",
+                        p.phase, self.phases
+                    )));
+                }
+                if p.nodes != n {
+                    return Err(invalid(format!(
+                        "phase {} says it starts at node {}, but the log has {n} nodes",
+                        p.phase, p.nodes
+                    )));
+                }
+                self.phases += 1;
+                self.dispatch(Step::Phase(p))
+            }
         }
         Ok(())
     }

@@ -2,13 +2,13 @@
 //! made from the declarations, and `docs/analysis.md` shows exactly the declared columns.
 //! `PLANSCOPE_BLESS=1` rewrites the documentation's tables from the declarations.
 
-use planscope_analyzer::columns::{markdown_table, Column, BINS, NODES, REGIONS};
+use planscope_analyzer::columns::{markdown_table, Column, BINS, NODES, PHASES, REGIONS};
 use planscope_analyzer::config::Config;
 use planscope_analyzer::replay::analyze;
 use std::path::Path;
 
 /// Each table's key in the documentation, its Markdown table and its column names.
-fn tables() -> [(&'static str, String, Vec<&'static str>); 3] {
+fn tables() -> [(&'static str, String, Vec<&'static str>); 4] {
     fn names<R>(cols: &[Column<R>]) -> Vec<&'static str> {
         cols.iter().map(|c| c.name).collect()
     }
@@ -16,6 +16,7 @@ fn tables() -> [(&'static str, String, Vec<&'static str>); 3] {
         ("bins", markdown_table(BINS), names(BINS)),
         ("nodes", markdown_table(NODES), names(NODES)),
         ("regions", markdown_table(REGIONS), names(REGIONS)),
+        ("phases", markdown_table(PHASES), names(PHASES)),
     ]
 }
 
@@ -49,7 +50,12 @@ fn every_row_has_one_cell_per_declared_column() {
     let log = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../schemas/golden/2.0/planar-box-rrt-connect.mcap");
     let report = analyze(&log, &Config::default()).unwrap();
-    let csvs = [report.bins_csv(), report.nodes_csv(), report.regions_csv()];
+    let csvs = [
+        report.bins_csv(),
+        report.nodes_csv(),
+        report.regions_csv(),
+        report.phases_csv(),
+    ];
     for ((key, _, names), csv) in tables().into_iter().zip(csvs) {
         let mut lines = csv.lines();
         let header: Vec<&str> = lines.next().unwrap().split(',').collect();

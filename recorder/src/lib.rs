@@ -31,6 +31,7 @@
 //!         step_param: None,
 //!         needs_goal: false,
 //!         grows_trees: false,
+//!         uses_live: false,
 //!     };
 //!     fn from_params(_: &Params) -> planscope_recorder::Result<Self> {
 //!         Ok(Nearest1)

@@ -84,7 +84,50 @@ pub fn run_start(
             center: g.center.clone(),
             radius: g.radius,
         }),
+        switch: None,
     })
+}
+
+/// The `/run/start` of a run that switches planners at stage `at` (`record --switch-at`):
+/// `planner` names every phase's (`basic-prm>obprm`), its parameters are each phase's under
+/// the phase planner's name (`obprm.k`) and `switch_at`, and `switch` lists the phases.
+pub fn run_start_phases(
+    problem: &Problem,
+    phases: &[planners::PhasePlan],
+    at: &str,
+    seed: u64,
+    clock: s::Clock,
+) -> Result<s::RunStart> {
+    let mut infos = Vec::with_capacity(phases.len());
+    for p in phases {
+        infos.push(run_start(problem, p.info, &p.params, seed, clock)?.planner);
+    }
+    let first = phases
+        .first()
+        .ok_or_else(|| crate::Error::Planner("a switching run needs at least one phase".into()))?;
+    let mut start = run_start(problem, first.info, &first.params, seed, clock)?;
+    start.planner = s::PlannerInfo {
+        name: infos
+            .iter()
+            .map(|p| p.name.as_str())
+            .collect::<Vec<_>>()
+            .join(">"),
+        params: infos
+            .iter()
+            .flat_map(|p| {
+                p.params
+                    .iter()
+                    .map(move |(k, v)| (format!("{}.{k}", p.name), v.clone()))
+            })
+            .chain([("switch_at".to_string(), serde_json::json!(at))])
+            .collect(),
+        expansion_step: None,
+    };
+    start.switch = Some(s::Switch {
+        at: at.into(),
+        phases: infos,
+    });
+    Ok(start)
 }
 
 /// The problem's files as attachments.
@@ -169,7 +212,7 @@ pub fn record_planner<P: Planner>(
     };
     planners::check_applicable(info, problem)?;
     let start = run_start(problem, info, params, cfg.seed, clock)?;
-    let meta = log_metadata(problem, info, cfg, clock, &start);
+    let meta = log_metadata(problem, cfg, clock, &start);
     let mut rec =
         McapOptions::new()
             .clock(clock)
@@ -183,14 +226,13 @@ pub fn record_planner<P: Planner>(
 /// clock, software, stop rule and start time.
 pub fn log_metadata(
     problem: &Problem,
-    info: &PlannerInfo,
     cfg: &RunConfig,
     clock: s::Clock,
     start: &s::RunStart,
 ) -> BTreeMap<String, String> {
     let mut meta = BTreeMap::new();
     meta.insert("schema_version".into(), s::SCHEMA_VERSION.into());
-    meta.insert("planner".into(), info.name.into());
+    meta.insert("planner".into(), start.planner.name.clone());
     meta.insert("problem".into(), problem.name.clone());
     meta.insert("seed".into(), cfg.seed.to_string());
     meta.insert(

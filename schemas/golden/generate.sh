@@ -24,10 +24,17 @@ analyze() { # log config-name sets...
 if "$bin" record --help | grep -q -- --stop-at; then
   "$bin" record --problem rigid-maze --planner basic-prm --stop-at model-enhancement --seed 1 --clock logical -o "$dir/rigid-maze-basic-prm-stop-at.mcap" >/dev/null 2>&1
 fi
+# From 2.3: a run that switched planners at a stage (`/run/phase` events, `RunStart.switch`).
+if "$bin" record --help | grep -q -- --switch-at; then
+  "$bin" record --problem rigid-maze --planner basic-prm --switch-at learning-decay --then obprm --nodes 340 --seed 1 --clock logical -o "$dir/rigid-maze-basic-prm-switch.mcap" >/dev/null 2>&1
+fi
 analyze rigid-windows-basic-prm.mcap default
 analyze rigid-windows-basic-prm.mcap p0.5 node.expansion_probability=0.5
 analyze planar-box-rrt-connect.mcap default
 analyze planar-box-rrt-connect.mcap exact-length global.diameter=exact global.diameter_weight=length
 if [ -f "$dir/rigid-maze-basic-prm-stop-at.mcap" ]; then
   analyze rigid-maze-basic-prm-stop-at.mcap default
+fi
+if [ -f "$dir/rigid-maze-basic-prm-switch.mcap" ]; then
+  analyze rigid-maze-basic-prm-switch.mcap default
 fi

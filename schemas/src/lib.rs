@@ -22,6 +22,11 @@
 //! version may add values to `stop_reason`: readers from 2.1 on read one they do not know as
 //! `other`; a 2.0 reader rejects only a log whose run ended for a new reason.
 //!
+//! 2.2 (from 2.1): `RunEnd.stop_reason` gains `stage` (`record --stop-at`).
+//!
+//! 2.3 (from 2.2): `RunStart.switch` and the `/run/phase` topic ([`PhaseStarted`]) for runs
+//! that switch planners at a learning stage (`record --switch-at`).
+//!
 //! To regenerate the schema files after changing a type:
 //! `PLANSCOPE_BLESS=1 cargo test -p planscope-schemas --test contract`.
 
@@ -33,7 +38,7 @@ pub use messages::*;
 
 /// Version of the log contract, `MAJOR.MINOR.PATCH`. Readers accept any log whose major version
 /// is not newer than [`SCHEMA_MAJOR`]; minor versions only add optional fields.
-pub const SCHEMA_VERSION: &str = "2.2.0";
+pub const SCHEMA_VERSION: &str = "2.3.0";
 
 /// Major part of [`SCHEMA_VERSION`].
 pub const SCHEMA_MAJOR: u64 = 2;
@@ -61,6 +66,8 @@ pub mod topics {
     pub const GROWTH: &str = "/growth";
     /// [`crate::Query`]: every witness-query attempt.
     pub const QUERIES: &str = "/queries";
+    /// [`crate::PhaseStarted`]: a phase of a switching run began (since 2.3).
+    pub const RUN_PHASE: &str = "/run/phase";
     /// [`crate::RunEnd`], the last message of every complete log.
     pub const RUN_END: &str = "/run/end";
 }
@@ -90,13 +97,14 @@ macro_rules! schema {
 }
 
 /// Every message type of the contract, in the order channels are created.
-pub const MESSAGE_SCHEMAS: [MessageSchema; 7] = [
+pub const MESSAGE_SCHEMAS: [MessageSchema; 8] = [
     schema!(topics::RUN_START, "RunStart"),
     schema!(topics::SAMPLES, "Sample"),
     schema!(topics::NODES, "NodeAdded"),
     schema!(topics::EDGES, "EdgeAttempt"),
     schema!(topics::GROWTH, "GrowthAttempt"),
     schema!(topics::QUERIES, "Query"),
+    schema!(topics::RUN_PHASE, "PhaseStarted"),
     schema!(topics::RUN_END, "RunEnd"),
 ];
 
@@ -147,6 +155,7 @@ pub fn generate(name: &str) -> Option<serde_json::Value> {
         "EdgeAttempt" => of::<EdgeAttempt>(),
         "GrowthAttempt" => of::<GrowthAttempt>(),
         "Query" => of::<Query>(),
+        "PhaseStarted" => of::<PhaseStarted>(),
         "RunEnd" => of::<RunEnd>(),
         _ => return None,
     })

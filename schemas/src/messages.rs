@@ -36,6 +36,42 @@ pub struct RunStart {
     /// one. Added in 2.0; a 1.x log has none here and its readers look in the embedded problem.
     #[serde(default)]
     pub goal_region: Option<GoalRegion>,
+    /// `record --switch-at STAGE --then ...` (the seed's IMG change of strategy): the stage
+    /// that ends each phase but the last, and every phase's planner in order (the first is the
+    /// one that starts; `planner` then names them all, `a>b>c`). Null for a one-planner run.
+    /// Since 2.3.
+    #[serde(default)]
+    pub switch: Option<Switch>,
+}
+
+/// The phases of a run that switches planners at a learning stage.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct Switch {
+    /// The stage whose start (first crossing, over the phase's own bins) ends a phase.
+    pub at: String,
+    /// Each phase's planner, in order.
+    pub phases: Vec<PlannerInfo>,
+}
+
+/// A phase of a switching run began: every event after it, up to the next, is its planner's.
+/// Written at the start of each phase (phase 0 before the first sample). Since 2.3.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct PhaseStarted {
+    /// Index into `RunStart.switch.phases`.
+    pub phase: u32,
+    /// The phase's planner.
+    pub planner: String,
+    /// Nodes already in the roadmap: the phase's first node has this id.
+    pub nodes: u64,
+    /// Samples already drawn.
+    pub samples: u64,
+    /// Planner iterations so far.
+    pub iteration: u64,
+    /// The stage whose start ended the phase before (null for phase 0).
+    pub after_stage: Option<String>,
+    /// The bin of that stage's crossing, over the previous phase's bins (`analyze`'s
+    /// `phases.csv` reports the same).
+    pub after_bin: Option<u64>,
 }
 
 /// A ball in C-space around a goal configuration.
@@ -310,6 +346,8 @@ pub enum Event {
     Growth(GrowthAttempt),
     /// On `/queries`.
     Query(Query),
+    /// On `/run/phase` (since 2.3).
+    Phase(PhaseStarted),
 }
 
 impl Event {
@@ -322,6 +360,7 @@ impl Event {
             Event::Edge(_) => EDGES,
             Event::Growth(_) => GROWTH,
             Event::Query(_) => QUERIES,
+            Event::Phase(_) => RUN_PHASE,
         }
     }
 
@@ -333,6 +372,7 @@ impl Event {
             Event::Edge(m) => serde_json::to_writer(out, m),
             Event::Growth(m) => serde_json::to_writer(out, m),
             Event::Query(m) => serde_json::to_writer(out, m),
+            Event::Phase(m) => serde_json::to_writer(out, m),
         }
     }
 
@@ -345,6 +385,7 @@ impl Event {
             EDGES => serde_json::from_slice(data).map(Event::Edge),
             GROWTH => serde_json::from_slice(data).map(Event::Growth),
             QUERIES => serde_json::from_slice(data).map(Event::Query),
+            RUN_PHASE => serde_json::from_slice(data).map(Event::Phase),
             _ => return None,
         })
     }

@@ -38,6 +38,7 @@ fn run_start() -> RunStart {
         clock: Clock::Logical,
         started_at: None,
         goal_region: None,
+        switch: None,
     }
 }
 
@@ -50,10 +51,24 @@ fn examples() -> Vec<(&'static str, Value)> {
         center: vec![0.5, 0.5],
         radius: 0.1,
     });
+    let mut switched = run_start();
+    switched.planner.name = "basic-prm>obprm".into();
+    switched.switch = Some(Switch {
+        at: "learning-decay".into(),
+        phases: vec![
+            run_start().planner,
+            PlannerInfo {
+                name: "obprm".into(),
+                params: BTreeMap::from([("d".to_string(), json!(0.5))]),
+                expansion_step: None,
+            },
+        ],
+    });
     let v = |x: &dyn erased::Ser| x.value();
     vec![
         (topics::RUN_START, v(&run_start())),
         (topics::RUN_START, v(&wall)),
+        (topics::RUN_START, v(&switched)),
         (
             topics::SAMPLES,
             v(&Sample {
@@ -162,6 +177,30 @@ fn examples() -> Vec<(&'static str, Value)> {
                 length: None,
                 iteration: 4,
                 nodes: 3,
+            }),
+        ),
+        (
+            topics::RUN_PHASE,
+            v(&PhaseStarted {
+                phase: 0,
+                planner: "basic-prm".into(),
+                nodes: 0,
+                samples: 0,
+                iteration: 0,
+                after_stage: None,
+                after_bin: None,
+            }),
+        ),
+        (
+            topics::RUN_PHASE,
+            v(&PhaseStarted {
+                phase: 1,
+                planner: "obprm".into(),
+                nodes: 221,
+                samples: 240,
+                iteration: 221,
+                after_stage: Some("learning-decay".into()),
+                after_bin: Some(11),
             }),
         ),
         (

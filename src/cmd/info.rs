@@ -16,6 +16,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let mut end = None;
     let mut solved = Solved::new(r.start.clock == Clock::Wall);
     let mut nodes = 0u64;
+    let mut phases = Vec::new();
     while let Some(item) = r.next_item()? {
         match item {
             Item::End(e) => end = Some(e),
@@ -27,6 +28,15 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                 Event::Query(q) => solved.query(q, log_time),
                 Event::Node(_) => nodes += 1,
                 Event::Growth(_) => {}
+                Event::Phase(p) => phases.push(format!(
+                    "{} from node {}{}",
+                    p.planner,
+                    p.nodes,
+                    p.after_stage.as_ref().map_or(String::new(), |s| format!(
+                        " ({s} at bin {})",
+                        p.after_bin.unwrap_or(0)
+                    ))
+                )),
             },
         }
     }
@@ -62,6 +72,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         }
     }
     outln!("nodes:      {nodes}");
+    if !phases.is_empty() {
+        outln!("phases:     {}", phases.join("; "));
+    }
     match (first, queries.is_empty()) {
         (_, true) => outln!("solved:     no witness queries"),
         (None, false) => outln!("solved:     no"),

@@ -52,6 +52,21 @@ pub struct Args {
     /// capped at 20000 nodes.
     #[arg(long, value_name = "STAGE")]
     pub stop_at: Option<String>,
+    /// Switch planners when this learning stage starts (the seed's IMG change of strategy):
+    /// `--planner` plans first, then each of `--then` in turn, on the same roadmap; a phase
+    /// ends at the stage's first crossing over its own bins, the last on the run's stop rules
+    /// (or `--stop-at`).
+    #[arg(long, value_name = "STAGE", requires = "then")]
+    pub switch_at: Option<String>,
+    /// The planners that follow `--planner` at each `--switch-at` crossing, comma-separated
+    /// (roadmap planners).
+    #[arg(
+        long,
+        value_name = "PLANNER,...",
+        value_delimiter = ',',
+        requires = "switch_at"
+    )]
+    pub then: Vec<String>,
     /// Analyze while recording (the stage is reported at the end; `Ctx::stage` for planners).
     #[arg(long)]
     pub live: bool,
@@ -86,13 +101,32 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         .as_deref()
         .map(planscope_study::live::stage_index)
         .transpose()?;
+    let switch_at = a
+        .switch_at
+        .as_deref()
+        .map(|s| {
+            planscope_study::live::stage_index(s).map_err(|_| {
+                anyhow::anyhow!(
+                    "--switch-at {s}: not a learning stage ({})",
+                    planscope_study::live::STAGES.join(", ")
+                )
+            })
+        })
+        .transpose()?;
     // Analysis keys are `section.key`; planner parameters never have a dot.
     let (analysis_sets, planner_sets): (Vec<String>, Vec<String>) = a
         .set
         .iter()
         .cloned()
         .partition(|s| s.split_once('=').is_some_and(|(k, _)| k.contains('.')));
-    let live = a.live || stop_at.is_some();
+    let info = planners::planner(&a.planner)?;
+    let mut infos = vec![info];
+    for name in &a.then {
+        infos.push(planners::planner(name.trim()).map_err(|e| anyhow::anyhow!("--then: {e}"))?);
+    }
+    // A planner that adapts to the analysis (adaptive-prm) needs it live.
+    let live =
+        a.live || stop_at.is_some() || switch_at.is_some() || infos.iter().any(|i| i.uses_live);
     if !live && (a.config.is_some() || !analysis_sets.is_empty()) {
         bail!(
             "--config and dotted --set keys configure the live analysis: add --live or --stop-at"
@@ -100,12 +134,36 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     }
     let analysis = planscope_analyzer::config::Config::load(a.config.as_deref(), &analysis_sets)?;
     let problem = Problem::open(&a.problem)?;
-    let info = planners::planner(&a.planner)?;
     let overrides = planner_sets
         .iter()
         .map(|s| parse_assignment(s))
         .collect::<Result<Vec<_>, _>>()?;
-    let params = Params::resolve(info.name, info.params, &problem, &overrides)?;
+    // With phases, a `--set` key applies to every phase whose planner has it.
+    if infos.len() > 1 {
+        if let Some((k, _)) = overrides.iter().find(|(k, _)| {
+            !infos
+                .iter()
+                .any(|i| i.params.iter().any(|p| p.name == k.as_str()))
+        }) {
+            bail!("--set {k}: none of the phases' planners has that parameter");
+        }
+    }
+    let mut phases = Vec::new();
+    for i in &infos {
+        let mine: Vec<_> = overrides
+            .iter()
+            .filter(|(k, _)| infos.len() == 1 || i.params.iter().any(|p| p.name == k.as_str()))
+            .cloned()
+            .collect();
+        phases.push(planners::PhasePlan {
+            info: i,
+            params: Params::resolve(i.name, i.params, &problem, &mine)?,
+        });
+    }
+    let params = phases[0].params.clone();
+    if switch_at.is_some() {
+        planners::check_phases(&phases, &problem)?;
+    }
     let interrupt = Arc::new(AtomicBool::new(false));
     {
         let flag = interrupt.clone();
@@ -140,14 +198,25 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let began = std::time::Instant::now();
     let out = if a.no_record { None } else { a.out.as_deref() };
     let mut decision = None;
+    let mut started = 1;
     let (end, summary) = with_progress(cfg, |cfg| {
         if live {
             let options = planscope_study::live::LiveOptions {
                 config: analysis.clone(),
                 stop_at,
             };
-            let (end, summary, d) =
-                planscope_study::live::record(&problem, info, &params, cfg, clock, out, &options)?;
+            let (end, summary, d) = match switch_at {
+                Some(at) => {
+                    let (end, summary, d, n) = planscope_study::live::record_phases(
+                        &problem, &phases, at, cfg, clock, out, &options,
+                    )?;
+                    started = n;
+                    (end, summary, d)
+                }
+                None => planscope_study::live::record(
+                    &problem, info, &params, cfg, clock, out, &options,
+                )?,
+            };
             decision = d;
             Ok((end, summary))
         } else {
@@ -170,10 +239,14 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         None if problem.queries.is_empty() => "no queries".into(),
         None => "not solved".into(),
     };
+    let name = phases
+        .iter()
+        .map(|p| p.info.name)
+        .collect::<Vec<_>>()
+        .join(">");
     eprintln!(
-        "{} on {}: {solved}; {seconds:.3} s, {} nodes, {} edges ({} tried), {} samples, {} checks; \
+        "{name} on {}: {solved}; {seconds:.3} s, {} nodes, {} edges ({} tried), {} samples, {} checks; \
          stopped on {:?}",
-        info.name,
         problem.name,
         c.nodes,
         c.edges_added,
@@ -182,6 +255,18 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         c.checks,
         end.stop_reason
     );
+    if let Some(k) = switch_at {
+        let stage = planscope_study::live::STAGES[k];
+        if started < phases.len() {
+            eprintln!(
+                "switch-at {stage}: not reached in phase {} ({}); {} of {} phases ran",
+                started - 1,
+                phases[started - 1].info.name,
+                started,
+                phases.len()
+            );
+        }
+    }
     if let Some(k) = stop_at {
         let stage = planscope_study::live::STAGES[k];
         match &decision {

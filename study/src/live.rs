@@ -8,10 +8,10 @@ use planscope_analyzer::config::{Config, StageRule};
 use planscope_analyzer::metrics::offline::Offline;
 use planscope_analyzer::metrics::rate_of_change::{first_fall, stage};
 use planscope_analyzer::stream::{Replay, Setup};
-use planscope_recorder::planners::{self, Params, Planner, PlannerInfo, RunConfig, WithPlanner};
-use planscope_recorder::record::{
-    McapOptions, McapRecorder, NullRecorder, RecordSummary, Recorder,
+use planscope_recorder::planners::{
+    self, Params, PhasePlan, Planner, PlannerInfo, RunConfig, WithPlanner,
 };
+use planscope_recorder::record::{LiveView, McapOptions, McapRecorder, RecordSummary, Recorder};
 use planscope_recorder::{session, Problem};
 use planscope_schemas::{Clock, Event, RunEnd, RunStart};
 use std::collections::BTreeMap;
@@ -93,6 +93,10 @@ struct Shared {
     /// The current stage, as an index into [`STAGES`] plus one (0: none yet).
     stage: AtomicU8,
     decision: Mutex<Option<Decision>>,
+    /// The crossing that raised `stop` (a switch or the stop), as the next phase's event
+    /// records it.
+    crossing: Mutex<Option<(&'static str, u64)>>,
+    view: Mutex<LiveView>,
     broken: Mutex<Option<String>>,
 }
 
@@ -112,6 +116,8 @@ pub struct Live<R: Recorder> {
     bin_size: u64,
     shared: Arc<Shared>,
     handle: Option<JoinHandle<()>>,
+    /// `/run/phase` events recorded.
+    phases: usize,
 }
 
 /// The analysis thread's state: the same [`Replay`] `analyze` runs.
@@ -120,6 +126,14 @@ struct Analysis {
     window: usize,
     thresholds: [f64; 3],
     stop_at: Option<usize>,
+    /// `RunStart.switch`: the switch stage's index and the number of phases.
+    switch: Option<(usize, usize)>,
+    phase: usize,
+    /// The bin the current phase's first node fell in: its crossings are over bins from here.
+    phase_bin: usize,
+    bin_size: u64,
+    coverage: Option<u64>,
+    coverage_flat_bins: u64,
     seen_bins: usize,
     sequence: u32,
     started: Instant,
@@ -137,31 +151,72 @@ impl Analysis {
             .push(self.sequence, t, event)
             .map_err(|e| e.to_string())?;
         self.sequence += 1;
+        if let Event::Phase(p) = event {
+            // The planner waits on this event: the next phase starts with no stop asked for.
+            self.phase = p.phase as usize;
+            self.phase_bin = (self.nodes / self.bin_size.max(1)) as usize;
+            self.shared.stage.store(1, Ordering::Relaxed);
+            self.shared.stop.store(false, Ordering::Relaxed);
+        }
         if self.replay.bins().len() > self.seen_bins {
             self.bins_closed();
         }
         Ok(())
     }
 
-    /// New bins closed: the crossings by the first-fall rule, computed by the analyzer's own
-    /// function on the rates its folds wrote.
+    /// The stage whose start ends the current phase: the switch stage before the last phase,
+    /// `--stop-at`'s in it.
+    fn target(&self) -> (Option<usize>, bool) {
+        match self.switch {
+            Some((k, n)) if self.phase + 1 < n => (Some(k), false),
+            _ => (self.stop_at, true),
+        }
+    }
+
+    /// New bins closed: the crossings by the first-fall rule over the current phase's bins,
+    /// computed by the analyzer's own function on the rates its folds wrote.
     fn bins_closed(&mut self) {
         let bins = self.replay.bins();
         self.seen_bins = bins.len();
-        let a: Vec<f64> = bins.iter().map(|b| b.delta_max_diameter).collect();
-        let b: Vec<f64> = bins.iter().map(|b| b.delta_sum_diameter).collect();
-        let crossings = first_fall(&a, &b, self.window, &self.thresholds);
+        let from = self.phase_bin.min(bins.len());
+        let a: Vec<f64> = bins[from..].iter().map(|b| b.delta_max_diameter).collect();
+        let b: Vec<f64> = bins[from..].iter().map(|b| b.delta_sum_diameter).collect();
+        let crossings =
+            first_fall(&a, &b, self.window, &self.thresholds).map(|c| c.map(|i| i + from));
         let now = stage(self.seen_bins - 1, &crossings);
         let k = STAGES
             .iter()
             .position(|s| *s == now)
             .map_or(0, |k| k as u8 + 1);
         self.shared.stage.store(k, Ordering::Relaxed);
-        let Some(k) = self.stop_at else { return };
+        let coverage = bins.last().and_then(|b| b.coverage).map(|c| c.0);
+        if coverage > self.coverage {
+            self.coverage = coverage;
+            self.coverage_flat_bins = 0;
+        } else {
+            self.coverage_flat_bins += 1;
+        }
+        let view = LiveView {
+            bins: self.seen_bins as u64,
+            stage: now.into(),
+            low_visibility: self.replay.model().visibility.low().into(),
+            coverage_regions: self.coverage,
+            coverage_flat_bins: self.coverage_flat_bins,
+        };
+        if let Ok(mut v) = self.shared.view.lock() {
+            *v = view;
+        }
+        let (Some(k), stops) = self.target() else {
+            return;
+        };
         if self.shared.stop.load(Ordering::Relaxed) {
             return;
         }
-        if let Some(at) = crossings[k] {
+        let Some(at) = crossings[k] else { return };
+        if let Ok(mut c) = self.shared.crossing.lock() {
+            *c = Some((STAGES[k], at as u64));
+        }
+        if stops {
             let nodes = if at == 0 { 0 } else { bins[at - 1].nodes };
             if let Ok(mut d) = self.shared.decision.lock() {
                 *d = Some(Decision {
@@ -172,8 +227,8 @@ impl Analysis {
                     nodes_at_decision: self.nodes,
                 });
             }
-            self.shared.stop.store(true, Ordering::Relaxed);
         }
+        self.shared.stop.store(true, Ordering::Relaxed);
     }
 }
 
@@ -224,6 +279,15 @@ impl<R: Recorder> Live<R> {
                     window: config.global.window,
                     thresholds: config.stages.thresholds,
                     stop_at,
+                    switch: start
+                        .switch
+                        .as_ref()
+                        .and_then(|s| Some((stage_index(&s.at).ok()?, s.phases.len()))),
+                    phase: 0,
+                    phase_bin: 0,
+                    bin_size: config.bin_size,
+                    coverage: None,
+                    coverage_flat_bins: 0,
                     seen_bins: 0,
                     sequence: 1,
                     started: Instant::now(),
@@ -258,6 +322,7 @@ impl<R: Recorder> Live<R> {
             bin_size,
             shared,
             handle: Some(handle),
+            phases: 0,
         })
     }
 
@@ -297,7 +362,15 @@ impl<R: Recorder> Recorder for Live<R> {
 
     fn record(&mut self, event: Event) {
         // The node after a bin's last closes that bin (the replay's rule).
-        let closes = matches!(&event, Event::Node(n) if n.node > 0 && n.node % self.bin_size == 0);
+        // So does a phase's start: the analysis resets the stop before the phase plans.
+        let closes = match &event {
+            Event::Node(n) => n.node > 0 && n.node % self.bin_size == 0,
+            Event::Phase(_) => {
+                self.phases += 1;
+                true
+            }
+            _ => false,
+        };
         self.batch.push(event.clone());
         if closes || self.batch.len() >= BATCH {
             self.send(closes);
@@ -322,6 +395,14 @@ impl<R: Recorder> Recorder for Live<R> {
 
     fn stop_requested(&self) -> bool {
         self.shared.stop.load(Ordering::Relaxed)
+    }
+
+    fn stop_crossing(&self) -> Option<(&'static str, u64)> {
+        self.shared.crossing.lock().ok().and_then(|c| *c)
+    }
+
+    fn view(&self) -> Option<LiveView> {
+        self.shared.view.lock().ok().map(|v| v.clone())
     }
 }
 
@@ -387,32 +468,68 @@ pub fn record_planner<P: Planner>(
 ) -> Result<(RunEnd, Option<RecordSummary>, Option<Decision>)> {
     planners::check_applicable(&P::INFO, problem)?;
     let start = session::run_start(problem, &P::INFO, params, cfg.seed, clock)?;
-    let config = options.config.for_run(&start);
-    let stop_at = options.stop_at;
-    let Some(out) = out else {
-        // Nothing written (overhead measurements): the folds still see every event.
-        let mut live = Live::new(NullRecorder, &start, problem, &config, stop_at)?;
-        let end = planners::run_started(planner, problem, cfg, &start, &mut live)?;
-        let (_, decision, _) = live.finish();
-        return Ok((end, None, decision));
+    let (end, summary, decision, _) =
+        record_with(problem, &start, cfg, clock, out, options, |live| {
+            Ok(planners::run_started(planner, problem, cfg, &start, live)?)
+        })?;
+    Ok((end, summary, decision))
+}
+
+/// Records a run that switches planners (`record --switch-at STAGE --then ...`): `phases` in
+/// order, each until stage `at` (a [`STAGES`] index) starts over its own bins, the last until
+/// the run's stop rules (or `options.stop_at`). Also returns how many phases started.
+pub fn record_phases(
+    problem: &Problem,
+    phases: &[PhasePlan],
+    at: usize,
+    cfg: &RunConfig,
+    clock: Clock,
+    out: Option<&Path>,
+    options: &LiveOptions,
+) -> Result<(RunEnd, Option<RecordSummary>, Option<Decision>, usize)> {
+    planners::check_phases(phases, problem)?;
+    let start = session::run_start_phases(problem, phases, STAGES[at], cfg.seed, clock)?;
+    record_with(problem, &start, cfg, clock, out, options, |live| {
+        Ok(planners::run_phases(phases, problem, cfg, &start, live)?)
+    })
+}
+
+/// Runs `run` with the live analysis over a recorder that writes `out` (`None`: nothing
+/// written, the folds still see every event, for overhead measurements), then finishes the log
+/// with the decision's metadata.
+fn record_with(
+    problem: &Problem,
+    start: &RunStart,
+    cfg: &RunConfig,
+    clock: Clock,
+    out: Option<&Path>,
+    options: &LiveOptions,
+    run: impl FnOnce(&mut Live<Option<McapRecorder>>) -> Result<RunEnd>,
+) -> Result<(RunEnd, Option<RecordSummary>, Option<Decision>, usize)> {
+    let config = options.config.for_run(start);
+    let rec = match out {
+        Some(out) => Some(McapOptions::new().clock(clock).create(
+            out,
+            start,
+            &session::attachments(problem),
+            session::log_metadata(problem, cfg, clock, start),
+        )?),
+        None => None,
     };
-    let meta = session::log_metadata(problem, &P::INFO, cfg, clock, &start);
-    let rec: McapRecorder = McapOptions::new().clock(clock).create(
-        out,
-        &start,
-        &session::attachments(problem),
-        meta,
-    )?;
-    let mut live = Live::new(rec, &start, problem, &config, stop_at)?;
-    let end = planners::run_started(planner, problem, cfg, &start, &mut live)?;
+    let mut live = Live::new(rec, start, problem, &config, options.stop_at)?;
+    let end = run(&mut live)?;
+    let phases = live.phases;
     let (rec, decision, broken) = live.finish();
     if let Some(b) = &broken {
         eprintln!("warning: the live analysis stopped: {b}");
     }
+    let Some(rec) = rec else {
+        return Ok((end, None, decision, phases));
+    };
     let extra = decision
         .iter()
         .map(|d| (STOP_AT_METADATA.to_string(), d.metadata(&config)))
         .collect();
     let summary = rec.finish_with(end.clone(), extra)?;
-    Ok((end, Some(summary), decision))
+    Ok((end, Some(summary), decision, phases))
 }

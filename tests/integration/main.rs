@@ -6,6 +6,7 @@ mod crash;
 mod experiments;
 mod live;
 mod planners;
+mod switch;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};

@@ -5,6 +5,7 @@ pub mod counts;
 pub mod diameters;
 pub mod node_class;
 pub mod offline;
+pub mod phases;
 pub mod rate_of_change;
 pub mod solutions;
 pub mod visibility;

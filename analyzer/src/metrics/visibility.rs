@@ -60,6 +60,14 @@ impl Visibility {
         self.sites
     }
 
+    /// The growth sites whose V_g is below 1/3, by id.
+    pub fn low(&self) -> Vec<u64> {
+        (0..self.attempts.len())
+            .filter(|&i| self.attempts[i] > 0 && bucket(self.successes[i], self.attempts[i]) == 0)
+            .map(|i| i as u64)
+            .collect()
+    }
+
     /// Growth sites with V_g in [0, 1/3), [1/3, 2/3) and [2/3, 1].
     pub fn distribution(&self) -> [u64; 3] {
         self.buckets

@@ -496,5 +496,6 @@ fn placeholder_start() -> RunStart {
         clock: Clock::Logical,
         started_at: None,
         goal_region: None,
+        switch: None,
     }
 }

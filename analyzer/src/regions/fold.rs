@@ -47,7 +47,7 @@ impl Fold for Regions {
                 self.classify(c.node, c.class);
                 self.regroup_in(c.node, m);
             }
-            Step::Edge { .. } | Step::Query(_) => {}
+            Step::Edge { .. } | Step::Query(_) | Step::Phase(_) => {}
         }
     }
 

@@ -27,6 +27,7 @@ impl Planner for BasicPrm {
         step_param: None,
         needs_goal: false,
         grows_trees: false,
+        uses_live: false,
     };
 
     fn from_params(p: &Params) -> Result<Self> {

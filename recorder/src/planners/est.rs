@@ -32,6 +32,7 @@ impl Planner for Est {
         step_param: Some("q"),
         needs_goal: false,
         grows_trees: true,
+        uses_live: false,
     };
 
     fn from_params(p: &Params) -> Result<Self> {

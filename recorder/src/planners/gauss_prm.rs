@@ -35,6 +35,7 @@ impl Planner for GaussPrm {
         step_param: None,
         needs_goal: false,
         grows_trees: false,
+        uses_live: false,
     };
 
     fn from_params(p: &Params) -> Result<Self> {

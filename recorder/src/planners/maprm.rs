@@ -82,6 +82,7 @@ impl Planner for Maprm {
         step_param: None,
         needs_goal: false,
         grows_trees: false,
+        uses_live: false,
     };
 
     fn from_params(p: &Params) -> Result<Self> {

@@ -13,6 +13,7 @@
 //! crate implements the same trait and runs with [`run_planner`] or
 //! [`crate::session::record_planner`] (see `examples/custom_planner.rs`).
 
+pub mod adaptive_prm;
 mod basic_prm;
 mod bridge_test;
 mod est;
@@ -20,6 +21,7 @@ mod gauss_prm;
 mod maprm;
 mod obprm;
 pub mod params;
+pub mod phases;
 mod roadmap;
 mod rpp;
 mod rrt_connect;
@@ -31,6 +33,7 @@ mod visibility_prm;
 mod witness_queries;
 
 pub use params::{ParamSpec, Params};
+pub use phases::{check_phases, run_phases, PhasePlan};
 pub use run_context::{Ctx, Phase};
 pub use stop_rules::{FirstSolution, RunConfig, ITERATIONS_PER_NODE, MIN_ITERATION_CAP};
 
@@ -55,6 +58,9 @@ pub struct PlannerInfo {
     pub needs_goal: bool,
     /// Grows trees from the start (and needs one).
     pub grows_trees: bool,
+    /// Plans on what the live analysis finds ([`Ctx::view`]): `record` and sweeps then run it
+    /// with the analysis live (without it, it never adapts).
+    pub uses_live: bool,
 }
 
 /// A sampling-based planner that records what it does through a [`Ctx`].
@@ -111,6 +117,7 @@ registry!(
     rrt_connect::RrtConnect,
     est::Est,
     rpp::Rpp,
+    adaptive_prm::AdaptivePrm,
 );
 
 fn unknown(name: &str) -> Error {

@@ -39,7 +39,8 @@ pub(super) const D: ParamSpec = ParamSpec {
     min: 1e-9,
     max: 1e12,
     integer: false,
-    help: "distance for pairs (Gauss, Bridge) and pushes (OBPRM, MAPRM)",
+    help:
+        "distance for pairs (Gauss, Bridge), pushes (OBPRM, MAPRM) and near samples (adaptive-prm)",
 };
 
 /// The connection settings every PRM variant has.

@@ -41,6 +41,7 @@ impl Planner for Rpp {
         step_param: Some("q"),
         needs_goal: true,
         grows_trees: true,
+        uses_live: false,
     };
 
     fn from_params(p: &Params) -> Result<Self> {

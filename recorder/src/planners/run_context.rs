@@ -4,13 +4,13 @@
 
 use super::stop_rules::{FirstSolution, RunConfig};
 use super::witness_queries::WitnessQueries;
-use crate::record::{EventKind, Recorder};
+use crate::record::{EventKind, LiveView, Recorder};
 use crate::Problem;
 use planscope_problems::nn;
 use planscope_problems::union_find::UnionFind;
 use planscope_schemas::{
-    Counts, EdgeAttempt, Event, GrowthAttempt, GrowthOutcome, NodeAdded, RunEnd, Sample,
-    StopReason, Timing,
+    Counts, EdgeAttempt, Event, GrowthAttempt, GrowthOutcome, NodeAdded, PhaseStarted, RunEnd,
+    Sample, StopReason, Timing,
 };
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -346,6 +346,33 @@ impl<'a, R: Recorder> Ctx<'a, R> {
     /// stop, on it.
     pub fn stage(&self) -> Option<&'static str> {
         self.rec.stage()
+    }
+
+    /// What the live analysis knows as of its last closed bin (`None` without one): the stage,
+    /// the low-visibility nodes, coverage. A planner can sample where it says the problem is
+    /// hard.
+    pub fn view(&self) -> Option<LiveView> {
+        self.rec.view()
+    }
+
+    /// Samples drawn so far.
+    pub fn samples_drawn(&self) -> u64 {
+        self.next_sample
+    }
+
+    /// Records that phase `phase` of a switching run, planned by `planner`, starts now.
+    pub(super) fn begin_phase(&mut self, phase: u32, planner: &str) {
+        let after = (phase > 0).then(|| self.rec.stop_crossing()).flatten();
+        let event = PhaseStarted {
+            phase,
+            planner: planner.into(),
+            nodes: self.nodes.len() as u64,
+            samples: self.next_sample,
+            iteration: self.iteration,
+            after_stage: after.map(|(s, _)| s.to_string()),
+            after_bin: after.map(|(_, b)| b),
+        };
+        self.rec.emit(EventKind::Phase, || Event::Phase(event));
     }
 
     /// Under `stop_when_solved`, whether the first two trees (start and goal) have joined and

@@ -33,6 +33,7 @@ impl Planner for VisibilityPrm {
         step_param: None,
         needs_goal: false,
         grows_trees: false,
+        uses_live: false,
     };
 
     fn from_params(p: &Params) -> Result<Self> {
@@ -56,7 +57,8 @@ fn plan_visibility<R: Recorder>(
     max_failures: u64,
     ctx: &mut Ctx<'_, R>,
 ) -> StopReason {
-    let mut is_guard: Vec<bool> = Vec::new();
+    // After another phase's planner (`record --switch-at`), its nodes serve as guards.
+    let mut is_guard: Vec<bool> = vec![true; ctx.nodes.len()];
     let mut failures = 0u64;
     loop {
         if let Some(r) = ctx.should_stop() {

@@ -93,6 +93,17 @@ impl MemoryRecorder {
                     node(n, "path node")?;
                 }
             }
+            Event::Phase(p) => {
+                if p.nodes != nodes || p.samples != self.samples_valid.len() as u64 {
+                    return Err(format!(
+                        "phase {} starts at {} nodes and {} samples, not at the {nodes} nodes and {} samples recorded",
+                        p.phase,
+                        p.nodes,
+                        p.samples,
+                        self.samples_valid.len()
+                    ));
+                }
+            }
         }
         Ok(())
     }

@@ -24,6 +24,24 @@ pub use memory::MemoryRecorder;
 
 use planscope_schemas::{Event, RunEnd, RunStart};
 
+/// What a live analysis knows of the run as of the last bin it closed (taken while the planner
+/// waited, so the same at the same node in every rerun): what a planner may adapt to.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct LiveView {
+    /// Bins closed.
+    pub bins: u64,
+    /// The learning stage of the current phase (`quick-learning`, `model-enhancement`,
+    /// `learning-decay`).
+    pub stage: Option<&'static str>,
+    /// Nodes tried as growth sites whose visibility V_g is below 1/3 (the seed's low band,
+    /// Figs 41/43), by id.
+    pub low_visibility: std::sync::Arc<[u64]>,
+    /// Coverage regions, when the analysis computes them.
+    pub coverage_regions: Option<u64>,
+    /// Closed bins since the coverage regions last grew in number.
+    pub coverage_flat_bins: u64,
+}
+
 /// The kinds of event, for [`Recorder::enabled_for`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 #[non_exhaustive]
@@ -38,6 +56,8 @@ pub enum EventKind {
     Growth,
     /// [`Event::Query`].
     Query,
+    /// [`Event::Phase`].
+    Phase,
 }
 
 impl EventKind {
@@ -49,6 +69,7 @@ impl EventKind {
             Event::Edge(_) => EventKind::Edge,
             Event::Growth(_) => EventKind::Growth,
             Event::Query(_) => EventKind::Query,
+            Event::Phase(_) => EventKind::Phase,
         }
     }
 }
@@ -99,6 +120,18 @@ pub trait Recorder {
     /// Never, by default.
     fn stop_requested(&self) -> bool {
         false
+    }
+
+    /// The crossing that asked for the stop: its stage and bin (see
+    /// [`Recorder::stop_requested`]); `None` by default.
+    fn stop_crossing(&self) -> Option<(&'static str, u64)> {
+        None
+    }
+
+    /// What the live analysis knows as of the last closed bin, if this recorder analyzes the
+    /// events as they come; `None` by default.
+    fn view(&self) -> Option<LiveView> {
+        None
     }
 
     /// Builds and records an event of `kind` only when such events are wanted.
@@ -165,6 +198,14 @@ macro_rules! forward {
             fn stop_requested(&self) -> bool {
                 (**self).stop_requested()
             }
+
+            fn stop_crossing(&self) -> Option<(&'static str, u64)> {
+                (**self).stop_crossing()
+            }
+
+            fn view(&self) -> Option<LiveView> {
+                (**self).view()
+            }
         }
     )*};
 }
@@ -212,5 +253,13 @@ impl<R: Recorder> Recorder for Option<R> {
 
     fn stop_requested(&self) -> bool {
         self.as_ref().is_some_and(|r| r.stop_requested())
+    }
+
+    fn stop_crossing(&self) -> Option<(&'static str, u64)> {
+        self.as_ref().and_then(|r| r.stop_crossing())
+    }
+
+    fn view(&self) -> Option<LiveView> {
+        self.as_ref().and_then(|r| r.view())
     }
 }

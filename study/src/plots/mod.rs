@@ -166,6 +166,7 @@ pub fn report_charts(r: &Report, log: &Path, o: &Options) -> Result<Vec<(String,
     c.lines
         .push(line("sum-diameter", PALETTE[0], b, |x| x.sum_diameter));
     add_query_marks(&mut c, r);
+    add_decision_marks(&mut c, r);
     out.push(("diameters".into(), c));
 
     let mut c = chart(
@@ -195,6 +196,7 @@ pub fn report_charts(r: &Report, log: &Path, o: &Options) -> Result<Vec<(String,
         .filter(|v| v.is_finite())
         .fold(0.0, f64::max);
     c.y_range = Some((0.0, top.clamp(0.2, 2.0)));
+    add_decision_marks(&mut c, r);
     out.push(("delta".into(), c));
 
     let mut c = chart(format!("Connected components: {who}"), "components", o);
@@ -202,6 +204,7 @@ pub fn report_charts(r: &Report, log: &Path, o: &Options) -> Result<Vec<(String,
     c.lines
         .push(line("components", PALETTE[0], b, |x| x.components as f64));
     add_query_marks(&mut c, r);
+    add_decision_marks(&mut c, r);
     out.push(("components".into(), c));
 
     let mut c = chart(
@@ -252,6 +255,22 @@ fn bars(h: [f64; 10]) -> Vec<(f64, f64, f64)> {
 }
 
 /// Marks the node counts at which witness queries were first solved.
+/// Where a switching run changed planner and where `--stop-at` stopped it (IMG's decisions).
+fn add_decision_marks(c: &mut Chart, r: &Report) {
+    for p in r.summary.phases.iter().skip(1) {
+        c.vlines
+            .push((p.first_node as f64, format!("switch to {}", p.planner)));
+    }
+    if let Some(d) = &r.summary.stop_at {
+        let at = d
+            .get("nodes_at_decision")
+            .and_then(|n| n.parse::<f64>().ok());
+        if let (Some(at), Some(stage)) = (at, d.get("stage")) {
+            c.vlines.push((at, format!("stop at {stage}")));
+        }
+    }
+}
+
 fn add_query_marks(c: &mut Chart, r: &Report) {
     let mut at: Vec<u64> = r
         .summary

@@ -95,7 +95,12 @@ fn one_run(
     let cfg = run_config(run, clock, interrupt);
     let fin = out.join(run.log_name());
     let part = out.join(format!("{}.part", run.log_name()));
-    let (end, _) = session::record(problem, info, &params, &cfg, clock, Some(&part))?;
+    let end = if info.uses_live {
+        let live = crate::live::LiveOptions::default();
+        crate::live::record(problem, info, &params, &cfg, clock, Some(&part), &live)?.0
+    } else {
+        session::record(problem, info, &params, &cfg, clock, Some(&part))?.0
+    };
     if end.stop_reason == StopReason::Interrupted {
         return Err(Error::Interrupted(part));
     }

@@ -20,6 +20,7 @@ pub mod reader;
 pub mod regions;
 pub mod replay;
 pub mod report;
+mod report_text;
 pub mod roadmap;
 pub mod stream;
 

@@ -104,6 +104,7 @@ class Writer:
             "clock": "wall",
             "started_at": started,
             "goal_region": goal_region,
+            "switch": None,
         }
         self._w.add_metadata(self.contract["metadata_name"], {
             "clock": "wall", "planner": planner, "problem": name, "seed": str(int(seed)),

@@ -53,11 +53,13 @@ def runs(ompl):
             solve = ["--problem", p[name], "--nodes", "4000", "--until-solved", "--seed", str(s)]
             for planner in ["basic-prm", "obprm", "adaptive-prm"]:
                 out.append(("adaptive", name, planner, s, solve + ["--planner", planner]))
+            out.append(("adaptive", name, "adaptive-prm d=10", s,
+                        solve + ["--planner", "adaptive-prm", "--set", "d=10"]))
     return out
 
 
 def log_path(root, exp, problem, config, seed):
-    safe = config.replace(" ", "-").replace(">", "-then-")
+    safe = config.replace(" ", "-").replace(">", "-then-").replace("=", "")
     return os.path.join(root, exp, f"{problem}-{safe}-{seed}.mcap")
 
 
@@ -144,10 +146,10 @@ def main():
     print("| problem | planner | runs solved | nodes | checks | wall s | planner s | hard-region samples |")
     print("|---|---|---|---|---|---|---|---|")
     for problem in ["rigid-walls", "BugTrap_planar"]:
-        for config in ["basic-prm", "obprm", "adaptive-prm"]:
+        for config in ["basic-prm", "obprm", "adaptive-prm", "adaptive-prm d=10"]:
             rs = results[("adaptive", problem, config)]
             ok = [r for r in rs if r["solved"]]
-            hard = med([100 * r["hard"] / r["samples"] for r in rs], "{:.0f}") + " %" if config == "adaptive-prm" else "-"
+            hard = med([100 * r["hard"] / r["samples"] for r in rs], "{:.0f}") + " %" if config.startswith("adaptive") else "-"
             print(f"| {problem} | {config} | {len(ok)}/{len(rs)} | {med([r['nodes'] for r in ok])} | "
                   f"{med([r['checks'] for r in ok])} | {med([r['wall_s'] for r in ok], '{:.2f}')} | "
                   f"{med([r['planner_s'] for r in ok], '{:.2f}')} | {hard} |")

@@ -58,6 +58,18 @@ fn phases(log: &Path) -> Vec<(planscope_schemas::PhaseStarted, Vec<String>, u64)
     out
 }
 
+/// `analyze LOG --out DIR/an`, and its `phases.csv`.
+fn analyzed_phases(log: &Path, dir: &Path) -> Vec<std::collections::BTreeMap<String, String>> {
+    let out = dir.join("an");
+    ok(&[
+        "analyze",
+        log.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    csv(&out.join("phases.csv"))
+}
+
 fn csv(path: &Path) -> Vec<std::collections::BTreeMap<String, String>> {
     let text = std::fs::read_to_string(path).unwrap();
     let mut lines = text.lines();
@@ -89,14 +101,7 @@ fn each_phase_is_its_planners_and_analyze_finds_each_switch() {
         got[1].1
     );
     assert!(got[2].1.iter().all(|p| p == "gauss-pair"), "{:?}", got[2].1);
-    let out = dir.path().join("an");
-    ok(&[
-        "analyze",
-        log.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    let rows = csv(&out.join("phases.csv"));
+    let rows = analyzed_phases(&log, dir.path());
     assert_eq!(rows.len(), 3);
     let mut total = 0;
     for (k, ((p, _, nodes), row)) in got.iter().zip(&rows).enumerate() {
@@ -138,14 +143,7 @@ fn a_switch_never_reached_ends_on_the_other_rule_and_says_so() {
     );
     let got = phases(&log);
     assert_eq!(got.len(), 1, "only basic-prm planned");
-    let out = dir.path().join("an");
-    ok(&[
-        "analyze",
-        log.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    let rows = csv(&out.join("phases.csv"));
+    let rows = analyzed_phases(&log, dir.path());
     assert_eq!(rows.len(), 1);
     assert_eq!(rows[0]["ended_by"], "nodes");
 }

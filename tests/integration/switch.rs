@@ -212,6 +212,55 @@ fn bad_switches_are_one_line_errors() {
     assert!(!Path::new(l).exists(), "no log for a refused run");
 }
 
+/// Nodes in the roadmap when each hard-region sample was drawn.
+fn hard_region_samples(log: &Path) -> Vec<u64> {
+    let mut r = LogReader::open(log).unwrap();
+    let (mut nodes, mut hard) = (0u64, Vec::new());
+    while let Some(item) = r.next_item().unwrap() {
+        match item {
+            Item::Event {
+                event: Event::Node(_),
+                ..
+            } => nodes += 1,
+            Item::Event {
+                event: Event::Sample(s),
+                ..
+            } if s.purpose == "hard-region" => hard.push(nodes),
+            _ => {}
+        }
+    }
+    hard
+}
+
+#[test]
+fn a_sweep_runs_adaptive_prm_with_the_analysis_live() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = dir.path().join("sweep.toml");
+    std::fs::write(
+        &m,
+        r#"
+name = "adaptive"
+seeds = 1
+logical_clock = true
+[stop]
+nodes = 800
+[[group]]
+problems = ["rigid-maze"]
+planners = [{ name = "adaptive-prm", set = { stall = 0 } }]
+"#,
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    ok(&["sweep", m.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let log = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| p.extension().is_some_and(|x| x == "mcap"))
+        .expect("the sweep's log");
+    // Without the live analysis the planner never adapts.
+    assert!(!hard_region_samples(&log).is_empty());
+}
+
 #[test]
 fn adaptive_prm_samples_near_hard_nodes_only_after_learning_decays() {
     let dir = tempfile::tempdir().unwrap();
@@ -233,22 +282,7 @@ fn adaptive_prm_samples_near_hard_nodes_only_after_learning_decays() {
         l,
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    // Nodes in the roadmap when each hard-region sample was drawn.
-    let mut r = LogReader::open(&log).unwrap();
-    let (mut nodes, mut hard) = (0u64, Vec::new());
-    while let Some(item) = r.next_item().unwrap() {
-        match item {
-            Item::Event {
-                event: Event::Node(_),
-                ..
-            } => nodes += 1,
-            Item::Event {
-                event: Event::Sample(s),
-                ..
-            } if s.purpose == "hard-region" => hard.push(nodes),
-            _ => {}
-        }
-    }
+    let hard = hard_region_samples(&log);
     let out = dir.path().join("an");
     ok(&["analyze", l, "--out", out.to_str().unwrap()]);
     let bins = csv(&out.join("bins.csv"));

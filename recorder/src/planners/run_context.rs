@@ -341,9 +341,9 @@ impl<'a, R: Recorder> Ctx<'a, R> {
             .stop_reason(n, self.iteration, self.started, self.queries.all_solved())
     }
 
-    /// The learning stage the run is in, when the recorder analyzes the events live
-    /// (`record --live` or `--stop-at`; `None` otherwise): a planner can change strategy, or
-    /// stop, on it.
+    /// The learning stage the run (in a switching run: the current phase, over its own bins) is
+    /// in, when the recorder analyzes the events live (`record --live`, `--stop-at`,
+    /// `--switch-at`; `None` otherwise): a planner can change strategy, or stop, on it.
     pub fn stage(&self) -> Option<&'static str> {
         self.rec.stage()
     }

@@ -108,7 +108,8 @@ pub trait Recorder {
         false
     }
 
-    /// The learning stage the run is in, if this recorder analyzes the events as they come
+    /// The learning stage the run (or its current phase) is in, if this recorder analyzes the
+    /// events as they come
     /// (`quick-learning`, `model-enhancement`, `learning-decay`); `None` by default. A planner
     /// reads it through [`crate::planners::Ctx::stage`].
     fn stage(&self) -> Option<&'static str> {

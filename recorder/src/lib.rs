@@ -1,5 +1,5 @@
 //! planscope's recording side: the [`record::Recorder`] hook and its sinks (null, memory, MCAP),
-//! the [`planners::Planner`] trait with its registry and the ten instrumented planners, and the
+//! the [`planners::Planner`] trait with its registry and the eleven instrumented planners, and the
 //! run [`session`] that writes one log.
 //!
 //! Problems, C-spaces, collision and the local planner live in [`planscope_problems`], which the

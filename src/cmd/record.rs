@@ -129,7 +129,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         a.live || stop_at.is_some() || switch_at.is_some() || infos.iter().any(|i| i.uses_live);
     if !live && (a.config.is_some() || !analysis_sets.is_empty()) {
         bail!(
-            "--config and dotted --set keys configure the live analysis: add --live or --stop-at"
+            "--config and dotted --set keys configure the live analysis: add --live, --stop-at or --switch-at"
         );
     }
     let analysis = planscope_analyzer::config::Config::load(a.config.as_deref(), &analysis_sets)?;

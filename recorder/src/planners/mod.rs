@@ -1,4 +1,4 @@
-//! The [`Planner`] trait, the registry of the ten instrumented planners, and the run loop they
+//! The [`Planner`] trait, the registry of the eleven instrumented planners, and the run loop they
 //! share.
 //!
 //! Roadmap planners (incremental PRM framework) generate one node per iteration and connect it

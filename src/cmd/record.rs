@@ -161,9 +161,6 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         });
     }
     let params = phases[0].params.clone();
-    if switch_at.is_some() {
-        planners::check_phases(&phases, &problem)?;
-    }
     let interrupt = Arc::new(AtomicBool::new(false));
     {
         let flag = interrupt.clone();

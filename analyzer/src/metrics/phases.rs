@@ -6,7 +6,6 @@
 use crate::fold::{Findings, Fold, Model, Step, StepKind};
 use crate::metrics::node_class::NodeClass;
 use crate::metrics::rate_of_change::first_fall;
-use crate::report::Bin;
 use planscope_schemas::{PhaseStarted, RunStart};
 use serde::Serialize;
 use std::collections::BTreeSet;
@@ -169,16 +168,14 @@ impl Fold for Phases {
         }
     }
 
-    fn close_bin(&mut self, _: &mut Model, _: &mut Bin, _: bool) {}
-
     fn finish(&mut self, model: &mut Model, out: &mut Findings) {
         self.end_phase(model, model.log_time);
-        self.current().ended_by = match (&out.run_end, out.truncated) {
-            (Some(end), _) => serde_json::to_value(end.stop_reason)
+        self.current().ended_by = match &out.run_end {
+            Some(end) => serde_json::to_value(end.stop_reason)
                 .ok()
                 .and_then(|v| v.as_str().map(String::from))
                 .unwrap_or_default(),
-            (None, _) => "truncated".into(),
+            None => "truncated".into(),
         };
         let a: Vec<f64> = out.bins.iter().map(|b| b.delta_max_diameter).collect();
         let b: Vec<f64> = out.bins.iter().map(|b| b.delta_sum_diameter).collect();

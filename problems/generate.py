@@ -197,8 +197,9 @@ def cell(c):
 # Rod along y: the first and last tunnel legs run along y.
 ALONG_Y = [0.0, 0.0, 0.707107, 0.707107]
 top, bottom = cell(main[0]), cell(main[-1])
-start = [top[0], 14.0, top[2]] + ID
-goal = [bottom[0], -14.0, bottom[2]] + ID
+# Start and goal hold the rod along the first and last legs' axis, in front of their mouths.
+start = [top[0], 14.0, top[2]] + ALONG_Y
+goal = [bottom[0], -14.0, bottom[2]] + ALONG_Y
 open("rigid-maze.cells", "w").write(
     "# Tunnel cells of rigid-maze, i j k: the centre of cell (i, j, k) is origin + size (i + 0.5, j + 0.5, k + 0.5).\n"
     "# The first list is the main tunnel, top to bottom. Written by generate.py.\n"
@@ -215,7 +216,12 @@ write("rigid-maze",
       [{"shapes": ["{ box = [0.9, 0.3, 0.3] }"]}],
       obst,
       queries=[("into-tunnel", start, cell(main[2]) + ALONG_Y)],
-      planner={"d": 10.0, "q": 0.03})
+      planner={"d": 10.0, "q": 0.03},
+      # The seed gives no tree parameters for rigid-maze but "the parameters that yielded the best
+      # performance for each method and problem in preliminary experiments" (IV.C): ours, over
+      # q in 0.008-0.025, and for RPP Barraquand and Latombe's potential, the workspace NF1
+      # (EXPERIMENTS.md, Table X).
+      own={"rrt-expand": {"q": 0.015}, "rrt-connect": {"q": 0.015}, "rpp": {"q": 0.01, "nf1": 80}})
 
 # --- rigid-hook (seed IV.B): "a 6-DOF rigid-body hook robot that should pass through the narrow
 # openings in the two walls that divide the environment into three chambers"; it "requires

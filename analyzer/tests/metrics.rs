@@ -226,3 +226,48 @@ fn log_sha256_is_the_hash_of_the_file() {
     assert_eq!(part.summary.log_sha256, hex(kept));
     assert_ne!(part.summary.log_sha256, whole.summary.log_sha256);
 }
+
+/// A node of tree `tree` with its parent, as tree planners log them.
+fn tree_node(id: u64, config: [f64; 2], tree: u32, parent: Option<u64>) -> Event {
+    let Event::Node(mut n) = node(id, config) else {
+        unreachable!()
+    };
+    n.tree = Some(tree);
+    n.parent = parent;
+    Event::Node(n)
+}
+
+/// Two trees as RRT-Connect grows them on planar-point: the goal tree's root lies in the goal
+/// region (centre (9, 9), radius 1), the start tree's nodes never do.
+fn two_trees(joined: bool) -> Vec<Event> {
+    let mut ev = vec![
+        tree_node(0, [1.0, 1.0], 0, None),
+        tree_node(1, [9.0, 9.0], 1, None),
+        tree_node(2, [3.0, 3.0], 0, Some(0)),
+        edge(0, 2, true),
+        tree_node(3, [8.5, 7.0], 1, Some(1)),
+        edge(1, 3, true),
+        tree_node(4, [6.0, 6.0], 0, Some(2)),
+        edge(2, 4, true),
+    ];
+    if joined {
+        ev.push(edge(4, 3, true));
+    }
+    ev.push(tree_node(5, [2.0, 5.0], 0, Some(0)));
+    ev.push(edge(0, 5, true));
+    ev
+}
+
+#[test]
+fn the_start_tree_reaches_the_goal_region_when_it_meets_a_tree_inside() {
+    let reached = |r: &Report| r.summary.goal_region.as_ref().unwrap().reached.clone();
+    // Apart, the goal tree's nodes inside do not count.
+    assert!(reached(&run(two_trees(false), &[])).is_none());
+    // Joined by the edge 4-3 (five nodes then), the start tree reaches the region.
+    let r = run(two_trees(true), &[]);
+    assert_eq!(reached(&r).map(|g| g.nodes), Some(5));
+    // A start-tree node inside counts at once.
+    let mut ev = two_trees(false);
+    ev.push(tree_node(6, [9.5, 8.5], 0, Some(4)));
+    assert_eq!(reached(&run(ev, &[])).map(|g| g.nodes), Some(7));
+}

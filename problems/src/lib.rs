@@ -32,6 +32,8 @@ pub mod problem;
 pub mod rigid_motion;
 #[cfg(feature = "geometry")]
 mod trig;
+#[cfg(feature = "geometry")]
+pub mod wavefront;
 
 pub use error::{Error, Result};
 #[cfg(feature = "geometry")]

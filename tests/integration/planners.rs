@@ -194,3 +194,23 @@ fn visibility_prm_ends_by_its_own_rule_and_every_run_has_an_iteration_cap() {
     assert_eq!(cap(Some(10_000), None), 10_000 * ITERATIONS_PER_NODE);
     assert_eq!(cap(Some(10_000), Some(5)), 5);
 }
+
+/// RPP on rigid-maze descends the workspace NF1 (the problem's `[planner.rpp] nf1 = 80`) through
+/// the tunnels to the free area below; with the distance to the goal as its potential
+/// (`nf1=0`) it stays above y = 2, in the false minimum of the first room.
+#[test]
+fn rpp_descends_the_maze_on_nf1_but_not_on_the_distance_to_the_goal() {
+    let lowest = |extra: &[&str]| {
+        let dir = tempfile::tempdir().unwrap();
+        let log = read(&record(dir.path(), "rigid-maze", "rpp", 6000, extra));
+        log.nodes
+            .iter()
+            .map(|n| n.config[1])
+            .fold(f64::INFINITY, f64::min)
+    };
+    let block_bottom = -11.67;
+    let nf1 = lowest(&[]);
+    assert!(nf1 < block_bottom, "NF1: lowest y {nf1}");
+    let distance = lowest(&["--set", "nf1=0"]);
+    assert!(distance > 1.9, "distance: lowest y {distance}");
+}

@@ -13,6 +13,8 @@ pub struct Solutions {
     goal: Option<(Vec<f64>, f64)>,
     samples: u64,
     reached: Option<GoalReached>,
+    /// Nodes of trees other than the start tree inside the goal region, one per component.
+    inside_others: Vec<u32>,
     solved: Solved,
 }
 
@@ -112,12 +114,23 @@ impl Solutions {
     }
 }
 
+impl Solutions {
+    fn reach(&mut self, model: &Model, nodes: u64) {
+        self.reached = Some(GoalReached {
+            samples: self.samples,
+            nodes,
+            log_time: model.log_time,
+        });
+    }
+}
+
 impl Fold for Solutions {
     fn steps(&self) -> &'static [StepKind] {
         &[
             StepKind::Sample,
             StepKind::Node,
             StepKind::Edge,
+            StepKind::EdgeAdded,
             StepKind::Query,
         ]
     }
@@ -130,13 +143,10 @@ impl Fold for Solutions {
             }
             Step::Edge { event, .. } => self.solved.motion(event.checks),
             Step::Node { id, event } => {
-                // Trees other than the start tree (RRT-Connect's goal tree) start in the goal
-                // region: only the start tree, or a roadmap, reaching it counts.
-                let from_start = event.tree.is_none_or(|t| t == 0);
                 let Some((center, radius)) = &self.goal else {
                     return;
                 };
-                if self.reached.is_some() || !from_start {
+                if self.reached.is_some() {
                     return;
                 }
                 let d2: f64 = center
@@ -144,13 +154,30 @@ impl Fold for Solutions {
                     .zip(&event.config)
                     .map(|(c, x)| (c - x) * (c - x))
                     .sum();
-                if d2 <= radius * radius {
-                    self.reached = Some(GoalReached {
-                        samples: self.samples,
-                        nodes: id as u64 + 1,
-                        log_time: model.log_time,
-                    });
+                if d2 > radius * radius {
+                    return;
                 }
+                // Trees other than the start tree (RRT-Connect's goal tree) may start in the
+                // goal region: their nodes count once an edge joins them to the start tree.
+                if event.tree.is_none_or(|t| t == 0) {
+                    self.reach(model, id as u64 + 1);
+                } else {
+                    self.inside_others.push(id);
+                }
+            }
+            Step::EdgeAdded { .. } if self.reached.is_none() && !self.inside_others.is_empty() => {
+                let start = model.roadmap.find(0);
+                let mut roots: Vec<u32> = self
+                    .inside_others
+                    .iter()
+                    .map(|&g| model.roadmap.find(g))
+                    .collect();
+                if roots.contains(&start) {
+                    self.reach(model, model.roadmap.len() as u64);
+                }
+                roots.sort_unstable();
+                roots.dedup();
+                self.inside_others = roots;
             }
             Step::Query(q) => self.solved.query(q, model.log_time),
             _ => {}

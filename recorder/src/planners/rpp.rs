@@ -1,9 +1,12 @@
-//! RPP: descend the distance-to-goal potential, escape local minima by Brownian motion.
+//! RPP: descend a potential (the distance to the goal, or a workspace navigation function),
+//! escape local minima by Brownian motion.
 
 use super::tree::{diagonal, extend_from, root, Q};
 use super::{Ctx, ParamSpec, Params, Planner, PlannerInfo};
 use crate::error::Result;
 use crate::record::Recorder;
+use planscope_problems::wavefront::Wavefront;
+use planscope_problems::Problem;
 use planscope_schemas::StopReason;
 use rand::RngExt;
 
@@ -13,6 +16,7 @@ pub struct Rpp {
     q: f64,
     t: usize,
     walk: usize,
+    nf1: usize,
 }
 
 impl Planner for Rpp {
@@ -37,6 +41,14 @@ impl Planner for Rpp {
                 integer: true,
                 help: "steps of a Brownian escape",
             },
+            ParamSpec {
+                name: "nf1",
+                default: 0.0,
+                min: 0.0,
+                max: 1000.0,
+                integer: true,
+                help: "potential: 0 the distance to the goal; N the workspace NF1 over N cells along the longest bound",
+            },
         ],
         step_param: Some("q"),
         needs_goal: true,
@@ -49,11 +61,12 @@ impl Planner for Rpp {
             q: p.get("q")?,
             t: p.int("t")?,
             walk: p.int("walk")?,
+            nf1: p.int("nf1")?,
         })
     }
 
     fn plan<R: Recorder>(&mut self, ctx: &mut Ctx<'_, R>) -> StopReason {
-        grow(self.q, self.t, self.walk, ctx)
+        grow(self.q, self.t, self.walk, self.nf1, ctx)
     }
 }
 
@@ -63,13 +76,39 @@ impl Planner for Rpp {
 /// when that node is a local minimum too, and escapes from there by a Brownian motion of `walk`
 /// random valid steps. A trial whose target does not lower the potential is discarded before any
 /// local-planner call, so it is not logged as a growth attempt (it is no attempt to grow).
-fn grow<R: Recorder>(q: f64, t: usize, walk: usize, ctx: &mut Ctx<'_, R>) -> StopReason {
+/// What RPP descends: the distance to the goal, or the mean NF1 value of the robot's control
+/// points (Barraquand and Latombe's own potential).
+enum Potential {
+    Distance,
+    Nf1(Wavefront),
+}
+
+impl Potential {
+    fn at(&self, problem: &Problem, q: &[f64], goal: &[f64]) -> f64 {
+        match self {
+            Potential::Distance => problem.distance(q, goal),
+            Potential::Nf1(w) => w.potential(problem, q),
+        }
+    }
+}
+
+fn grow<R: Recorder>(
+    q: f64,
+    t: usize,
+    walk: usize,
+    nf1: usize,
+    ctx: &mut Ctx<'_, R>,
+) -> StopReason {
     let step = q * diagonal(ctx);
     let start = ctx.problem.start.clone().unwrap_or_default();
     let goal = ctx.problem.goal.clone().unwrap_or_default();
+    let potential = match nf1 {
+        0 => Potential::Distance,
+        n => Potential::Nf1(Wavefront::new(ctx.problem, &goal, n)),
+    };
     let mut tree = Descent::default();
     let mut cur = root(ctx, &start, 0);
-    tree.add(cur, None, ctx.problem.distance(&start, &goal));
+    tree.add(cur, None, potential.at(ctx.problem, &start, &goal));
     let mut fails = 0;
     loop {
         if let Some(r) = ctx.should_stop() {
@@ -79,20 +118,25 @@ fn grow<R: Recorder>(q: f64, t: usize, walk: usize, ctx: &mut Ctx<'_, R>) -> Sto
         if fails < t {
             let here = ctx.nodes[cur].clone();
             let pot = tree.potential(cur);
-            let d = step.min(pot);
+            let to_goal = ctx.problem.distance(&here, &goal);
+            let d = step.min(to_goal);
             let target = if ctx.rng.random::<f64>() < 0.1 || d < step {
                 ctx.problem
-                    .interpolate(&here, &goal, (d / pot.max(f64::MIN_POSITIVE)).min(1.0))
+                    .interpolate(&here, &goal, (d / to_goal.max(f64::MIN_POSITIVE)).min(1.0))
             } else {
                 ctx.problem.cspace.random_near(&here, d, &mut ctx.rng)
             };
-            if ctx.problem.distance(&target, &goal) >= pot {
+            if potential.at(ctx.problem, &target, &goal) >= pot {
                 fails += 1;
                 continue;
             }
             match extend_from(ctx, cur, d, &target, d) {
                 (_, Some(n)) => {
-                    tree.add(n, Some(cur), ctx.problem.distance(&ctx.nodes[n], &goal));
+                    tree.add(
+                        n,
+                        Some(cur),
+                        potential.at(ctx.problem, &ctx.nodes[n], &goal),
+                    );
                     cur = n;
                     fails = 0;
                 }
@@ -105,7 +149,11 @@ fn grow<R: Recorder>(q: f64, t: usize, walk: usize, ctx: &mut Ctx<'_, R>) -> Sto
                 let here = ctx.nodes[cur].clone();
                 let target = ctx.problem.cspace.random_near(&here, step, &mut ctx.rng);
                 if let (_, Some(n)) = extend_from(ctx, cur, step, &target, step) {
-                    tree.add(n, Some(cur), ctx.problem.distance(&ctx.nodes[n], &goal));
+                    tree.add(
+                        n,
+                        Some(cur),
+                        potential.at(ctx.problem, &ctx.nodes[n], &goal),
+                    );
                     cur = n;
                 }
             }

@@ -93,21 +93,27 @@ def std_table(path, seed, node_cols, name):
 def table_x(cmp):
     out = ["| problem | planner | seed: samples | ours: runs reaching | ours: samples (mean) | ours: nodes (mean) | within 2x |",
            "|---|---|---|---|---|---|---|"]
+    # EST with its density counted in the workspace (`density = 1`) is a row of its own.
+    est_workspace = rows(os.path.join(cmp, "walls-est-workspace", "goal_region.csv"))
     for prob, folder in [("rigid-walls", "walls-trees"), ("rigid-maze", "maze-trees")]:
         r = rows(os.path.join(cmp, folder, "goal_region.csv"))
-        for p in ["rrt-expand", "est", "rrt-connect", "rpp"]:
-            seed = TABLE_X[(prob, p)]
+        if prob == "rigid-walls" and "est" in est_workspace:
+            r["est (density 1)"] = est_workspace["est"]
+        for p in ["rrt-expand", "est", "est (density 1)", "rrt-connect", "rpp"]:
+            seed = TABLE_X.get((prob, p.split(" ")[0]))
             if p not in r:
                 continue
             x = r[p]
-            ours = x["samples_mean"] if p != "rpp" else x["nodes_mean"]
+            # RPP and EST log no samples of their own: their nodes are what they drew.
+            no_samples = p.startswith("rpp") or p.startswith("est")
+            ours = x["nodes_mean"] if no_samples else x["samples_mean"]
             reached = int(x["reached"])
             verdict = ("-" if seed is None else ("yes" if reached and within2(float(ours), seed) else "no"))
             if seed is None:
                 verdict = "agrees (fails)" if reached == 0 else "differs (seed: failed)"
             samples = num(x["samples_mean"]) if reached else "-"
-            if p == "rpp":
-                samples = "(RPP logs no samples)"
+            if no_samples:
+                samples = f"({p.split(' ')[0].upper()} logs no samples)"
             nodes = num(x["nodes_mean"]) if reached else "-"
             out.append(f"| {prob} | {p} | {seed or 'failed'} | {reached}/{x['runs']} | {samples} | {nodes} | {verdict} |")
     return "\n".join(out)

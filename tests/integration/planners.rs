@@ -214,3 +214,22 @@ fn rpp_descends_the_maze_on_nf1_but_not_on_the_distance_to_the_goal() {
     let distance = lowest(&["--set", "nf1=0"]);
     assert!(distance > 1.9, "distance: lowest y {distance}");
 }
+
+/// EST on rigid-walls with Hsu's density counted in the workspace (`density=1`) passes the
+/// second wall (z = 2.6) within 1200 nodes; with the seed's k = 5 in the C-space metric (the
+/// default) it does not pass the first (z = -1.2).
+#[test]
+fn est_counts_its_density_in_the_workspace_and_passes_the_walls() {
+    let highest = |extra: &[&str]| {
+        let dir = tempfile::tempdir().unwrap();
+        let log = read(&record(dir.path(), "rigid-walls", "est", 1200, extra));
+        log.nodes
+            .iter()
+            .map(|n| n.config[2])
+            .fold(f64::NEG_INFINITY, f64::max)
+    };
+    let workspace = highest(&["--seed", "2", "--set", "density=1"]);
+    assert!(workspace > 2.7, "density 1: highest z {workspace}");
+    let metric = highest(&["--seed", "2"]);
+    assert!(metric < -1.3, "density 0: highest z {metric}");
+}

@@ -3,6 +3,8 @@
 //! change to `generate.py` that loses a requirement fails here.
 
 use parry3d_f64::math::Vector;
+mod common;
+
 use planscope_problems::problem::bundled;
 use planscope_problems::Problem;
 use rand::SeedableRng;
@@ -221,16 +223,6 @@ fn rigid_windows_are_square_and_widen_left_to_right() {
     assert!(!p.is_valid(&[5.5, 0.0, 0.99]));
 }
 
-/// Cells `i,j,k` separated by spaces (a line of `rigid-maze.cells`).
-fn cell_list(line: &str) -> Vec<[i32; 3]> {
-    line.split_whitespace()
-        .map(|c| {
-            let v: Vec<i32> = c.split(',').map(|x| x.parse().unwrap()).collect();
-            [v[0], v[1], v[2]]
-        })
-        .collect()
-}
-
 #[test]
 fn rigid_maze_has_free_areas_and_a_rod_that_must_align() {
     let p = problem("rigid-maze");
@@ -243,26 +235,14 @@ fn rigid_maze_has_free_areas_and_a_rod_that_must_align() {
     }
     // Every straight stretch of a tunnel (main or dead end) away from the rooms where it turns:
     // the rod along it is free, across it is not.
-    let cells =
-        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("rigid-maze.cells"))
-            .unwrap();
-    let list = |key: &str| cell_list(cells.lines().find_map(|l| l.strip_prefix(key)).unwrap());
-    let main = list("main ");
-    let rooms = list("rooms ");
-    let grid: Vec<f64> = cells
-        .lines()
-        .find_map(|l| l.strip_prefix("grid "))
-        .unwrap()
-        .split_whitespace()
-        .map(|x| x.parse().unwrap())
-        .collect();
+    let maze = common::maze_cells();
+    let (main, rooms, dead) = (&maze.main, &maze.rooms, &maze.dead);
     assert!(main.len() > 20, "a long passage: {} cells", main.len());
-    let (size, origin) = (grid[0], [grid[1], grid[2], grid[3]]);
+    let size = maze.size;
     assert!(
         1.8 > size && 1.8 + 0.6 > size * std::f64::consts::SQRT_2,
         "a tunnel of section {size} lets the rod lie across it"
     );
-    let centre = |c: [i32; 3]| [0, 1, 2].map(|a| origin[a] + size * (c[a] as f64 + 0.5));
     let near_room = |c: [i32; 3]| {
         rooms
             .iter()
@@ -271,23 +251,15 @@ fn rigid_maze_has_free_areas_and_a_rod_that_must_align() {
     // Quaternions putting the rod's long axis (x) along x, y and z.
     let h = std::f64::consts::FRAC_1_SQRT_2;
     let along = [[0.0, 0.0, 0.0, 1.0], [0.0, 0.0, h, h], [0.0, -h, 0.0, h]];
-    let dead: Vec<Vec<[i32; 3]>> = cells
-        .lines()
-        .filter_map(|l| l.strip_prefix("dead "))
-        .map(cell_list)
-        .collect();
     assert!(dead.len() >= 3, "dead ends");
     let mut straight = 0;
-    for w in std::iter::once(&main)
-        .chain(&dead)
-        .flat_map(|t| t.windows(3))
-    {
+    for w in std::iter::once(main).chain(dead).flat_map(|t| t.windows(3)) {
         let axis = (0..3).find(|&a| w[0][a] != w[1][a]).unwrap();
         if (0..3).find(|&a| w[1][a] != w[2][a]) != Some(axis) || near_room(w[1]) {
             continue;
         }
         straight += 1;
-        let at = centre(w[1]);
+        let at = maze.centre(w[1]);
         let cfg = |q: &[f64; 4]| [at.to_vec(), q.to_vec()].concat();
         assert!(
             p.is_valid(&cfg(&along[axis])),

@@ -1,33 +1,13 @@
 //! The NF1 navigation function on the bundled problems.
 
+mod common;
+
 use planscope_problems::problem::bundled;
 use planscope_problems::wavefront::Wavefront;
 use planscope_problems::Problem;
-use std::path::Path;
 
 fn problem(name: &str) -> Problem {
     bundled(name).unwrap().unwrap()
-}
-
-/// The main tunnel of rigid-maze, top to bottom: cell centres from `rigid-maze.cells`.
-fn main_tunnel() -> Vec<[f64; 3]> {
-    let cells =
-        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("rigid-maze.cells"))
-            .unwrap();
-    let grid: Vec<f64> = cells
-        .lines()
-        .find_map(|l| l.strip_prefix("grid "))
-        .unwrap()
-        .split_whitespace()
-        .map(|x| x.parse().unwrap())
-        .collect();
-    let line = cells.lines().find_map(|l| l.strip_prefix("main ")).unwrap();
-    line.split_whitespace()
-        .map(|c| {
-            let v: Vec<f64> = c.split(',').map(|x| x.parse().unwrap()).collect();
-            [0, 1, 2].map(|a| grid[1 + a] + (v[a] + 0.5) * grid[0])
-        })
-        .collect()
 }
 
 #[test]
@@ -35,7 +15,8 @@ fn nf1_falls_along_the_maze_main_tunnel_to_the_goal() {
     let p = problem("rigid-maze");
     let goal = p.goal.clone().unwrap();
     let w = Wavefront::new(&p, &goal, 80);
-    let values: Vec<f64> = main_tunnel().iter().map(|c| w.value(*c)).collect();
+    let maze = common::maze_cells();
+    let values: Vec<f64> = maze.main.iter().map(|c| w.value(maze.centre(*c))).collect();
     for (i, pair) in values.windows(2).enumerate() {
         assert!(pair[1] < pair[0], "cell {i} to {}: {pair:?}", i + 1);
     }

@@ -195,18 +195,26 @@ fn visibility_prm_ends_by_its_own_rule_and_every_run_has_an_iteration_cap() {
     assert_eq!(cap(Some(10_000), Some(5)), 5);
 }
 
+/// Coordinate `axis` of every node of a run of `planner` on `problem`.
+fn coordinate(
+    problem: &str,
+    planner: &str,
+    nodes: u64,
+    extra: &[&str],
+    axis: usize,
+) -> impl Iterator<Item = f64> {
+    let dir = tempfile::tempdir().unwrap();
+    let log = read(&record(dir.path(), problem, planner, nodes, extra));
+    log.nodes.into_iter().map(move |n| n.config[axis])
+}
+
 /// RPP on rigid-maze descends the workspace NF1 (the problem's `[planner.rpp] nf1 = 80`) through
 /// the tunnels to the free area below; with the distance to the goal as its potential
 /// (`nf1=0`) it stays above y = 2, in the false minimum of the first room.
 #[test]
 fn rpp_descends_the_maze_on_nf1_but_not_on_the_distance_to_the_goal() {
     let lowest = |extra: &[&str]| {
-        let dir = tempfile::tempdir().unwrap();
-        let log = read(&record(dir.path(), "rigid-maze", "rpp", 6000, extra));
-        log.nodes
-            .iter()
-            .map(|n| n.config[1])
-            .fold(f64::INFINITY, f64::min)
+        coordinate("rigid-maze", "rpp", 6000, extra, 1).fold(f64::INFINITY, f64::min)
     };
     let block_bottom = -11.67;
     let nf1 = lowest(&[]);
@@ -221,12 +229,7 @@ fn rpp_descends_the_maze_on_nf1_but_not_on_the_distance_to_the_goal() {
 #[test]
 fn est_counts_its_density_in_the_workspace_and_passes_the_walls() {
     let highest = |extra: &[&str]| {
-        let dir = tempfile::tempdir().unwrap();
-        let log = read(&record(dir.path(), "rigid-walls", "est", 1200, extra));
-        log.nodes
-            .iter()
-            .map(|n| n.config[2])
-            .fold(f64::NEG_INFINITY, f64::max)
+        coordinate("rigid-walls", "est", 1200, extra, 2).fold(f64::NEG_INFINITY, f64::max)
     };
     let workspace = highest(&["--seed", "2", "--set", "density=1"]);
     assert!(workspace > 2.7, "density 1: highest z {workspace}");

@@ -167,17 +167,14 @@ impl Fold for Solutions {
             }
             Step::EdgeAdded { .. } if self.reached.is_none() && !self.inside_others.is_empty() => {
                 let start = model.roadmap.find(0);
-                let mut roots: Vec<u32> = self
-                    .inside_others
-                    .iter()
-                    .map(|&g| model.roadmap.find(g))
-                    .collect();
-                if roots.contains(&start) {
+                for g in &mut self.inside_others {
+                    *g = model.roadmap.find(*g);
+                }
+                if self.inside_others.contains(&start) {
                     self.reach(model, model.roadmap.len() as u64);
                 }
-                roots.sort_unstable();
-                roots.dedup();
-                self.inside_others = roots;
+                self.inside_others.sort_unstable();
+                self.inside_others.dedup();
             }
             Step::Query(q) => self.solved.query(q, model.log_time),
             _ => {}

@@ -116,7 +116,11 @@ fn grow<R: Recorder>(q: f64, k: usize, density: Density, ctx: &mut Ctx<'_, R>) -
                 .iter()
                 .filter(|(_, d)| *d <= radius)
                 .count(),
-            Density::Workspace => grid.within(&target, &ctx.nodes).len(),
+            Density::Workspace => {
+                let mut n = 0;
+                grid.each_within(&target, &ctx.nodes, |_| n += 1);
+                n
+            }
         };
         if ctx.rng.random::<f64>() * (1.0 + crowd as f64) >= 1.0 {
             continue;
@@ -132,7 +136,8 @@ fn grow<R: Recorder>(q: f64, k: usize, density: Density, ctx: &mut Ctx<'_, R>) -
                     .map(|(i, _)| i)
                     .collect(),
                 Density::Workspace => {
-                    let near = grid.within(&q, &ctx.nodes);
+                    let mut near = Vec::new();
+                    grid.each_within(&q, &ctx.nodes, |i| near.push(i));
                     grid.insert(n, &q);
                     near
                 }
@@ -176,25 +181,25 @@ impl WorkspaceGrid {
         self.cells.entry(k).or_default().push(id);
     }
 
-    /// Nodes whose translation lies within the radius of `q`'s.
-    fn within(&self, q: &[f64], nodes: &[Vec<f64>]) -> Vec<usize> {
+    /// Calls `f` with each node whose translation lies within the radius of `q`'s.
+    fn each_within(&self, q: &[f64], nodes: &[Vec<f64>], mut f: impl FnMut(usize)) {
         let c = self.key(q);
         let span = |a: usize| if a < self.dims { -1..=1 } else { 0..=0 };
-        let mut out = Vec::new();
         for dx in span(0) {
             for dy in span(1) {
                 for dz in span(2) {
                     let Some(ids) = self.cells.get(&[c[0] + dx, c[1] + dy, c[2] + dz]) else {
                         continue;
                     };
-                    out.extend(ids.iter().copied().filter(|&i| {
+                    for &i in ids {
                         let d2: f64 = (0..self.dims).map(|a| (nodes[i][a] - q[a]).powi(2)).sum();
-                        d2 <= self.radius * self.radius
-                    }));
+                        if d2 <= self.radius * self.radius {
+                            f(i);
+                        }
+                    }
                 }
             }
         }
-        out
     }
 }
 
@@ -215,7 +220,8 @@ mod tests {
                 grid.insert(i, q);
             }
             for q in nodes.iter().take(50) {
-                let mut got = grid.within(q, &nodes);
+                let mut got = Vec::new();
+                grid.each_within(q, &nodes, |i| got.push(i));
                 got.sort_unstable();
                 let want: Vec<usize> = (0..nodes.len())
                     .filter(|&i| {

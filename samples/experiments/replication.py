@@ -120,9 +120,11 @@ def table_x(cmp):
 
 
 def decay(cmp, prob, folder):
+    """Table XI, XII or XIII: `folder` at n = 50, k = 8, `folder`-20 at the defaults (n = 20, k = 4)."""
     r = rows(os.path.join(cmp, folder, "learning_decay.csv"))
-    out = ["| planner | seed nodes | ours nodes (runs reaching) | within 2x | seed max / sum | ours max / sum | seed witness % | ours witness % |",
-           "|---|---|---|---|---|---|---|---|"]
+    small = rows(os.path.join(cmp, folder + "-20", "learning_decay.csv"))
+    out = ["| planner | seed nodes | ours nodes (runs reaching) | within 2x | ours at n = 20, k = 4 | seed max / sum | ours max / sum | seed witness % | ours witness % |",
+           "|---|---|---|---|---|---|---|---|---|"]
     for p in ORDER:
         if p not in DECAY[prob] or p not in r:
             continue
@@ -130,7 +132,8 @@ def decay(cmp, prob, folder):
         x = r[p]
         ours = x["nodes_mean"]
         ok = "yes" if ours and within2(float(ours), n) else "no"
-        out.append(f"| {p} | {n} | {num(ours)} ({x['reached']}/{x['runs']}) | {ok} | {mx} / {sm} | "
+        early = num(small[p]["nodes_mean"]) if p in small else "-"
+        out.append(f"| {p} | {n} | {num(ours)} ({x['reached']}/{x['runs']}) | {ok} | {early} | {mx} / {sm} | "
                    f"{num(x['max_diameter_mean'], 1)} / {num(x['sum_diameter_mean'], 1)} | {w} | {num(x['queries_solved_percent_mean'])} |")
     return "\n".join(out)
 

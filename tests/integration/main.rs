@@ -3,6 +3,7 @@
 mod analysis;
 mod bad_input;
 mod crash;
+mod decay;
 mod experiments;
 mod live;
 mod planners;

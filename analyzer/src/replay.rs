@@ -255,8 +255,14 @@ pub fn analyze_on(
         .ok_or_else(|| log_err("the reading thread panicked".into()))?;
     progress.update(r.file_len, r.file_len);
     if r.truncated {
+        let cut = match r.salvaged {
+            0 => String::new(),
+            n => format!(
+                ", and {n} messages of the chunk the end of the file cuts (whole records; the chunk's CRC cannot check them)"
+            ),
+        };
         progress.warn(&format!(
-            "{}: log is truncated (no footer or no /run/end); analysed up to its last complete chunk",
+            "{}: log is truncated (no footer or no /run/end); analysed up to its last complete chunk{cut}",
             path.display()
         ));
     }

@@ -1,5 +1,6 @@
 //! Logs that survive: recorders killed with SIGKILL at pseudo-random moments leave logs that
-//! read up to their last complete chunk (checked against the mcap crate's own reader), and
+//! read up to their last complete chunk, and the whole records of a chunk the kill cut (checked
+//! against the mcap crate's own reader), and
 //! cut, padded or damaged files are read or refused with one clear line, never a panic.
 
 use super::{bin, fails, ok, record};
@@ -8,7 +9,7 @@ use std::path::Path;
 use std::time::{Duration, Instant};
 
 /// Messages the official mcap reader yields before its first error: every message of every
-/// complete chunk.
+/// complete chunk, and of a chunk the end of the file cuts, those whose records are whole.
 fn mcap_messages(path: &Path) -> u64 {
     let bytes = std::fs::read(path).unwrap();
     let mut n = 0;
@@ -122,7 +123,7 @@ fn recorders_killed_at_any_moment_leave_readable_logs() {
         assert_eq!(
             ours,
             mcap_messages(&path),
-            "{i}: messages of complete chunks"
+            "{i}: messages of complete chunks and of a cut one"
         );
         // Chunks are flushed at least once a second under the wall clock; the time since the
         // spawn also holds the process start and the problem load, longer when CI is busy.
@@ -148,6 +149,68 @@ fn recorders_killed_at_any_moment_leave_readable_logs() {
         "only {readable} of 24 killed runs left a log"
     );
     assert!(started.elapsed() < Duration::from_secs(240));
+}
+
+/// Offsets and lengths (opcode and length included) of the top-level chunk records of a
+/// complete log's data section.
+fn chunks(bytes: &[u8]) -> Vec<(usize, usize)> {
+    let (mut at, end, mut out) = (8, summary_start(bytes), Vec::new());
+    while at < end {
+        let len = 9 + u64::from_le_bytes(bytes[at + 1..at + 9].try_into().unwrap()) as usize;
+        if bytes[at] == 0x06 {
+            out.push((at, len));
+        }
+        at += len;
+    }
+    out
+}
+
+/// A recorder killed while it wrote a chunk leaves the chunk's real lengths and part of its
+/// data: every record its data holds whole is read, as many as the mcap crate's reader yields.
+#[test]
+fn a_chunk_cut_by_the_end_of_the_file_yields_its_whole_records() {
+    let dir = tempfile::tempdir().unwrap();
+    let (_, bytes, _) = small_log(dir.path(), 1500);
+    let chunks = chunks(&bytes);
+    assert!(chunks.len() >= 3, "{} chunks", chunks.len());
+    // The last chunk but one: a full one, after the one that holds /run/start.
+    let (at, len) = chunks[chunks.len() - 2];
+    let before_path = dir.path().join("before.mcap");
+    std::fs::write(&before_path, &bytes[..at]).unwrap();
+    let (before, _, _) = our_messages(&before_path);
+    for share in [0.5, 0.9] {
+        let cut_at = at + (len as f64 * share) as usize;
+        let p = dir.path().join(format!("cut-{share}.mcap"));
+        std::fs::write(&p, &bytes[..cut_at]).unwrap();
+        let mut r = LogReader::open(&p).unwrap();
+        while r.next_item().unwrap().is_some() {}
+        let ours: u64 = r.counts.values().sum();
+        assert!(r.truncated, "{share}");
+        assert_eq!(
+            ours,
+            mcap_messages(&p),
+            "{share}: as the mcap crate reads it"
+        );
+        assert!(
+            ours > before,
+            "{share}: {ours} messages, {before} before the cut chunk"
+        );
+        assert_eq!(r.salvaged, ours - before, "{share}");
+        let err =
+            String::from_utf8_lossy(&analyze_into(&p, &dir.path().join("o")).stderr).into_owned();
+        assert!(
+            err.contains(&format!("{} messages of the chunk", r.salvaged)),
+            "{err}"
+        );
+    }
+    // A cut chunk whose length is absurd is not allocated: the log ends in front of it.
+    let mut bad = bytes[..at + len / 2].to_vec();
+    bad[at + 1..at + 9].copy_from_slice(&(1u64 << 40).to_le_bytes());
+    let p = dir.path().join("absurd.mcap");
+    std::fs::write(&p, &bad).unwrap();
+    let (ours, _, truncated) = our_messages(&p);
+    assert!(truncated);
+    assert_eq!(ours, before);
 }
 
 /// A log with its summary cut off and, appended, a chunk whose lengths are still the
@@ -294,6 +357,7 @@ fn a_full_disk_stops_the_run_at_once_and_says_so() {
     if small_disk(&disk, "2m").is_some() {
         let log = disk.join("full.mcap");
         let o = long_record().arg("-o").arg(&log).output().unwrap();
+        let recording = started.elapsed();
         let err = String::from_utf8_lossy(&o.stderr).into_owned();
         // What was written before the disk filled reads as a truncated log.
         let r = planscope_analyzer::replay::analyze(&log, &Default::default());
@@ -306,7 +370,7 @@ fn a_full_disk_stops_the_run_at_once_and_says_so() {
         let _ = std::process::Command::new("umount").arg(&disk).status();
         assert_eq!(o.status.code(), Some(2), "{err}");
         assert!(err.contains("No space left on device"), "{err}");
-        assert!(started.elapsed() < Duration::from_secs(20), "kept planning");
+        assert!(recording < Duration::from_secs(20), "kept planning");
         let r = r.unwrap();
         assert!(r.summary.truncated && r.summary.nodes > 0);
         assert_eq!(a.status.code(), Some(2));

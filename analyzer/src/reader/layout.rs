@@ -2,7 +2,7 @@
 //! length only, seeking over every body) before any of them is read. A recorder killed
 //! mid-chunk leaves a chunk whose lengths are still placeholders (all ones) or a record cut off
 //! by the end of the file; the walk stops in front of it, so the reader sees a clean end there
-//! instead of corruption. Past the data section the walk only looks for trouble to warn about
+//! instead of corruption (and reads a cut chunk's whole records on its own, after that end). Past the data section the walk only looks for trouble to warn about
 //! (a damaged summary, bytes after the end magic): a linear read never needs the summary.
 
 use std::fs::File;
@@ -25,6 +25,10 @@ pub struct Layout {
     pub complete: bool,
     /// What is odd but does not stop a linear read.
     pub warnings: Vec<String>,
+    /// Where a chunk starts that the end of the file cuts (its lengths are real, its data is
+    /// not all there: the recorder was killed while writing it). Its whole records can still
+    /// be read, by a decompression that stops where the data does.
+    pub cut_chunk: Option<u64>,
 }
 
 /// Reads exactly `buf.len()` bytes, or returns false at the end of the file.
@@ -52,6 +56,7 @@ pub fn scan(f: &mut File, len: u64) -> io::Result<Option<Layout>> {
         readable: at,
         complete: false,
         warnings: Vec::new(),
+        cut_chunk: None,
     };
     // The data section.
     loop {
@@ -76,6 +81,9 @@ pub fn scan(f: &mut File, len: u64) -> io::Result<Option<Layout>> {
             // Cut off, or the unfinished chunk of a recorder that did not get to close it.
             _ => {
                 layout.readable = at;
+                if op == OP_CHUNK && !placeholder {
+                    layout.cut_chunk = Some(at);
+                }
                 break;
             }
         }

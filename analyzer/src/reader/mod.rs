@@ -2,7 +2,9 @@
 //! size: records are pulled from the file through mcap's sans-io linear reader, one chunk
 //! decompressed at a time (whole chunks only: a chunk is CRC-checked before any of its messages
 //! is yielded). A log that ends without its footer (a killed recorder) is read up to its last
-//! complete chunk and marked truncated.
+//! complete chunk and marked truncated; if the end of the file cuts a chunk, that chunk's whole
+//! records are read after it (as the mcap crate's own reader does), and counted in
+//! [`LogReader::salvaged`].
 //!
 //! Hostile bytes: before anything is read, [`layout::scan`] walks the top-level records to find
 //! where the data section really ends (an unfinished chunk or a cut record ends it), and the
@@ -87,6 +89,12 @@ pub struct LogReader {
     /// Things odd about the file that did not stop the read (trailing data, a damaged
     /// summary section), for the caller to show.
     pub warnings: Vec<String>,
+    /// A chunk the end of the file cuts ([`layout::Layout::cut_chunk`]), still to be read.
+    cut_chunk: Option<u64>,
+    /// Messages read from that chunk's whole records (its CRC covers all of its data, so they
+    /// are not checked by it).
+    pub salvaged: u64,
+    salvaging: bool,
 }
 
 /// An error in the log at `path`.
@@ -203,6 +211,9 @@ impl LogReader {
             readable: layout.readable,
             complete: layout.complete,
             warnings: layout.warnings,
+            cut_chunk: layout.cut_chunk,
+            salvaged: 0,
+            salvaging: false,
         };
         let first = match r.next_raw() {
             Ok(x) => x,
@@ -277,14 +288,16 @@ impl LogReader {
             }
             let event = match self.reader.next_event() {
                 None => {
-                    self.finished = true;
                     self.truncated |= !self.complete;
+                    self.finished = !self.salvage()?;
                     continue;
                 }
                 Some(Err(e)) => {
-                    if self.at_eof {
+                    // In the cut chunk, an error only ends what can be read of it: the file is
+                    // already known to be cut, and every record yielded from it was whole.
+                    if self.at_eof || self.salvaging {
                         self.truncated = true;
-                        self.finished = true;
+                        self.finished = !self.salvage()?;
                         continue;
                     }
                     return Err(self.err(format!("corrupt MCAP data: {e}")));
@@ -341,12 +354,13 @@ impl LogReader {
                             self.metadata.insert(m.name.clone(), m.metadata.clone());
                         }
                         Record::Message { header, data } => {
+                            self.salvaged += u64::from(self.salvaging);
                             return Ok(Raw::Message {
                                 channel: header.channel_id,
                                 sequence: header.sequence,
                                 log_time: header.log_time,
                                 data: data.into_owned(),
-                            })
+                            });
                         }
                         // The summary section is never read (see the module docs).
                         Record::DataEnd(_) => {
@@ -357,6 +371,31 @@ impl LogReader {
                 }
             }
         }
+    }
+
+    /// Once the data section before it is read: starts reading the chunk the end of the file
+    /// cuts, if there is one, with a linear reader of its own that decompresses as the data
+    /// comes and yields each record as soon as it is whole, so it ends (at the end of the file)
+    /// after the chunk's last whole record. Returns whether there is more to read.
+    fn salvage(&mut self) -> Result<bool> {
+        let Some(at) = self.cut_chunk.take() else {
+            return Ok(false);
+        };
+        use std::io::{Seek as _, SeekFrom};
+        self.file.seek(SeekFrom::Start(at)).map_err(|e| Error::Io {
+            path: self.path.clone(),
+            source: e,
+        })?;
+        let opts = LinearReaderOptions::default()
+            .with_skip_start_magic(true)
+            .with_skip_end_magic(true)
+            .with_record_length_limit(MAX_RECORD);
+        self.reader = LinearReader::new_with_options(opts);
+        self.readable = self.file_len;
+        self.bytes_read = at;
+        self.at_eof = false;
+        self.salvaging = true;
+        Ok(true)
     }
 
     /// The next message after `/run/start`, `None` at the end of the log.

@@ -85,15 +85,21 @@ fn rrt_expand_covers_faster_than_est_and_rrt_connect_than_rpp() {
 #[test]
 fn obprm_makes_more_cc_expand_nodes_than_basic_prm() {
     // VIII.A, Figs 23-24: on rigid-maze OBPRM has the highest cc-expand share, Basic-PRM the
-    // lowest.
-    let share = |planner: &str| {
-        mean((1..=2).map(|s| {
-            let r = run("rigid-maze", planner, s, 400, &["regions.enabled=false"]);
-            r.summary.classes["cc-expand"].proportion
-        }))
-    };
-    let (obprm, basic) = (share("obprm"), share("basic-prm"));
-    assert!(obprm > basic, "OBPRM {obprm} vs Basic-PRM {basic}");
+    // lowest; VIII.D, Figs 44-45: on rigid-maze and rigid-hook "Basic-PRM produces mostly
+    // cc-oversample nodes. In contrast, OBPRM produces many cc-expand nodes".
+    for problem in ["rigid-maze", "rigid-hook"] {
+        let share = |planner: &str| {
+            mean((1..=2).map(|s| {
+                let r = run(problem, planner, s, 400, &["regions.enabled=false"]);
+                r.summary.classes["cc-expand"].proportion
+            }))
+        };
+        let (obprm, basic) = (share("obprm"), share("basic-prm"));
+        assert!(
+            obprm > basic,
+            "{problem}: OBPRM {obprm} vs Basic-PRM {basic}"
+        );
+    }
 }
 
 /// Records the node count at which an added edge first crosses the rigid-windows wall (z = 0)

@@ -138,6 +138,32 @@ def decay(cmp, prob, folder):
     return "\n".join(out)
 
 
+# What the seed says of each planner's node types at the start of learning decay (VIII.D).
+FIG_44_46 = {
+    "rigid-maze, rigid-hook": {"basic-prm": "mostly cc-oversample", "obprm": "many cc-expand",
+                               "maprm": "many more cc-expand than Basic-PRM",
+                               "gauss-prm": "medium", "bridge-test": "many cc-expand"},
+    "serial-hook-5": {"basic-prm": "surprisingly many cc-expand", "obprm": "many cc-expand",
+                      "maprm": "many cc-expand", "gauss-prm": "the largest cc-expand share",
+                      "bridge-test": "the fewest cc-expand"},
+}
+
+
+def figs_44_46(cmp):
+    """cc-expand / cc-oversample shares at the start of learning decay, beside the seed's words."""
+    d = {prob: rows(os.path.join(cmp, folder, "learning_decay.csv"))
+         for prob, folder in [("rigid-maze", "maze-decay"), ("rigid-hook", "hook"),
+                              ("serial-hook-5", "serial-hook")]}
+    out = ["| planner | the seed (rigid-maze, rigid-hook) | rigid-maze | rigid-hook | the seed (serial-hook-5) | serial-hook-5 |",
+           "|---|---|---|---|---|---|"]
+    share = lambda prob, p: (f"{100 * float(d[prob][p]['cc_expand']):.0f} / {100 * float(d[prob][p]['cc_oversample']):.0f}"
+                             if p in d[prob] else "-")
+    for p in ORDER[:5]:
+        out.append(f"| {p} | {FIG_44_46['rigid-maze, rigid-hook'][p]} | {share('rigid-maze', p)} | "
+                   f"{share('rigid-hook', p)} | {FIG_44_46['serial-hook-5'][p]} | {share('serial-hook-5', p)} |")
+    return "\n".join(out)
+
+
 def table_i(cmp):
     out = ["| planner | seed: growth sites | ours | seed low / mid / high (of all nodes) | ours, of all nodes | ours, of growth sites |",
            "|---|---|---|---|---|---|"]
@@ -171,6 +197,7 @@ def main(runs, cmp):
     for t, prob, folder in [("XI", "rigid-maze", "maze-decay"), ("XII", "rigid-hook", "hook"),
                             ("XIII", "serial-hook-5", "serial-hook")]:
         print(f"### Table {t}\n" + decay(cmp, prob, folder) + "\n")
+    print("### Figs 44-46 (cc-expand / cc-oversample %)\n" + figs_44_46(cmp) + "\n")
     print("### Table I\n" + table_i(cmp) + "\n")
 
 

@@ -2,8 +2,9 @@
 //! length only, seeking over every body) before any of them is read. A recorder killed
 //! mid-chunk leaves a chunk whose lengths are still placeholders (all ones) or a record cut off
 //! by the end of the file; the walk stops in front of it, so the reader sees a clean end there
-//! instead of corruption (and reads a cut chunk's whole records on its own, after that end). Past the data section the walk only looks for trouble to warn about
-//! (a damaged summary, bytes after the end magic): a linear read never needs the summary.
+//! instead of corruption (and reads a cut chunk's whole records on its own, after that end).
+//! Past the data section the walk only looks for trouble to warn about (a damaged summary,
+//! bytes after the end magic): a linear read never needs the summary.
 
 use std::fs::File;
 use std::io::{self, Read, Seek, SeekFrom};

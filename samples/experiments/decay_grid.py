@@ -12,6 +12,7 @@ crossing differs from a `compare` folder's learning_decay.csv at that folder's n
 Usage: python3 samples/experiments/decay_grid.py BINS10 [CMP_FOLDER N K ...]
 """
 import csv
+import functools
 import os
 import statistics
 import sys
@@ -21,7 +22,9 @@ from replication import DECAY, ORDER, within2
 T_LW = 0.02
 
 
+@functools.lru_cache(maxsize=None)
 def series(folder):
+    """(nodes, max-diameter, sum-diameter) per bin, read once per folder for the whole grid."""
     with open(os.path.join(folder, "bins.csv")) as f:
         return [(int(r["nodes"]), float(r["max_diameter"]), float(r["sum_diameter"]))
                 for r in csv.DictReader(f)]

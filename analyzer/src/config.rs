@@ -32,19 +32,16 @@ pub enum InverseDegree {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum DiameterMode {
-    /// Exact on components of up to [`EXACT_UP_TO`] nodes (the 4-sweep with its iFUB proof run
-    /// to the end), the sweep's lower bound with a bounded proof beyond; bins.csv says which
-    /// (`diameter_exact`).
+    /// Certified: a proven interval [lower, upper] with upper <= lower x (1 +
+    /// `global.diameter_tolerance`), kept across bins from a few sources' distances
+    /// ([`crate::diameter_certified`]); the reported diameter is `lower`.
     Auto,
-    /// BFS sweeps (4-sweep, after Corneil, Dragan and Köhler) with a bounded proof: a lower
-    /// bound, usually exact.
+    /// BFS sweeps (4-sweep, after Corneil, Dragan and Köhler) with a bounded iFUB proof: a
+    /// lower bound, usually exact, with the proof's upper bound.
     Sweep,
-    /// Eccentricity of every node: exact, quadratic.
+    /// Certified with tolerance 0: proven exact.
     Exact,
 }
-
-/// Components up to this many nodes get exact diameters in `auto` mode.
-pub const EXACT_UP_TO: u32 = 20_000;
 
 /// How the start of a learning stage is found from the two rates of change.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -100,10 +97,10 @@ pub struct GlobalConfig {
     pub diameter: DiameterMode,
     /// `length` (the seed's weighted diameters) or `hops`.
     pub diameter_weight: DiameterWeight,
-    /// Bins between diameter updates, or `auto`: every bin up to 5000 nodes, then every
-    /// nodes / 2500 bins. Each update walks every changed component, and in a roadmap the giant
-    /// component changes every bin, so on very big logs this is the analysis' cost; skipped
-    /// bins repeat the last values (`diameter_bin` in bins.csv says which bin they are from).
+    /// `auto` stops refining a diameter once upper <= lower x (1 + this); in [0, 1].
+    pub diameter_tolerance: f64,
+    /// Bins between diameter updates, or `auto`: every bin. Skipped bins repeat the last values
+    /// (`diameter_bin` in bins.csv says which bin they are from).
     pub diameter_every: Every,
 }
 
@@ -113,6 +110,7 @@ impl Default for GlobalConfig {
             window: 4,
             diameter: DiameterMode::Auto,
             diameter_weight: DiameterWeight::Length,
+            diameter_tolerance: 0.001,
             diameter_every: Every::Auto(Auto::Auto),
         }
     }
@@ -329,6 +327,13 @@ impl Config {
             return Err(bad(
                 "global.diameter_every",
                 "must be at least 1 (or \"auto\")",
+            ));
+        }
+        let tol = self.global.diameter_tolerance;
+        if !(0.0..=1.0).contains(&tol) {
+            return Err(bad(
+                "global.diameter_tolerance",
+                format!("{tol} is not in [0, 1]"),
             ));
         }
         if !(1..=MAX_WINDOW).contains(&self.global.window) {

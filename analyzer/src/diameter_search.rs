@@ -2,7 +2,7 @@
 //! Crescenzi et al. (after Corneil, Dragan and Köhler's double sweep), exact on trees and usually
 //! on roadmaps, and an exact mode (the eccentricity of every node) for checking it.
 
-use crate::config::{DiameterMode, DiameterWeight, EXACT_UP_TO};
+use crate::config::DiameterWeight;
 use crate::roadmap::Roadmap;
 use std::cmp::Ordering;
 use std::collections::{BinaryHeap, VecDeque};
@@ -124,63 +124,45 @@ impl Traversal {
 /// Extra traversals the sweep may spend proving its bound (iFUB) before settling for it.
 pub const PROOF_BUDGET: usize = 8;
 
-/// The proof budget of `mode` on a component of `size` nodes: unbounded (the proof runs to
-/// the end, so the value is exact) in `auto` mode up to [`EXACT_UP_TO`] nodes.
-pub fn proof_budget(mode: DiameterMode, size: u32) -> usize {
-    match mode {
-        DiameterMode::Auto if size <= EXACT_UP_TO => usize::MAX,
-        _ => PROOF_BUDGET,
-    }
-}
-
 /// A component's diameter as found.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Found {
     /// The diameter (a lower bound when `exact` is false).
     pub value: f64,
+    /// A proven upper bound (equal to `value` when `exact`).
+    pub upper: f64,
     /// A peripheral node, to start the next sweep of this component from.
     pub endpoint: u32,
     /// The value is proven exact.
     pub exact: bool,
 }
 
-/// Diameter of the component holding `start`.
-///
-/// `sweep`: the 4-sweep of Crescenzi et al. gives a lower bound `lb` and a central node `u`;
-/// then, as in their iFUB, nodes are taken by decreasing distance d from `u` and their
-/// eccentricities raise `lb` until 2 d <= lb, which proves `lb` exact (any two nodes left are
-/// within 2 d of each other). At most [`PROOF_BUDGET`] such traversals are spent; past that the
-/// lower bound is returned, marked not exact. `exact`: every node's eccentricity.
+/// Diameter of the component holding `start` by the sweep: the 4-sweep of Crescenzi et al.
+/// gives a lower bound `lb` and a central node `u`; then, as in their iFUB, nodes are taken by
+/// decreasing distance d from `u` and their eccentricities raise `lb` until 2 d <= lb, which
+/// proves `lb` exact (any two nodes left are within 2 d of each other). At most `budget` such
+/// traversals are spent; past that the lower bound is returned with the proof's upper bound
+/// max(lb, 2 d), marked not exact.
 pub fn diameter(
     g: &Roadmap,
     start: u32,
-    mode: DiameterMode,
+    budget: usize,
     weight: DiameterWeight,
     t: &mut Traversal,
 ) -> Found {
-    match mode {
-        DiameterMode::Sweep | DiameterMode::Auto => {
-            let (a1, _) = t.run(g, start, weight);
-            let budget = proof_budget(mode, t.order.len() as u32);
-            sweep_from(g, a1, weight, budget, t)
-        }
-        DiameterMode::Exact => {
-            t.run(g, start, weight);
-            let members = t.order.clone();
-            let mut best = (0.0, start);
-            for &u in &members {
-                let (_, e) = t.run(g, u, weight);
-                if e > best.0 {
-                    best = (e, u);
-                }
-            }
-            Found {
-                value: best.0,
-                endpoint: best.1,
-                exact: true,
-            }
-        }
-    }
+    let (a1, _) = t.run(g, start, weight);
+    sweep_from(g, a1, weight, budget, t)
+}
+
+/// The exhaustive diameter: every node's eccentricity (quadratic; the reference the certified
+/// and swept diameters are tested against).
+pub fn exhaustive(g: &Roadmap, start: u32, weight: DiameterWeight, t: &mut Traversal) -> f64 {
+    t.run(g, start, weight);
+    let members = t.order.clone();
+    members
+        .iter()
+        .map(|&u| t.run(g, u, weight).1)
+        .fold(0.0, f64::max)
 }
 
 /// The sweep from a node `a1` already known to be peripheral (the first BFS of the 4-sweep
@@ -207,12 +189,14 @@ pub fn sweep_from(
     // Every node's eccentricity taken (the loop ran out of nodes) proves the value too.
     let mut exact = true;
     let mut budget = budget.saturating_add(1);
+    let mut upper = best.0;
     for &(x, d) in &fringe {
         if 2.0 * d <= best.0 {
             break;
         }
         if budget == 0 {
             exact = false;
+            upper = 2.0 * d;
             break;
         }
         budget -= 1;
@@ -223,6 +207,7 @@ pub fn sweep_from(
     }
     Found {
         value: best.0,
+        upper: if exact { best.0 } else { upper.max(best.0) },
         endpoint: best.1,
         exact,
     }
@@ -257,31 +242,19 @@ mod tests {
                 (2, 5, 10.0),
             ],
         );
-        for m in [DiameterMode::Sweep, DiameterMode::Exact] {
-            assert_eq!(diameter(&g, 2, m, DiameterWeight::Hops, &mut t).value, 4.0);
-            // By length the pendant edge dominates: 5-2-1-0 = 12.
-            assert_eq!(
-                diameter(&g, 3, m, DiameterWeight::Length, &mut t).value,
-                12.0
-            );
-        }
+        assert_eq!(diameter(&g, 2, 8, DiameterWeight::Hops, &mut t).value, 4.0);
+        assert_eq!(exhaustive(&g, 2, DiameterWeight::Hops, &mut t), 4.0);
+        // By length the pendant edge dominates: 5-2-1-0 = 12.
+        assert_eq!(diameter(&g, 3, 8, DiameterWeight::Length, &mut t).value, 12.0);
+        assert_eq!(exhaustive(&g, 3, DiameterWeight::Length, &mut t), 12.0);
         // Cycle of 7: diameter 3.
         let e: Vec<_> = (0..7).map(|i| (i, (i + 1) % 7, 1.0)).collect();
         let g = graph(7, &e);
-        assert_eq!(
-            diameter(&g, 0, DiameterMode::Exact, DiameterWeight::Hops, &mut t).value,
-            3.0
-        );
-        assert_eq!(
-            diameter(&g, 0, DiameterMode::Sweep, DiameterWeight::Hops, &mut t).value,
-            3.0
-        );
+        assert_eq!(exhaustive(&g, 0, DiameterWeight::Hops, &mut t), 3.0);
+        assert_eq!(diameter(&g, 0, 8, DiameterWeight::Hops, &mut t).value, 3.0);
         // A singleton.
         let g = graph(1, &[]);
-        assert_eq!(
-            diameter(&g, 0, DiameterMode::Sweep, DiameterWeight::Hops, &mut t).value,
-            0.0
-        );
+        assert_eq!(diameter(&g, 0, 8, DiameterWeight::Hops, &mut t).value, 0.0);
     }
 
     #[test]
@@ -305,12 +278,10 @@ mod tests {
                 .collect();
             let g = graph(n, &e);
             for w in [DiameterWeight::Hops, DiameterWeight::Length] {
-                let found = diameter(&g, 0, DiameterMode::Sweep, w, &mut t);
-                let (s, x) = (
-                    found.value,
-                    diameter(&g, 0, DiameterMode::Exact, w, &mut t).value,
-                );
+                let found = diameter(&g, 0, PROOF_BUDGET, w, &mut t);
+                let (s, x) = (found.value, exhaustive(&g, 0, w, &mut t));
                 assert!(s <= x + 1e-9, "sweep {s} above exact {x}");
+                assert!(found.upper >= x - 1e-9, "upper {} below exact {x}", found.upper);
                 if found.exact {
                     assert!(
                         (s - x).abs() < 1e-9,

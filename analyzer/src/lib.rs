@@ -12,6 +12,7 @@
 
 pub mod columns;
 pub mod config;
+pub mod diameter_certified;
 pub mod diameter_search;
 pub mod error;
 pub mod fold;

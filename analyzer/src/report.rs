@@ -43,6 +43,10 @@ pub struct Bin {
     pub max_diameter: f64,
     /// Sum of all components' diameters.
     pub sum_diameter: f64,
+    /// Proven upper bound of `max_diameter` (equal to it where exact).
+    pub max_diameter_upper: f64,
+    /// Proven upper bound of `sum_diameter`.
+    pub sum_diameter_upper: f64,
     /// Bin whose end the diameters were measured at (`global.diameter_every`).
     pub diameter_bin: u64,
     /// Rate of change of `max_diameter` (equation 6.1).

@@ -19,6 +19,8 @@ pub struct Roadmap {
     dirty: BTreeSet<u32>,
     /// Roots absorbed by a union since [`Roadmap::take_dirty`].
     absorbed: Vec<u32>,
+    /// Edges added since [`Roadmap::take_new_edges`].
+    new_edges: Vec<(u32, u32, f64)>,
     edges: u64,
 }
 
@@ -60,6 +62,7 @@ impl Roadmap {
         self.adj[a as usize].push((b, w));
         self.adj[b as usize].push((a, w));
         self.edges += 1;
+        self.new_edges.push((a, b, w));
         let r = self.union(a, b);
         self.dirty.insert(r);
     }
@@ -120,6 +123,11 @@ impl Roadmap {
         }
         let l = self.largest;
         Some(self.find(l))
+    }
+
+    /// The edges added since the last call, in the order added.
+    pub fn take_new_edges(&mut self) -> Vec<(u32, u32, f64)> {
+        std::mem::take(&mut self.new_edges)
     }
 
     /// The roots changed since the last call (sorted, current), and the roots that stopped being

@@ -1,8 +1,10 @@
 //! What both sides of planscope share.
 //!
 //! Always built: configuration spaces and their metric ([`cspace`]), exact nearest neighbours in
-//! that metric ([`nn`]) and union-find over node ids ([`union_find`]): the analyzer's region
-//! metrics need the first two, and both sides count components with the third.
+//! that metric ([`nn`]), union-find over node ids ([`union_find`]) and shortest paths kept as
+//! a graph grows ([`growing_paths`]): the analyzer's region metrics need the first two, both
+//! sides count components with the third, and witness queries and certified diameters keep
+//! their distances with the last.
 //!
 //! With the default `geometry` feature: problem files (TOML and OMPL.app `.cfg`, [`problem`]),
 //! meshes ([`mesh`], [`collada`]), collision checking with parry3d-f64 ([`collision`]), rigid
@@ -15,6 +17,7 @@
 pub mod cspace;
 pub mod error;
 pub mod files;
+pub mod growing_paths;
 pub mod nn;
 pub mod union_find;
 

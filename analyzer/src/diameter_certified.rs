@@ -1,0 +1,508 @@
+//! Certified component diameters kept across bins: every bin's diameter comes with a proven
+//! interval [lower, upper], refined until upper <= lower x (1 + tolerance), without walking the
+//! whole component every bin.
+//!
+//! A roadmap only grows, so a component keeps a few *sources* whose shortest-path distances are
+//! updated edge by edge ([`GrowingPaths`]): a check per new edge and source, plus the few nodes
+//! an edge brings closer. From them:
+//! - **lower** = the largest eccentricity among the sources (each a true shortest-path
+//!   distance of the current graph);
+//! - **upper**, by the argument of iFUB (Crescenzi et al.) with a centre source u: any two nodes
+//!   within r of u are within 2r of each other, so with r = T / 2 for the target
+//!   T = lower x (1 + tolerance) only the *fringe* {v : d(u, v) > r} needs a bound on its
+//!   eccentricity. A fringe node v is *certified* by a source s when d(s, v) + ecc(s) <= T
+//!   (the triangle inequality bounds ecc(v) by it); one that no source certifies becomes a source
+//!   itself (one Dijkstra, then kept up to date). Upper is then
+//!   max(2 x the largest centre distance inside r, the certified bounds of the fringe) <= T.
+//!
+//! Certificates stay valid while ecc(s) does not grow and T does not shrink (distances only
+//! shrink), so a bin re-examines only its fringe, each node a comparison. The centre is the node
+//! halfway between the farthest pair the sources know (as the 4-sweep picks it); when the fringe
+//! has outgrown it, the component is re-centred. With tolerance 0 the same procedure proves the
+//! diameter exact (`global.diameter = "exact"`).
+
+use crate::config::DiameterWeight;
+use crate::diameter_search::Traversal;
+use crate::roadmap::Roadmap;
+use planscope_problems::growing_paths::{GrowingPaths, Neighbours};
+use std::collections::{BTreeSet, HashMap};
+
+/// A component's diameter as proven: `lower <= diameter <= upper`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Interval {
+    /// A proven lower bound: the length of a shortest path between two of its nodes.
+    pub lower: f64,
+    /// A proven upper bound.
+    pub upper: f64,
+    /// A peripheral node (an end of the longest shortest path found).
+    pub endpoint: u32,
+}
+
+/// Sources a component keeps before it settles fringe nodes with one-off traversals instead.
+const MAX_SOURCES: usize = 48;
+
+/// Bytes of source distances kept over all components; components past it are measured by
+/// traversals each time (as the bounded sweep does).
+const SOURCE_BYTES: usize = 1 << 30;
+
+/// The roadmap's adjacency as `global.diameter_weight` counts it.
+struct Weighted<'a> {
+    adj: &'a [Vec<(u32, f64)>],
+    hops: bool,
+}
+
+impl<'a> Weighted<'a> {
+    fn new(g: &'a Roadmap, weight: DiameterWeight) -> Self {
+        Weighted {
+            adj: &g.adj,
+            hops: weight == DiameterWeight::Hops,
+        }
+    }
+}
+
+impl Neighbours for Weighted<'_> {
+    fn node_count(&self) -> usize {
+        self.adj.len()
+    }
+    fn for_each_neighbour(&self, u: usize, mut f: impl FnMut(usize, f64)) {
+        if self.hops {
+            self.adj[u].iter().for_each(|&(v, _)| f(v as usize, 1.0));
+        } else {
+            self.adj[u].iter().for_each(|&(v, w)| f(v as usize, w));
+        }
+    }
+}
+
+/// One source: its distances and its eccentricity (the farthest distance reached).
+#[derive(Debug)]
+struct Source {
+    paths: GrowingPaths,
+    ecc: f64,
+    far: u32,
+    /// The farthest node came closer: `ecc` is an upper bound until rescanned.
+    stale: bool,
+}
+
+impl Source {
+    fn new(g: &Weighted<'_>, node: u32) -> Source {
+        let paths = GrowingPaths::new(g, node as usize, false);
+        let mut s = Source {
+            paths,
+            ecc: 0.0,
+            far: node,
+            stale: true,
+        };
+        s.rescan();
+        s
+    }
+
+    /// The eccentricity again from the distances (the farthest node, smallest id on ties).
+    fn rescan(&mut self) {
+        let (mut far, mut ecc) = (self.paths.source() as u32, 0.0);
+        for (v, &d) in self.paths.distances().iter().enumerate() {
+            if d.is_finite() && d > ecc {
+                (far, ecc) = (v as u32, d);
+            }
+        }
+        (self.far, self.ecc, self.stale) = (far, ecc, false);
+    }
+
+    fn note(&mut self, v: usize, old: f64, new: f64) {
+        if new > self.ecc || (new == self.ecc && (v as u32) < self.far) {
+            (self.far, self.ecc) = (v as u32, new);
+        } else if v as u32 == self.far && old == self.ecc {
+            self.stale = true;
+        }
+    }
+
+    fn bytes(&self) -> usize {
+        self.paths.distances().len() * self.paths.bytes_per_node()
+    }
+}
+
+/// Order key of a non-negative distance.
+fn key(d: f64) -> u64 {
+    d.to_bits()
+}
+
+/// What a component keeps between bins.
+#[derive(Debug)]
+struct Comp {
+    /// `sources[0]` is the centre.
+    sources: Vec<Source>,
+    /// Nodes reached from the centre, by distance.
+    by_center: BTreeSet<(u64, u32)>,
+    /// Fringe certificates: node -> (source index, distance from it when certified).
+    cert: HashMap<u32, (u32, f64)>,
+    /// Component size and fringe size when the centre was chosen.
+    centred_at: (u32, usize),
+    /// Fringe size at the last certification.
+    last_fringe: usize,
+}
+
+/// Certified diameters of every component big enough to keep sources.
+#[derive(Debug)]
+pub struct Certified {
+    weight: DiameterWeight,
+    tolerance: f64,
+    comps: HashMap<u32, Comp>,
+    t: Traversal,
+    /// Full traversals spent (source set-ups and one-off eccentricities).
+    pub traversals: u64,
+    /// Re-centrings.
+    pub recentred: u64,
+}
+
+/// Components smaller than this are measured exactly by traversals each time they change.
+pub const SMALL: u32 = 64;
+
+impl Certified {
+    /// Empty, for the given weighting and relative tolerance (0: exact).
+    pub fn new(weight: DiameterWeight, tolerance: f64) -> Self {
+        Certified {
+            weight,
+            tolerance,
+            comps: HashMap::new(),
+            t: Traversal::default(),
+            traversals: 0,
+            recentred: 0,
+        }
+    }
+
+    fn source_bytes(&self) -> usize {
+        self.comps
+            .values()
+            .flat_map(|c| &c.sources)
+            .map(Source::bytes)
+            .sum()
+    }
+
+    /// Follows merges: `absorbed` roots now belong to other roots; the biggest state of a merged
+    /// component is kept (its sources simply reach the absorbed side as edges arrive).
+    pub fn merged(&mut self, g: &mut Roadmap, absorbed: &[u32]) {
+        for &r in absorbed {
+            let Some(c) = self.comps.remove(&r) else {
+                continue;
+            };
+            let to = g.find(r);
+            let keep = match self.comps.get(&to) {
+                Some(other) => c.centred_at.0 > other.centred_at.0,
+                None => true,
+            };
+            if keep {
+                self.comps.insert(to, c);
+            }
+        }
+    }
+
+    /// Brings every kept source up to date with the edges added since the last call.
+    pub fn edges_added(&mut self, g: &Roadmap, edges: &[(u32, u32, f64)]) {
+        let graph = Weighted::new(g, self.weight);
+        let mut changes: Vec<(usize, f64, f64)> = Vec::new();
+        for c in self.comps.values_mut() {
+            for (i, s) in c.sources.iter_mut().enumerate() {
+                for &(a, b, w) in edges {
+                    let w = if graph.hops { 1.0 } else { w };
+                    changes.clear();
+                    s.paths
+                        .edge_added(&graph, a as usize, b as usize, w, &mut |v, o, nw| {
+                            changes.push((v, o, nw))
+                        });
+                    for &(v, old, new) in &changes {
+                        s.note(v, old, new);
+                        if i == 0 {
+                            if old.is_finite() {
+                                c.by_center.remove(&(key(old), v as u32));
+                            }
+                            c.by_center.insert((key(new), v as u32));
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// Whether `root`'s component keeps sources (else the caller measures it by traversals).
+    pub fn tracks(&self, root: u32) -> bool {
+        self.comps.contains_key(&root)
+    }
+
+    /// Drops the state of a component (it is measured by traversals from now on).
+    pub fn forget(&mut self, root: u32) {
+        self.comps.remove(&root);
+    }
+
+    /// The certified diameter of the component `root` (of `size` nodes), `start` one of its
+    /// nodes; sets the component up if it keeps no sources yet. `None` when the memory budget
+    /// refuses a new component (the caller measures it by traversals).
+    pub fn measure(
+        &mut self,
+        g: &Roadmap,
+        root: u32,
+        start: u32,
+        size: u32,
+    ) -> Option<Interval> {
+        if !self.comps.contains_key(&root) {
+            let need = 3 * g.len() * 8;
+            if self.source_bytes() + need > SOURCE_BYTES {
+                return None;
+            }
+            let c = self.build(g, start, size);
+            self.comps.insert(root, c);
+        }
+        let found = self.certify(g, root);
+        let c = &self.comps[&root];
+        let grown = size as f64 >= 1.25 * c.centred_at.0 as f64;
+        let crowded = c.last_fringe > 4 * c.centred_at.1 + 64 || c.sources.len() > MAX_SOURCES / 2;
+        if grown && crowded {
+            self.recentred += 1;
+            let c = self.build(g, found.endpoint, size);
+            self.comps.insert(root, c);
+            return Some(self.certify(g, root));
+        }
+        Some(found)
+    }
+
+    /// Sources from scratch: the farthest node from `start` (a), the farthest from a (b), and
+    /// the centre: the node minimising max(d(a, v), d(b, v)).
+    fn build(&mut self, g: &Roadmap, start: u32, size: u32) -> Comp {
+        self.traversals += 4;
+        let graph = Weighted::new(g, self.weight);
+        {
+            let probe = Source::new(&graph, start);
+            let a = Source::new(&graph, probe.far);
+            let b = Source::new(&graph, a.far);
+            let (da, db) = (a.paths.distances(), b.paths.distances());
+            let mut centre = (f64::INFINITY, start);
+            for (v, (&x, &y)) in da.iter().zip(db).enumerate() {
+                let m = x.max(y);
+                if m < centre.0 {
+                    centre = (m, v as u32);
+                }
+            }
+            let u = Source::new(&graph, centre.1);
+            let by_center = u
+                .paths
+                .distances()
+                .iter()
+                .enumerate()
+                .filter(|(_, d)| d.is_finite())
+                .map(|(v, &d)| (key(d), v as u32))
+                .collect();
+            let mut sources = vec![u, a];
+            if b.paths.source() != sources[1].paths.source() {
+                sources.push(b);
+            }
+            Comp {
+                sources,
+                by_center,
+                cert: HashMap::new(),
+                centred_at: (size, 0),
+                last_fringe: 0,
+            }
+        }
+    }
+
+    /// Certifies the component's fringe against its sources, adding sources where none
+    /// certifies a fringe node.
+    fn certify(&mut self, g: &Roadmap, root: u32) -> Interval {
+        let weight = self.weight;
+        let tolerance = self.tolerance;
+        let Certified {
+            comps,
+            t,
+            traversals,
+            ..
+        } = self;
+        let c = comps.get_mut(&root).expect("a tracked component");
+        let graph = Weighted::new(g, weight);
+        {
+            for s in &mut c.sources {
+                if s.stale {
+                    s.rescan();
+                }
+            }
+            let best = |c: &Comp| {
+                c.sources
+                    .iter()
+                    .map(|s| (s.ecc, s.far))
+                    .fold((0.0, root), |a, b| if b.0 > a.0 { b } else { a })
+            };
+            let (mut lower, mut endpoint) = best(c);
+            let target = |lower: f64| lower * (1.0 + tolerance);
+            let fringe: Vec<u32> = c
+                .by_center
+                .range((key(target(lower) / 2.0) + 1, 0)..)
+                .rev()
+                .map(|&(_, v)| v)
+                .collect();
+            let mut upper_fringe = 0.0f64;
+            for &v in &fringe {
+                let tgt = target(lower);
+                let ok = c.cert.get(&v).and_then(|&(s, d)| {
+                    let e = c.sources[s as usize].ecc;
+                    (d + e <= tgt).then_some(d + e)
+                });
+                if let Some(bound) = ok {
+                    upper_fringe = upper_fringe.max(bound);
+                    continue;
+                }
+                let cand = c
+                    .sources
+                    .iter()
+                    .enumerate()
+                    .map(|(i, s)| (s.paths.dist(v as usize) + s.ecc, i))
+                    .fold((f64::INFINITY, 0), |a, b| if b.0 < a.0 { b } else { a });
+                if cand.0 <= tgt {
+                    let d = c.sources[cand.1].paths.dist(v as usize);
+                    c.cert.insert(v, (cand.1 as u32, d));
+                    upper_fringe = upper_fringe.max(cand.0);
+                    continue;
+                }
+                *traversals += 1;
+                let e = if c.sources.len() < MAX_SOURCES {
+                    let s = Source::new(&graph, v);
+                    let e = s.ecc;
+                    if e > lower {
+                        (lower, endpoint) = (e, s.far);
+                    }
+                    c.cert.insert(v, (c.sources.len() as u32, 0.0));
+                    c.sources.push(s);
+                    e
+                } else {
+                    // Past the source cap: this bin's exact eccentricity, not kept.
+                    let (far, e) = t.run(g, v, weight);
+                    if e > lower {
+                        (lower, endpoint) = (e, far);
+                    }
+                    e
+                };
+                upper_fringe = upper_fringe.max(e);
+            }
+            let r = target(lower) / 2.0;
+            let inner = c
+                .by_center
+                .range(..=(key(r), u32::MAX))
+                .next_back()
+                .map(|&(k, _)| f64::from_bits(k))
+                .unwrap_or(0.0);
+            if c.centred_at.1 == 0 {
+                c.centred_at.1 = fringe.len();
+            }
+            c.last_fringe = fringe.len();
+            Interval {
+                lower,
+                upper: lower.max(2.0 * inner).max(upper_fringe),
+                endpoint,
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::diameter_search::exhaustive;
+    use rand::{RngExt, SeedableRng};
+
+    /// Random geometric roadmaps grown node by node (each new node joined to the nearby nodes
+    /// within a radius, as a PRM connects), so that components form, merge and grow. After
+    /// every few nodes, each changed component's certified interval must hold the exhaustive
+    /// diameter and be within the tolerance.
+    fn grow_and_check(seed: u64, tolerance: f64, weight: DiameterWeight, dim: usize) -> u64 {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let mut g = Roadmap::default();
+        let mut pts: Vec<Vec<f64>> = Vec::new();
+        let mut c = Certified::new(weight, tolerance);
+        let mut t = Traversal::default();
+        let n = rng.random_range(80..260);
+        let radius = rng.random_range(0.12..0.3);
+        let mut checked = 0;
+        for i in 0..n {
+            let p: Vec<f64> = (0..dim).map(|_| rng.random_range(0.0..1.0)).collect();
+            // A corridor-like domain: a band in the first coordinate is blocked but for a gap.
+            if dim == 2 && (0.45..0.55).contains(&p[0]) && p[1] > 0.2 {
+                continue;
+            }
+            let id = g.add_node();
+            for (j, q) in pts.iter().enumerate() {
+                let d = p.iter().zip(q).map(|(a, b)| (a - b) * (a - b)).sum::<f64>().sqrt();
+                if d < radius && rng.random_bool(0.8) {
+                    g.add_edge(id, j as u32, d);
+                }
+            }
+            pts.push(p);
+            if i % 7 != 6 && i + 1 != n {
+                continue;
+            }
+            let edges = g.take_new_edges();
+            let (dirty, absorbed) = g.take_dirty();
+            c.merged(&mut g, &absorbed);
+            c.edges_added(&g, &edges);
+            for r in dirty {
+                let size = g.component_size(r);
+                if size < 8 && !c.tracks(r) {
+                    continue;
+                }
+                let iv = c.measure(&g, r, r, size).expect("within budget");
+                let exact = exhaustive(&g, r, weight, &mut t);
+                let eps = 1e-9 * (1.0 + exact);
+                assert!(iv.lower <= exact + eps, "seed {seed}: lower {} > {exact}", iv.lower);
+                assert!(iv.upper >= exact - eps, "seed {seed}: upper {} < {exact}", iv.upper);
+                assert!(
+                    iv.upper <= iv.lower * (1.0 + tolerance) + eps,
+                    "seed {seed}: [{}, {}] wider than {tolerance}",
+                    iv.lower,
+                    iv.upper
+                );
+                checked += 1;
+            }
+        }
+        checked
+    }
+
+    #[test]
+    fn intervals_hold_the_exhaustive_diameter_on_growing_roadmaps() {
+        let mut checked = 0;
+        for seed in 0..60 {
+            for (tol, weight) in [
+                (0.0, DiameterWeight::Length),
+                (0.001, DiameterWeight::Length),
+                (0.05, DiameterWeight::Length),
+                (0.0, DiameterWeight::Hops),
+            ] {
+                checked += grow_and_check(seed, tol, weight, 2 + (seed as usize % 2));
+            }
+        }
+        assert!(checked > 2000, "only {checked} intervals checked");
+    }
+
+    #[test]
+    fn exact_mode_proves_equality_on_trees() {
+        // A random tree (as a tree planner grows one): tolerance 0 must give lower == upper.
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        for _ in 0..30 {
+            let mut g = Roadmap::default();
+            g.add_node();
+            let mut c = Certified::new(DiameterWeight::Length, 0.0);
+            let mut t = Traversal::default();
+            for i in 1..rng.random_range(70..300u32) {
+                g.add_node();
+                let parent = rng.random_range(0..i);
+                g.add_edge(i, parent, rng.random_range(0.01..1.0));
+                if i % 10 == 0 {
+                    let edges = g.take_new_edges();
+                    let (_, absorbed) = g.take_dirty();
+                    c.merged(&mut g, &absorbed);
+                    c.edges_added(&g, &edges);
+                    let r = g.find(0);
+                    let size = g.component_size(r);
+                    let iv = c.measure(&g, r, 0, size).expect("within budget");
+                    let exact = exhaustive(&g, 0, DiameterWeight::Length, &mut t);
+                    assert_eq!(iv.lower, iv.upper);
+                    assert!((iv.lower - exact).abs() <= 1e-9 * (1.0 + exact));
+                }
+            }
+        }
+    }
+}

@@ -235,13 +235,7 @@ impl Certified {
     /// The certified diameter of the component `root` (of `size` nodes), `start` one of its
     /// nodes; sets the component up if it keeps no sources yet. `None` when the memory budget
     /// refuses a new component (the caller measures it by traversals).
-    pub fn measure(
-        &mut self,
-        g: &Roadmap,
-        root: u32,
-        start: u32,
-        size: u32,
-    ) -> Option<Interval> {
+    pub fn measure(&mut self, g: &Roadmap, root: u32, start: u32, size: u32) -> Option<Interval> {
         if !self.comps.contains_key(&root) {
             let need = 3 * g.len() * 8;
             if self.source_bytes() + need > SOURCE_BYTES {
@@ -426,7 +420,12 @@ mod tests {
             }
             let id = g.add_node();
             for (j, q) in pts.iter().enumerate() {
-                let d = p.iter().zip(q).map(|(a, b)| (a - b) * (a - b)).sum::<f64>().sqrt();
+                let d = p
+                    .iter()
+                    .zip(q)
+                    .map(|(a, b)| (a - b) * (a - b))
+                    .sum::<f64>()
+                    .sqrt();
                 if d < radius && rng.random_bool(0.8) {
                     g.add_edge(id, j as u32, d);
                 }
@@ -447,8 +446,16 @@ mod tests {
                 let iv = c.measure(&g, r, r, size).expect("within budget");
                 let exact = exhaustive(&g, r, weight, &mut t);
                 let eps = 1e-9 * (1.0 + exact);
-                assert!(iv.lower <= exact + eps, "seed {seed}: lower {} > {exact}", iv.lower);
-                assert!(iv.upper >= exact - eps, "seed {seed}: upper {} < {exact}", iv.upper);
+                assert!(
+                    iv.lower <= exact + eps,
+                    "seed {seed}: lower {} > {exact}",
+                    iv.lower
+                );
+                assert!(
+                    iv.upper >= exact - eps,
+                    "seed {seed}: upper {} < {exact}",
+                    iv.upper
+                );
                 assert!(
                     iv.upper <= iv.lower * (1.0 + tolerance) + eps,
                     "seed {seed}: [{}, {}] wider than {tolerance}",

@@ -245,7 +245,10 @@ mod tests {
         assert_eq!(diameter(&g, 2, 8, DiameterWeight::Hops, &mut t).value, 4.0);
         assert_eq!(exhaustive(&g, 2, DiameterWeight::Hops, &mut t), 4.0);
         // By length the pendant edge dominates: 5-2-1-0 = 12.
-        assert_eq!(diameter(&g, 3, 8, DiameterWeight::Length, &mut t).value, 12.0);
+        assert_eq!(
+            diameter(&g, 3, 8, DiameterWeight::Length, &mut t).value,
+            12.0
+        );
         assert_eq!(exhaustive(&g, 3, DiameterWeight::Length, &mut t), 12.0);
         // Cycle of 7: diameter 3.
         let e: Vec<_> = (0..7).map(|i| (i, (i + 1) % 7, 1.0)).collect();
@@ -281,7 +284,11 @@ mod tests {
                 let found = diameter(&g, 0, PROOF_BUDGET, w, &mut t);
                 let (s, x) = (found.value, exhaustive(&g, 0, w, &mut t));
                 assert!(s <= x + 1e-9, "sweep {s} above exact {x}");
-                assert!(found.upper >= x - 1e-9, "upper {} below exact {x}", found.upper);
+                assert!(
+                    found.upper >= x - 1e-9,
+                    "upper {} below exact {x}",
+                    found.upper
+                );
                 if found.exact {
                     assert!(
                         (s - x).abs() < 1e-9,

@@ -166,7 +166,8 @@ impl GrowingPaths {
     ) {
         self.fit(g.node_count());
         self.heap.clear();
-        self.heap.push(Reverse((key(self.dist[start]), start as u32)));
+        self.heap
+            .push(Reverse((key(self.dist[start]), start as u32)));
         while let Some(Reverse((k, u))) = self.heap.pop() {
             let u = u as usize;
             let du = self.dist[u];

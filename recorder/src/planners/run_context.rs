@@ -262,6 +262,7 @@ impl<'a, R: Recorder> Ctx<'a, R> {
     pub fn link(&mut self, a: usize, b: usize, w: f64) {
         self.adj[a].push((b, w));
         self.adj[b].push((a, w));
+        self.queries.edge_added(a, b, w);
         self.uf.union(a, b);
         self.counts.edges_added += 1;
     }

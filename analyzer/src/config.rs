@@ -181,7 +181,8 @@ pub struct RegionsConfig {
     /// A box is split only if it holds at least twice this many samples.
     pub axis_min_samples: u64,
     /// Bins between walks of the regions' restricted roadmaps (components, diameters), or
-    /// `auto`: every bin up to 1000 nodes, then every nodes / 500 bins. Rows say which bin
+    /// `auto`: every bin up to 200 nodes, then every nodes / 100 bins (at 20-node bins, each time
+    /// the roadmap has grown by a fifth, so the walks cost a constant times the roadmap). Rows say which bin
     /// their subgraph figures are from.
     pub subgraph_every: Every,
 }

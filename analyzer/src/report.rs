@@ -271,7 +271,8 @@ pub struct Summary {
     pub offline_tests: Option<(u64, u64)>,
     /// Component diameters computed during the replay.
     pub diameter_computations: u64,
-    /// Of those, the ones the sweep could not prove exact within its budget (lower bounds).
+    /// Of those, the ones not proven exact: certified intervals wider than a point (`auto`), or
+    /// the sweep's lower bounds where its budget ran out (`sweep`).
     pub diameter_lower_bounds: u64,
     /// Region-level metrics (null when disabled).
     pub regions: Option<RegionsSummary>,

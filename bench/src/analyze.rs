@@ -25,6 +25,93 @@ pub struct Args {
     /// process (time and peak memory).
     #[arg(long)]
     big: Option<u64>,
+    /// Node counts of the scaling table (Basic-PRM on rigid-maze, seed 1): whole-process CPU of
+    /// the default analysis (files written) against the recording's; empty to skip.
+    #[arg(long, value_delimiter = ',', default_value = "1000,3000,10000,30000")]
+    scale: Vec<u64>,
+    /// Skip the per-planner and p tables (only the scaling table and the big log).
+    #[arg(long)]
+    scale_only: bool,
+}
+
+/// Whole-process CPU time (every thread: the writer's and the reader's too) of `f`.
+fn process_cpu<T>(f: impl FnOnce() -> T) -> (f64, T) {
+    let t = cpu_time::ProcessTime::now();
+    let out = f();
+    (t.elapsed().as_secs_f64(), out)
+}
+
+/// Median of seconds.
+fn median_s(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v.get(v.len() / 2).copied().unwrap_or_default()
+}
+
+/// The scaling table: for each node count, recording and the analysis' variants, alternating,
+/// medians of `runs`; CPU of the whole process.
+fn scaling(a: &Args, dir: &Path) -> anyhow::Result<()> {
+    println!(
+        "## Analysis CPU against recording CPU, Basic-PRM rigid-maze seed 1 (whole process, medians of {} alternating rounds)\n",
+        a.runs
+    );
+    println!("| nodes | record CPU s | analyze (default, files written) CPU s | / record | no regions s | / record | p = 1 s | / record | diameter = exact s | / record | max_diameter | upper | bins proven exact |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    let variants: [&[&str]; 4] = [
+        &[],
+        &["regions.enabled=false"],
+        &["node.expansion_probability=1", "regions.enabled=false"],
+        &["global.diameter=exact", "regions.enabled=false"],
+    ];
+    for &n in &a.scale {
+        let (p, info, params, cfg) = super::setup("basic-prm", "rigid-maze", n)?;
+        let log = dir.join(format!("scale-{n}.mcap"));
+        let out = dir.join(format!("scale-{n}"));
+        let mut rec = vec![];
+        let mut an: Vec<Vec<f64>> = vec![vec![]; variants.len()];
+        let mut last = None;
+        for _ in 0..a.runs.max(1) {
+            let (t, r) = process_cpu(|| {
+                session::record(&p, info, &params, &cfg, Clock::Logical, Some(&log))
+            });
+            r?;
+            rec.push(t);
+            for (i, sets) in variants.iter().enumerate() {
+                let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+                let config = Config::load(None, &sets)?;
+                let (t, r) = process_cpu(|| -> anyhow::Result<_> {
+                    let report = analyze(&log, &config)?;
+                    if i == 0 {
+                        report.write(&out)?;
+                    }
+                    Ok(report)
+                });
+                let report = r?;
+                an[i].push(t);
+                if i == 0 {
+                    let exact = report.bins.iter().filter(|b| b.diameter_exact).count();
+                    last = report.bins.last().cloned().map(|b| (b, exact));
+                }
+            }
+        }
+        let rec = median_s(rec);
+        let cells: Vec<String> = an
+            .into_iter()
+            .map(|v| {
+                let m = median_s(v);
+                format!("{m:.3} | {:.3}", m / rec)
+            })
+            .collect();
+        let (last, exact_bins) = last.unwrap_or_default();
+        println!(
+            "| {n} | {rec:.3} | {} | {:.6} | {:.6} | {exact_bins} of {} |",
+            cells.join(" | "),
+            last.max_diameter,
+            last.max_diameter_upper,
+            last.bin + 1
+        );
+    }
+    println!();
+    Ok(())
 }
 
 fn bare_read(log: &Path) -> anyhow::Result<u64> {
@@ -71,6 +158,12 @@ fn with_p(p: &str) -> anyhow::Result<Config> {
 
 pub fn run(a: Args) -> anyhow::Result<()> {
     let dir = tempfile::tempdir()?;
+    if !a.scale.is_empty() {
+        scaling(&a, dir.path())?;
+    }
+    if a.scale_only {
+        return big(&a, dir.path());
+    }
     println!(
         "## Analysis against recording ({} nodes; analysis medians of {} runs)\n",
         a.nodes, a.runs
@@ -138,6 +231,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             );
         }
     }
+    big(&a, dir.path())
+}
+
+/// The big log: recorded, then analyzed in a child process (time and peak memory).
+fn big(a: &Args, dir: &Path) -> anyhow::Result<()> {
     if let Some(n) = a.big {
         let p = Problem::open("planar-point")?;
         let info = planners::planner("basic-prm")?;
@@ -147,7 +245,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             max_nodes: Some(n),
             ..RunConfig::default()
         };
-        let log = dir.path().join("big.mcap");
+        let log = dir.join("big.mcap");
         eprintln!("recording {n} Basic-PRM nodes on planar-point ...");
         let (rec, r) =
             time(|| session::record(&p, info, &params, &cfg, Clock::Logical, Some(&log)));

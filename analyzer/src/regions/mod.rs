@@ -29,7 +29,7 @@ use serde::Serialize;
 use stats::{entropy, Scratch};
 
 /// Nodes per walk interval under `subgraph_every = "auto"`.
-const AUTO_NODES: u64 = 500;
+const AUTO_NODES: u64 = 100;
 
 /// Names of the simple-feature groups.
 pub const GROUPS: [&str; 4] = ["low", "medium", "high", "none"];
@@ -95,6 +95,8 @@ pub struct Regions {
     order: axis::Order,
     built_at: usize,
     scratch: Scratch,
+    /// Bin of the last subgraph walk.
+    walked_at: Option<u64>,
     /// Rows, bin by bin.
     pub rows: Vec<RegionRow>,
     /// Coverage regions and growth sites at each bin's end.
@@ -174,6 +176,7 @@ impl Regions {
             order: axis::Order::default(),
             built_at: 0,
             scratch: Scratch::default(),
+            walked_at: None,
             rows: Vec::new(),
             coverage_per_bin: Vec::new(),
             with_rows: true,
@@ -380,7 +383,12 @@ impl Regions {
             self.rebuild_axes(configs, classes);
         }
         let every = self.cfg.subgraph_every.at(g.len() as u64, AUTO_NODES);
-        let walk = last || bin.is_multiple_of(every);
+        // Spaced from the last walk: `bin % every` with an `every` that grows with the roadmap
+        // hits every few bins (bin ~ 5 x every at 20-node bins), which made the walks quadratic.
+        let walk = last || self.walked_at.is_none_or(|w| bin >= w + every);
+        if walk {
+            self.walked_at = Some(bin);
+        }
         let total = g.len() as u64;
         let names = &self.names;
         let widths = &self.widths;

@@ -99,6 +99,9 @@ pub struct GlobalConfig {
     pub diameter_weight: DiameterWeight,
     /// `auto` stops refining a diameter once upper <= lower x (1 + this); in [0, 1].
     pub diameter_tolerance: f64,
+    /// Components under this many nodes are measured exactly (the sweep's proof run to the end)
+    /// in `auto` and `exact` mode; bigger ones keep certified sources.
+    pub diameter_exact_below: u32,
     /// Bins between diameter updates, or `auto`: every bin. Skipped bins repeat the last values
     /// (`diameter_bin` in bins.csv says which bin they are from).
     pub diameter_every: Every,
@@ -111,6 +114,7 @@ impl Default for GlobalConfig {
             diameter: DiameterMode::Auto,
             diameter_weight: DiameterWeight::Length,
             diameter_tolerance: 0.001,
+            diameter_exact_below: crate::diameter_certified::SMALL,
             diameter_every: Every::Auto(Auto::Auto),
         }
     }
@@ -181,10 +185,15 @@ pub struct RegionsConfig {
     /// A box is split only if it holds at least twice this many samples.
     pub axis_min_samples: u64,
     /// Bins between walks of the regions' restricted roadmaps (components, diameters), or
-    /// `auto`: every bin up to 200 nodes, then every nodes / 100 bins (at 20-node bins, each time
-    /// the roadmap has grown by a fifth, so the walks cost a constant times the roadmap). Rows say which bin
-    /// their subgraph figures are from.
+    /// `auto`: every bin up to 200 nodes, then every nodes / 100 bins (at 20-node bins, each
+    /// time the roadmap has grown by a fifth, so the walks cost a constant times the roadmap).
+    /// Rows say which bin their subgraph figures are from.
     pub subgraph_every: Every,
+    /// Bins between rows of `regions.csv` and `region_dofs.csv`, or `auto`: every bin while the
+    /// roadmap has at most 5000 nodes, then the bins of the subgraph walks (and the last). A row
+    /// per region and bin grows as regions x bins: past a few thousand nodes that is most of
+    /// the analysis' time and memory.
+    pub rows_every: Every,
 }
 
 /// A bin interval: a number, or `auto`.
@@ -218,6 +227,7 @@ impl Default for RegionsConfig {
             axis_depth: 3,
             axis_min_samples: 20,
             subgraph_every: Every::Auto(Auto::Auto),
+            rows_every: Every::Auto(Auto::Auto),
         }
     }
 }
@@ -363,6 +373,12 @@ impl Config {
             return Err(bad(
                 "regions.cuts",
                 "must be two numbers, the first not above the second",
+            ));
+        }
+        if self.regions.rows_every == Every::Fixed(0) {
+            return Err(bad(
+                "regions.rows_every",
+                "must be at least 1 (or \"auto\")",
             ));
         }
         if self.regions.subgraph_every == Every::Fixed(0) {

@@ -153,8 +153,9 @@ pub struct Certified {
     pub recentred: u64,
 }
 
-/// Components smaller than this are measured exactly by traversals each time they change.
-pub const SMALL: u32 = 64;
+/// Components smaller than this are measured exactly by traversals each time they change, by
+/// default (`global.diameter_exact_below`).
+pub const SMALL: u32 = 512;
 
 impl Certified {
     /// Empty, for the given weighting and relative tolerance (0: exact).

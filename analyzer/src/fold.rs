@@ -158,8 +158,11 @@ pub struct Findings {
     pub solution_length: Option<f64>,
     /// Offline tests and their collision checks (p > 0).
     pub offline_tests: Option<(u64, u64)>,
-    /// Component diameters computed, and how many of those are lower bounds.
+    /// Component diameters computed, and how many of those are not proven exact.
     pub diameter_work: (u64, u64),
+    /// Certified diameters' full traversals (sources set up, one-off eccentricities) and
+    /// re-centrings.
+    pub diameter_traversals: (u64, u64),
     /// The goal region and when it was reached.
     pub goal_region: Option<GoalRegionSummary>,
     /// The run's `/run/end`.

@@ -274,6 +274,11 @@ pub struct Summary {
     /// Of those, the ones not proven exact: certified intervals wider than a point (`auto`), or
     /// the sweep's lower bounds where its budget ran out (`sweep`).
     pub diameter_lower_bounds: u64,
+    /// Full traversals the certified diameters spent (sources set up, one-off eccentricities):
+    /// their cost beyond the per-edge updates.
+    pub diameter_traversals: u64,
+    /// Times a component's sources were chosen again (re-centred).
+    pub diameter_recentred: u64,
     /// Region-level metrics (null when disabled).
     pub regions: Option<RegionsSummary>,
     /// What `record --stop-at` decided while planning (the log's `planscope.stop-at` record:
@@ -335,6 +340,7 @@ impl Report {
             solution_length,
             offline_tests,
             diameter_work: (diameter_computations, diameter_lower_bounds),
+            diameter_traversals,
             goal_region,
             run_end,
             truncated,
@@ -414,6 +420,8 @@ impl Report {
             offline_tests,
             diameter_computations,
             diameter_lower_bounds,
+            diameter_traversals: diameter_traversals.0,
+            diameter_recentred: diameter_traversals.1,
             regions: regions_summary,
             stop_at: None,
             phases,

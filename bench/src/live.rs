@@ -22,7 +22,109 @@ pub struct Args {
     nodes: u64,
 }
 
+/// CPU seconds (user + system) of this process's waited-for children so far, from
+/// /proc/self/stat (clock ticks of 1/100 s).
+fn children_cpu() -> f64 {
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    // Fields after the command name (which may hold spaces) start after the last ')'.
+    let rest = stat.rsplit(')').next().unwrap_or("");
+    let f: Vec<u64> = rest
+        .split_whitespace()
+        .filter_map(|x| x.parse().ok())
+        .collect();
+    // cutime and cstime are fields 16 and 17 of the whole line, 13 and 14 after the name.
+    (f.get(13).copied().unwrap_or(0) + f.get(14).copied().unwrap_or(0)) as f64 / 100.0
+}
+
+/// `planscope record` as a child process: (whole-process CPU s, wall s).
+fn child(exe: &std::path::Path, args: &[&str]) -> anyhow::Result<(f64, f64)> {
+    let before = children_cpu();
+    let t = std::time::Instant::now();
+    let out = std::process::Command::new(exe).args(args).output()?;
+    let wall = t.elapsed().as_secs_f64();
+    if !out.status.success() {
+        anyhow::bail!(
+            "planscope {args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    Ok((children_cpu() - before, wall))
+}
+
+/// The shipped binary's `record`, `record --live` and `record --stop-at learning-decay`, as a
+/// user runs them: whole-process CPU and wall time, alternating, medians.
+fn whole_process(a: &Args) -> anyhow::Result<()> {
+    let exe = std::env::current_exe()?.with_file_name("planscope");
+    if !exe.exists() {
+        println!(
+            "(no {} beside planscope-bench: build it with cargo build --release)\n",
+            exe.display()
+        );
+        return Ok(());
+    }
+    let dir = tempfile::tempdir()?;
+    let log = dir.path().join("o.mcap");
+    let log = log.to_str().unwrap_or("o.mcap");
+    let nodes = a.nodes.to_string();
+    let base = [
+        "record",
+        "--problem",
+        "rigid-maze",
+        "--planner",
+        "basic-prm",
+        "--nodes",
+        &nodes,
+        "-o",
+        log,
+    ];
+    let sides: [(&str, &[&str]); 3] = [
+        ("record", &[]),
+        ("record --live", &["--live"]),
+        (
+            "record --stop-at learning-decay (thresholds 1e-9: planned to the node cap)",
+            &[
+                "--stop-at",
+                "learning-decay",
+                "--set",
+                "stages.thresholds=[1e-9, 1e-9, 1e-9]",
+            ],
+        ),
+    ];
+    let mut cpu = vec![vec![]; 3];
+    let mut wall = vec![vec![]; 3];
+    for round in 0..a.runs.max(1) {
+        for k in 0..3 {
+            let i = (round + k) % 3;
+            let mut args: Vec<&str> = base.to_vec();
+            args.extend_from_slice(sides[i].1);
+            let (c, w) = child(&exe, &args)?;
+            cpu[i].push(c);
+            wall[i].push(w);
+        }
+    }
+    let med = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    println!("## `planscope record` with the live analysis, whole process (Basic-PRM rigid-maze, {} nodes, medians of {} alternating runs)\n", a.nodes, a.runs);
+    println!("| command | CPU s | / record | wall s | / record |");
+    println!("|---|---|---|---|---|");
+    let (c0, w0) = (med(cpu[0].clone()), med(wall[0].clone()));
+    for i in 0..3 {
+        let (c, w) = (med(cpu[i].clone()), med(wall[i].clone()));
+        println!(
+            "| {} | {c:.3} | {:.2} | {w:.3} | {:.2} |",
+            sides[i].0,
+            c / c0,
+            w / w0
+        );
+    }
+    println!();
+    Ok(())
+}
+
 pub fn run(a: Args) -> anyhow::Result<()> {
+    whole_process(&a)?;
     let sets: Vec<String> = std::env::var("LIVE_SETS")
         .map(|s| s.split_whitespace().map(String::from).collect())
         .unwrap_or_default();

@@ -43,10 +43,73 @@ pub struct Args {
     /// Nodes per run of the per-planner table on rigid-maze.
     #[arg(long, default_value_t = 1000)]
     table_nodes: u64,
+    /// Node counts of the scaling table (Basic-PRM on planar-point, logical clock, seed 1):
+    /// whole-process CPU per node, recorded; empty to skip.
+    #[arg(long, value_delimiter = ',', default_value = "10000,100000")]
+    per_node: Vec<u64>,
+    /// Only the scaling table.
+    #[arg(long)]
+    per_node_only: bool,
+    /// Keep the largest scaling run's log at this path (the million-node log of BENCHMARKS.md:
+    /// `--per-node 1000000 --per-node-only --keep big.mcap`).
+    #[arg(long)]
+    keep: Option<std::path::PathBuf>,
+}
+
+/// Recording's whole-process CPU per node as the roadmap grows: witness queries and the writer
+/// included, so a cost that grows with the roadmap shows as a growing figure.
+fn per_node(a: &Args, dir: &std::path::Path) -> anyhow::Result<()> {
+    println!("## Recording CPU per node, Basic-PRM planar-point (logical clock, seed 1, whole process)\n");
+    println!(
+        "| nodes | CPU s | wall s | CPU us / node | / first row | messages | bytes | peak RSS MB |"
+    );
+    println!("|---|---|---|---|---|---|---|---|");
+    let mut first = None;
+    for (i, &n) in a.per_node.iter().enumerate() {
+        let (p, info, params, cfg) = super::setup("basic-prm", "planar-point", n)?;
+        let log = match &a.keep {
+            Some(k) if i + 1 == a.per_node.len() => k.clone(),
+            _ => dir.join(format!("per-node-{n}.mcap")),
+        };
+        let cpu = cpu_time::ProcessTime::now();
+        let (t, r) = time(|| session::record(&p, info, &params, &cfg, Clock::Logical, Some(&log)));
+        let c = cpu.elapsed().as_secs_f64();
+        let s = r?.1.unwrap_or_default();
+        let per = 1e6 * c / n as f64;
+        let base = *first.get_or_insert(per);
+        println!(
+            "| {n} | {c:.2} | {:.2} | {per:.1} | {:.2} | {} | {} | {} |",
+            t.as_secs_f64(),
+            per / base,
+            s.messages,
+            s.bytes,
+            peak_rss_mb()
+        );
+    }
+    println!();
+    Ok(())
+}
+
+/// This process's peak resident memory so far (VmHWM), in MB; 0 where /proc does not say.
+fn peak_rss_mb() -> u64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("VmHWM:"))
+                .and_then(|l| l.split_whitespace().nth(1)?.parse::<u64>().ok())
+        })
+        .map_or(0, |kb| kb / 1024)
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
     let dir = tempfile::tempdir()?;
+    if !a.per_node.is_empty() {
+        per_node(&a, dir.path())?;
+    }
+    if a.per_node_only {
+        return Ok(());
+    }
     println!(
         "## Recording overhead ({} nodes, median of {} runs per side, alternating)\n",
         a.nodes, a.runs

@@ -91,11 +91,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     if a.out.is_none() && !a.no_record {
         bail!("give -o FILE for the log, or --no-record");
     }
-    if let Some(t) = a.time {
-        if !(t.is_finite() && t > 0.0) {
-            bail!("--time {t}: must be a positive number of seconds");
-        }
-    }
+    let max_time = a
+        .time
+        .map(planners::check_time_limit)
+        .transpose()
+        .map_err(|e| anyhow::anyhow!("--time {e}"))?;
     let stop_at = a
         .stop_at
         .as_deref()
@@ -183,7 +183,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             a.nodes
         },
         max_iterations: a.iterations,
-        max_time: a.time.map(Duration::from_secs_f64),
+        max_time,
         stop_when_solved: a.until_solved,
         query_every: a.query_every.max(1),
         interrupt: Some(interrupt),

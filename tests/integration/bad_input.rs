@@ -319,3 +319,52 @@ fn a_solid_mesh_must_be_closed() {
         assert_eq!(err.trim().lines().count(), 1, "{err}");
     }
 }
+
+#[test]
+fn huge_time_limits_and_seed_counts_are_refused_before_any_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("t.mcap");
+    let o = out.to_str().unwrap();
+    for t in ["1e20", "inf", "-1", "0"] {
+        let time = format!("--time={t}");
+        fails(
+            &[
+                "record",
+                "--problem",
+                "planar-point",
+                "--planner",
+                "basic-prm",
+                &time,
+                "-o",
+                o,
+            ],
+            &["--time", "positive number of seconds"],
+        );
+    }
+    assert!(!out.exists());
+    for (body, want) in [
+        ("seeds = 4294967295\n", "seeds = 4294967295: at most 10000"),
+        (
+            "seeds = 2\n[stop]\ntime = 1e20\n",
+            "stop.time = 100000000000000000000",
+        ),
+    ] {
+        let m = dir.path().join("m.toml");
+        std::fs::write(
+            &m,
+            format!("name = \"h\"\n{body}[[group]]\nproblems = [\"planar-point\"]\nplanners = [\"basic-prm\"]\n"),
+        )
+        .unwrap();
+        let runs = dir.path().join("runs");
+        fails(
+            &[
+                "sweep",
+                m.to_str().unwrap(),
+                "--out",
+                runs.to_str().unwrap(),
+                "--dry-run",
+            ],
+            &[want],
+        );
+    }
+}

@@ -2,6 +2,8 @@
 //! of the seed's node counts, on the sweep manifest's own runs, and how far the bins move it.
 
 use super::ok;
+use planscope_analyzer::config::Config;
+use planscope_analyzer::replay::analyze;
 use planscope_study::sweep::{execute, Manifest};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -92,6 +94,26 @@ fn learning_decay_comes_at_the_seeds_node_counts_at_its_largest_bins_and_windows
         &dir.path().join("n50k8"),
     );
     let defaults = decay(&logs, &[], &dir.path().join("n20k4"));
+    // Certified diameters (within 0.1 %, the default) cross every threshold, by both rules,
+    // at the bin exact diameters do, on every log at both settings.
+    for log in &logs {
+        for file in [None, Some(config.as_path())] {
+            let stages = |mode: &str| {
+                let sets = vec![
+                    format!("global.diameter={mode}"),
+                    "regions.enabled=false".to_string(),
+                ];
+                let s = analyze(Path::new(log), &Config::load(file, &sets).unwrap())
+                    .unwrap()
+                    .summary;
+                let bins = |v: &[planscope_analyzer::report::Crossing]| {
+                    v.iter().map(|c| c.bin).collect::<Vec<_>>()
+                };
+                (bins(&s.stages_first_fall), bins(&s.stages_stay_below))
+            };
+            assert_eq!(stages("auto"), stages("exact"), "{log} with {file:?}");
+        }
+    }
     for (prob, p, seed) in ROWS {
         let key = (prob.to_string(), p.to_string());
         let (ours, reached) = largest[&key];

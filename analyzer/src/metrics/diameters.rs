@@ -22,6 +22,8 @@ pub struct Diameters {
     proof_tried: BTreeMap<u32, u32>,
     /// Sources kept across bins (`auto` and `exact`).
     certified: Option<Certified>,
+    /// Components under this size are measured exactly by the sweep.
+    small: u32,
     t: Traversal,
     /// Component diameters computed so far (a measure of the work done).
     pub recomputed: u64,
@@ -42,10 +44,18 @@ impl Diameters {
             cache: BTreeMap::new(),
             proof_tried: BTreeMap::new(),
             certified,
+            small: SMALL,
             t: Traversal::default(),
             recomputed: 0,
             unproven: 0,
         }
+    }
+
+    /// Components under `n` nodes are measured exactly by the sweep (default
+    /// [`SMALL`]).
+    pub fn exact_below(mut self, n: u32) -> Self {
+        self.small = n;
+        self
     }
 
     /// Full traversals the certified diameters spent, and their re-centrings.
@@ -69,9 +79,17 @@ impl Diameters {
         }
         for r in dirty {
             let size = g.component_size(r);
-            let start = self.cache.get(&r).map_or(r, |f| f.endpoint);
+            let cached = self.cache.get(&r).map(|f| f.endpoint);
+            let start = cached.unwrap_or(r);
+            // Components only grow, so last bin's peripheral node is still inside: a sweep can
+            // start there and skip its first traversal.
+            let (w, t) = (self.weight, &mut self.t);
+            let sweep = |budget: usize, t: &mut Traversal| match cached {
+                Some(a1) => sweep_from(g, a1, w, budget, t),
+                None => diameter(g, r, budget, w, t),
+            };
             let d = match &mut self.certified {
-                Some(c) if size >= SMALL || c.tracks(r) => {
+                Some(c) if size >= self.small || c.tracks(r) => {
                     match c.measure(g, r, start, size) {
                         Some(iv) => Found {
                             value: iv.lower,
@@ -80,11 +98,11 @@ impl Diameters {
                             exact: iv.upper == iv.lower,
                         },
                         // Over the memory budget: the sweep with a bounded proof.
-                        None => diameter(g, start, PROOF_BUDGET, self.weight, &mut self.t),
+                        None => sweep(PROOF_BUDGET, t),
                     }
                 }
                 // Small components: the sweep with its proof run to the end (exact).
-                Some(_) => diameter(g, start, usize::MAX, self.weight, &mut self.t),
+                Some(_) => sweep(usize::MAX, t),
                 None => self.sweep(g, r, size),
             };
             self.recomputed += 1;
@@ -146,7 +164,8 @@ impl Global {
     /// As `cfg` says.
     pub fn new(cfg: &GlobalConfig) -> Self {
         Global {
-            diameters: Diameters::new(cfg.diameter, cfg.diameter_weight, cfg.diameter_tolerance),
+            diameters: Diameters::new(cfg.diameter, cfg.diameter_weight, cfg.diameter_tolerance)
+                .exact_below(cfg.diameter_exact_below),
             every: cfg.diameter_every,
             measured_at: 0,
         }
@@ -186,6 +205,7 @@ impl Fold for Global {
 
     fn finish(&mut self, _: &mut Model, out: &mut Findings) {
         out.diameter_work = (self.diameters.recomputed, self.diameters.unproven);
+        out.diameter_traversals = self.diameters.certified_work();
     }
 }
 

@@ -17,7 +17,7 @@ mod fold;
 mod grid;
 pub mod stats;
 
-use crate::config::{Feature, Radius, RegionsConfig};
+use crate::config::{Every, Feature, Radius, RegionsConfig};
 use crate::metrics::node_class::NodeClass;
 use crate::metrics::visibility::Visibility;
 use crate::roadmap::Roadmap;
@@ -30,6 +30,9 @@ use stats::{entropy, Scratch};
 
 /// Nodes per walk interval under `subgraph_every = "auto"`.
 const AUTO_NODES: u64 = 100;
+
+/// Under `rows_every = "auto"`, every bin has rows while the roadmap has at most this many nodes.
+const AUTO_ROWS_UP_TO: usize = 5000;
 
 /// Names of the simple-feature groups.
 pub const GROUPS: [&str; 4] = ["low", "medium", "high", "none"];
@@ -97,6 +100,8 @@ pub struct Regions {
     scratch: Scratch,
     /// Bin of the last subgraph walk.
     walked_at: Option<u64>,
+    /// Bin of the last rows.
+    rows_at: Option<u64>,
     /// Rows, bin by bin.
     pub rows: Vec<RegionRow>,
     /// Coverage regions and growth sites at each bin's end.
@@ -177,6 +182,7 @@ impl Regions {
             built_at: 0,
             scratch: Scratch::default(),
             walked_at: None,
+            rows_at: None,
             rows: Vec::new(),
             coverage_per_bin: Vec::new(),
             with_rows: true,
@@ -389,6 +395,14 @@ impl Regions {
         if walk {
             self.walked_at = Some(bin);
         }
+        let rows_now = last
+            || match self.cfg.rows_every {
+                Every::Auto(_) => g.len() <= AUTO_ROWS_UP_TO || walk,
+                Every::Fixed(k) => self.rows_at.is_none_or(|r| bin >= r + k.max(1)),
+            };
+        if rows_now {
+            self.rows_at = Some(bin);
+        }
         let total = g.len() as u64;
         let names = &self.names;
         let widths = &self.widths;
@@ -398,7 +412,7 @@ impl Regions {
             if walk {
                 fam.measure(g, scratch, bin);
             }
-            for region in &fam.regions {
+            for region in fam.regions.iter().filter(|_| rows_now) {
                 let dof_std = region.dof_std();
                 let mut recent_classes = [0; 4];
                 for &m in &region.recent_nodes {

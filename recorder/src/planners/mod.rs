@@ -35,7 +35,9 @@ mod witness_queries;
 pub use params::{ParamSpec, Params};
 pub use phases::{check_phases, run_phases, PhasePlan};
 pub use run_context::{Ctx, Phase};
-pub use stop_rules::{FirstSolution, RunConfig, ITERATIONS_PER_NODE, MIN_ITERATION_CAP};
+pub use stop_rules::{
+    check_time_limit, FirstSolution, RunConfig, ITERATIONS_PER_NODE, MAX_TIME_S, MIN_ITERATION_CAP,
+};
 
 use crate::error::{Error, Result};
 use crate::record::Recorder;

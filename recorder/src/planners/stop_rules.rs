@@ -5,6 +5,21 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, OnceLock};
 use std::time::{Duration, Instant};
 
+/// The longest time limit a run takes, in seconds (about 31 years): past it a limit is surely a
+/// typo, and `Duration::from_secs_f64` panics somewhere above 1.8e19.
+pub const MAX_TIME_S: f64 = 1e9;
+
+/// Checks a time limit in seconds: finite, positive and at most [`MAX_TIME_S`].
+pub fn check_time_limit(t: f64) -> Result<Duration, String> {
+    if t.is_finite() && t > 0.0 && t <= MAX_TIME_S {
+        Ok(Duration::from_secs_f64(t))
+    } else {
+        Err(format!(
+            "{t}: must be a positive number of seconds, at most {MAX_TIME_S:e}"
+        ))
+    }
+}
+
 /// Stop rules and run settings.
 #[derive(Debug, Clone)]
 pub struct RunConfig {

@@ -27,6 +27,10 @@ use sha2::{Digest, Sha256};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+/// Seeds a manifest group may ask for: each is a run, and a sweep lists its runs before any
+/// starts (even with `--dry-run`).
+pub const MAX_SEEDS: u32 = 10_000;
+
 /// When a run stops (any rule that is met stops it).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -209,6 +213,12 @@ impl Manifest {
             if seeds == 0 {
                 errors.push(format!("{at}: seeds = 0: no runs"));
             }
+            if seeds > MAX_SEEDS {
+                errors.push(format!(
+                    "{at}: seeds = {seeds}: at most {MAX_SEEDS} a group"
+                ));
+                continue;
+            }
             let stop = g
                 .stop
                 .clone()
@@ -220,8 +230,8 @@ impl Manifest {
                 ));
             }
             if let Some(t) = stop.time {
-                if !(t.is_finite() && t > 0.0) {
-                    errors.push(format!("{at}: stop.time = {t}: must be positive seconds"));
+                if let Err(e) = planners::check_time_limit(t) {
+                    errors.push(format!("{at}: stop.time = {e}"));
                 }
             }
             if g.problems.is_empty() || g.planners.is_empty() {

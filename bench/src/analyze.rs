@@ -32,6 +32,12 @@ pub struct Args {
     /// Skip the per-planner and p tables (only the scaling table and the big log).
     #[arg(long)]
     scale_only: bool,
+    /// Skip the scaling table.
+    #[arg(long)]
+    no_scale: bool,
+    /// Where the big log is (kept); an existing file there is analyzed without recording.
+    #[arg(long)]
+    big_log: Option<std::path::PathBuf>,
 }
 
 /// Whole-process CPU time (every thread: the writer's and the reader's too) of `f`.
@@ -158,7 +164,7 @@ fn with_p(p: &str) -> anyhow::Result<Config> {
 
 pub fn run(a: Args) -> anyhow::Result<()> {
     let dir = tempfile::tempdir()?;
-    if !a.scale.is_empty() {
+    if !a.no_scale {
         scaling(&a, dir.path())?;
     }
     if a.scale_only {
@@ -245,24 +251,34 @@ fn big(a: &Args, dir: &Path) -> anyhow::Result<()> {
             max_nodes: Some(n),
             ..RunConfig::default()
         };
-        let log = dir.join("big.mcap");
-        eprintln!("recording {n} Basic-PRM nodes on planar-point ...");
-        let (rec, r) =
-            time(|| session::record(&p, info, &params, &cfg, Clock::Logical, Some(&log)));
-        let s = r?.1.unwrap_or_default();
-        let exe = std::env::current_exe()?;
+        let log = a.big_log.clone().unwrap_or_else(|| dir.join("big.mcap"));
+        let (rec_cpu, rec, s) = if log.exists() && a.big_log.is_some() {
+            eprintln!("analyzing the existing {}", log.display());
+            (f64::NAN, f64::NAN, Default::default())
+        } else {
+            eprintln!("recording {n} Basic-PRM nodes on planar-point ...");
+            let (c, (t, r)) = process_cpu(|| {
+                time(|| session::record(&p, info, &params, &cfg, Clock::Logical, Some(&log)))
+            });
+            (c, t.as_secs_f64(), r?.1.unwrap_or_default())
+        };
+        let exe = std::env::current_exe()?.with_file_name("planscope");
+        let before = super::children_cpu();
         let (t, out) = time(|| {
             std::process::Command::new(&exe)
-                .args(["analyze", "--stats"])
+                .arg("analyze")
                 .arg(&log)
+                .arg("--stats")
+                .arg("--out")
+                .arg(dir.join("big"))
                 .output()
         });
+        let cpu = super::children_cpu() - before;
         let out = out?;
         let stats = String::from_utf8_lossy(&out.stderr);
         println!("\n## Big log\n");
         println!(
-            "Basic-PRM planar-point {n} nodes: recorded in {:.1} s, {} messages, {} bytes; `planscope analyze` (child process) {:.1} s; {}",
-            rec.as_secs_f64(),
+            "Basic-PRM planar-point {n} nodes (logical clock): recorded in {rec:.1} s wall, {rec_cpu:.1} s CPU, {} messages, {} bytes; `planscope analyze LOG --out DIR` (child process, defaults) {:.1} s wall, {cpu:.1} s CPU; {}",
             s.messages,
             s.bytes,
             t.as_secs_f64(),

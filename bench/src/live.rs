@@ -22,23 +22,9 @@ pub struct Args {
     nodes: u64,
 }
 
-/// CPU seconds (user + system) of this process's waited-for children so far, from
-/// /proc/self/stat (clock ticks of 1/100 s).
-fn children_cpu() -> f64 {
-    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
-    // Fields after the command name (which may hold spaces) start after the last ')'.
-    let rest = stat.rsplit(')').next().unwrap_or("");
-    let f: Vec<u64> = rest
-        .split_whitespace()
-        .filter_map(|x| x.parse().ok())
-        .collect();
-    // cutime and cstime are fields 16 and 17 of the whole line, 13 and 14 after the name.
-    (f.get(13).copied().unwrap_or(0) + f.get(14).copied().unwrap_or(0)) as f64 / 100.0
-}
-
 /// `planscope record` as a child process: (whole-process CPU s, wall s).
 fn child(exe: &std::path::Path, args: &[&str]) -> anyhow::Result<(f64, f64)> {
-    let before = children_cpu();
+    let before = super::children_cpu();
     let t = std::time::Instant::now();
     let out = std::process::Command::new(exe).args(args).output()?;
     let wall = t.elapsed().as_secs_f64();
@@ -48,7 +34,7 @@ fn child(exe: &std::path::Path, args: &[&str]) -> anyhow::Result<(f64, f64)> {
             String::from_utf8_lossy(&out.stderr)
         );
     }
-    Ok((children_cpu() - before, wall))
+    Ok((super::children_cpu() - before, wall))
 }
 
 /// The shipped binary's `record`, `record --live` and `record --stop-at learning-decay`, as a

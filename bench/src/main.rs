@@ -88,6 +88,20 @@ fn run(a: Args) -> anyhow::Result<()> {
     }
 }
 
+/// CPU seconds (user + system) of this process's waited-for children so far, from
+/// /proc/self/stat (clock ticks of 1/100 s).
+pub(crate) fn children_cpu() -> f64 {
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    // Fields after the command name (which may hold spaces) start after the last ')'.
+    let rest = stat.rsplit(')').next().unwrap_or("");
+    let f: Vec<u64> = rest
+        .split_whitespace()
+        .filter_map(|x| x.parse().ok())
+        .collect();
+    // cutime and cstime are fields 16 and 17 of the whole line, 13 and 14 after the name.
+    (f.get(13).copied().unwrap_or(0) + f.get(14).copied().unwrap_or(0)) as f64 / 100.0
+}
+
 /// Times `f`.
 fn time<T>(f: impl FnOnce() -> T) -> (Duration, T) {
     let t = Instant::now();

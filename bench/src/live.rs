@@ -67,13 +67,8 @@ fn whole_process(a: &Args) -> anyhow::Result<()> {
         ("record", &[]),
         ("record --live", &["--live"]),
         (
-            "record --stop-at learning-decay (thresholds 1e-9: planned to the node cap)",
-            &[
-                "--stop-at",
-                "learning-decay",
-                "--set",
-                "stages.thresholds=[1e-9, 1e-9, 1e-9]",
-            ],
+            "record --stop-at learning-decay (window 200 bins: no crossing before the node cap)",
+            &["--stop-at", "learning-decay", "--set", "global.window=200"],
         ),
     ];
     let mut cpu = vec![vec![]; 3];

@@ -92,14 +92,20 @@ fn run(a: Args) -> anyhow::Result<()> {
 /// /proc/self/stat (clock ticks of 1/100 s).
 pub(crate) fn children_cpu() -> f64 {
     let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
-    // Fields after the command name (which may hold spaces) start after the last ')'.
-    let rest = stat.rsplit(')').next().unwrap_or("");
-    let f: Vec<u64> = rest
+    // Fields after the command name (which may hold spaces) start after the last ')': the
+    // state (field 3) first, so field k is token k - 3; cutime and cstime are fields 16 and 17.
+    let rest: Vec<&str> = stat
+        .rsplit(')')
+        .next()
+        .unwrap_or("")
         .split_whitespace()
-        .filter_map(|x| x.parse().ok())
         .collect();
-    // cutime and cstime are fields 16 and 17 of the whole line, 13 and 14 after the name.
-    (f.get(13).copied().unwrap_or(0) + f.get(14).copied().unwrap_or(0)) as f64 / 100.0
+    let field = |k: usize| {
+        rest.get(k - 3)
+            .and_then(|x| x.parse::<u64>().ok())
+            .unwrap_or(0)
+    };
+    (field(16) + field(17)) as f64 / 100.0
 }
 
 /// Times `f`.

@@ -466,5 +466,11 @@ mod tests {
         assert!(e.to_string().contains("must not increase"), "{e}");
         let e = Config::load(None, &["global.window=100000000000".into()]).unwrap_err();
         assert!(e.to_string().contains("global.window"), "{e}");
+        for bad in ["2", "-0.1", "nan"] {
+            let e = Config::load(None, &[format!("global.diameter_tolerance={bad}")]).unwrap_err();
+            assert!(e.to_string().contains("global.diameter_tolerance"), "{e}");
+        }
+        let c = Config::load(None, &["global.diameter_tolerance=0".into()]).unwrap();
+        assert_eq!(c.global.diameter_tolerance, 0.0);
     }
 }

@@ -228,11 +228,6 @@ impl Certified {
         self.comps.contains_key(&root)
     }
 
-    /// Drops the state of a component (it is measured by traversals from now on).
-    pub fn forget(&mut self, root: u32) {
-        self.comps.remove(&root);
-    }
-
     /// The certified diameter of the component `root` (of `size` nodes), `start` one of its
     /// nodes; sets the component up if it keeps no sources yet. `None` when the memory budget
     /// refuses a new component (the caller measures it by traversals).
@@ -263,38 +258,36 @@ impl Certified {
     fn build(&mut self, g: &Roadmap, start: u32, size: u32) -> Comp {
         self.traversals += 4;
         let graph = Weighted::new(g, self.weight);
-        {
-            let probe = Source::new(&graph, start);
-            let a = Source::new(&graph, probe.far);
-            let b = Source::new(&graph, a.far);
-            let (da, db) = (a.paths.distances(), b.paths.distances());
-            let mut centre = (f64::INFINITY, start);
-            for (v, (&x, &y)) in da.iter().zip(db).enumerate() {
-                let m = x.max(y);
-                if m < centre.0 {
-                    centre = (m, v as u32);
-                }
+        let probe = Source::new(&graph, start);
+        let a = Source::new(&graph, probe.far);
+        let b = Source::new(&graph, a.far);
+        let (da, db) = (a.paths.distances(), b.paths.distances());
+        let mut centre = (f64::INFINITY, start);
+        for (v, (&x, &y)) in da.iter().zip(db).enumerate() {
+            let m = x.max(y);
+            if m < centre.0 {
+                centre = (m, v as u32);
             }
-            let u = Source::new(&graph, centre.1);
-            let by_center = u
-                .paths
-                .distances()
-                .iter()
-                .enumerate()
-                .filter(|(_, d)| d.is_finite())
-                .map(|(v, &d)| (key(d), v as u32))
-                .collect();
-            let mut sources = vec![u, a];
-            if b.paths.source() != sources[1].paths.source() {
-                sources.push(b);
-            }
-            Comp {
-                sources,
-                by_center,
-                cert: HashMap::new(),
-                centred_at: (size, 0),
-                last_fringe: 0,
-            }
+        }
+        let u = Source::new(&graph, centre.1);
+        let by_center = u
+            .paths
+            .distances()
+            .iter()
+            .enumerate()
+            .filter(|(_, d)| d.is_finite())
+            .map(|(v, &d)| (key(d), v as u32))
+            .collect();
+        let mut sources = vec![u, a];
+        if b.paths.source() != sources[1].paths.source() {
+            sources.push(b);
+        }
+        Comp {
+            sources,
+            by_center,
+            cert: HashMap::new(),
+            centred_at: (size, 0),
+            last_fringe: 0,
         }
     }
 
@@ -311,85 +304,83 @@ impl Certified {
         } = self;
         let c = comps.get_mut(&root).expect("a tracked component");
         let graph = Weighted::new(g, weight);
-        {
-            for s in &mut c.sources {
-                if s.stale {
-                    s.rescan();
-                }
+        for s in &mut c.sources {
+            if s.stale {
+                s.rescan();
             }
-            let best = |c: &Comp| {
-                c.sources
-                    .iter()
-                    .map(|s| (s.ecc, s.far))
-                    .fold((0.0, root), |a, b| if b.0 > a.0 { b } else { a })
+        }
+        let best = |c: &Comp| {
+            c.sources
+                .iter()
+                .map(|s| (s.ecc, s.far))
+                .fold((0.0, root), |a, b| if b.0 > a.0 { b } else { a })
+        };
+        let (mut lower, mut endpoint) = best(c);
+        let target = |lower: f64| lower * (1.0 + tolerance);
+        let fringe: Vec<u32> = c
+            .by_center
+            .range((key(target(lower) / 2.0) + 1, 0)..)
+            .rev()
+            .map(|&(_, v)| v)
+            .collect();
+        let mut upper_fringe = 0.0f64;
+        for &v in &fringe {
+            let tgt = target(lower);
+            let ok = c.cert.get(&v).and_then(|&(s, d)| {
+                let e = c.sources[s as usize].ecc;
+                (d + e <= tgt).then_some(d + e)
+            });
+            if let Some(bound) = ok {
+                upper_fringe = upper_fringe.max(bound);
+                continue;
+            }
+            let cand = c
+                .sources
+                .iter()
+                .enumerate()
+                .map(|(i, s)| (s.paths.dist(v as usize) + s.ecc, i))
+                .fold((f64::INFINITY, 0), |a, b| if b.0 < a.0 { b } else { a });
+            if cand.0 <= tgt {
+                let d = c.sources[cand.1].paths.dist(v as usize);
+                c.cert.insert(v, (cand.1 as u32, d));
+                upper_fringe = upper_fringe.max(cand.0);
+                continue;
+            }
+            *traversals += 1;
+            let e = if c.sources.len() < MAX_SOURCES {
+                let s = Source::new(&graph, v);
+                let e = s.ecc;
+                if e > lower {
+                    (lower, endpoint) = (e, s.far);
+                }
+                c.cert.insert(v, (c.sources.len() as u32, 0.0));
+                c.sources.push(s);
+                e
+            } else {
+                // Past the source cap: this bin's exact eccentricity, not kept.
+                let (far, e) = t.run(g, v, weight);
+                if e > lower {
+                    (lower, endpoint) = (e, far);
+                }
+                e
             };
-            let (mut lower, mut endpoint) = best(c);
-            let target = |lower: f64| lower * (1.0 + tolerance);
-            let fringe: Vec<u32> = c
-                .by_center
-                .range((key(target(lower) / 2.0) + 1, 0)..)
-                .rev()
-                .map(|&(_, v)| v)
-                .collect();
-            let mut upper_fringe = 0.0f64;
-            for &v in &fringe {
-                let tgt = target(lower);
-                let ok = c.cert.get(&v).and_then(|&(s, d)| {
-                    let e = c.sources[s as usize].ecc;
-                    (d + e <= tgt).then_some(d + e)
-                });
-                if let Some(bound) = ok {
-                    upper_fringe = upper_fringe.max(bound);
-                    continue;
-                }
-                let cand = c
-                    .sources
-                    .iter()
-                    .enumerate()
-                    .map(|(i, s)| (s.paths.dist(v as usize) + s.ecc, i))
-                    .fold((f64::INFINITY, 0), |a, b| if b.0 < a.0 { b } else { a });
-                if cand.0 <= tgt {
-                    let d = c.sources[cand.1].paths.dist(v as usize);
-                    c.cert.insert(v, (cand.1 as u32, d));
-                    upper_fringe = upper_fringe.max(cand.0);
-                    continue;
-                }
-                *traversals += 1;
-                let e = if c.sources.len() < MAX_SOURCES {
-                    let s = Source::new(&graph, v);
-                    let e = s.ecc;
-                    if e > lower {
-                        (lower, endpoint) = (e, s.far);
-                    }
-                    c.cert.insert(v, (c.sources.len() as u32, 0.0));
-                    c.sources.push(s);
-                    e
-                } else {
-                    // Past the source cap: this bin's exact eccentricity, not kept.
-                    let (far, e) = t.run(g, v, weight);
-                    if e > lower {
-                        (lower, endpoint) = (e, far);
-                    }
-                    e
-                };
-                upper_fringe = upper_fringe.max(e);
-            }
-            let r = target(lower) / 2.0;
-            let inner = c
-                .by_center
-                .range(..=(key(r), u32::MAX))
-                .next_back()
-                .map(|&(k, _)| f64::from_bits(k))
-                .unwrap_or(0.0);
-            if c.centred_at.1 == 0 {
-                c.centred_at.1 = fringe.len();
-            }
-            c.last_fringe = fringe.len();
-            Interval {
-                lower,
-                upper: lower.max(2.0 * inner).max(upper_fringe),
-                endpoint,
-            }
+            upper_fringe = upper_fringe.max(e);
+        }
+        let r = target(lower) / 2.0;
+        let inner = c
+            .by_center
+            .range(..=(key(r), u32::MAX))
+            .next_back()
+            .map(|&(k, _)| f64::from_bits(k))
+            .unwrap_or(0.0);
+        if c.centred_at.1 == 0 {
+            c.centred_at.1 = fringe.len();
+        }
+        c.last_fringe = fringe.len();
+        Interval {
+            lower,
+            upper: lower.max(2.0 * inner).max(upper_fringe),
+            endpoint,
         }
     }
 }

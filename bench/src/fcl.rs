@@ -17,7 +17,8 @@ use std::path::PathBuf;
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// OMPL.app problems (.cfg); default: every one under --ompl.
+    /// OMPL.app problems (.cfg); default: every one under --ompl, then the heavy problems of
+    /// `planscope-bench heavy` (written to a temporary folder).
     #[arg(long)]
     problem: Vec<PathBuf>,
     /// OMPL.app resources folder.
@@ -49,8 +50,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         }
     }
     let dir = tempfile::tempdir()?;
-    println!("| problem | robot / world triangles | load s | checks/s planscope | checks/s FCL | planscope/FCL | collisions (both) |");
-    println!("|---|---|---|---|---|---|---|");
+    if a.problem.is_empty() {
+        problems.extend(super::heavy::write_all(&dir.path().join("heavy"))?);
+    }
+    println!("| problem | robot / world triangles | states | load s | checks/s planscope | checks/s FCL | planscope/FCL | collisions (both) |");
+    println!("|---|---|---|---|---|---|---|---|");
     for path in &problems {
         let (load, p) = time(|| Problem::load(path));
         let p = p?;
@@ -59,52 +63,65 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         let nr = write_triangles(p.checker.robot.links[0].shape.as_ref(), &robot)?;
         let nw = write_triangles(p.checker.world.meshes[0].shape.as_ref(), &world)?;
         let mut rng = ChaCha8Rng::seed_from_u64(1);
-        let states: Vec<Vec<f64>> = (0..a.states).map(|_| p.sample(&mut rng)).collect();
-        let mut poses_txt = String::new();
-        let mut poses: Vec<Pose> = Vec::new();
-        for q in &states {
-            p.placement(q, &mut poses);
-            let (t, r) = (poses[0].translation, poses[0].rotation);
-            let _ = writeln!(
-                poses_txt,
-                "{:?} {:?} {:?} {:?} {:?} {:?} {:?}",
-                t.x, t.y, t.z, r.x, r.y, r.z, r.w
+        let uniform: Vec<Vec<f64>> = (0..a.states).map(|_| p.sample(&mut rng)).collect();
+        // Collision-free states are the expensive ones (no early exit) and most of what a
+        // planner checks along its motions; the first `states` free samples, bounded tries.
+        let free: Vec<Vec<f64>> = (0..200 * a.states)
+            .map(|_| p.sample(&mut rng))
+            .filter(|q| p.collision_free(q))
+            .take(a.states)
+            .collect();
+        for (set, states) in [("uniform", &uniform), ("free", &free)] {
+            if states.is_empty() {
+                continue;
+            }
+            let mut poses_txt = String::new();
+            let mut poses: Vec<Pose> = Vec::new();
+            for q in states.iter() {
+                p.placement(q, &mut poses);
+                let (t, r) = (poses[0].translation, poses[0].rotation);
+                let _ = writeln!(
+                    poses_txt,
+                    "{:?} {:?} {:?} {:?} {:?} {:?} {:?}",
+                    t.x, t.y, t.z, r.x, r.y, r.z, r.w
+                );
+            }
+            let pose_file = dir.path().join("p.txt");
+            std::fs::write(&pose_file, poses_txt)?;
+            let (mut ours, mut theirs) = (Vec::new(), Vec::new());
+            let (mut hits_ours, mut hits_fcl) = (0, 0);
+            // Enough repetitions for ~0.2 s a side.
+            let reps = 1 + 200_000 / (states.len() * (1 + (nr * nw) / 100_000)).max(1);
+            for _ in 0..a.rounds {
+                let (d, h) = time(|| {
+                    let mut h = 0;
+                    for _ in 0..reps {
+                        h = states.iter().filter(|q| !p.collision_free(q)).count();
+                    }
+                    h
+                });
+                hits_ours = h;
+                ours.push((reps * states.len()) as f64 / d.as_secs_f64());
+                let reps = reps.to_string();
+                let args = [
+                    robot.as_os_str(),
+                    world.as_os_str(),
+                    pose_file.as_os_str(),
+                    reps.as_ref(),
+                ];
+                let text = peers::run(&a.peer, &args)?;
+                let mut it = text.split_whitespace();
+                theirs.push(it.next().unwrap_or("0").parse()?);
+                hits_fcl = it.next().unwrap_or("0").parse()?;
+            }
+            let (o, t) = (median(&mut ours), median(&mut theirs));
+            println!(
+                "| {name} | {nr} / {nw} | {set} {} | {:.2} | {o:.0} | {t:.0} | {:.2} | {hits_ours} / {hits_fcl} |",
+                states.len(),
+                load.as_secs_f64(),
+                o / t
             );
         }
-        let pose_file = dir.path().join("p.txt");
-        std::fs::write(&pose_file, poses_txt)?;
-        let (mut ours, mut theirs) = (Vec::new(), Vec::new());
-        let (mut hits_ours, mut hits_fcl) = (0, 0);
-        // Enough repetitions for ~0.2 s a side.
-        let reps = 1 + 200_000 / (a.states * (1 + (nr * nw) / 100_000)).max(1);
-        for _ in 0..a.rounds {
-            let (d, h) = time(|| {
-                let mut h = 0;
-                for _ in 0..reps {
-                    h = states.iter().filter(|q| !p.collision_free(q)).count();
-                }
-                h
-            });
-            hits_ours = h;
-            ours.push((reps * states.len()) as f64 / d.as_secs_f64());
-            let reps = reps.to_string();
-            let args = [
-                robot.as_os_str(),
-                world.as_os_str(),
-                pose_file.as_os_str(),
-                reps.as_ref(),
-            ];
-            let text = peers::run(&a.peer, &args)?;
-            let mut it = text.split_whitespace();
-            theirs.push(it.next().unwrap_or("0").parse()?);
-            hits_fcl = it.next().unwrap_or("0").parse()?;
-        }
-        let (o, t) = (median(&mut ours), median(&mut theirs));
-        println!(
-            "| {name} | {nr} / {nw} | {:.2} | {o:.0} | {t:.0} | {:.2} | {hits_ours} / {hits_fcl} |",
-            load.as_secs_f64(),
-            o / t
-        );
     }
     Ok(())
 }

@@ -8,6 +8,7 @@ mod analyze;
 mod collision;
 mod encoding;
 mod fcl;
+mod heavy;
 mod live;
 mod nn;
 mod peers;
@@ -76,6 +77,8 @@ enum What {
     Sweep(sweep::Args),
     /// A log's events encoded as JSON, CBOR and MessagePack: time, bytes, zstd.
     Encoding(encoding::Args),
+    /// Writes the heavy OMPL.app-style problems (.cfg and OBJ meshes) that fcl and plan use.
+    Heavy(heavy::Args),
 }
 
 fn run(a: Args) -> anyhow::Result<()> {
@@ -83,6 +86,7 @@ fn run(a: Args) -> anyhow::Result<()> {
         What::Collision(a) => collision::run(a),
         What::Encoding(a) => encoding::run(a),
         What::Fcl(a) => fcl::run(a),
+        What::Heavy(a) => heavy::run(a),
         What::Nn(a) => nn::run(a),
         What::Plan(a) => plan::run(a),
         What::Record(a) => record::run(a),

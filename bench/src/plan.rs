@@ -15,7 +15,8 @@ use std::path::{Path, PathBuf};
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// OMPL.app problem (.cfg).
+    /// OMPL.app problem (.cfg), or the name of a heavy problem of `planscope-bench heavy`
+    /// (`piano-apartment`, `spiky-forest`), written to a temporary folder.
     #[arg(long)]
     problem: PathBuf,
     /// `rrt-connect` (until solved, against RRTConnect) or `basic-prm` (--nodes with --k
@@ -64,8 +65,16 @@ fn write_problem(p: &Problem, dir: &Path) -> anyhow::Result<()> {
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
-    let p = Problem::load(&a.problem)?;
     let dir = tempfile::tempdir()?;
+    let path = match a.problem.to_str() {
+        Some(name) if super::heavy::NAMES.contains(&name) => {
+            let written = super::heavy::write_all(&dir.path().join("heavy"))?;
+            let at = super::heavy::NAMES.iter().position(|n| *n == name);
+            written[at.unwrap_or(0)].clone()
+        }
+        _ => a.problem.clone(),
+    };
+    let p = Problem::load(&path)?;
     write_problem(&p, dir.path())?;
     let info = planners::planner(&a.planner)?;
     let params = Params::resolve(

@@ -9,11 +9,30 @@ use parry3d_f64::math::{Matrix, Pose, Vector};
 use parry3d_f64::shape::TriMesh;
 
 /// Triangles per leaf at most.
-const LEAF: usize = 2;
+const LEAF: usize = 1;
+
+/// The walk's scratch space, kept between checks: the stack of node pairs, and the placed
+/// tree's boxes turned into the fixed tree's frame, each computed once a check (when first
+/// met) rather than once a box pair; `seen[i] == check` marks node `i`'s entry as current.
+#[derive(Default)]
+struct Scratch {
+    stack: Vec<(u32, u32)>,
+    check: u64,
+    seen: Vec<u64>,
+    placed: Vec<Placed>,
+}
+
+/// A node of the placed tree, in the fixed tree's frame.
+#[derive(Clone, Copy, Default)]
+struct Placed {
+    center: Vector,
+    axes: Matrix,
+    /// Half extents of the axis-aligned box around the turned box.
+    aabb: Vector,
+}
 
 thread_local! {
-    /// The walk's stack of node pairs, kept between checks.
-    static STACK: std::cell::RefCell<Vec<(u32, u32)>> = const { std::cell::RefCell::new(Vec::new()) };
+    static SCRATCH: std::cell::RefCell<Scratch> = std::cell::RefCell::new(Scratch::default());
 }
 
 #[derive(Debug, Clone)]
@@ -24,6 +43,9 @@ struct Node {
     half: Vector,
     /// `half`'s length: the radius of a sphere around the box, for a first, cheap test.
     radius: f64,
+    /// Half extents of the axis-aligned box (in the tree's frame) around this box: with the
+    /// placed box's, a second cheap test before the fifteen axes.
+    aabb: Vector,
     /// Leaf: triangles `first..first + count` of `tris`; inner: children `first`, `first + 1`.
     first: u32,
     count: u32,
@@ -117,6 +139,7 @@ impl ObbTree {
             axes: Matrix::IDENTITY,
             half: Vector::ZERO,
             radius: 0.0,
+            aabb: Vector::ZERO,
             first: 0,
             count: 0,
         });
@@ -132,6 +155,7 @@ impl ObbTree {
             axes,
             half,
             radius: half.length(),
+            aabb: abs_times(&axes, half),
             first: lo as u32,
             count: (hi - lo) as u32,
         };
@@ -163,42 +187,65 @@ impl ObbTree {
     /// Whether `self` (at the origin) and `other` placed at `pose` have a triangle pair that
     /// intersects or touches.
     pub fn touches(&self, other: &ObbTree, pose: &Pose) -> bool {
-        STACK.with(|s| {
-            let mut stack = s.borrow_mut();
-            stack.clear();
-            stack.push((0, 0));
-            self.walk(other, pose, &mut stack)
+        SCRATCH.with(|s| {
+            let s = &mut *s.borrow_mut();
+            s.check += 1;
+            if s.seen.len() < other.nodes.len() {
+                s.seen.resize(other.nodes.len(), 0);
+                s.placed.resize(other.nodes.len(), Placed::default());
+            }
+            s.stack.clear();
+            s.stack.push((0, 0));
+            self.walk(other, pose, s)
         })
     }
 
-    fn walk(&self, other: &ObbTree, pose: &Pose, stack: &mut Vec<(u32, u32)>) -> bool {
+    fn walk(&self, other: &ObbTree, pose: &Pose, s: &mut Scratch) -> bool {
         let rot = Matrix::from_quat(pose.rotation);
-        while let Some((a, b)) = stack.pop() {
+        while let Some((a, b)) = s.stack.pop() {
             let (na, nb) = (&self.nodes[a as usize], &other.nodes[b as usize]);
-            // Spheres first: most far pairs end here, before the boxes' matrix products.
-            let d = rot * nb.center + pose.translation - na.center;
+            let pb = if s.seen[b as usize] == s.check {
+                s.placed[b as usize]
+            } else {
+                let axes = rot * nb.axes;
+                let p = Placed {
+                    center: rot * nb.center + pose.translation,
+                    axes,
+                    aabb: abs_times(&axes, nb.half),
+                };
+                s.seen[b as usize] = s.check;
+                s.placed[b as usize] = p;
+                p
+            };
+            // Spheres, then axis-aligned boxes: most far pairs end here, before the fifteen
+            // axes' matrix product.
+            let d = pb.center - na.center;
             let reach = na.radius + nb.radius;
-            if d.length_squared() > reach * reach || !boxes_overlap(na, nb, &rot, d) {
+            if d.length_squared() > reach * reach
+                || d.abs().cmpgt(na.aabb + pb.aabb).any()
+                || !boxes_overlap(na, nb.half, &pb.axes, d)
+            {
                 continue;
             }
             match (na.count > 0, nb.count > 0) {
                 (true, true) => {
-                    for ta in &self.tris[na.first as usize..(na.first + na.count) as usize] {
-                        for tb in &other.tris[nb.first as usize..(nb.first + nb.count) as usize] {
-                            if tri_tri::intersect(ta, &tb.map(|p| pose * p)) {
+                    for tb in &other.tris[nb.first as usize..(nb.first + nb.count) as usize] {
+                        let tb = tb.map(|p| pose * p);
+                        for ta in &self.tris[na.first as usize..(na.first + na.count) as usize] {
+                            if tri_tri::intersect(ta, &tb) {
                                 return true;
                             }
                         }
                     }
                 }
                 // Open the larger box (or the one that is not a leaf).
-                (false, true) => stack.extend([(na.first, b), (na.first + 1, b)]),
-                (true, false) => stack.extend([(a, nb.first), (a, nb.first + 1)]),
+                (false, true) => s.stack.extend([(na.first, b), (na.first + 1, b)]),
+                (true, false) => s.stack.extend([(a, nb.first), (a, nb.first + 1)]),
                 (false, false) => {
                     if na.half.length_squared() >= nb.half.length_squared() {
-                        stack.extend([(na.first, b), (na.first + 1, b)]);
+                        s.stack.extend([(na.first, b), (na.first + 1, b)]);
                     } else {
-                        stack.extend([(a, nb.first), (a, nb.first + 1)]);
+                        s.stack.extend([(a, nb.first), (a, nb.first + 1)]);
                     }
                 }
             }
@@ -207,19 +254,25 @@ impl ObbTree {
     }
 }
 
-/// The separating-axis test of box `a` (world frame) and box `b` (turned by `rot`, its centre
-/// `d` from `a`'s): the three face normals of each and the nine edge crosses (Gottschalk et
-/// al., OBBTree, 1996).
-fn boxes_overlap(a: &Node, b: &Node, rot: &Matrix, d: Vector) -> bool {
+/// `|m| h`: the half extents of the axis-aligned box around a box of half extents `h` and axes
+/// `m`'s columns.
+fn abs_times(m: &Matrix, h: Vector) -> Vector {
+    m.x_axis.abs() * h.x + m.y_axis.abs() * h.y + m.z_axis.abs() * h.z
+}
+
+/// The separating-axis test of box `a` and a box of half extents `hb` and axes `b_axes` (both
+/// in the fixed tree's frame), its centre `d` from `a`'s: the three face normals of each and
+/// the nine edge crosses (Gottschalk et al., OBBTree, 1996).
+fn boxes_overlap(a: &Node, hb: Vector, b_axes: &Matrix, d: Vector) -> bool {
     // b's axes in a's frame, and b's centre relative to a's.
-    let r = a.axes.transpose() * *rot * b.axes;
+    let r = a.axes.transpose() * *b_axes;
     let t = a.axes.transpose() * d;
     let rm = [r.x_axis, r.y_axis, r.z_axis];
     // r[i][j] = a_i . b_j; glam's columns are b's axes.
     let rij = |i: usize, j: usize| rm[j][i];
     let eps = 1e-9;
     let ar = |i: usize, j: usize| rij(i, j).abs() + eps;
-    let (ha, hb, t) = (a.half, b.half, t);
+    let (ha, t) = (a.half, t);
     for i in 0..3 {
         let rb = hb.x * ar(i, 0) + hb.y * ar(i, 1) + hb.z * ar(i, 2);
         if t[i].abs() > ha[i] + rb {

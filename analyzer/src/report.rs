@@ -160,7 +160,8 @@ pub struct Crossing {
     pub threshold: f64,
     /// The bin the stage starts at by the rule of the list (null: never).
     pub bin: Option<u64>,
-    /// Nodes at the start of that bin.
+    /// Nodes at the end of that bin: the node at which the rule fired (the bin's rates of change
+    /// are known only once it closes).
     pub nodes: Option<u64>,
 }
 
@@ -390,7 +391,7 @@ impl Report {
                 .map(|(c, t)| Crossing {
                     threshold: t,
                     bin: c.map(|b| b as u64),
-                    nodes: c.map(|b| if b == 0 { 0 } else { bins[b - 1].nodes }),
+                    nodes: c.map(|b| bins.get(b).map_or(0, |x| x.nodes)),
                 })
                 .collect()
         };

@@ -337,3 +337,44 @@ fn a_log_in_memory_analyzes_as_its_file_does() {
         );
     }
 }
+
+/// A stage crossing names the node at which its rule fired: the `nodes` of the crossing bin's
+/// own row of bins.csv, whose rates of change are below the threshold (first-fall) while the
+/// row before is not below it there (it was one bin early: the nodes at the bin's start).
+#[test]
+fn crossings_report_the_node_their_rule_fired_at() {
+    let log = golden().join("2.3/rigid-maze-basic-prm-stop-at.mcap");
+    let tmp = tempfile::tempdir().unwrap();
+    analyze_into(&log, &[], tmp.path());
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(tmp.path().join("summary.json")).unwrap())
+            .unwrap();
+    let bins = std::fs::read_to_string(tmp.path().join("bins.csv")).unwrap();
+    let mut lines = bins.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| head.iter().position(|h| *h == name).unwrap();
+    let (nodes, dmax, dsum) = (
+        col("nodes"),
+        col("delta_max_diameter"),
+        col("delta_sum_diameter"),
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| {
+            l.split(',')
+                .map(|x| x.parse().unwrap_or(f64::NAN))
+                .collect()
+        })
+        .collect();
+    let mut checked = 0;
+    for c in summary["stages_first_fall"].as_array().unwrap() {
+        let Some(bin) = c["bin"].as_u64() else {
+            continue;
+        };
+        let (b, t) = (bin as usize, c["threshold"].as_f64().unwrap());
+        assert_eq!(c["nodes"].as_f64().unwrap(), rows[b][nodes], "{c}");
+        assert!(rows[b][dmax] < t && rows[b][dsum] < t, "{c}: {:?}", rows[b]);
+        assert!(rows[b][nodes] > rows[b - 1][nodes]);
+        checked += 1;
+    }
+    assert!(checked >= 2, "{summary}");
+}

@@ -2,7 +2,8 @@
 // frame, bounds, start and goal), with FCL validity checking as OMPL.app does it (one
 // fcl::collide of BVHModel<OBBRSS>s per state) and OMPL's defaults (longest valid segment 1 %
 // of the space's extent, RRTConnect's range 0.2 of it).
-// Usage: plan DIR PLANNER SEED [NODES K]   (PLANNER: rrtconnect, until solved | prm, NODES
+// Usage: plan DIR PLANNER SEED [NODES K [LIMIT]]   (PLANNER: rrtconnect, until solved or LIMIT
+// seconds (default: none) | prm, NODES
 // milestones with K neighbours). Prints: <wall s> <solved 0|1> <states> <checks>
 #include <fcl/fcl.h>
 #include <ompl/base/spaces/SE2StateSpace.h>
@@ -83,7 +84,10 @@ int main(int argc, char** argv) {
   if (planner == "rrtconnect") {
     ss.setPlanner(std::make_shared<og::RRTConnect>(ss.getSpaceInformation()));
     ss.setup();
-    solved = ss.solve(ob::plannerNonTerminatingCondition()) == ob::PlannerStatus::EXACT_SOLUTION;
+    double limit = argc > 6 ? std::stod(argv[6]) : 0.0;
+    auto ptc = limit > 0 ? ob::timedPlannerTerminationCondition(limit)
+                         : ob::plannerNonTerminatingCondition();
+    solved = ss.solve(ptc) == ob::PlannerStatus::EXACT_SOLUTION;
   } else {
     unsigned long nodes = argc > 4 ? std::stoul(argv[4]) : 3000;
     unsigned k = argc > 5 ? std::stoul(argv[5]) : 20;

@@ -32,6 +32,10 @@ pub struct Args {
     /// Neighbours (basic-prm).
     #[arg(long, default_value_t = 20)]
     k: u64,
+    /// Seconds each side may plan (rrt-connect); a run that has not solved by then counts at
+    /// the limit, and the medians say how many did not.
+    #[arg(long, default_value_t = 120.0)]
+    time_limit: f64,
     /// The OMPL peer built by bench/ompl/build.sh.
     #[arg(long, default_value = "target/ompl-peers/plan")]
     peer: PathBuf,
@@ -91,10 +95,16 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         seed,
         max_nodes: prm.then_some(a.nodes),
         stop_when_solved: !prm,
+        max_time: (!prm).then(|| std::time::Duration::from_secs_f64(a.time_limit)),
+        // The time limit, not the default iteration cap, ends an unsolved run, as on OMPL's side.
+        max_iterations: (!prm).then_some(u64::MAX),
         ..RunConfig::default()
     };
-    println!("| seed | planscope s | nodes | checks | OMPL s | states | checks |");
-    println!("|---|---|---|---|---|---|---|");
+    println!(
+        "| seed | planscope s | solved | nodes | checks | OMPL s | solved | states | checks |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|");
+    let (mut unsolved_ours, mut unsolved_theirs) = (0, 0);
     let (mut ours, mut theirs) = (Vec::new(), Vec::new());
     for seed in 1..=a.seeds {
         let c = cfg(seed);
@@ -103,30 +113,40 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         ours.push(d.as_secs_f64());
         let peer_planner = if prm { "prm" } else { "rrtconnect" };
         let (sd, n, k) = (seed.to_string(), a.nodes.to_string(), a.k.to_string());
+        let limit = a.time_limit.to_string();
         let args = [
             dir.path().as_os_str(),
             peer_planner.as_ref(),
             sd.as_ref(),
             n.as_ref(),
             k.as_ref(),
+            limit.as_ref(),
         ];
         let text = peers::run(&a.peer, &args)?;
         let f: Vec<&str> = text.split_whitespace().collect();
         let t: f64 = f.first().unwrap_or(&"0").parse()?;
         theirs.push(t);
+        let solved_ours = prm || end.stop_reason == planscope_schemas::StopReason::Solved;
+        let solved_theirs = prm || f.get(1) == Some(&"1");
+        unsolved_ours += usize::from(!solved_ours);
+        unsolved_theirs += usize::from(!solved_theirs);
+        let yes = |b: bool| if b { "yes" } else { "no" };
         println!(
-            "| {seed} | {:.3} | {} | {} | {t:.3} | {} | {} |",
+            "| {seed} | {:.3} | {} | {} | {} | {t:.3} | {} | {} | {} |",
             d.as_secs_f64(),
+            yes(solved_ours),
             end.counts.nodes,
             end.counts.checks,
+            yes(solved_theirs),
             f.get(2).unwrap_or(&"?"),
             f.get(3).unwrap_or(&"?")
         );
     }
     let (m, t) = (median(&mut ours), median(&mut theirs));
     println!(
-        "\nmedian: planscope {m:.3} s, OMPL {t:.3} s, ratio {:.2}",
-        m / t
+        "\nmedian: planscope {m:.3} s ({unsolved_ours} unsolved at {limit} s), OMPL {t:.3} s ({unsolved_theirs} unsolved), ratio {:.2}",
+        m / t,
+        limit = a.time_limit
     );
     Ok(())
 }

@@ -42,9 +42,43 @@ impl Stage {
         self as usize
     }
 
-    /// The stage named `name`, if any.
+    /// The other names [`Stage::from_name`] takes, each saying which boundary it is: the
+    /// crossing `--stop-at quick-learning` stops at ends quick learning, the t_md crossing falls
+    /// inside model enhancement, and t_lw's starts learning decay.
+    pub const ALIASES: [(&'static str, Stage); 5] = [
+        ("end-of-quick-learning", Stage::QuickLearning),
+        ("t_hg", Stage::QuickLearning),
+        ("t_md", Stage::ModelEnhancement),
+        ("start-of-learning-decay", Stage::LearningDecay),
+        ("t_lw", Stage::LearningDecay),
+    ];
+
+    /// The stage named `name` (its name or one of [`Stage::ALIASES`]), if any.
     pub fn from_name(name: &str) -> Option<Stage> {
-        Stage::ALL.into_iter().find(|s| s.name() == name)
+        Stage::ALL
+            .into_iter()
+            .find(|s| s.name() == name)
+            .or_else(|| {
+                Stage::ALIASES
+                    .iter()
+                    .find(|(a, _)| *a == name)
+                    .map(|(_, s)| *s)
+            })
+    }
+
+    /// Every name [`Stage::from_name`] takes with the crossing it stands for, for messages
+    /// that list them.
+    pub fn names_with_aliases() -> String {
+        Stage::ALL
+            .map(|s| {
+                let aliases: Vec<&str> = Stage::ALIASES
+                    .iter()
+                    .filter(|(_, a)| *a == s)
+                    .map(|(n, _)| *n)
+                    .collect();
+                format!("{} ({})", s.name(), aliases.join(", "))
+            })
+            .join("; ")
     }
 
     /// Every stage's name, comma-separated (for messages that list them).
@@ -77,6 +111,20 @@ mod tests {
             assert_eq!(s.to_string(), s.name());
         }
         assert_eq!(Stage::from_name("decay"), None);
+        assert_eq!(
+            Stage::from_name("end-of-quick-learning"),
+            Some(Stage::QuickLearning)
+        );
+        assert_eq!(Stage::from_name("t_md"), Some(Stage::ModelEnhancement));
+        assert_eq!(
+            Stage::from_name("start-of-learning-decay"),
+            Some(Stage::LearningDecay)
+        );
+        assert_eq!(
+            Stage::names_with_aliases(),
+            "quick-learning (end-of-quick-learning, t_hg); model-enhancement (t_md); \
+             learning-decay (start-of-learning-decay, t_lw)"
+        );
         assert_eq!(
             Stage::names(),
             "quick-learning, model-enhancement, learning-decay"

@@ -45,10 +45,11 @@ pub struct Args {
     /// configuration instead, with `analyze`'s keys.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
-    /// Analyze while recording, with the analyzer's own folds, and stop when this learning
-    /// stage starts (its first crossing by the first-fall rule): quick-learning (t_hg),
-    /// model-enhancement (t_md) or learning-decay (t_lw). With no other stop rule the run is
-    /// capped at 20000 nodes.
+    /// Analyze while recording, with the analyzer's own folds, and stop at this stage crossing
+    /// (the first by the first-fall rule): `quick-learning` or `end-of-quick-learning` (t_hg,
+    /// where quick learning ends), `model-enhancement` or `t_md` (t_md, inside model
+    /// enhancement), `learning-decay` or `start-of-learning-decay` (t_lw, where learning decay
+    /// starts). With no other stop rule the run is capped at 20000 nodes.
     #[arg(long, value_name = "STAGE")]
     pub stop_at: Option<String>,
     /// Switch planners when this learning stage starts (the seed's IMG change of strategy):
@@ -99,7 +100,10 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         name.as_deref()
             .map(|s| {
                 Stage::from_name(s).ok_or_else(|| {
-                    anyhow::anyhow!("{flag} {s}: not a learning stage ({})", Stage::names())
+                    anyhow::anyhow!(
+                        "{flag} {s}: not a learning stage crossing ({})",
+                        Stage::names_with_aliases()
+                    )
                 })
             })
             .transpose()

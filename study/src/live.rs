@@ -43,7 +43,7 @@ pub struct Decision {
     pub threshold: f64,
     /// The bin its crossing was found at (`analyze` reports the same bin).
     pub bin: u64,
-    /// Nodes at the start of that bin (as `analyze`'s `stages[k].nodes`).
+    /// Nodes at the end of that bin, where the rule fired (as `analyze`'s `stages[k].nodes`).
     pub nodes: u64,
     /// Nodes when the decision was taken (the node that closed the bin).
     pub nodes_at_decision: u64,
@@ -206,7 +206,7 @@ impl Analysis {
             *c = Some((Stage::ALL[k], at as u64));
         }
         if stops {
-            let nodes = if at == 0 { 0 } else { bins[at - 1].nodes };
+            let nodes = bins.get(at).map_or(0, |b| b.nodes);
             if let Ok(mut d) = self.shared.decision.lock() {
                 *d = Some(Decision {
                     stage: Stage::ALL[k],

@@ -177,6 +177,7 @@ fn compare_groups_runs_and_reports_bad_logs() {
     assert_eq!(g["planner"], "basic-prm");
     assert_eq!(g["seeds"].as_array().unwrap().len(), 2);
     let mut shares = Vec::new();
+    let mut low_of_nodes = Vec::new();
     for log in g["logs"].as_array().unwrap() {
         let s: serde_json::Value =
             serde_json::from_str(&ok(&["analyze", log.as_str().unwrap(), "--format", "json"]))
@@ -186,6 +187,7 @@ fn compare_groups_runs_and_reports_bad_logs() {
                 .as_f64()
                 .unwrap(),
         );
+        low_of_nodes.push(s["visibility"]["of_nodes"]["low"].as_f64().unwrap());
     }
     let last = g["series"].as_array().unwrap().last().unwrap();
     assert_eq!(last["nodes"], 300);
@@ -194,6 +196,12 @@ fn compare_groups_runs_and_reports_bad_logs() {
     assert!((got - mean).abs() < 1e-12, "{got} vs {mean}");
     let std = last["stats"][3]["std"].as_f64().unwrap();
     assert!((std - (shares[0] - shares[1]).abs() / 2.0).abs() < 1e-12);
+    // Tables VIII-IX spread the visibility regions' shares of all nodes (the series' third
+    // from last), not of growth sites.
+    let stats = last["stats"].as_array().unwrap();
+    let got = stats[stats.len() - 3]["mean"].as_f64().unwrap();
+    let want = (low_of_nodes[0] + low_of_nodes[1]) / 2.0;
+    assert!((got - want).abs() < 1e-12, "{got} vs {want}");
     for f in [
         "series.csv",
         "std_thresholds.csv",

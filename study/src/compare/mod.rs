@@ -331,6 +331,25 @@ pub const SERIES: &[Quantity] = &[
         "witness queries solved so far / queries",
         |b, q| share(b.queries_solved, q),
     ),
+    // The text's Tables VIII-IX spread the visibility regions' populations over all nodes.
+    q(
+        "visibility_low_of_nodes",
+        "share",
+        "nodes with V_g in [0, 1/3)",
+        |b, _| share(b.visibility[0], b.nodes),
+    ),
+    q(
+        "visibility_mid_of_nodes",
+        "share",
+        "nodes with V_g in [1/3, 2/3)",
+        |b, _| share(b.visibility[1], b.nodes),
+    ),
+    q(
+        "visibility_high_of_nodes",
+        "share",
+        "nodes with V_g in [2/3, 1]",
+        |b, _| share(b.visibility[2], b.nodes),
+    ),
 ];
 
 /// The position of quantity `name` in [`SERIES`]; a name that is not there is a bug in the
@@ -428,7 +447,7 @@ pub struct Group {
     /// Node count after which the standard deviation of every node-type share stays below each
     /// of [`STD_THRESHOLDS`] (null: never).
     pub node_types_std_below: [Option<u64>; 2],
-    /// The same for the visibility-region shares.
+    /// The same for the visibility-region shares of all nodes (as the text's Tables VIII-IX).
     pub regions_std_below: [Option<u64>; 2],
     /// Per stage threshold (t_hg, t_md, t_lw): the threshold, the runs that cross it, and the
     /// node count at the crossing over those runs.
@@ -547,7 +566,14 @@ fn group(rs: &[&Run], name: String) -> Group {
                 .collect(),
         })
         .collect();
-    let below = |cols: std::ops::Range<usize>, t: f64| stays_below(&series, rs.len(), cols, t);
+    let below = |first: &str, last: &str, t: f64| {
+        stays_below(
+            &series,
+            rs.len(),
+            series_index(first)..series_index(last) + 1,
+            t,
+        )
+    };
     Group {
         name,
         problem: s0.problem.clone(),
@@ -562,8 +588,9 @@ fn group(rs: &[&Run], name: String) -> Group {
         vg_histogram: (0..10)
             .map(|k| Stat::of(rs.iter().map(|r| r.vg_histogram[k] as f64)))
             .collect(),
-        node_types_std_below: STD_THRESHOLDS.map(|t| below(0..4, t)),
-        regions_std_below: STD_THRESHOLDS.map(|t| below(9..12, t)),
+        node_types_std_below: STD_THRESHOLDS.map(|t| below("cc_create", "cc_oversample", t)),
+        regions_std_below: STD_THRESHOLDS
+            .map(|t| below("visibility_low_of_nodes", "visibility_high_of_nodes", t)),
         crossings: crossings(rs),
         decay: decay(rs),
         goal: goal(rs),
@@ -605,12 +632,13 @@ fn crossings(rs: &[&Run]) -> Vec<(f64, usize, Stat)> {
 }
 
 fn decay(rs: &[&Run]) -> Decay {
-    // The stage starts at crossing bin b: the state at its start is the end of bin b - 1.
+    // The rule fires when crossing bin b closes: the model at decay is the end of bin b, the
+    // node the crossing reports.
     let at: Vec<(&Run, &Bin)> = rs
         .iter()
         .filter_map(|r| {
             let b = r.summary.stages.get(2)?.bin? as usize;
-            Some((*r, r.bins.get(b.saturating_sub(1))?))
+            Some((*r, r.bins.get(b)?))
         })
         .collect();
     let wall = rs

@@ -252,7 +252,7 @@ impl Manifest {
                     if planscope_schemas::Stage::from_name(n).is_none() {
                         errors.push(format!(
                             "{at}: {key} = \"{n}\": not a learning stage ({})",
-                            planscope_schemas::Stage::names()
+                            planscope_schemas::Stage::names_with_aliases()
                         ));
                     }
                 }

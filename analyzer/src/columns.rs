@@ -62,8 +62,8 @@ pub const BINS: &[Column<Bin>] = &[
     col!("log_time", "ns or sequence", "MCAP log time at the end of the bin (ns under the wall clock, the sequence under the logical one)", "{}", |r| r.log_time),
     col!("components", "count", "connected components", "{}", |r| r.components),
     col!("largest_component", "count", "nodes of the largest component", "{}", |r| r.largest_component),
-    col!("max_diameter", "hops or length", "largest component diameter (`global.diameter_weight`): a proven lower bound, within max_diameter_upper", "{}", |r| Num(r.max_diameter)),
-    col!("sum_diameter", "hops or length", "sum of the component diameters", "{}", |r| Num(r.sum_diameter)),
+    col!("max_diameter", "hops, length or steps", "largest component diameter (`global.diameter_weight`): a proven lower bound, within max_diameter_upper", "{}", |r| Num(r.max_diameter)),
+    col!("sum_diameter", "hops, length or steps", "sum of the component diameters", "{}", |r| Num(r.sum_diameter)),
     col!("diameter_bin", "index", "the bin the diameters were measured at", "{}", |r| r.diameter_bin),
     col!("delta_max_diameter", "rate", "rate of change of max_diameter", "{:.6}", |r| r.delta_max_diameter),
     col!("delta_sum_diameter", "rate", "rate of change of sum_diameter", "{:.6}", |r| r.delta_sum_diameter),
@@ -85,8 +85,8 @@ pub const BINS: &[Column<Bin>] = &[
     col!("coverage_regions", "count", "coverage regions (empty without coverage regions)", "{}", |r| Joined(|| r.coverage.map(|c| c.0))),
     col!("coverage_rate", "share", "coverage regions / growth sites (empty without coverage regions)", "{:.6}", |r| Joined(|| r.coverage.map(|(n, sites)| share(n, sites)))),
     col!("diameter_exact", "0 or 1", "1: every component diameter of the bin is proven exact; 0: some are within their interval only", "{}", |r| r.diameter_exact as u8),
-    col!("max_diameter_upper", "hops or length", "proven upper bound of max_diameter (max_diameter itself is a proven lower bound: a shortest path's length)", "{}", |r| Num(r.max_diameter_upper)),
-    col!("sum_diameter_upper", "hops or length", "proven upper bound of sum_diameter", "{}", |r| Num(r.sum_diameter_upper)),
+    col!("max_diameter_upper", "hops, length or steps", "proven upper bound of max_diameter (max_diameter itself is a proven lower bound: a shortest path's length)", "{}", |r| Num(r.max_diameter_upper)),
+    col!("sum_diameter_upper", "hops, length or steps", "proven upper bound of sum_diameter", "{}", |r| Num(r.sum_diameter_upper)),
     col!("stage_first_fall", "name", "the stage by the first-fall rule (the first bin i >= k where both rates are below the threshold)", "{}", |r| stage_name(r.stage_first_fall)),
     col!("stage_stay_below", "name", "the stage by the stay-below rule (both rates below the threshold from this bin to the end)", "{}", |r| stage_name(r.stage_stay_below)),
 ];
@@ -230,14 +230,14 @@ pub const REGIONS: &[Column<RegionRow>] = &[
     ),
     col!(
         "max_diameter",
-        "hops or length",
+        "hops, length or steps",
         "largest diameter of the restricted roadmap",
         "{}",
         |r| Num(r.max_diameter)
     ),
     col!(
         "sum_diameter",
-        "hops or length",
+        "hops, length or steps",
         "sum of its diameters",
         "{}",
         |r| Num(r.sum_diameter)

@@ -63,6 +63,21 @@ pub enum DiameterWeight {
     Hops,
     /// Edge weights (motion lengths).
     Length,
+    /// The local planner's interpolation steps of each edge (II.B.1: "a distance estimation
+    /// based on the number of steps interpolated by the local planner"): its logged collision
+    /// checks plus one, the segments of a straight-line local planner that checks each
+    /// intermediate configuration once.
+    Steps,
+}
+
+impl DiameterWeight {
+    /// The weight of an added edge of `length` whose motion took `checks` collision checks.
+    pub fn edge(self, length: f64, checks: u64) -> f64 {
+        match self {
+            DiameterWeight::Steps => checks.saturating_add(1) as f64,
+            DiameterWeight::Hops | DiameterWeight::Length => length,
+        }
+    }
 }
 
 /// Node-level settings.
@@ -95,7 +110,8 @@ pub struct GlobalConfig {
     pub window: usize,
     /// `auto`, `sweep` or `exact`.
     pub diameter: DiameterMode,
-    /// `length` (the seed's weighted diameters) or `hops`.
+    /// `length` (motion lengths), `steps` (the local planner's steps, the text's II.B.1) or
+    /// `hops`.
     pub diameter_weight: DiameterWeight,
     /// `auto` stops refining a diameter once upper <= lower x (1 + this); in [0, 1].
     pub diameter_tolerance: f64,

@@ -82,7 +82,7 @@ impl Traversal {
                     }
                 }
             }
-            DiameterWeight::Length => {
+            DiameterWeight::Length | DiameterWeight::Steps => {
                 self.heap.clear();
                 self.heap.push(Item(0.0, src));
                 while let Some(Item(d, u)) = self.heap.pop() {

@@ -5,7 +5,7 @@
 //! attempts fall in the node's own bin), and once more at the end, so the last row always
 //! describes the whole stream.
 
-use crate::config::Config;
+use crate::config::{Config, DiameterWeight};
 use crate::fold::{Findings, Fold, Model, Step, StepKind};
 use crate::metrics::counts::Counts;
 use crate::metrics::diameters::Global;
@@ -91,6 +91,8 @@ pub struct Replay {
     bins: Vec<Bin>,
     bin_size: u64,
     keep_configs: bool,
+    /// What an added edge weighs in the roadmap (`global.diameter_weight`).
+    edge_weight: DiameterWeight,
     /// Values per configuration.
     coords: usize,
     tree_mode: Option<bool>,
@@ -148,6 +150,7 @@ impl Replay {
             bins: Vec::new(),
             bin_size: config.bin_size,
             keep_configs,
+            edge_weight: config.global.diameter_weight,
             coords: start.problem.dof_names.len(),
             tree_mode: None,
             run_end: None,
@@ -339,7 +342,8 @@ impl Replay {
                     self.attempt(to, e.success);
                 }
                 if e.added {
-                    self.model.roadmap.add_edge(from, to, e.length);
+                    let w = self.edge_weight.edge(e.length, e.checks);
+                    self.model.roadmap.add_edge(from, to, w);
                     self.dispatch(Step::EdgeAdded { from, to });
                 }
             }

@@ -276,13 +276,13 @@ pub const SERIES: &[Quantity] = &[
     ),
     q(
         "max_diameter",
-        "hops or length",
+        "hops, length or steps",
         "largest component diameter",
         |b, _| b.max_diameter,
     ),
     q(
         "sum_diameter",
-        "hops or length",
+        "hops, length or steps",
         "sum of the component diameters",
         |b, _| b.sum_diameter,
     ),
@@ -436,7 +436,7 @@ pub struct Group {
     pub repeated_seeds: Vec<u64>,
     /// The sweep label of the group's runs, if they had one.
     pub label: Option<String>,
-    /// The diameters' unit under the analysis' `global.diameter_weight`: `hops` or `length`.
+    /// The diameters' unit under the analysis' `global.diameter_weight`: `hops`, `length` or `steps`.
     pub diameter_unit: String,
     /// Final node count per run.
     pub final_nodes: Stat,
@@ -519,6 +519,7 @@ pub fn diameter_unit(weight: planscope_analyzer::config::DiameterWeight) -> &'st
     match weight {
         planscope_analyzer::config::DiameterWeight::Hops => "hops",
         planscope_analyzer::config::DiameterWeight::Length => "length",
+        planscope_analyzer::config::DiameterWeight::Steps => "steps",
     }
 }
 

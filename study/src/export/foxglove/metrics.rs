@@ -19,7 +19,7 @@ pub struct BinMetrics {
     pub checks: u64,
     /// Connected components.
     pub components: u64,
-    /// Largest component diameter (the analysis's weight: hops or length).
+    /// Largest component diameter (the analysis's weight: hops, length or steps).
     pub max_diameter: f64,
     /// Sum of the component diameters.
     pub sum_diameter: f64,

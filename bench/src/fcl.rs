@@ -75,46 +75,13 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             if states.is_empty() {
                 continue;
             }
-            let mut poses_txt = String::new();
-            let mut poses: Vec<Pose> = Vec::new();
-            for q in states.iter() {
-                p.placement(q, &mut poses);
-                let (t, r) = (poses[0].translation, poses[0].rotation);
-                let _ = writeln!(
-                    poses_txt,
-                    "{:?} {:?} {:?} {:?} {:?} {:?} {:?}",
-                    t.x, t.y, t.z, r.x, r.y, r.z, r.w
-                );
-            }
-            let pose_file = dir.path().join("p.txt");
-            std::fs::write(&pose_file, poses_txt)?;
-            let (mut ours, mut theirs) = (Vec::new(), Vec::new());
-            let (mut hits_ours, mut hits_fcl) = (0, 0);
-            // Enough repetitions for ~0.2 s a side.
-            let reps = 1 + 200_000 / (states.len() * (1 + (nr * nw) / 100_000)).max(1);
-            for _ in 0..a.rounds {
-                let (d, h) = time(|| {
-                    let mut h = 0;
-                    for _ in 0..reps {
-                        h = states.iter().filter(|q| !p.collision_free(q)).count();
-                    }
-                    h
-                });
-                hits_ours = h;
-                ours.push((reps * states.len()) as f64 / d.as_secs_f64());
-                let reps = reps.to_string();
-                let args = [
-                    robot.as_os_str(),
-                    world.as_os_str(),
-                    pose_file.as_os_str(),
-                    reps.as_ref(),
-                ];
-                let text = peers::run(&a.peer, &args)?;
-                let mut it = text.split_whitespace();
-                theirs.push(it.next().unwrap_or("0").parse()?);
-                hits_fcl = it.next().unwrap_or("0").parse()?;
-            }
-            let (o, t) = (median(&mut ours), median(&mut theirs));
+            let sides = Sides {
+                robot: &robot,
+                world: &world,
+                poses: &dir.path().join("p.txt"),
+                pairs: nr * nw,
+            };
+            let (o, t, hits_ours, hits_fcl) = sides.rates(&a, &p, states)?;
             println!(
                 "| {name} | {nr} / {nw} | {set} {} | {:.2} | {o:.0} | {t:.0} | {:.2} | {hits_ours} / {hits_fcl} |",
                 states.len(),
@@ -124,4 +91,63 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         }
     }
     Ok(())
+}
+
+/// The files both sides read for one problem, and its triangle pairs (robot x world).
+struct Sides<'a> {
+    robot: &'a std::path::Path,
+    world: &'a std::path::Path,
+    poses: &'a std::path::Path,
+    pairs: usize,
+}
+
+impl Sides<'_> {
+    /// Checks per second of planscope and of FCL on `states` (medians of `a.rounds`
+    /// alternating rounds), and the collisions each found.
+    fn rates(
+        &self,
+        a: &Args,
+        p: &Problem,
+        states: &[Vec<f64>],
+    ) -> anyhow::Result<(f64, f64, usize, usize)> {
+        let mut poses_txt = String::new();
+        let mut poses: Vec<Pose> = Vec::new();
+        for q in states {
+            p.placement(q, &mut poses);
+            let (t, r) = (poses[0].translation, poses[0].rotation);
+            let _ = writeln!(
+                poses_txt,
+                "{:?} {:?} {:?} {:?} {:?} {:?} {:?}",
+                t.x, t.y, t.z, r.x, r.y, r.z, r.w
+            );
+        }
+        std::fs::write(self.poses, poses_txt)?;
+        let (mut ours, mut theirs) = (Vec::new(), Vec::new());
+        let (mut hits_ours, mut hits_fcl) = (0, 0);
+        // Enough repetitions for ~0.2 s a side.
+        let reps = 1 + 200_000 / (states.len() * (1 + self.pairs / 100_000)).max(1);
+        let reps_text = reps.to_string();
+        for _ in 0..a.rounds {
+            let (d, h) = time(|| {
+                let mut h = 0;
+                for _ in 0..reps {
+                    h = states.iter().filter(|q| !p.collision_free(q)).count();
+                }
+                h
+            });
+            hits_ours = h;
+            ours.push((reps * states.len()) as f64 / d.as_secs_f64());
+            let args = [
+                self.robot.as_os_str(),
+                self.world.as_os_str(),
+                self.poses.as_os_str(),
+                reps_text.as_ref(),
+            ];
+            let text = peers::run(&a.peer, &args)?;
+            let mut it = text.split_whitespace();
+            theirs.push(it.next().unwrap_or("0").parse()?);
+            hits_fcl = it.next().unwrap_or("0").parse()?;
+        }
+        Ok((median(&mut ours), median(&mut theirs), hits_ours, hits_fcl))
+    }
 }

@@ -70,14 +70,11 @@ fn write_problem(p: &Problem, dir: &Path) -> anyhow::Result<()> {
 
 pub fn run(a: Args) -> anyhow::Result<()> {
     let dir = tempfile::tempdir()?;
-    let path = match a.problem.to_str() {
-        Some(name) if super::heavy::NAMES.contains(&name) => {
-            let written = super::heavy::write_all(&dir.path().join("heavy"))?;
-            let at = super::heavy::NAMES.iter().position(|n| *n == name);
-            written[at.unwrap_or(0)].clone()
-        }
-        _ => a.problem.clone(),
+    let heavy = match a.problem.to_str() {
+        Some(name) => super::heavy::write_named(&dir.path().join("heavy"), name)?,
+        None => None,
     };
+    let path = heavy.unwrap_or_else(|| a.problem.clone());
     let p = Problem::load(&path)?;
     write_problem(&p, dir.path())?;
     let info = planners::planner(&a.planner)?;
@@ -105,6 +102,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     );
     println!("|---|---|---|---|---|---|---|---|---|");
     let (mut unsolved_ours, mut unsolved_theirs) = (0, 0);
+    let limit = a.time_limit.to_string();
     let (mut ours, mut theirs) = (Vec::new(), Vec::new());
     for seed in 1..=a.seeds {
         let c = cfg(seed);
@@ -113,7 +111,6 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         ours.push(d.as_secs_f64());
         let peer_planner = if prm { "prm" } else { "rrtconnect" };
         let (sd, n, k) = (seed.to_string(), a.nodes.to_string(), a.k.to_string());
-        let limit = a.time_limit.to_string();
         let args = [
             dir.path().as_os_str(),
             peer_planner.as_ref(),

@@ -23,27 +23,57 @@ pub struct Args {
 pub const NAMES: [&str; 2] = ["piano-apartment", "spiky-forest"];
 
 pub fn run(a: Args) -> anyhow::Result<()> {
-    let meshes = [(piano(), apartment()), (spiky_rod(), forest())];
-    for (p, (robot, world)) in write_all(&a.out)?.iter().zip(&meshes) {
+    for h in all() {
+        let path = h.write(&a.out)?;
         println!(
             "{}: robot {} triangles ({:.0} % slivers), environment {} ({:.0} % slivers)",
-            p.display(),
-            robot.f.len(),
-            100.0 * robot.sliver_share(),
-            world.f.len(),
-            100.0 * world.sliver_share()
+            path.display(),
+            h.robot.f.len(),
+            100.0 * h.robot.sliver_share(),
+            h.world.f.len(),
+            100.0 * h.world.sliver_share()
         );
     }
     Ok(())
 }
 
+/// One heavy problem, built.
+struct Heavy {
+    name: &'static str,
+    robot: Mesh,
+    world: Mesh,
+    ends: Ends,
+}
+
+/// Every heavy problem, in [`NAMES`]' order.
+fn all() -> Vec<Heavy> {
+    NAMES.iter().filter_map(|n| named(n)).collect()
+}
+
+/// The heavy problem called `name`, if there is one.
+fn named(name: &str) -> Option<Heavy> {
+    let (name, robot, world, ends) = match name {
+        "piano-apartment" => (NAMES[0], piano(), apartment(), piano_ends()),
+        "spiky-forest" => (NAMES[1], spiky_rod(), forest(), forest_ends()),
+        _ => return None,
+    };
+    Some(Heavy {
+        name,
+        robot,
+        world,
+        ends,
+    })
+}
+
 /// Writes every heavy problem into `dir`; returns their `.cfg` paths.
 pub fn write_all(dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
-    std::fs::create_dir_all(dir)?;
-    Ok(vec![
-        write(dir, NAMES[0], &piano(), &apartment(), piano_ends())?,
-        write(dir, NAMES[1], &spiky_rod(), &forest(), forest_ends())?,
-    ])
+    all().iter().map(|h| h.write(dir)).collect()
+}
+
+/// Writes the heavy problem called `name` into `dir` and returns its `.cfg` path; `None` if
+/// no heavy problem has that name.
+pub fn write_named(dir: &Path, name: &str) -> anyhow::Result<Option<PathBuf>> {
+    named(name).map(|h| h.write(dir)).transpose()
 }
 
 /// Start, goal (translations; both unrotated) and the translation bounds.
@@ -77,33 +107,39 @@ fn centred(m: &Mesh) -> Mesh {
     }
 }
 
-fn write(dir: &Path, name: &str, robot: &Mesh, world: &Mesh, e: Ends) -> anyhow::Result<PathBuf> {
-    let (r, w) = (format!("{name}_robot.obj"), format!("{name}_env.obj"));
-    centred(robot).write_obj(&dir.join(&r))?;
-    world.write_obj(&dir.join(&w))?;
-    let mut cfg = format!(
-        "# Written by planscope-bench heavy: {} robot and {} environment triangles.\n\
+impl Heavy {
+    /// Writes the `.cfg` and its two OBJ meshes into `dir` (created if missing).
+    fn write(&self, dir: &Path) -> anyhow::Result<PathBuf> {
+        let (name, robot, world, e) = (self.name, &self.robot, &self.world, &self.ends);
+        std::fs::create_dir_all(dir)?;
+        let (r, w) = (format!("{name}_robot.obj"), format!("{name}_env.obj"));
+        centred(robot).write_obj(&dir.join(&r))?;
+        world.write_obj(&dir.join(&w))?;
+        let mut cfg = format!(
+            "# Written by planscope-bench heavy: {} robot and {} environment triangles.\n\
          [problem]\nname = {name}\nrobot = {r}\nworld = {w}\n",
-        robot.f.len(),
-        world.f.len()
-    );
-    for (which, p) in [("start", e.start), ("goal", e.goal)] {
-        for (k, axis) in ["x", "y", "z"].iter().enumerate() {
-            cfg += &format!("{which}.{axis} = {}\n", p[k]);
-        }
-        cfg += &format!(
-            "{which}.theta = 0\n{which}.axis.x = 0\n{which}.axis.y = 0\n{which}.axis.z = 1\n"
+            robot.f.len(),
+            world.f.len()
         );
-    }
-    for (which, p) in [("min", e.lo), ("max", e.hi)] {
-        for (k, axis) in ["x", "y", "z"].iter().enumerate() {
-            cfg += &format!("volume.{which}.{axis} = {}\n", p[k]);
+        for (which, p) in [("start", e.start), ("goal", e.goal)] {
+            for (k, axis) in ["x", "y", "z"].iter().enumerate() {
+                cfg += &format!("{which}.{axis} = {}\n", p[k]);
+            }
+            cfg += &format!(
+                "{which}.theta = 0\n{which}.axis.x = 0\n{which}.axis.y = 0\n{which}.axis.z = 1\n"
+            );
         }
+        for (which, p) in [("min", e.lo), ("max", e.hi)] {
+            for (k, axis) in ["x", "y", "z"].iter().enumerate() {
+                cfg += &format!("volume.{which}.{axis} = {}\n", p[k]);
+            }
+        }
+        cfg +=
+            "\n[benchmark]\ntime_limit = 120.0\nrun_count = 7\n\n[planner]\nrrtconnect =\nprm =\n";
+        let path = dir.join(format!("{name}.cfg"));
+        std::fs::write(&path, cfg)?;
+        Ok(path)
     }
-    cfg += "\n[benchmark]\ntime_limit = 120.0\nrun_count = 7\n\n[planner]\nrrtconnect =\nprm =\n";
-    let path = dir.join(format!("{name}.cfg"));
-    std::fs::write(&path, cfg)?;
-    Ok(path)
 }
 
 /// An upright piano, 1.4 m wide: a finely tessellated case, 52 white and 36 black keys, four
@@ -290,9 +326,8 @@ mod tests {
     #[test]
     fn heavy_problems_load_with_free_ends() {
         let dir = tempfile::tempdir().unwrap();
-        let paths = write_all(dir.path()).unwrap();
-        let meshes = [(piano(), apartment()), (spiky_rod(), forest())];
-        for (path, (robot, world)) in paths.iter().zip(&meshes) {
+        for h in all() {
+            let (robot, world) = (&h.robot, &h.world);
             assert!((2_000..6_000).contains(&robot.f.len()), "{}", robot.f.len());
             assert!(
                 (15_000..60_000).contains(&world.f.len()),
@@ -301,10 +336,13 @@ mod tests {
             );
             assert!(robot.sliver_share() > 0.05, "{}", robot.sliver_share());
             assert!(world.sliver_share() > 0.05, "{}", world.sliver_share());
-            let p = Problem::load(path).unwrap();
+            let path = h.write(dir.path()).unwrap();
+            let p = Problem::load(&path).unwrap();
             for q in [p.start.clone().unwrap(), p.goal.clone().unwrap()] {
                 assert!(p.is_valid(&q), "{}: {q:?} collides", path.display());
             }
         }
+        assert_eq!(all().len(), NAMES.len());
+        assert!(write_named(dir.path(), "no-such").unwrap().is_none());
     }
 }

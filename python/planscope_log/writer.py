@@ -163,6 +163,9 @@ class Writer:
         name = name or _problem_name(data, problem)
         #: Written in ``/run/end`` when the ``with`` block ends normally.
         self.stop_reason = "nodes"
+        #: The run's time in ``/run/end`` (nanoseconds); ``None``: the time the writer was open.
+        self.total_ns = None
+        self._last_ns = 0
         start = {
             "schema_version": self.contract["schema_version"],
             "planner": {"name": planner, "params": dict(sorted((params or {}).items())),
@@ -189,25 +192,30 @@ class Writer:
             self._w.add_attachment(log_time=0, create_time=self._started_ns,
                                    name=prefix + fname, media_type=_media_type(fname),
                                    data=blob)
-        self._emit("/run/start", start)
+        self._emit("/run/start", start, 0)
         # The run's description and its problem reach the file before planning starts.
         self._flush()
         self._previous_handlers = _install_handlers()
 
     # -- events ---------------------------------------------------------------------------
 
-    def sample(self, config, valid, purpose="node", checks=1, iteration=None):
-        """A configuration the planner drew and checked; returns its sample id."""
+    def sample(self, config, valid, purpose="node", checks=1, iteration=None, at_ns=None):
+        """A configuration the planner drew and checked; returns its sample id.
+
+        Every event method takes ``at_ns``: when the planner made the event, in nanoseconds
+        since the run started (default: now). A bridge that writes after planning (the OMPL
+        bridge) passes the times it took while the planner ran, so the log's timeline is the
+        planner's, not the writer's; times may not go backwards."""
         sid = self.counts["samples"]
         self._config(config, "sample")
         self._emit("/samples", {"id": sid, "iteration": self._it(iteration),
                                 "config": list(map(float, config)), "valid": bool(valid),
-                                "purpose": purpose, "checks": int(checks)})
+                                "purpose": purpose, "checks": int(checks)}, at_ns)
         self.counts["samples"] += 1
         self.counts["checks"] += int(checks)
         return sid
 
-    def node(self, config, sample=None, tree=None, parent=None, iteration=None):
+    def node(self, config, sample=None, tree=None, parent=None, iteration=None, at_ns=None):
         """A roadmap node (``tree=None``) or a tree node; returns its node id."""
         nid = self.counts["nodes"]
         self._config(config, "node")
@@ -220,12 +228,12 @@ class Writer:
         self._emit("/nodes", {"node": nid, "sample": _integer(sample),
                               "iteration": self._it(iteration),
                               "config": list(map(float, config)), "tree": _integer(tree),
-                              "parent": parent})
+                              "parent": parent}, at_ns)
         self.counts["nodes"] += 1
         return nid
 
     def edge(self, frm, to=None, success=False, added=False, checks=1, length=None,
-             target=None, purpose="connect", iteration=None):
+             target=None, purpose="connect", iteration=None, at_ns=None):
         """One local-planner call from node ``frm`` to node ``to`` (or to ``target``)."""
         frm = self._known(frm, "edge 'from'")
         if to is not None:
@@ -240,12 +248,13 @@ class Writer:
                               "target": None if target is None else list(map(float, target)),
                               "success": bool(success), "added": bool(added),
                               "checks": int(checks), "length": float(length),
-                              "iteration": self._it(iteration), "purpose": purpose})
+                              "iteration": self._it(iteration), "purpose": purpose}, at_ns)
         self.counts["edges"] += 1
         self.counts["edges_added"] += bool(added)
         self.counts["checks"] += int(checks)
 
-    def growth(self, site, target, outcome, step, tree=None, new_node=None, iteration=None):
+    def growth(self, site, target, outcome, step, tree=None, new_node=None, iteration=None,
+               at_ns=None):
         """A tree growth attempt from ``site``: outcome ``reached``, ``advanced`` or ``trapped``."""
         site = self._known(site, "growth site")
         if new_node is not None:
@@ -253,10 +262,10 @@ class Writer:
         self._emit("/growth", {"site": site, "tree": _integer(tree),
                                "target": list(map(float, target)),
                                "outcome": outcome, "new_node": new_node, "step": float(step),
-                               "iteration": self._it(iteration)})
+                               "iteration": self._it(iteration)}, at_ns)
         self.counts["growth"] += 1
 
-    def query(self, name, start, goal, path, length=None, iteration=None):
+    def query(self, name, start, goal, path, length=None, iteration=None, at_ns=None):
         """A witness-query attempt: ``path`` is the node ids found (empty: not solved)."""
         path = [self._known(n, f"query {name}'s path") for n in path]
         self._emit("/queries", {"name": name, "start": list(map(float, start)),
@@ -264,7 +273,7 @@ class Writer:
                                 "path": path,
                                 "length": float(length) if path and length is not None else None,
                                 "iteration": self._it(iteration),
-                                "nodes": self.counts["nodes"]})
+                                "nodes": self.counts["nodes"]}, at_ns)
         self.counts["queries"] += 1
 
     def iteration(self):
@@ -272,23 +281,33 @@ class Writer:
         self.counts["iterations"] += 1
         return self.counts["iterations"]
 
-    def close(self, stop_reason="nodes"):
+    def close(self, stop_reason="nodes", total_ns=None):
         """Writes ``/run/end`` (counts and total time) and the file's summary and footer. If
         ``/run/end`` cannot be written as asked (a bad ``stop_reason``), the log is still
-        finished, as ``interrupted``, and the error raised after."""
+        finished, as ``interrupted``, and the error raised after. ``total_ns`` is the run's
+        time (default: the time since the writer opened, or :attr:`total_ns` if set)."""
         if self._closed:
             return
         self._closed = True
         _restore_handlers(self._previous_handlers)
-        total = time.monotonic_ns() - self._t0
+        if total_ns is None:
+            total_ns = self.total_ns
         error = None
+        total = max(time.monotonic_ns() - self._t0, self._last_ns)
+        if total_ns is not None:
+            try:
+                total = max(self._time(total_ns), self._last_ns)
+            except LogError as e:
+                # Refused after the events are in: the log is still finished, with the
+                # writer's time, and the error raised after.
+                error = LogError(f"total_ns: {e}")
         try:
             for reason in (stop_reason, "interrupted"):
                 try:
                     self._emit("/run/end", {
                         "stop_reason": reason, "counts": dict(self.counts),
                         "time": {"sampling_ns": None, "connection_ns": None,
-                                 "neighbour_ns": None, "total_ns": total}})
+                                 "neighbour_ns": None, "total_ns": total}}, total)
                     break
                 except LogError as e:
                     error = error or e
@@ -327,9 +346,19 @@ class Writer:
             if isinstance(x, bool) or not isinstance(x, numbers.Real) or not math.isfinite(x):
                 raise LogError(f"{what} config has the non-finite or non-number {x!r} at {i}")
 
-    def _emit(self, topic, msg):
+    def _time(self, at_ns):
+        """``at_ns`` checked: a whole number of nanoseconds, not before the last event's."""
+        t = _integer(at_ns)
+        if isinstance(t, bool) or not isinstance(t, int) or not 0 <= t < 2**63:
+            raise LogError(f"at_ns {at_ns!r}: give nanoseconds since the run started")
+        if t < self._last_ns:
+            raise LogError(f"at_ns {t} is before the previous event's {self._last_ns}")
+        return t
+
+    def _emit(self, topic, msg, at_ns=None):
         if self._closed and topic != "/run/end":
             raise LogError(f"{topic}: the log is closed")
+        t = None if at_ns is None else self._time(at_ns)
         try:
             self._validators[topic](msg)
         except LogError as e:
@@ -339,7 +368,9 @@ class Writer:
         except ValueError as e:
             raise LogError(f"{topic}: {e} (NaN and infinities are not JSON)")
         # The contract's wall clock: log_time is nanoseconds since the run started.
-        t = time.monotonic_ns() - self._t0
+        if t is None:
+            t = max(time.monotonic_ns() - self._t0, self._last_ns)
+        self._last_ns = t
         self._w.add_message(channel_id=self._channels[topic], log_time=t, publish_time=t,
                             sequence=self._seq, data=data)
         self._seq += 1

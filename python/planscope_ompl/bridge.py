@@ -1,14 +1,15 @@
 """OMPL's planners recorded: a validity checker and a motion validator that log every call,
-mapped onto planscope's samples, nodes, edge attempts, growth attempts and trees.
+with the time OMPL's `solve` made it, mapped onto planscope's samples, nodes, edge attempts,
+growth attempts and trees.
 
 What the bridge sees is what OMPL asks its checkers, in order: each state check (a sample) and
 each motion check (an edge attempt). It cannot see which state OMPL keeps, so after `solve` it
-reads the planner's graph (`PlannerData`) and replays the calls: a checked state that is a graph
-vertex becomes a node when it is first checked (PRM's milestones) or when the motion reaching it
-succeeds (trees: its parent is that motion's start); a motion is an added edge when the graph
-has it. What it cannot see: states OMPL draws without checking them (RRT's random targets
-appear only as motion ends), nearest-neighbour work, the time per phase, and anything a planner
-prunes from its graph before `getPlannerData`.
+reads the planner's graph (`PlannerData`) and replays the calls onto it (`graph.py`): the log's
+nodes, edges, trees and parents are OMPL's, each event at the time of its call, the run's time
+OMPL's solve time; the log is written after `solve` returns, outside its clock. What it cannot
+see: states OMPL draws without checking them (RRT's random targets appear only as motion ends),
+nearest-neighbour work, the time per phase, and changes to the graph after a node is added
+(RRT*'s rewiring, the informed planners' pruning, lazy planners' edges found invalid later).
 """
 import inspect
 import math
@@ -19,6 +20,7 @@ from pathlib import Path
 from ompl import base as ob, geometric as og, util as ou
 
 from planscope_log import Space, Writer
+from .graph import Graph, Replay
 from .omplapp import Problem, read_cfg
 
 
@@ -36,9 +38,10 @@ def _planners():
 PLANNERS = _planners()
 # Planners whose graphs are roadmaps; every other geometric planner of OMPL grows trees.
 ROADMAPS = {"prm", "prmstar", "lazyprm", "lazyprmstar", "spars", "spars2"}
-# The planners whose logs are checked against OMPL's own graph in CI (nodes, edges, failed
-# motions, the solution); the others are recorded the same way, and say so when run.
-CHECKED = {"prm", "rrt", "rrtconnect", "kpiece1"}
+# The planners whose logs CI checks to be OMPL's own graph exactly (python/tests/
+# check_ompl_bridge.py: nodes, edges, components, parents, every motion check, OMPL's clock);
+# the others are recorded the same way, and say so when run.
+CHECKED = {"prm", "prmstar", "rrt", "rrtconnect", "kpiece1", "bkpiece1", "fmt"}
 
 
 def _setter(key):
@@ -114,6 +117,8 @@ class Recorded:
         self.goal = self._pose(p, "goal", axes)
         self.space = Space(self.problem.bounds, "so2" if self.planar else "so3")
         self.calls = []
+        # The checkers' clock: nanoseconds since `solve` was called.
+        self.t0 = time.monotonic_ns()
         self._setup()
 
     @staticmethod
@@ -158,7 +163,7 @@ class Recorded:
             def isValid(self, s):
                 q = rec.config(s)
                 ok = si.satisfiesBounds(s) and not rec.problem.collides(q)
-                rec.calls.append(("state", q, ok))
+                rec.calls.append(("state", q, ok, time.monotonic_ns() - rec.t0))
                 return ok
 
         class Motion(ob.MotionValidator):
@@ -173,7 +178,8 @@ class Recorded:
                     if not (si.satisfiesBounds(tmp) and not rec.problem.collides(rec.config(tmp))):
                         ok = False
                         break
-                rec.calls.append(("motion", rec.config(s1), rec.config(s2), ok, checks))
+                rec.calls.append(("motion", rec.config(s1), rec.config(s2), ok, checks,
+                                  time.monotonic_ns() - rec.t0))
                 return ok
 
         # The checkers must outlive the planner: keep references.
@@ -197,20 +203,25 @@ class Recorded:
         return pl, apply_sets(pl, planner, sets)
 
     def solve(self, pl, seconds):
-        """Runs the planner `pl` for at most `seconds`; returns (solved, wall seconds)."""
+        """Runs the planner `pl` for at most `seconds`; returns (solved, OMPL's solve time in
+        seconds). The checkers' calls before `solve` (setup's) are dropped: the log is
+        `solve`'s, on its clock."""
         self.ss.setPlanner(pl)
         self.ss.setup()
-        t = time.monotonic()
+        self.calls.clear()
+        self.t0 = time.monotonic_ns()
         solved = bool(self.ss.solve(seconds)) and self.ss.haveExactSolutionPath()
-        return solved, time.monotonic() - t
+        return solved, self.ss.getLastPlanComputationTime()
 
 
-def record(cfg, planner, out, seed=1, seconds=1.0, sets=()):
+def record(cfg, planner, out, seed=1, seconds=1.0, sets=(), graph_out=None):
     """Plans on OMPL.app problem `cfg` with OMPL's `planner` (any geometric planner of the
     installed OMPL, by lower-case name) and its parameters `sets` ((key, value) pairs, OMPL's
     names), and writes the log `out`. Everything is checked before planning starts.
 
-    Returns a dict of what was mapped (nodes, edges, unmapped motions, solved)."""
+    Returns a dict of what was mapped (nodes, edges, unmapped motions, solved). With
+    `graph_out`, OMPL's own graph (PlannerData's vertices, tags, edges, start and goal vertices)
+    and its solve time are also written there as JSON, for a check of the log against it."""
     if planner not in PLANNERS:
         raise ValueError(f"planner {planner!r}: the installed OMPL has "
                          f"{', '.join(sorted(PLANNERS))}")
@@ -222,19 +233,10 @@ def record(cfg, planner, out, seed=1, seconds=1.0, sets=()):
     solved, elapsed = rec.solve(pl, seconds)
     pd = ob.PlannerData(rec.ompl_space)
     pl.getPlannerData(pd)
-    # Vertices by configuration: copies of one state (RRTConnect's connection point is in both
-    # trees) are one node, and edges are between those canonical vertices.
-    vertex = {}
-    canon = []
-    for i in range(pd.numVertices()):
-        canon.append(vertex.setdefault(rec.config(pd.getVertex(i).getState()), i))
-    edges = set()
-    for i in range(pd.numVertices()):
-        for j in pd.getEdges(i):
-            if canon[i] != canon[j]:
-                edges.add(frozenset((canon[i], canon[j])))
-    starts = {canon[pd.getStartIndex(i)] for i in range(pd.numStartVertices())}
+    if graph_out is not None:
+        _dump(rec, pd, elapsed, solved, graph_out)
     tree = planner not in ROADMAPS
+    graph = Graph(pd, rec.config, tree, rec.start, rec.goal)
     step = None
     if tree and hasattr(pl, "getRange"):
         params["range"] = pl.getRange()
@@ -242,84 +244,178 @@ def record(cfg, planner, out, seed=1, seconds=1.0, sets=()):
     path = []
     if solved:
         path = [rec.config(s) for s in rec.ss.getSolutionPath().getStates()]
-    return _write(rec, planner, out, seed, solved, elapsed, vertex, edges, starts, tree, params,
-                  step, path)
+    return _write(rec, planner, out, seed, solved, elapsed, graph, params, step, path)
 
 
-def _write(rec, planner, out, seed, solved, elapsed, vertex, edges, starts, tree, params, step,
-           path):
-    pd_config = {i: q for q, i in vertex.items()}
-    node_of = {}      # OMPL vertex index -> planscope node id
-    tree_of = {}      # planscope node id -> tree index
-    added = set()
-    unmapped = 0
+def _dump(rec, pd, elapsed, solved, path):
+    import json
+    n = pd.numVertices()
+    Path(path).write_text(json.dumps({
+        "vertices": [list(rec.config(pd.getVertex(i).getState())) for i in range(n)],
+        "tags": [pd.getVertex(i).getTag() for i in range(n)],
+        "edges": [[i, j] for i in range(n) for j in pd.getEdges(i)],
+        "starts": [pd.getStartIndex(i) for i in range(pd.numStartVertices())],
+        "goals": [pd.getGoalIndex(i) for i in range(pd.numGoalVertices())],
+        "motion_checks": sum(c[0] == "motion" for c in rec.calls),
+        "state_checks": sum(c[0] == "state" for c in rec.calls),
+        "seconds": elapsed, "solved": solved}))
+
+
+def _write(rec, planner, out, seed, solved, elapsed, g, params, step, path):
+    """The log of one solve: the checkers' calls replayed onto OMPL's graph `g`, each event at
+    the time its call was made, the run's time OMPL's."""
+    r = Replay(g)
+    tree = g.tree_graph
+    adjacency = {}
+    cfgs = {}
+    trees = {}
+    total = int(elapsed * 1e9)
+    last = 0
+    reported = False
     with Writer(out, rec.cfg, rec.space, f"ompl-{planner}", params, seed=seed,
                 resolution=rec.resolution, expansion_step=step,
                 extra_files={k: v for k, v in rec.files.items() if k != rec.cfg.name},
                 name=rec.name, software=("planscope_ompl", ou_version())) as log:
 
-        def add(v, sample=None, parent=None):
+        def add(v, at, sample=None, parent=None):
+            t = None
             if tree:
-                t = tree_of[parent] if parent is not None else len(
-                    {x for x in tree_of.values()})
-            n = log.node(list(pd_config[v]), sample=sample, tree=t if tree else None,
-                         parent=parent)
-            node_of[v] = n
-            if tree:
-                tree_of[n] = t
+                # A copy of a state in two trees is logged in the tree that reached it first.
+                t = g.tree[v] if parent is None else trees[parent]
+                trees[v] = t
+            n = log.node(list(g.config[v]), sample=sample, tree=t,
+                         parent=None if parent is None else r.node[parent], at_ns=at)
+            r.node[v] = n
+            cfgs[n] = g.config[v]
+            if parent is not None:
+                join(parent, v)
             return n
 
-        for v in sorted(starts):
-            if tree:
-                add(v)
+        def join(a, b):
+            r.added.add(frozenset((a, b)))
+            na, nb = r.node[a], r.node[b]
+            adjacency.setdefault(na, []).append(nb)
+            adjacency.setdefault(nb, []).append(na)
+            r.union(na, nb)
+
+        for v in g.starts:
+            if tree and v not in r.node:
+                add(v, 0)
         for call in rec.calls:
+            at = last = max(last, call[-1])
             it = log.iteration()
             if call[0] == "state":
-                _, q, ok = call
-                s = log.sample(list(q), ok, purpose="node" if not tree else "state", iteration=it)
-                v = vertex.get(q)
-                if ok and v is not None and v not in node_of:
-                    # PRM's milestones, and a tree's other roots (RRTConnect's goal tree).
-                    add(v, sample=s if not tree else None)
+                _, q, ok, _ = call
+                s = log.sample(list(q), ok, purpose="state" if tree else "node", iteration=it,
+                               at_ns=at)
+                v = g.vertex.get(q)
+                if ok and v is not None and v not in r.node and (not tree or g.is_root(v)):
+                    # PRM's milestones, and a tree's roots (RRTConnect's goal tree).
+                    add(v, at, sample=None if tree else s)
                 continue
-            _, q1, q2, ok, checks = call
-            v1, v2 = vertex.get(q1), vertex.get(q2)
-            if v1 is not None and v1 not in node_of:
-                add(v1)
-            if v1 is None:
-                # A motion from a state OMPL never kept in its graph (e.g. a path check).
-                unmapped += 1
+            _, q1, q2, ok, checks, _ = call
+            v1, v2 = g.vertex.get(q1), g.vertex.get(q2)
+            new = site = None
+            if ok and tree:
+                for c, o in ((v2, v1), (v1, v2)):
+                    if c is not None and o is not None:
+                        p = r.creatable(c, o)
+                        if p is not None:
+                            new, site = add(c, at, parent=p), p
+                            break
+            if site is None:
+                if not tree and ok:
+                    for v in (v1, v2):
+                        if v is not None and v not in r.node:
+                            add(v, at)
+                # The motion's own start if it is a node, else its end (the goal tree's).
+                site = v1 if v1 in r.node else v2 if v2 in r.node else None
+            if site is None:
+                # Neither end is a node (PRM's random bounce walks start from states it never
+                # keeps): the motion's start is logged as a sample of its own, with no checks
+                # (they are the motion's), so the log still counts every motion check.
+                r.unmapped += 1
+                log.sample(list(q1), True, purpose="motion-start", checks=0, iteration=it,
+                           at_ns=at)
                 continue
-            a = node_of[v1]
-            new = None
-            if ok and v2 is not None and v2 not in node_of:
-                new = add(v2, parent=a if tree else None)
-            b = node_of.get(v2) if v2 is not None else None
-            key = frozenset((v1, v2)) if v2 is not None else None
-            is_added = bool(ok and b is not None and key in edges and key not in added)
-            if is_added:
-                added.add(key)
+            other = v2 if site == v1 else v1
+            target = q2 if site == v1 else q1
+            b = r.node.get(other) if other is not None else None
+            key = frozenset((site, other)) if other is not None else None
+            is_added = new is not None
+            # A tree's only other edges are those that join two trees (where they met).
+            graph_edge = not tree or trees[site] != trees[other] if b is not None else False
+            if not is_added and ok and b is not None and key in g.edges and key not in r.added \
+                    and graph_edge:
+                join(site, other)
+                is_added = True
             d = rec.space.distance(q1, q2)
-            log.edge(a, b, ok, is_added, checks=checks, length=d,
-                     target=None if b is not None else list(q2),
-                     purpose="extend" if tree else "connect", iteration=it)
+            log.edge(r.node[site], b, ok, is_added, checks=checks, length=d,
+                     target=None if b is not None else list(target),
+                     purpose="extend" if tree else "connect", iteration=it, at_ns=at)
             if tree:
-                log.growth(a, list(q2), "reached" if ok else "trapped", d, tree=tree_of[a],
-                           new_node=new, iteration=it)
-        missing = [v for v in pd_config if v not in node_of]
-        for v in missing:
-            add(v)
+                log.growth(r.node[site], list(target), "reached" if ok else "trapped", d,
+                           tree=trees[site], new_node=new, iteration=it, at_ns=at)
+            if not reported and r.connected():
+                # The first moment the log's graph joins a start and a goal.
+                reported = _query(log, rec, cfgs, r.path(adjacency), at)
+        missing = [v for v in range(len(g.config)) if g.canon[v] == v and v not in r.node]
+        end = max(last, total)
+        for v in _parents_first(g, missing, r):
+            ps = [p for p in g.parents.get(v, ()) if p in r.node]
+            add(v, end, parent=ps[0] if ps else None)
+        solution_logged = False
         if path:
-            ids = [node_of.get(vertex.get(q)) for q in path]
-            if None not in ids:
-                length = sum(rec.space.distance(path[i], path[i + 1]) for i in range(len(path) - 1))
-                log.query("start-goal", rec.start, rec.goal, ids, length)
+            vs = [g.vertex.get(q) for q in path]
+            ids = [r.node.get(v) for v in vs]
+            # OMPL's final path is the log's only if its every step is an added edge: a
+            # rewired tree's path (RRT*, BIT*) may use edges the log could not add.
+            steps = {frozenset(p) for p in zip(vs, vs[1:]) if p[0] != p[1]}
+            if None not in ids and steps <= r.added:
+                solution_logged = _query(log, rec, cfgs, [n for i, n in enumerate(ids)
+                                                          if i == 0 or n != ids[i - 1]], end)
+        log.total_ns = end
+        log.stop_reason = "solved" if solved else "time"
         nodes = log.counts["nodes"]
         counts = dict(log.counts)
-        log.stop_reason = "solved" if solved else "time"
     return {"nodes": nodes, "edges": counts["edges"], "edges_added": counts["edges_added"],
-            "unmapped_motions": unmapped, "late_vertices": len(missing), "solved": solved,
-            "seconds": elapsed}
+            "unmapped_motions": r.unmapped, "late_vertices": len(missing),
+            "moved_parents": r.moved_parents, "trees": g.trees if tree else None,
+            "solved": solved, "solution_logged": solution_logged, "seconds": elapsed,
+            "calls": len(rec.calls),
+            "motions": sum(c[0] == "motion" for c in rec.calls)}
+
+
+def _query(log, rec, cfgs, ids, at):
+    """The witness query start-goal answered by the node path `ids` (`cfgs`: node ->
+    configuration); True if it was."""
+    if not ids:
+        return False
+    qs = [cfgs[n] for n in ids]
+    length = sum(rec.space.distance(qs[i], qs[i + 1]) for i in range(len(qs) - 1))
+    log.query("start-goal", rec.start, rec.goal, ids, length, at_ns=at)
+    return True
+
+
+def _parents_first(g, vs, r):
+    """`vs` (vertices never logged) ordered so that a parent comes before its children."""
+    left = list(vs)
+    out = []
+    placed = set(r.node)
+    while left:
+        keep = []
+        for v in left:
+            ps = g.parents.get(v, set())
+            if not ps or ps & placed or not ps & set(left):
+                out.append(v)
+                placed.add(v)
+            else:
+                keep.append(v)
+        if len(keep) == len(left):
+            out += keep
+            break
+        left = keep
+    return out
 
 
 def ou_version():

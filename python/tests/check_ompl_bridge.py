@@ -19,52 +19,155 @@ sys.path.insert(0, str(HERE.parent))
 from planscope_ompl.bridge import CHECKED, PLANNERS, record  # noqa: E402
 
 
-def run_one(planscope, cfg, planner, out, seconds=2.0):
-    log = out / f"ompl-{planner}.mcap"
+# Planners whose log is checked to be OMPL's graph exactly: every configuration of PlannerData a
+# node, every edge an added edge and nothing else, the same components, each tree node's parent
+# its PlannerData neighbour towards the root, every motion check an edge attempt. The others are
+# recorded and analyzed, and what differs is printed: RRT*'s rewiring and the informed planners'
+# pruning change the graph after a node is added, which the contract cannot say yet (issue "OMPL
+# faithfully", item 5), and LBKPIECE1 checks most motions only lazily.
+EXACT = CHECKED
+# Planners that stop at their first solution: OMPL's solve time is its time to that solution.
+# (PRM stops too, but its second thread looks for a solution only every few milliseconds, so
+# the roadmap joins start and goal before OMPL notices: its log's solution may only be earlier.)
+FIRST_SOLUTION = {"rrt", "rrtconnect", "kpiece1", "bkpiece1"}
+
+
+def read_log(log):
+    """The log's nodes (id -> (config, tree, parent)), added edges, motions (edge attempts and
+    motions from states that are not nodes) and run end."""
+    from mcap.reader import make_reader
+    nodes, added, attempts, end = {}, [], 0, None
+    with open(log, "rb") as f:
+        for _, channel, message in make_reader(f).iter_messages():
+            m = json.loads(message.data)
+            if channel.topic == "/nodes":
+                nodes[m["node"]] = (tuple(m["config"]), m["tree"], m["parent"])
+            elif channel.topic == "/samples" and m["purpose"] == "motion-start":
+                # A motion neither end of which is a node: its start, logged as a sample.
+                attempts += 1
+            elif channel.topic == "/edges":
+                attempts += 1
+                if m["added"]:
+                    added.append((m["from"], m["to"]))
+            elif channel.topic == "/run/end":
+                end = m
+    return nodes, added, attempts, end
+
+
+def components(n, pairs):
+    """Connected components of vertices 0..n-1 joined by `pairs`."""
+    up = list(range(n))
+
+    def find(a):
+        while up[a] != a:
+            up[a] = up[up[a]]
+            a = up[a]
+        return a
+    for a, b in pairs:
+        up[find(a)] = find(b)
+    return len({find(a) for a in range(n)})
+
+
+def against_ompl(planner, log, dump, mapped):
+    """The log checked against OMPL's PlannerData (`dump`); returns what differs (empty if
+    nothing), asserting it for the planners in EXACT."""
+    nodes, added, attempts, end = read_log(log)
+    configs = [tuple(v) for v in dump["vertices"]]
+    index = {}
+    for q in configs:
+        index.setdefault(q, len(index))
+    ompl_edges = {frozenset((index[configs[i]], index[configs[j]])) for i, j in dump["edges"]
+                  if index[configs[i]] != index[configs[j]]}
+    of = {n: index.get(q) for n, (q, _, _) in nodes.items()}
+    log_edges = {frozenset((of[a], of[b])) for a, b in added}
+    parents = [(n, p) for n, (_, _, p) in nodes.items() if p is not None]
+    diff = {}
+    if len(nodes) != len(index) or None in of.values():
+        diff["nodes"] = (len(nodes), len(index))
+    if log_edges != ompl_edges:
+        diff["edges"] = (len(log_edges - ompl_edges), len(ompl_edges - log_edges))
+    bad_parents = sum(frozenset((of[n], of[p])) not in ompl_edges for n, p in parents)
+    if bad_parents:
+        diff["parents not OMPL's edges"] = bad_parents
+    ours, theirs = components(len(nodes), added), components(len(index), ompl_edges)
+    if ours != theirs:
+        diff["components"] = (ours, theirs)
+    if attempts != dump["motion_checks"]:
+        diff["motion checks"] = (attempts, dump["motion_checks"])
+    # OMPL's solve time, or the last check's if solve checked after its own clock stopped.
+    if not 0 <= end["time"]["total_ns"] - int(dump["seconds"] * 1e9) <= 0.01 * dump["seconds"] * 1e9:
+        diff["time"] = (end["time"]["total_ns"], dump["seconds"])
+    trees = {t for _, t, _ in nodes.values()}
+    roots = sum(p is None for _, _, p in nodes.values())
+    if trees != {None} and len(trees) != roots:
+        diff["trees"] = (len(trees), roots)
+    if planner in EXACT:
+        assert not diff, f"{planner}: the log differs from OMPL's graph: {diff}"
+    return diff
+
+
+def run_one(planscope, cfg, planner, out, seconds=2.0, seed=1):
+    log = out / f"ompl-{planner}-{Path(cfg).stem}-{seed}.mcap"
+    dump = log.with_suffix(".json")
     # One planner per process: OMPL's seed can only be set before its first random number.
     code = ("import sys, json; sys.path.insert(0, sys.argv[1]);"
             "from planscope_ompl.bridge import record;"
-            "print(json.dumps(record(sys.argv[2], sys.argv[3], sys.argv[4], 1, float(sys.argv[5]))))")
-    done = subprocess.run([sys.executable, "-c", code, str(HERE.parent), cfg, planner, str(log),
-                           str(seconds)], check=True, capture_output=True, text=True)
+            "print(json.dumps(record(sys.argv[2], sys.argv[3], sys.argv[4], int(sys.argv[7]),"
+            " float(sys.argv[5]), graph_out=sys.argv[6])))")
+    done = subprocess.run([sys.executable, "-c", code, str(HERE.parent), str(cfg), planner,
+                           str(log), str(seconds), str(dump), str(seed)], check=True,
+                          capture_output=True, text=True)
     mapped = json.loads(done.stdout.strip().splitlines()[-1])
+    ompl = json.loads(dump.read_text())
     s = json.loads(subprocess.run([planscope, "analyze", str(log), "--format", "json"],
                                   check=True, capture_output=True).stdout)
     end = s["run_end"]["counts"]
     assert s["planner"] == f"ompl-{planner}", s["planner"]
     assert s["nodes"] == mapped["nodes"], (s["nodes"], mapped)
-    if planner not in CHECKED:
-        # What the bridge could map of the graph (AORRTC's PlannerData, for one, is empty).
-        print(f"ompl-{planner}: {s['nodes']} nodes, {end['edges']} motions "
-              f"({mapped['unmapped_motions']} outside the graph); recorded and analyzed, "
-              f"graph not checked")
+    diff = against_ompl(planner, log, ompl, mapped)
+    if planner not in EXACT:
+        print(f"ompl-{planner}: {s['nodes']} nodes, {end['edges']} motions; differs from "
+              f"OMPL's graph in {diff or 'nothing'}")
         return None
+    if planner in FIRST_SOLUTION and ompl["solved"]:
+        # The log's clock is OMPL's: its first solution is when OMPL's solve returned.
+        got = s["first_solution"]["seconds"]
+        assert abs(got - ompl["seconds"]) <= 0.05 * ompl["seconds"], (planner, got, ompl)
+    elif ompl["solved"]:
+        assert s["first_solution"]["seconds"] <= ompl["seconds"], (planner, s["first_solution"])
     assert s["nodes"] > 1, (s["nodes"], mapped)
-    assert mapped["late_vertices"] == 0, mapped
-    assert s["edges"] == end["edges_added"] == mapped["edges_added"], (s["edges"], mapped)
     assert end["edges"] > end["edges_added"], f"{planner}: no failed motion was logged"
     v = s["visibility"]
     assert v["low"] + v["mid"] > 0, f"{planner}: every growth site has V_g = 1: {v}"
     if mapped["solved"]:
         assert s["first_solution"] is not None, f"{planner}: OMPL solved, the log did not"
-        assert s["components"] == 1, f"{planner}: solved with {s['components']} components"
+        # Roadmaps and FMT*'s keep states no edge reaches; the other trees are one component.
+        assert s["components"] == 1 or planner in ("prm", "prmstar", "fmt", "bfmt"), \
+            f"{planner}: solved with {s['components']} components"
     info = subprocess.run([planscope, "info", str(log)], check=True, capture_output=True,
                           text=True).stdout
     for f in ("problem/" + Path(cfg).name, ".dae"):
         assert f in info, (f, info)
     print(f"ompl-{planner}: {s['nodes']} nodes, {end['edges']} motions ({end['edges_added']} "
-          f"edges), V_g low+mid {v['low'] + v['mid']:.2f}, solved {mapped['solved']}")
+          f"edges), {mapped['trees'] or 'no'} trees, V_g low+mid {v['low'] + v['mid']:.2f}, "
+          f"solved {mapped['solved']} at {ompl['seconds']:.3f} s (OMPL's clock): OMPL's graph")
     return mapped["solved"]
 
 
 def main(planscope, cfg, out):
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    assert CHECKED <= set(PLANNERS), (CHECKED, sorted(PLANNERS))
-    assert len(PLANNERS) > len(CHECKED), f"only {sorted(PLANNERS)} found in OMPL's bindings"
-    solved = [run_one(planscope, cfg, p, out) for p in sorted(CHECKED)]
+    assert EXACT <= set(PLANNERS), (EXACT, sorted(PLANNERS))
+    assert len(PLANNERS) > len(EXACT), f"only {sorted(PLANNERS)} found in OMPL's bindings"
+    solved = [run_one(planscope, cfg, p, out) for p in sorted(EXACT)]
     assert any(solved), "no OMPL planner solved the problem"
-    others = sorted(set(PLANNERS) - CHECKED)
+    # Larger trees, several seeds: RRTConnect's two trees and RRT's one on the planar maze.
+    maze = Path(cfg).parent / "Maze_planar.cfg"
+    assert maze.is_file(), f"{maze}: OMPL.app's planar maze is needed beside {cfg}"
+    for planner in ("rrtconnect", "rrt"):
+        for seed in (1, 2, 3):
+            run_one(planscope, maze, planner, out, seconds=3.0, seed=seed)
+    others = sorted(set(PLANNERS) - EXACT)
     for p in others:
         run_one(planscope, cfg, p, out, seconds=0.5)
     # --set reaches OMPL's setter and the log records it; a parameter the planner does not

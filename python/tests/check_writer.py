@@ -133,6 +133,32 @@ print("after the run", flush=True)
 """
 
 
+def events_carry_the_planners_time(planscope, out):
+    """Issue 30 item 1: a bridge that writes after planning gives each event the time the
+    planner made it (`at_ns`), and the run its own time (`total_ns`)."""
+    space = Space.from_toml(PROBLEM)
+    log = out / "times.mcap"
+    with Writer(log, PROBLEM, space, "t") as w:
+        a = w.node([1.0, 1.0], at_ns=1_000)
+        b = w.node([2.0, 2.0], at_ns=2_000_000)
+        w.edge(a, b, True, True, length=1.5, at_ns=3_000_000)
+        w.query("q", [1.0, 1.0], [2.0, 2.0], [a, b], length=1.5, at_ns=250_000_000)
+        refuses(lambda: w.node([3.0, 3.0], at_ns=10), "before the previous event's")
+        refuses(lambda: w.node([3.0, 3.0], at_ns=-1), "nanoseconds")
+        refuses(lambda: w.node([3.0, 3.0], at_ns=1.5), "nanoseconds")
+        w.total_ns = 400_000_000
+    s = analyze(planscope, log)
+    assert abs(s["first_solution"]["seconds"] - 0.25) < 1e-9, s["first_solution"]
+    assert s["run_end"]["time"]["total_ns"] == 400_000_000, s["run_end"]
+    # A run time before the last event is refused, and the log is still finished.
+    log = out / "times-bad.mcap"
+    w = Writer(log, PROBLEM, space, "t")
+    w.node([1.0, 1.0], at_ns=5_000_000_000)
+    refuses(lambda: w.close("nodes", total_ns=7), "total_ns")
+    s = analyze(planscope, log)
+    assert s["nodes"] == 1 and s["run_end"]["time"]["total_ns"] >= 5_000_000_000, s["run_end"]
+
+
 def start_planner(out, name):
     log = out / name
     code = PLANNER.format(root=str(HERE.parent), problem=str(PROBLEM), log=str(log))
@@ -219,6 +245,7 @@ def main(planscope, out):
     example_is_analyzed(planscope, out)
     writer_refuses_bad_messages(planscope, out)
     writer_checks_values_before_writing(planscope, out)
+    events_carry_the_planners_time(planscope, out)
     killed_planners_leave_readable_logs(planscope, out)
     print("planscope_log: example analyzed, bad messages and values refused, "
           "killed and terminated planners' logs read")

@@ -17,6 +17,7 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
 from planscope_ompl.bridge import CHECKED, PLANNERS, record  # noqa: E402
+from ompl_graph import against_ompl  # noqa: E402
 
 
 # Planners whose log is checked to be OMPL's graph exactly: every configuration of PlannerData a
@@ -30,80 +31,6 @@ EXACT = CHECKED
 # (PRM stops too, but its second thread looks for a solution only every few milliseconds, so
 # the roadmap joins start and goal before OMPL notices: its log's solution may only be earlier.)
 FIRST_SOLUTION = {"rrt", "rrtconnect", "kpiece1", "bkpiece1"}
-
-
-def read_log(log):
-    """The log's nodes (id -> (config, tree, parent)), added edges, motions (edge attempts and
-    motions from states that are not nodes) and run end."""
-    from mcap.reader import make_reader
-    nodes, added, attempts, end = {}, [], 0, None
-    with open(log, "rb") as f:
-        for _, channel, message in make_reader(f).iter_messages():
-            m = json.loads(message.data)
-            if channel.topic == "/nodes":
-                nodes[m["node"]] = (tuple(m["config"]), m["tree"], m["parent"])
-            elif channel.topic == "/samples" and m["purpose"] == "motion-start":
-                # A motion neither end of which is a node: its start, logged as a sample.
-                attempts += 1
-            elif channel.topic == "/edges":
-                attempts += 1
-                if m["added"]:
-                    added.append((m["from"], m["to"]))
-            elif channel.topic == "/run/end":
-                end = m
-    return nodes, added, attempts, end
-
-
-def components(n, pairs):
-    """Connected components of vertices 0..n-1 joined by `pairs`."""
-    up = list(range(n))
-
-    def find(a):
-        while up[a] != a:
-            up[a] = up[up[a]]
-            a = up[a]
-        return a
-    for a, b in pairs:
-        up[find(a)] = find(b)
-    return len({find(a) for a in range(n)})
-
-
-def against_ompl(planner, log, dump, mapped):
-    """The log checked against OMPL's PlannerData (`dump`); returns what differs (empty if
-    nothing), asserting it for the planners in EXACT."""
-    nodes, added, attempts, end = read_log(log)
-    configs = [tuple(v) for v in dump["vertices"]]
-    index = {}
-    for q in configs:
-        index.setdefault(q, len(index))
-    ompl_edges = {frozenset((index[configs[i]], index[configs[j]])) for i, j in dump["edges"]
-                  if index[configs[i]] != index[configs[j]]}
-    of = {n: index.get(q) for n, (q, _, _) in nodes.items()}
-    log_edges = {frozenset((of[a], of[b])) for a, b in added}
-    parents = [(n, p) for n, (_, _, p) in nodes.items() if p is not None]
-    diff = {}
-    if len(nodes) != len(index) or None in of.values():
-        diff["nodes"] = (len(nodes), len(index))
-    if log_edges != ompl_edges:
-        diff["edges"] = (len(log_edges - ompl_edges), len(ompl_edges - log_edges))
-    bad_parents = sum(frozenset((of[n], of[p])) not in ompl_edges for n, p in parents)
-    if bad_parents:
-        diff["parents not OMPL's edges"] = bad_parents
-    ours, theirs = components(len(nodes), added), components(len(index), ompl_edges)
-    if ours != theirs:
-        diff["components"] = (ours, theirs)
-    if attempts != dump["motion_checks"]:
-        diff["motion checks"] = (attempts, dump["motion_checks"])
-    # OMPL's solve time, or the last check's if solve checked after its own clock stopped.
-    if not 0 <= end["time"]["total_ns"] - int(dump["seconds"] * 1e9) <= 0.01 * dump["seconds"] * 1e9:
-        diff["time"] = (end["time"]["total_ns"], dump["seconds"])
-    trees = {t for _, t, _ in nodes.values()}
-    roots = sum(p is None for _, _, p in nodes.values())
-    if trees != {None} and len(trees) != roots:
-        diff["trees"] = (len(trees), roots)
-    if planner in EXACT:
-        assert not diff, f"{planner}: the log differs from OMPL's graph: {diff}"
-    return diff
 
 
 def run_one(planscope, cfg, planner, out, seconds=2.0, seed=1):
@@ -124,7 +51,7 @@ def run_one(planscope, cfg, planner, out, seconds=2.0, seed=1):
     end = s["run_end"]["counts"]
     assert s["planner"] == f"ompl-{planner}", s["planner"]
     assert s["nodes"] == mapped["nodes"], (s["nodes"], mapped)
-    diff = against_ompl(planner, log, ompl, mapped)
+    diff = against_ompl(planner, log, ompl, planner in EXACT)
     if planner not in EXACT:
         print(f"ompl-{planner}: {s['nodes']} nodes, {end['edges']} motions; differs from "
               f"OMPL's graph in {diff or 'nothing'}")

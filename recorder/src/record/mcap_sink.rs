@@ -223,6 +223,7 @@ impl McapOptions {
             flush_interval: self.flush_interval,
             sequence: 1,
             path: path.to_path_buf(),
+            end_time: None,
         })
     }
 }
@@ -258,6 +259,8 @@ pub struct McapRecorder {
     flush_interval: Duration,
     sequence: u32,
     path: PathBuf,
+    /// `/run/end`'s time when [`McapRecorder::finish_at`] gives it.
+    end_time: Option<u64>,
 }
 
 /// The planner side's end of the hand-over to the writer thread.
@@ -315,6 +318,29 @@ impl McapRecorder {
         hand_over(&mut self.out, &mut pending);
     }
 
+    /// Records `event` at `log_time` (nanoseconds since the run started) instead of now: for a
+    /// bridge that writes after the planner ran (the C ABI's OMPL recorder), so the log's
+    /// timeline is the planner's. Times are taken as given; the caller keeps them in order.
+    pub fn record_at(&mut self, event: Event, log_time: u64) {
+        let sequence = self.sequence;
+        self.sequence = self.sequence.wrapping_add(1);
+        let mut pending = lock(&self.batch);
+        pending.push(Stamped {
+            sequence,
+            log_time,
+            event,
+        });
+        if pending.len() >= self.out.batch_size {
+            hand_over(&mut self.out, &mut pending);
+        }
+    }
+
+    /// [`McapRecorder::finish`] with `/run/end` at `log_time` (see [`McapRecorder::record_at`]).
+    pub fn finish_at(mut self, end: RunEnd, log_time: u64) -> Result<RecordSummary> {
+        self.end_time = Some(log_time);
+        self.finish_with(end, Vec::new())
+    }
+
     /// Writes `/run/end`, the summary and the footer, and reports the first error met while
     /// recording, if any.
     pub fn finish(self, end: RunEnd) -> Result<RecordSummary> {
@@ -330,7 +356,8 @@ impl McapRecorder {
     ) -> Result<RecordSummary> {
         let began = Instant::now();
         self.send();
-        let (seq, t) = self.stamp();
+        let (seq, now) = self.stamp();
+        let t = self.end_time.unwrap_or(now);
         if let Some(tx) = self.out.tx.take() {
             let _ = tx.send(Batch::End(seq, t, Box::new(end), metadata));
         }

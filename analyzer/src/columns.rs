@@ -8,7 +8,7 @@ use crate::metrics::phases::PhaseRow;
 use crate::regions::RegionRow;
 use crate::report::{share, Bin, NodeRow};
 use planscope_schemas::NodeClass;
-use std::fmt::{self, Write as _};
+use std::fmt;
 
 /// One output column of rows of type `R`.
 pub struct Column<R: 'static> {
@@ -30,19 +30,15 @@ macro_rules! col {
             name: $name,
             unit: $unit,
             meaning: $meaning,
-            cell: |$r, out| {
-                let _ = write!(out, "{}", ($value).six());
-            },
+            cell: |$r, out| Cell::put(($value).six(), out),
         }
     };
-    ($name:literal, $unit:literal, $meaning:literal, $fmt:literal, |$r:ident| $value:expr) => {
+    ($name:literal, $unit:literal, $meaning:literal, "{}", |$r:ident| $value:expr) => {
         Column {
             name: $name,
             unit: $unit,
             meaning: $meaning,
-            cell: |$r, out| {
-                let _ = write!(out, $fmt, $value);
-            },
+            cell: |$r, out| Cell::put($value, out),
         }
     };
 }
@@ -398,31 +394,16 @@ pub fn markdown_table<R>(columns: &[Column<R>]) -> String {
 }
 
 /// `s` as one CSV field (quoted when it holds a comma or quote).
-pub(crate) fn field(s: &str) -> impl fmt::Display + '_ {
+pub(crate) fn field(s: &str) -> CsvField<'_> {
     CsvField(s)
 }
 
 /// Quotes a CSV field when it holds a comma or quote (box names hold `<`, `&`, `;` only).
-struct CsvField<'a>(&'a str);
-
-impl fmt::Display for CsvField<'_> {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        if self.0.contains([',', '"']) {
-            write!(f, "\"{}\"", self.0.replace('"', "\"\""))
-        } else {
-            f.write_str(self.0)
-        }
-    }
-}
+pub(crate) struct CsvField<'a>(&'a str);
 
 /// A stage cell: its name, empty while unlabelled.
 fn stage_name(s: Option<planscope_schemas::Stage>) -> &'static str {
     s.map_or("", planscope_schemas::Stage::name)
-}
-
-/// `x` with six decimals, as `{:.6}` writes it.
-pub(crate) fn six(x: f64) -> impl fmt::Display {
-    Six(x)
 }
 
 /// Integers print without a fraction, lengths with six digits.
@@ -430,12 +411,9 @@ pub(crate) struct Num(pub(crate) f64);
 
 impl fmt::Display for Num {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let x = self.0;
-        if x.fract() == 0.0 && x.abs() < 1e15 {
-            write!(f, "{}", x as i64)
-        } else {
-            Six(x).fmt(f)
-        }
+        let mut s = String::with_capacity(24);
+        Num(self.0).put(&mut s);
+        f.write_str(&s)
     }
 }
 
@@ -445,27 +423,106 @@ impl fmt::Display for Num {
 /// region CSVs have a row per node, and per region and bin).
 struct Joined<F>(F);
 
-impl<F, I> fmt::Display for Joined<F>
+impl<F, I> Cell for Joined<F>
 where
     F: Fn() -> I,
     I: IntoIterator,
-    I::Item: fmt::Display,
+    I::Item: Cell,
 {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+    fn put(self, out: &mut String) {
         for (i, x) in (self.0)().into_iter().enumerate() {
             if i > 0 {
-                f.write_str(";")?;
+                out.push(';');
             }
-            x.fmt(f)?;
+            x.put(out);
         }
-        Ok(())
+    }
+}
+
+/// A cell's value as CSV text, appended straight to the row: integers by `itoa`, six-decimal
+/// numbers by [`Six`], text as it is; no `core::fmt` on the way (the region tables hold
+/// millions of cells, and its machinery was a fifth of an analysis).
+pub(crate) trait Cell {
+    /// Appends the cell's text to `out`.
+    fn put(self, out: &mut String);
+}
+
+macro_rules! integer_cell {
+    ($($t:ty),*) => {$(
+        impl Cell for $t {
+            #[inline]
+            fn put(self, out: &mut String) {
+                out.push_str(itoa::Buffer::new().format(self));
+            }
+        }
+    )*};
+}
+integer_cell!(u8, u16, u32, u64, usize, i32, i64);
+
+impl Cell for &str {
+    #[inline]
+    fn put(self, out: &mut String) {
+        out.push_str(self);
+    }
+}
+
+impl Cell for &String {
+    #[inline]
+    fn put(self, out: &mut String) {
+        out.push_str(self);
+    }
+}
+
+impl Cell for Six {
+    #[inline]
+    fn put(self, out: &mut String) {
+        Six::put(self, out);
+    }
+}
+
+impl<F, I> Cell for SixJoined<F>
+where
+    F: Fn() -> I,
+    I: IntoIterator,
+    I::Item: std::borrow::Borrow<f64>,
+{
+    fn put(self, out: &mut String) {
+        for (i, x) in (self.0)().into_iter().enumerate() {
+            if i > 0 {
+                out.push(';');
+            }
+            Six(*std::borrow::Borrow::borrow(&x)).put(out);
+        }
+    }
+}
+
+impl Cell for Num {
+    fn put(self, out: &mut String) {
+        let x = self.0;
+        if x.fract() == 0.0 && x.abs() < 1e15 {
+            (x as i64).put(out);
+        } else {
+            Six(x).put(out);
+        }
+    }
+}
+
+impl Cell for CsvField<'_> {
+    fn put(self, out: &mut String) {
+        if self.0.contains([',', '"']) {
+            out.push('"');
+            out.push_str(&self.0.replace('"', "\"\""));
+            out.push('"');
+        } else {
+            out.push_str(self.0);
+        }
     }
 }
 
 /// A six-decimal cell's value: a number, or a list or optional value of numbers.
 trait SixCell {
     /// What the cell writes.
-    type Out: fmt::Display;
+    type Out: Cell;
     /// The value in six decimals.
     fn six(self) -> Self::Out;
 }

@@ -18,19 +18,22 @@ const FAST_BELOW: f64 = 1e6;
 /// How far from a half the scaled fraction must be for the fast path to round it.
 const TIE_MARGIN: f64 = 1e-3;
 
-impl fmt::Display for Six {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+impl Six {
+    /// Appends the text to `out`: the fast path pushes the digits itself, without `core::fmt`.
+    pub(crate) fn put(self, out: &mut String) {
         let x = self.0;
         let a = x.abs();
         if a.is_nan() || a >= FAST_BELOW {
             // NaN, infinities and large values: the standard formatting.
-            return write!(f, "{x:.6}");
+            let _ = write!(out, "{x:.6}");
+            return;
         }
         let y = a * 1e6;
         let whole = y.floor();
         let frac = y - whole;
         if (frac - 0.5).abs() <= TIE_MARGIN {
-            return write!(f, "{x:.6}");
+            let _ = write!(out, "{x:.6}");
+            return;
         }
         // Below 2^40: exact as an integer.
         let n = whole as u64 + u64::from(frac > 0.5);
@@ -57,7 +60,15 @@ impl fmt::Display for Six {
             put(b'-');
         }
         // Only ASCII digits, '.' and '-' were written.
-        f.write_str(std::str::from_utf8(&buf[i..]).map_err(|_| fmt::Error)?)
+        out.push_str(std::str::from_utf8(&buf[i..]).unwrap_or_default());
+    }
+}
+
+impl fmt::Display for Six {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let mut s = String::with_capacity(24);
+        self.put(&mut s);
+        f.write_str(&s)
     }
 }
 

@@ -2,16 +2,16 @@
 //! documented in `docs/analysis.md`). Everything is written from ordered data, so the same log
 //! and config give byte-identical files.
 
-use crate::columns;
+use crate::columns::{self, Cell as _};
 use crate::config::Config;
 use crate::error::{Error, Result};
+use crate::fixed::Six;
 use crate::fold::Findings;
 use crate::metrics::node_class::NodeClass;
 use crate::regions::RegionRow;
 use planscope_schemas::{PerClass, RunEnd, RunStart, Stage};
 use serde::Serialize;
 use std::collections::BTreeMap;
-use std::fmt::Write as _;
 use std::path::Path;
 
 /// A bin's stage by its name, empty while unlabelled.
@@ -480,7 +480,12 @@ impl Report {
                 .zip(&n.regions)
             {
                 for r in names.split(';').filter(|r| !r.is_empty()) {
-                    let _ = writeln!(s, "{},{family},{}", n.node, columns::field(r));
+                    n.node.put(&mut s);
+                    s.push(',');
+                    s.push_str(family);
+                    s.push(',');
+                    columns::field(r).put(&mut s);
+                    s.push('\n');
                 }
             }
             if s.len() >= columns::SPILL {
@@ -506,15 +511,20 @@ impl Report {
             for (rank, &i) in r.order.iter().enumerate() {
                 let name = r.constrained.get(rank).map(String::as_str).unwrap_or("");
                 let std = r.dof_std.get(i).copied().unwrap_or(f64::NAN);
-                let _ = writeln!(
-                    s,
-                    "{},{},{},{},{i},{},{rank}",
-                    r.bin,
-                    r.family,
-                    columns::field(&r.region),
-                    columns::field(name),
-                    columns::six(std)
-                );
+                r.bin.put(&mut s);
+                s.push(',');
+                s.push_str(r.family);
+                s.push(',');
+                columns::field(&r.region).put(&mut s);
+                s.push(',');
+                columns::field(name).put(&mut s);
+                s.push(',');
+                i.put(&mut s);
+                s.push(',');
+                Six(std).put(&mut s);
+                s.push(',');
+                rank.put(&mut s);
+                s.push('\n');
             }
             if s.len() >= columns::SPILL {
                 out.write_all(s.as_bytes())?;

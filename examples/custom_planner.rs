@@ -186,14 +186,14 @@ fn main() -> anyhow::Result<()> {
         max_nodes: Some(5000),
         ..cfg(9)
     };
-    let (end, _, _) = planscope_study::live::record_planner(
+    let (end, _, _) = planscope_study::run_spec::record_planner(
         &problem,
         &mut planner,
         &params,
         &long,
         Clock::Logical,
         Some(&log),
-        &planscope_study::live::LiveOptions::default(),
+        &planscope_analyzer::live::LiveOptions::default(),
     )?;
     let report = analyze(&log, &Config::default())?;
     let decay = report.summary.stages[2].bin.ok_or_else(|| {

@@ -17,6 +17,7 @@ pub mod diameter_search;
 pub mod error;
 mod fixed;
 pub mod fold;
+pub mod live;
 pub mod metrics;
 pub mod reader;
 pub mod regions;

@@ -5,7 +5,7 @@ use planscope_analyzer::config::Config;
 use planscope_analyzer::replay::analyze;
 use planscope_analyzer::report::Report;
 use planscope_recorder::planners::{self, Params, RunConfig};
-use planscope_recorder::record::Recorder;
+use planscope_recorder::record::{Feedback, Recorder};
 use planscope_recorder::{session, Problem};
 use planscope_schemas::{Clock, Event, RunEnd};
 
@@ -111,6 +111,8 @@ struct Crossings {
 }
 
 const WINDOWS: [(f64, f64); 4] = [(-7.25, 1.5), (-3.875, 1.75), (-0.75, 2.5), (3.25, 3.5)];
+
+impl Feedback for &mut Crossings {}
 
 impl Recorder for &mut Crossings {
     fn record(&mut self, event: Event) {

@@ -8,7 +8,7 @@ use planscope_analyzer::replay::analyze;
 use planscope_analyzer::report::Bin;
 use planscope_analyzer::stream::{Replay, Setup};
 use planscope_recorder::planners::{self, Params, RunConfig};
-use planscope_recorder::record::Recorder;
+use planscope_recorder::record::{Feedback, Recorder};
 use planscope_recorder::{session, Problem};
 use planscope_schemas::{Clock, Event, RunEnd, RunStart};
 
@@ -22,6 +22,8 @@ struct Live<'a> {
     as_closed: Vec<Bin>,
     findings: Option<Findings>,
 }
+
+impl Feedback for Live<'_> {}
 
 impl Recorder for Live<'_> {
     fn begin(&mut self, start: &RunStart) {

@@ -5,10 +5,11 @@
 
 use super::median;
 use planscope_analyzer::config::Config;
+use planscope_analyzer::live::LiveAnalysis;
 use planscope_recorder::planners;
+use planscope_recorder::record::Tee;
 use planscope_recorder::session;
 use planscope_schemas::Clock;
-use planscope_study::live::Live;
 
 use super::record::Discard;
 
@@ -131,10 +132,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                     planners::run(info, &params, &p, &cfg, Discard(0))?;
                     without.push(cpu.elapsed());
                 } else {
-                    let mut live = Live::new(Discard(0), &start, &p, &config, None, false)?;
-                    planners::run(info, &params, &p, &cfg, &mut live)?;
+                    let live = LiveAnalysis::new(&start, None, &config, None, false)?;
+                    let mut tee = Tee(Discard(0), live);
+                    planners::run(info, &params, &p, &cfg, &mut tee)?;
                     // Waiting for the analysis thread to drain costs this thread no CPU.
-                    let _ = live.finish();
+                    let _ = tee.1.finish();
                     with.push(cpu.elapsed());
                 }
             }

@@ -5,7 +5,7 @@
 
 use super::{median, time};
 use planscope_recorder::planners::{self, Params, RunConfig, PLANNERS};
-use planscope_recorder::record::{McapOptions, Recorder};
+use planscope_recorder::record::{Feedback, McapOptions, Recorder};
 use planscope_recorder::{session, Problem};
 use planscope_schemas::{Clock, Event};
 use std::time::Duration;
@@ -21,6 +21,8 @@ fn timed<T>(f: impl FnOnce() -> T) -> (Duration, Duration, T) {
 
 /// Builds every event and drops it: the planner-thread share of recording.
 pub(crate) struct Discard(pub(crate) u64);
+
+impl Feedback for Discard {}
 
 impl Recorder for Discard {
     fn enabled(&self) -> bool {

@@ -34,6 +34,7 @@
 
 mod messages;
 mod node_class;
+pub mod sink;
 mod stage;
 
 pub use messages::*;

@@ -10,7 +10,6 @@
 pub mod compare;
 pub mod error;
 pub mod export;
-pub mod live;
 pub mod plots;
 pub mod run_spec;
 pub mod shapes;

@@ -4,10 +4,14 @@
 //! log is opened; [`RunSpec::run`] decides whether the analysis runs live.
 
 use crate::error::{Error, Result};
-use crate::live::{self, Decision, LiveOptions};
 use planscope_analyzer::config::Config;
-use planscope_recorder::planners::{self, Params, PhasePlan, PlannerInfo, RunConfig};
-use planscope_recorder::record::RecordSummary;
+use planscope_analyzer::live::{Decision, LiveAnalysis, LiveOptions};
+use planscope_analyzer::metrics::offline::Offline;
+use planscope_analyzer::replay::STOP_AT_METADATA;
+use planscope_recorder::planners::{
+    self, Params, PhasePlan, Planner, PlannerInfo, RunConfig, WithPlanner,
+};
+use planscope_recorder::record::{McapOptions, McapRecorder, RecordSummary, Tee};
 use planscope_recorder::{session, Problem};
 use planscope_schemas::{Clock, RunEnd, RunStart, Stage};
 use std::path::Path;
@@ -119,10 +123,10 @@ impl RunSpec<'_> {
                 ))
             }
         }
-        live::Live::<planscope_recorder::record::NullRecorder>::check(
+        Ok(LiveAnalysis::check(
             &self.analysis,
             self.stop_at.map(Stage::index),
-        )
+        )?)
     }
 
     /// The `/run/start` this run records.
@@ -169,7 +173,7 @@ impl RunSpec<'_> {
                 )?;
                 (end, summary, None, 1)
             }
-            (true, Some(at)) => live::record_phases(
+            (true, Some(at)) => record_phases(
                 self.problem,
                 &self.phases,
                 at.index(),
@@ -179,7 +183,7 @@ impl RunSpec<'_> {
                 &options,
             )?,
             (true, None) => {
-                let (end, summary, decision) = live::record(
+                let (end, summary, decision) = record(
                     self.problem,
                     first.info,
                     &first.params,
@@ -198,4 +202,142 @@ impl RunSpec<'_> {
             phases_started,
         })
     }
+}
+
+/// Records the registered planner `info` to `out` (`None`: nothing written) with the analysis
+/// running live under
+/// `analysis` (`stop_at`: stop when that [`Stage::ALL`] index starts). Returns the run's end, the
+/// log's summary and the decision, if one was taken.
+pub fn record(
+    problem: &Problem,
+    info: &PlannerInfo,
+    params: &Params,
+    cfg: &RunConfig,
+    clock: Clock,
+    out: Option<&Path>,
+    live: &LiveOptions,
+) -> Result<(RunEnd, Option<RecordSummary>, Option<Decision>)> {
+    struct Go<'a> {
+        problem: &'a Problem,
+        params: &'a Params,
+        cfg: &'a RunConfig,
+        clock: Clock,
+        out: Option<&'a Path>,
+        live: &'a LiveOptions,
+    }
+    impl WithPlanner for Go<'_> {
+        type Output = (RunEnd, Option<RecordSummary>, Option<Decision>);
+        fn with<P: Planner>(self) -> planscope_recorder::Result<Self::Output> {
+            let mut planner = P::from_params(self.params)?;
+            record_planner(
+                self.problem,
+                &mut planner,
+                self.params,
+                self.cfg,
+                self.clock,
+                self.out,
+                self.live,
+            )
+            .map_err(|e| planscope_recorder::Error::Planner(e.to_string()))
+        }
+    }
+    Ok(planners::dispatch(
+        info.name,
+        Go {
+            problem,
+            params,
+            cfg,
+            clock,
+            out,
+            live,
+        },
+    )?)
+}
+
+/// [`record`] for any planner, registered or not.
+pub fn record_planner<P: Planner>(
+    problem: &Problem,
+    planner: &mut P,
+    params: &Params,
+    cfg: &RunConfig,
+    clock: Clock,
+    out: Option<&Path>,
+    options: &LiveOptions,
+) -> Result<(RunEnd, Option<RecordSummary>, Option<Decision>)> {
+    planners::check_applicable(&P::INFO, problem)?;
+    let start = session::run_start(problem, &P::INFO, params, cfg.seed, clock)?;
+    let reads = P::INFO.uses_live;
+    let (end, summary, decision, _) =
+        record_with(problem, &start, cfg, clock, out, options, reads, |live| {
+            Ok(planners::run_started(planner, problem, cfg, &start, live)?)
+        })?;
+    Ok((end, summary, decision))
+}
+
+/// Records a run that switches planners (`record --switch-at STAGE --then ...`): `phases` in
+/// order, each until stage `at` (a [`Stage::ALL`] index) starts over its own bins, the last until
+/// the run's stop rules (or `options.stop_at`). Also returns how many phases started.
+pub fn record_phases(
+    problem: &Problem,
+    phases: &[PhasePlan],
+    at: usize,
+    cfg: &RunConfig,
+    clock: Clock,
+    out: Option<&Path>,
+    options: &LiveOptions,
+) -> Result<(RunEnd, Option<RecordSummary>, Option<Decision>, usize)> {
+    planners::check_phases(phases, problem)?;
+    let start = session::run_start_phases(problem, phases, Stage::ALL[at].name(), cfg.seed, clock)?;
+    let reads = phases.iter().any(|p| p.info.uses_live);
+    record_with(problem, &start, cfg, clock, out, options, reads, |live| {
+        Ok(planners::run_phases(phases, problem, cfg, &start, live)?)
+    })
+}
+
+/// Runs `run` with the live analysis over a recorder that writes `out` (`None`: nothing
+/// written, the folds still see every event, for overhead measurements), then finishes the log
+/// with the decision's metadata. Everything that can refuse the run is checked before `out` is
+/// opened, so a refused run leaves an existing file as it was.
+#[allow(clippy::too_many_arguments)]
+fn record_with(
+    problem: &Problem,
+    start: &RunStart,
+    cfg: &RunConfig,
+    clock: Clock,
+    out: Option<&Path>,
+    options: &LiveOptions,
+    read_live: bool,
+    run: impl FnOnce(&mut Tee<Option<McapRecorder>, LiveAnalysis>) -> Result<RunEnd>,
+) -> Result<(RunEnd, Option<RecordSummary>, Option<Decision>, usize)> {
+    let config = options.config.for_run(start);
+    LiveAnalysis::check(&config, options.stop_at)?;
+    let rec = match out {
+        Some(out) => Some(McapOptions::new().clock(clock).create(
+            out,
+            start,
+            &session::attachments(problem),
+            session::log_metadata(problem, cfg, clock, start),
+        )?),
+        None => None,
+    };
+    let offline = Offline::for_run(problem.clone(), start, &config);
+    let live = LiveAnalysis::new(start, offline, &config, options.stop_at, read_live)?;
+    let mut tee = Tee(rec, live);
+    let end = run(&mut tee)?;
+    let Tee(rec, live) = tee;
+    let phases = live.phases();
+    let config = live.config().clone();
+    let (decision, broken) = live.finish();
+    if let Some(b) = &broken {
+        eprintln!("warning: the live analysis stopped: {b}");
+    }
+    let Some(rec) = rec else {
+        return Ok((end, None, decision, phases));
+    };
+    let extra = decision
+        .iter()
+        .map(|d| (STOP_AT_METADATA.to_string(), d.metadata(&config)))
+        .collect();
+    let summary = rec.finish_with(end.clone(), extra)?;
+    Ok((end, Some(summary), decision, phases))
 }

@@ -6,7 +6,7 @@
 //! killed process loses at most the last chunk. Under the logical clock chunks are cut by
 //! message count only, so the same run gives a byte-identical file.
 
-use super::Recorder;
+use super::{Feedback, Recorder};
 use crate::error::{Error, Result};
 use planscope_schemas::{
     topics, Clock, Event, RunEnd, RunStart, MESSAGE_SCHEMAS, METADATA_NAME, PROFILE,
@@ -373,6 +373,9 @@ impl McapRecorder {
         Ok(summary)
     }
 }
+
+/// Keeps events; answers nothing.
+impl Feedback for McapRecorder {}
 
 impl Recorder for McapRecorder {
     #[inline]

@@ -1,7 +1,7 @@
 //! A recorder that keeps every event in memory and checks the invariants of
 //! [`super`] as they arrive.
 
-use super::Recorder;
+use super::{Feedback, Recorder};
 use planscope_schemas::{Event, RunEnd, RunStart};
 
 /// Keeps every event in memory, and every broken invariant (see [`super`]) in `violations`.
@@ -108,6 +108,9 @@ impl MemoryRecorder {
         Ok(())
     }
 }
+
+/// Keeps events; answers nothing.
+impl Feedback for MemoryRecorder {}
 
 impl Recorder for MemoryRecorder {
     fn begin(&mut self, start: &RunStart) {

@@ -1,28 +1,22 @@
-//! The analysis while planning: a recorder that feeds every event to the analyzer's own folds
-//! (the same [`Replay`] `analyze` runs on a log) as it passes it on to the log, knows the
-//! learning stage as bins close, and asks the run to stop when the stage given to
-//! `record --stop-at` starts (the seed's IMG use of the metrics, VIII.B.2).
+//! The analysis while planning: a sink that feeds every event to the analyzer's own folds
+//! (the same [`Replay`] `analyze` runs on a log, with the replay's bin rule), knows the learning
+//! stage as bins close, and asks the run to stop when the stage given to `record --stop-at`
+//! starts (the seed's IMG use of the metrics, VIII.B.2). It records nothing itself: a run
+//! gives its events to the log and to it together through a [`Tee`](planscope_schemas::sink::Tee).
 
+use crate::config::{Config, StageRule};
 use crate::error::{Error, Result};
-use planscope_analyzer::config::{Config, StageRule};
-use planscope_analyzer::metrics::offline::Offline;
-use planscope_analyzer::metrics::rate_of_change::{first_fall, stage};
-use planscope_analyzer::stream::{Replay, Setup};
-use planscope_recorder::planners::{
-    self, Params, PhasePlan, Planner, PlannerInfo, RunConfig, WithPlanner,
-};
-use planscope_recorder::record::{LiveView, McapOptions, McapRecorder, RecordSummary, Recorder};
-use planscope_recorder::{session, Problem};
-use planscope_schemas::{Clock, Event, RunEnd, RunStart, Stage};
+use crate::metrics::offline::Offline;
+use crate::metrics::rate_of_change::{first_fall, stage};
+use crate::stream::{bin_of, closes_bin, Replay, Setup};
+use planscope_schemas::sink::{Feedback, LiveView, Recorder};
+use planscope_schemas::{Event, RunStart, Stage};
 use std::collections::BTreeMap;
-use std::path::Path;
 use std::sync::atomic::{AtomicBool, AtomicU8, Ordering};
 use std::sync::mpsc::{sync_channel, Receiver, SyncSender};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::Instant;
-
-pub use planscope_analyzer::replay::STOP_AT_METADATA;
 
 /// How to analyze a run live: the analysis configuration (`analyze`'s keys) and the stage to
 /// stop at (an index into [`Stage::ALL`]), if any.
@@ -89,16 +83,14 @@ struct Shared {
 /// Events handed to the analysis thread at a time.
 const BATCH: usize = 256;
 
-/// A recorder that analyzes what it records: events go to `inner` and, in batches, to the
-/// analyzer's folds on a thread of their own (as the MCAP writer has), so the planner's thread
-/// only copies them. When something reads the analysis while planning (`--stop-at`,
+/// A sink that analyzes what the run records: events go in batches to the folds on a thread of
+/// their own (as the MCAP writer has), so the planner's thread only hands them over. When something reads the analysis while planning (`--stop-at`,
 /// `--switch-at`, a planner that adapts to it), the planner's thread waits (blocked, no CPU) at
 /// the node that closes a bin until the folds have closed it too, so the stage it reads and the
 /// stop it is asked for are those of every bin so far, at the same node in every rerun (same
 /// seed, same run). Otherwise (`record --live` alone) it never waits: the folds follow on their
 /// own core.
-pub struct Live<R: Recorder> {
-    inner: R,
+pub struct LiveAnalysis {
     tx: Option<SyncSender<(Vec<Event>, bool)>>,
     ack: Receiver<()>,
     batch: Vec<Event>,
@@ -109,6 +101,8 @@ pub struct Live<R: Recorder> {
     phases: usize,
     /// Whether the planner waits for the folds at each bin's end.
     sync: bool,
+    /// The configuration the folds run under.
+    config: Config,
 }
 
 /// The analysis thread's state: the same [`Replay`] `analyze` runs.
@@ -145,7 +139,7 @@ impl Analysis {
         if let Event::Phase(p) = event {
             // The planner waits on this event: the next phase starts with no stop asked for.
             self.phase = p.phase as usize;
-            self.phase_bin = planscope_analyzer::stream::bin_of(self.nodes, self.bin_size) as usize;
+            self.phase_bin = bin_of(self.nodes, self.bin_size) as usize;
             self.shared.stage.store(1, Ordering::Relaxed);
             self.shared.stop.store(false, Ordering::Relaxed);
         }
@@ -221,45 +215,52 @@ impl Analysis {
     }
 }
 
-impl<R: Recorder> Live<R> {
+impl LiveAnalysis {
     /// Refuses what the live analysis cannot do, before anything is recorded.
     pub fn check(config: &Config, stop_at: Option<usize>) -> Result<()> {
         if stop_at.is_some() && config.stages.rule != StageRule::FirstFall {
-            return Err(Error::Usage(
+            return Err(Error::Config(
                 "--stop-at needs stages.rule = first-fall: stay-below looks at bins after the crossing, which a running planner does not have".into(),
             ));
         }
         Ok(())
     }
 
-    /// Analyzes under `config` (resolved for this run) what `inner` records; `problem` gives
-    /// the goal region and, for p > 0, the offline tests. `stop_at`: a [`Stage::ALL`] index.
-    /// `read_live`: the planner reads the analysis while it plans (it then waits for every
-    /// bin's folds, as `stop_at` and a switching run do).
+    /// Analyzes under `config` (resolved for this run) the run that `start` begins; `offline`
+    /// gives the offline tests for p > 0 ([`Offline::for_run`]). `stop_at`: a [`Stage::ALL`]
+    /// index. `read_live`: the planner reads the analysis while it plans (it then waits for
+    /// every bin's folds, as `stop_at` and a switching run do); without it the folds leave the
+    /// regions out, since the stage does not depend on them.
     pub fn new(
-        inner: R,
         start: &RunStart,
-        problem: &Problem,
+        offline: Option<Offline>,
         config: &Config,
         stop_at: Option<usize>,
         read_live: bool,
-    ) -> Result<Live<R>> {
+    ) -> Result<LiveAnalysis> {
         Self::check(config, stop_at)?;
         let sync = read_live || stop_at.is_some() || start.switch.is_some();
         let shared = Arc::new(Shared::default());
         let (tx, rx) = sync_channel::<(Vec<Event>, bool)>(16);
         let (ack_tx, ack) = sync_channel::<()>(1);
         let bin_size = config.bin_size;
-        let (start, problem, config) = (start.clone(), problem.clone(), config.clone());
+        let mut config = config.clone();
+        if !read_live {
+            // A stage depends only on the diameters' rates; what else the folds compute reaches
+            // the run only through the view, which only an adapting planner reads. Without one
+            // the regions, a third of the folds' cost, are left out.
+            config.regions.enabled = false;
+        }
+        let ours = config.clone();
+        let start = start.clone();
         let theirs = shared.clone();
         let handle = std::thread::Builder::new()
             .name("planscope-live".into())
             .spawn(move || {
-                let offline = Offline::for_run(problem.clone(), &start, &config);
                 let replay = Replay::new(Setup {
                     start: &start,
                     config: &config,
-                    goal: problem
+                    goal: start
                         .goal_region
                         .as_ref()
                         .map(|g| (g.center.clone(), g.radius)),
@@ -305,9 +306,8 @@ impl<R: Recorder> Live<R> {
                     }
                 }
             })
-            .map_err(|e| Error::Usage(format!("cannot start the live analysis thread: {e}")))?;
-        Ok(Live {
-            inner,
+            .map_err(|e| Error::Config(format!("cannot start the live analysis thread: {e}")))?;
+        Ok(LiveAnalysis {
             tx: Some(tx),
             ack,
             batch: Vec::with_capacity(BATCH),
@@ -316,13 +316,25 @@ impl<R: Recorder> Live<R> {
             handle: Some(handle),
             phases: 0,
             sync,
+            config: ours,
         })
     }
 
-    /// Hands the rest to the analysis, waits for it, and returns the recorder it recorded
-    /// into, the decision (if one was taken) and the first event the folds refused (a planner
-    /// that breaks the stream's invariants), if any.
-    pub fn finish(mut self) -> (R, Option<Decision>, Option<String>) {
+    /// The configuration the folds run under: the one given, without the regions when nothing
+    /// reads the view (see [`LiveAnalysis::new`]).
+    pub fn config(&self) -> &Config {
+        &self.config
+    }
+
+    /// `/run/phase` events seen: the phases that started.
+    pub fn phases(&self) -> usize {
+        self.phases
+    }
+
+    /// Hands the rest to the analysis, waits for it, and returns the decision (if one was
+    /// taken) and the first event the folds refused (a planner that breaks the stream's
+    /// invariants), if any.
+    pub fn finish(mut self) -> (Option<Decision>, Option<String>) {
         self.send(false);
         self.tx.take();
         if let Some(h) = self.handle.take() {
@@ -330,7 +342,7 @@ impl<R: Recorder> Live<R> {
         }
         let decision = self.shared.decision.lock().ok().and_then(|d| d.clone());
         let broken = self.shared.broken.lock().ok().and_then(|b| b.clone());
-        (self.inner, decision, broken)
+        (decision, broken)
     }
 
     /// Hands the batch over; with `sync`, waits until the folds have taken all of it.
@@ -348,37 +360,26 @@ impl<R: Recorder> Live<R> {
     }
 }
 
-impl<R: Recorder> Recorder for Live<R> {
-    fn begin(&mut self, start: &RunStart) {
-        self.inner.begin(start);
-    }
-
+impl Recorder for LiveAnalysis {
     fn record(&mut self, event: Event) {
         // The replay's own rule: the node after a bin's last closes that bin.
         // So does a phase's start: the analysis resets the stop before the phase plans.
         let closes = match &event {
-            Event::Node(n) => planscope_analyzer::stream::closes_bin(n.node, self.bin_size),
+            Event::Node(n) => closes_bin(n.node, self.bin_size),
             Event::Phase(_) => {
                 self.phases += 1;
                 true
             }
             _ => false,
         };
-        self.batch.push(event.clone());
+        self.batch.push(event);
         if closes || self.batch.len() >= BATCH {
             self.send(closes && self.sync);
         }
-        self.inner.record(event);
     }
+}
 
-    fn end(&mut self, end: &RunEnd) {
-        self.inner.end(end);
-    }
-
-    fn failed(&self) -> bool {
-        self.inner.failed()
-    }
-
+impl Feedback for LiveAnalysis {
     fn stage(&self) -> Option<Stage> {
         match self.shared.stage.load(Ordering::Relaxed) {
             0 => None,
@@ -399,136 +400,12 @@ impl<R: Recorder> Recorder for Live<R> {
     }
 }
 
-/// Records the registered planner `info` to `out` (`None`: nothing written) with the analysis
-/// running live under
-/// `analysis` (`stop_at`: stop when that [`Stage::ALL`] index starts). Returns the run's end, the
-/// log's summary and the decision, if one was taken.
-pub fn record(
-    problem: &Problem,
-    info: &PlannerInfo,
-    params: &Params,
-    cfg: &RunConfig,
-    clock: Clock,
-    out: Option<&Path>,
-    live: &LiveOptions,
-) -> Result<(RunEnd, Option<RecordSummary>, Option<Decision>)> {
-    struct Go<'a> {
-        problem: &'a Problem,
-        params: &'a Params,
-        cfg: &'a RunConfig,
-        clock: Clock,
-        out: Option<&'a Path>,
-        live: &'a LiveOptions,
-    }
-    impl WithPlanner for Go<'_> {
-        type Output = (RunEnd, Option<RecordSummary>, Option<Decision>);
-        fn with<P: Planner>(self) -> planscope_recorder::Result<Self::Output> {
-            let mut planner = P::from_params(self.params)?;
-            record_planner(
-                self.problem,
-                &mut planner,
-                self.params,
-                self.cfg,
-                self.clock,
-                self.out,
-                self.live,
-            )
-            .map_err(|e| planscope_recorder::Error::Planner(e.to_string()))
+impl Drop for LiveAnalysis {
+    /// A run that ends without [`LiveAnalysis::finish`] (an error) still stops the thread.
+    fn drop(&mut self) {
+        self.tx.take();
+        if let Some(h) = self.handle.take() {
+            let _ = h.join();
         }
     }
-    Ok(planners::dispatch(
-        info.name,
-        Go {
-            problem,
-            params,
-            cfg,
-            clock,
-            out,
-            live,
-        },
-    )?)
-}
-
-/// [`record`] for any planner, registered or not.
-pub fn record_planner<P: Planner>(
-    problem: &Problem,
-    planner: &mut P,
-    params: &Params,
-    cfg: &RunConfig,
-    clock: Clock,
-    out: Option<&Path>,
-    options: &LiveOptions,
-) -> Result<(RunEnd, Option<RecordSummary>, Option<Decision>)> {
-    planners::check_applicable(&P::INFO, problem)?;
-    let start = session::run_start(problem, &P::INFO, params, cfg.seed, clock)?;
-    let reads = P::INFO.uses_live;
-    let (end, summary, decision, _) =
-        record_with(problem, &start, cfg, clock, out, options, reads, |live| {
-            Ok(planners::run_started(planner, problem, cfg, &start, live)?)
-        })?;
-    Ok((end, summary, decision))
-}
-
-/// Records a run that switches planners (`record --switch-at STAGE --then ...`): `phases` in
-/// order, each until stage `at` (a [`Stage::ALL`] index) starts over its own bins, the last until
-/// the run's stop rules (or `options.stop_at`). Also returns how many phases started.
-pub fn record_phases(
-    problem: &Problem,
-    phases: &[PhasePlan],
-    at: usize,
-    cfg: &RunConfig,
-    clock: Clock,
-    out: Option<&Path>,
-    options: &LiveOptions,
-) -> Result<(RunEnd, Option<RecordSummary>, Option<Decision>, usize)> {
-    planners::check_phases(phases, problem)?;
-    let start = session::run_start_phases(problem, phases, Stage::ALL[at].name(), cfg.seed, clock)?;
-    let reads = phases.iter().any(|p| p.info.uses_live);
-    record_with(problem, &start, cfg, clock, out, options, reads, |live| {
-        Ok(planners::run_phases(phases, problem, cfg, &start, live)?)
-    })
-}
-
-/// Runs `run` with the live analysis over a recorder that writes `out` (`None`: nothing
-/// written, the folds still see every event, for overhead measurements), then finishes the log
-/// with the decision's metadata. Everything that can refuse the run is checked before `out` is
-/// opened, so a refused run leaves an existing file as it was.
-#[allow(clippy::too_many_arguments)]
-fn record_with(
-    problem: &Problem,
-    start: &RunStart,
-    cfg: &RunConfig,
-    clock: Clock,
-    out: Option<&Path>,
-    options: &LiveOptions,
-    read_live: bool,
-    run: impl FnOnce(&mut Live<Option<McapRecorder>>) -> Result<RunEnd>,
-) -> Result<(RunEnd, Option<RecordSummary>, Option<Decision>, usize)> {
-    let config = options.config.for_run(start);
-    Live::<Option<McapRecorder>>::check(&config, options.stop_at)?;
-    let rec = match out {
-        Some(out) => Some(McapOptions::new().clock(clock).create(
-            out,
-            start,
-            &session::attachments(problem),
-            session::log_metadata(problem, cfg, clock, start),
-        )?),
-        None => None,
-    };
-    let mut live = Live::new(rec, start, problem, &config, options.stop_at, read_live)?;
-    let end = run(&mut live)?;
-    let phases = live.phases;
-    let (rec, decision, broken) = live.finish();
-    if let Some(b) = &broken {
-        eprintln!("warning: the live analysis stopped: {b}");
-    }
-    let Some(rec) = rec else {
-        return Ok((end, None, decision, phases));
-    };
-    let extra = decision
-        .iter()
-        .map(|d| (STOP_AT_METADATA.to_string(), d.metadata(&config)))
-        .collect();
-    let summary = rec.finish_with(end.clone(), extra)?;
-    Ok((end, Some(summary), decision, phases))
 }

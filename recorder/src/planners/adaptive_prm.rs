@@ -64,10 +64,7 @@ impl AdaptivePrm {
         let (q, purpose) = match self.hard_node(ctx) {
             Some(n) => {
                 let dist = (gaussian(&mut ctx.rng) * self.d).abs();
-                let q = ctx
-                    .problem
-                    .cspace
-                    .random_near(&ctx.nodes[n], dist, &mut ctx.rng);
+                let q = ctx.random_near(n, dist);
                 (q, HARD_REGION)
             }
             None => (ctx.problem.sample(&mut ctx.rng), "node"),

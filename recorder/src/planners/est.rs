@@ -101,12 +101,9 @@ fn grow<R: Recorder>(q: f64, k: usize, density: Density, ctx: &mut Ctx<'_, R>) -
             pick -= w;
         }
         // Uniform in the neighbourhood ball: the distance's density grows as r^(dim - 1).
-        let dim = ctx.nodes[site].len() as f64;
+        let dim = ctx.node(site).len() as f64;
         let dist = radius * ctx.rng.random::<f64>().powf(1.0 / dim);
-        let target = ctx
-            .problem
-            .cspace
-            .random_near(&ctx.nodes[site].clone(), dist, &mut ctx.rng);
+        let target = ctx.random_near(site, dist);
         // Hsu et al.'s filter: a target is kept with probability 1 / (1 + its neighbours within
         // the radius), which pushes growth to the sparse frontier. A dropped target made no local
         // planner call, so it is no growth attempt and is not logged as one.
@@ -118,16 +115,16 @@ fn grow<R: Recorder>(q: f64, k: usize, density: Density, ctx: &mut Ctx<'_, R>) -
                 .count(),
             Density::Workspace => {
                 let mut n = 0;
-                grid.each_within(&target, &ctx.nodes, |_| n += 1);
+                grid.each_within(&target, ctx.nodes(), |_| n += 1);
                 n
             }
         };
         if ctx.rng.random::<f64>() * (1.0 + crowd as f64) >= 1.0 {
             continue;
         }
-        let d = ctx.problem.distance(&ctx.nodes[site], &target);
+        let d = ctx.problem.distance(ctx.node(site), &target);
         if let (_, Some(n)) = extend_from(ctx, site, d, &target, d.max(f64::MIN_POSITIVE)) {
-            let q = ctx.nodes[n].clone();
+            let q = ctx.node(n).to_vec();
             let near: Vec<usize> = match density {
                 Density::Metric => ctx
                     .k_nearest(&q, k + 1, |i| i == n)
@@ -137,7 +134,7 @@ fn grow<R: Recorder>(q: f64, k: usize, density: Density, ctx: &mut Ctx<'_, R>) -
                     .collect(),
                 Density::Workspace => {
                     let mut near = Vec::new();
-                    grid.each_within(&q, &ctx.nodes, |i| near.push(i));
+                    grid.each_within(&q, ctx.nodes(), |i| near.push(i));
                     grid.insert(n, &q);
                     near
                 }

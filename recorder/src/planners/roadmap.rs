@@ -88,10 +88,10 @@ impl Connect {
 
     /// Connects node `v` to its `k` nearest nodes (only other components with `components`).
     fn connect<R: Recorder>(self, ctx: &mut Ctx<'_, R>, v: usize) {
-        let q = ctx.nodes[v].clone();
+        let q = ctx.node(v).to_vec();
         let near = ctx.k_nearest(&q, self.k, |i| i == v);
         for (u, _) in near {
-            if self.components && ctx.uf.find(u) == ctx.uf.find(v) {
+            if self.components && ctx.connected(u, v) {
                 continue;
             }
             ctx.try_edge(v, u, "connect", true);

@@ -116,7 +116,7 @@ fn grow<R: Recorder>(
         }
         ctx.iteration += 1;
         if fails < t {
-            let here = ctx.nodes[cur].clone();
+            let here = ctx.node(cur).to_vec();
             let pot = tree.potential(cur);
             let to_goal = ctx.problem.distance(&here, &goal);
             let d = step.min(to_goal);
@@ -132,11 +132,7 @@ fn grow<R: Recorder>(
             }
             match extend_from(ctx, cur, d, &target, d) {
                 (_, Some(n)) => {
-                    tree.add(
-                        n,
-                        Some(cur),
-                        potential.at(ctx.problem, &ctx.nodes[n], &goal),
-                    );
+                    tree.add(n, Some(cur), potential.at(ctx.problem, ctx.node(n), &goal));
                     cur = n;
                     fails = 0;
                 }
@@ -149,14 +145,10 @@ fn grow<R: Recorder>(
                 if ctx.at_node_cap() {
                     break;
                 }
-                let here = ctx.nodes[cur].clone();
+                let here = ctx.node(cur).to_vec();
                 let target = ctx.problem.cspace.random_near(&here, step, &mut ctx.rng);
                 if let (_, Some(n)) = extend_from(ctx, cur, step, &target, step) {
-                    tree.add(
-                        n,
-                        Some(cur),
-                        potential.at(ctx.problem, &ctx.nodes[n], &goal),
-                    );
+                    tree.add(n, Some(cur), potential.at(ctx.problem, ctx.node(n), &goal));
                     cur = n;
                 }
             }

@@ -64,7 +64,7 @@ fn grow<R: Recorder>(q: f64, ctx: &mut Ctx<'_, R>) -> StopReason {
 /// Grows tree `b` towards node `n` of the other tree until it reaches `n` (joining the trees
 /// with an edge) or is trapped.
 fn connect<R: Recorder>(ctx: &mut Ctx<'_, R>, b: u32, n: usize, step: f64) {
-    let goal_cfg = ctx.nodes[n].clone();
+    let goal_cfg = ctx.node(n).to_vec();
     loop {
         let Some((site, d)) = ctx.nearest_in_tree(&goal_cfg, b) else {
             return;
@@ -77,7 +77,7 @@ fn connect<R: Recorder>(ctx: &mut Ctx<'_, R>, b: u32, n: usize, step: f64) {
         }
         // Once the trees have met, a connect that reaches is still tried and logged, but its
         // edge is not added: the two trees stay trees joined by one edge.
-        let apart = ctx.uf.find(site) != ctx.uf.find(n);
+        let apart = !ctx.connected(site, n);
         let joined = ctx.try_edge(site, n, "connect", apart);
         let outcome = if joined {
             GrowthOutcome::Reached

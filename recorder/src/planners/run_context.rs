@@ -43,18 +43,18 @@ pub struct Ctx<'a, R: Recorder> {
     /// The run's one RNG.
     pub rng: ChaCha8Rng,
     /// Node configurations by id.
-    pub nodes: Vec<Vec<f64>>,
+    pub(super) nodes: Vec<Vec<f64>>,
     /// Nearest-neighbour index over `nodes`.
     index: nn::NnIndex,
     /// One index per tree over that tree's nodes: a search of the whole index that skips the
     /// other trees' nodes would visit them all.
     tree_index: Vec<nn::NnIndex>,
     /// Tree of each node (tree planners).
-    pub tree_of: Vec<Option<u32>>,
+    pub(super) tree_of: Vec<Option<u32>>,
     /// Adjacency with edge weights.
-    pub adj: Vec<Vec<(usize, f64)>>,
+    pub(super) adj: Vec<Vec<(usize, f64)>>,
     /// Connected components.
-    pub uf: UnionFind,
+    pub(super) uf: UnionFind,
     /// Current iteration.
     pub iteration: u64,
     pub(super) rec: R,
@@ -316,6 +316,47 @@ impl<'a, R: Recorder> Ctx<'a, R> {
             })
         });
         node
+    }
+
+    /// Node configurations by id. The graph is the context's own, changed only through
+    /// [`Ctx::add_node`], [`Ctx::try_edge`] and the other recording calls, so the log and the
+    /// graph the planner reads never disagree.
+    pub fn nodes(&self) -> &[Vec<f64>] {
+        &self.nodes
+    }
+
+    /// The configuration of node `n`.
+    pub fn node(&self, n: usize) -> &[f64] {
+        &self.nodes[n]
+    }
+
+    /// The tree node `n` belongs to (tree planners; `None` for a roadmap's node).
+    pub fn tree_of(&self, n: usize) -> Option<u32> {
+        self.tree_of[n]
+    }
+
+    /// Node `n`'s neighbours in the graph, with the edges' weights.
+    pub fn neighbours(&self, n: usize) -> &[(usize, f64)] {
+        &self.adj[n]
+    }
+
+    /// Whether nodes `a` and `b` are in one connected component.
+    pub fn connected(&mut self, a: usize, b: usize) -> bool {
+        self.uf.find(a) == self.uf.find(b)
+    }
+
+    /// A representative of node `n`'s connected component (the same for every node of it until
+    /// an edge joins it to another).
+    pub fn component(&mut self, n: usize) -> usize {
+        self.uf.find(n)
+    }
+
+    /// A configuration at distance `d` from node `n` in a random direction, from the run's RNG
+    /// ([`planscope_problems::CSpace::random_near`]).
+    pub fn random_near(&mut self, n: usize, d: f64) -> Vec<f64> {
+        self.problem
+            .cspace
+            .random_near(&self.nodes[n], d, &mut self.rng)
     }
 
     /// Adds the edge `a`-`b` to the graph (its attempt already recorded).

@@ -49,7 +49,7 @@ pub(super) fn extend_from<R: Recorder>(
     let new = if reach {
         target.to_vec()
     } else {
-        ctx.problem.interpolate(&ctx.nodes[site], target, step / d)
+        ctx.problem.interpolate(ctx.node(site), target, step / d)
     };
     let node = ctx.extend_to(site, &new, "extend");
     let outcome = match (node, reach) {

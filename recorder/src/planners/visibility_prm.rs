@@ -58,7 +58,7 @@ fn plan_visibility<R: Recorder>(
     ctx: &mut Ctx<'_, R>,
 ) -> StopReason {
     // After another phase's planner (`record --switch-at`), its nodes serve as guards.
-    let mut is_guard: Vec<bool> = vec![true; ctx.nodes.len()];
+    let mut is_guard: Vec<bool> = vec![true; ctx.nodes().len()];
     let mut failures = 0u64;
     loop {
         if let Some(r) = ctx.should_stop() {
@@ -78,7 +78,7 @@ fn plan_visibility<R: Recorder>(
                 let guards = is_guard.iter().filter(|g| **g).count();
                 let order = ctx.k_nearest(&q, guards, |i| !is_guard[i]);
                 for (g, _) in order {
-                    let comp = ctx.uf.find(g);
+                    let comp = ctx.component(g);
                     if by_comp.iter().any(|(c, _)| *c == comp) {
                         continue;
                     }

@@ -248,7 +248,7 @@ impl LiveAnalysis {
         if !read_live {
             // A stage depends only on the diameters' rates; what else the folds compute reaches
             // the run only through the view, which only an adapting planner reads. Without one
-            // the regions, a third of the folds' cost, are left out.
+            // the regions, the largest fold beside the diameters, are left out.
             config.regions.enabled = false;
         }
         let ours = config.clone();

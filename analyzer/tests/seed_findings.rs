@@ -155,7 +155,7 @@ fn the_narrowest_window_is_modelled_last() {
             ..RunConfig::default()
         };
         let mut c = Crossings::default();
-        planners::run(info, &params, &p, &cfg, &mut c).unwrap();
+        session::run(info, &params, &p, &cfg, &mut c).unwrap();
         let at: Vec<usize> = c.first.iter().map(|f| f.unwrap_or(usize::MAX)).collect();
         last += (at[0] == *at.iter().max().unwrap()) as u32;
     }

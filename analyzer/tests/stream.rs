@@ -85,7 +85,7 @@ fn live_folds_match_the_logs_analysis() {
             as_closed: Vec::new(),
             findings: None,
         };
-        planners::run(info, &params, &p, &cfg, &mut live).unwrap();
+        session::run(info, &params, &p, &cfg, &mut live).unwrap();
         let found = live.findings.take().unwrap();
         assert!(found.bins.len() > 5, "{planner}: {} bins", found.bins.len());
         assert_eq!(found.bins, file.bins, "{planner} on {problem}: bins");

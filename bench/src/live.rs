@@ -6,7 +6,6 @@
 use super::median;
 use planscope_analyzer::config::Config;
 use planscope_analyzer::live::LiveAnalysis;
-use planscope_recorder::planners;
 use planscope_recorder::record::Tee;
 use planscope_recorder::session;
 use planscope_schemas::Clock;
@@ -129,12 +128,12 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             for side in 0..2 {
                 let cpu = cpu_time::ThreadTime::now();
                 if (round + side) % 2 == 0 {
-                    planners::run(info, &params, &p, &cfg, Discard(0))?;
+                    session::run(info, &params, &p, &cfg, Discard(0))?;
                     without.push(cpu.elapsed());
                 } else {
                     let live = LiveAnalysis::new(&start, None, &config, None, false)?;
                     let mut tee = Tee(Discard(0), live);
-                    planners::run(info, &params, &p, &cfg, &mut tee)?;
+                    session::run(info, &params, &p, &cfg, &mut tee)?;
                     // Waiting for the analysis thread to drain costs this thread no CPU.
                     let _ = tee.1.finish();
                     with.push(cpu.elapsed());

@@ -125,7 +125,7 @@ fn writer(a: &Args, dir: &std::path::Path) -> anyhow::Result<()> {
                 let summary = match side {
                     0 => session::record(&p, info, &params, &cfg, Clock::Wall, None)?.1,
                     1 => {
-                        planners::run(info, &params, &p, &cfg, Discard(0))?;
+                        session::run(info, &params, &p, &cfg, Discard(0))?;
                         None
                     }
                     2 => {
@@ -220,7 +220,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                         null.push(t);
                         null_cpu.push(c);
                     }
-                    1 => build.push(time(|| planners::run(info, &params, &p, &cfg, Discard(0))).0),
+                    1 => build.push(time(|| session::run(info, &params, &p, &cfg, Discard(0))).0),
                     _ => {
                         let (t, c, r) = timed(|| {
                             session::record(&p, info, &params, &cfg, Clock::Wall, Some(&log))

@@ -3,7 +3,7 @@
 
 use crate::error::Result;
 use crate::planners::{self, Params, Planner, PlannerInfo, RunConfig, WithPlanner};
-use crate::record::{Attachment, McapOptions, NullRecorder, RecordSummary};
+use crate::record::{Attachment, McapOptions, NullRecorder, RecordSummary, Recorder};
 use crate::Problem;
 use planscope_schemas as s;
 use sha2::{Digest, Sha256};
@@ -246,7 +246,7 @@ pub fn record_planner_with<P: Planner>(
     let info = &P::INFO;
     let clock = options.clock_of();
     let Some(out) = out else {
-        let end = planners::run_planner(planner, params, problem, cfg, clock, NullRecorder)?;
+        let end = run_planner(planner, params, problem, cfg, clock, NullRecorder)?;
         return Ok((end, None));
     };
     planners::check_applicable(info, problem)?;
@@ -326,5 +326,60 @@ fn now_rfc3339() -> String {
         rem / 3600,
         rem / 60 % 60,
         rem % 60
+    )
+}
+
+/// Runs `planner` (with its resolved `params`) on `problem`, recording into `rec`; the run's
+/// totals. `rec` sees [`Recorder::begin`] with the run's `/run/start` first and
+/// [`Recorder::end`] last.
+pub fn run_planner<P: Planner, R: Recorder>(
+    planner: &mut P,
+    params: &Params,
+    problem: &Problem,
+    cfg: &RunConfig,
+    clock: s::Clock,
+    rec: R,
+) -> Result<s::RunEnd> {
+    let start = run_start(problem, &P::INFO, params, cfg.seed, clock)?;
+    planners::run_started(planner, problem, cfg, &start, rec)
+}
+
+/// Runs the registered planner `info` with `params` on `problem`, recording into `rec`.
+pub fn run<R: Recorder>(
+    info: &PlannerInfo,
+    params: &Params,
+    problem: &Problem,
+    cfg: &RunConfig,
+    rec: R,
+) -> Result<s::RunEnd> {
+    struct Run<'a, R> {
+        params: &'a Params,
+        problem: &'a Problem,
+        cfg: &'a RunConfig,
+        rec: R,
+    }
+    impl<R: Recorder> WithPlanner for Run<'_, R> {
+        type Output = s::RunEnd;
+        fn with<P: Planner>(self) -> Result<s::RunEnd> {
+            let mut planner = P::from_params(self.params)?;
+            let clock = s::Clock::Logical;
+            run_planner(
+                &mut planner,
+                self.params,
+                self.problem,
+                self.cfg,
+                clock,
+                self.rec,
+            )
+        }
+    }
+    planners::dispatch(
+        info.name,
+        Run {
+            params,
+            problem,
+            cfg,
+            rec,
+        },
     )
 }

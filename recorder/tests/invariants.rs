@@ -20,7 +20,7 @@ fn every_planner_keeps_the_recorder_invariants() {
                 ..RunConfig::default()
             };
             let mut rec = MemoryRecorder::default();
-            let end = planners::run(info, &params, &p, &cfg, &mut rec).unwrap();
+            let end = planscope_recorder::session::run(info, &params, &p, &cfg, &mut rec).unwrap();
             let at = format!("{} on {problem}", info.name);
             assert!(rec.violations.is_empty(), "{at}: {:?}", rec.violations);
             assert!(

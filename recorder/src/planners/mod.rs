@@ -10,7 +10,7 @@
 //! One file with a type that implements [`Planner`] (its [`PlannerInfo`], how it reads its
 //! [`Params`], and its loop), and one line in the `registry!` below; `planscope planners`,
 //! `record --planner`, sweeps and parameter checks pick it up from there. A planner outside this
-//! crate implements the same trait and runs with [`run_planner`] or
+//! crate implements the same trait and runs with [`crate::session::run_planner`] or
 //! [`crate::session::record_planner`] (see `examples/custom_planner.rs`).
 
 pub mod adaptive_prm;
@@ -42,7 +42,7 @@ pub use stop_rules::{
 use crate::error::{Error, Result};
 use crate::record::Recorder;
 use crate::Problem;
-use planscope_schemas::{Clock, RunEnd, RunStart, StopReason};
+use planscope_schemas::{RunEnd, RunStart, StopReason};
 
 /// What planscope knows of a planner before it runs: its name, meaning and parameters.
 #[derive(Debug, Clone, Copy)]
@@ -161,22 +161,9 @@ pub fn check_applicable(info: &PlannerInfo, problem: &Problem) -> Result<()> {
     Ok(())
 }
 
-/// Runs `planner` (with its resolved `params`) on `problem`, recording into `rec`; the run's
-/// totals. `rec` sees [`Recorder::begin`] with the run's `/run/start` first and
+/// Runs `planner` on `problem` from the `/run/start` already made ([`crate::session::run_start`]),
+/// recording into `rec`; the run's totals. `rec` sees [`Recorder::begin`] with `start` first and
 /// [`Recorder::end`] last.
-pub fn run_planner<P: Planner, R: Recorder>(
-    planner: &mut P,
-    params: &Params,
-    problem: &Problem,
-    cfg: &RunConfig,
-    clock: Clock,
-    rec: R,
-) -> Result<RunEnd> {
-    let start = crate::session::run_start(problem, &P::INFO, params, cfg.seed, clock)?;
-    run_started(planner, problem, cfg, &start, rec)
-}
-
-/// [`run_planner`] with the `/run/start` already made.
 pub fn run_started<P: Planner, R: Recorder>(
     planner: &mut P,
     problem: &Problem,
@@ -189,44 +176,4 @@ pub fn run_started<P: Planner, R: Recorder>(
     let mut ctx = Ctx::new(problem, cfg, rec);
     let reason = planner.plan(&mut ctx);
     Ok(ctx.finish(reason))
-}
-
-/// Runs the registered planner `info` with `params` on `problem`, recording into `rec`.
-pub fn run<R: Recorder>(
-    info: &PlannerInfo,
-    params: &Params,
-    problem: &Problem,
-    cfg: &RunConfig,
-    rec: R,
-) -> Result<RunEnd> {
-    struct Run<'a, R> {
-        params: &'a Params,
-        problem: &'a Problem,
-        cfg: &'a RunConfig,
-        rec: R,
-    }
-    impl<R: Recorder> WithPlanner for Run<'_, R> {
-        type Output = RunEnd;
-        fn with<P: Planner>(self) -> Result<RunEnd> {
-            let mut planner = P::from_params(self.params)?;
-            let clock = Clock::Logical;
-            run_planner(
-                &mut planner,
-                self.params,
-                self.problem,
-                self.cfg,
-                clock,
-                self.rec,
-            )
-        }
-    }
-    dispatch(
-        info.name,
-        Run {
-            params,
-            problem,
-            cfg,
-            rec,
-        },
-    )
 }

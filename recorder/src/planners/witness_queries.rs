@@ -331,7 +331,7 @@ mod tests {
                     ..RunConfig::default()
                 };
                 let mut rec = MemoryRecorder::default();
-                let end = planners::run(info, &params, &p, &cfg, &mut rec).unwrap();
+                let end = crate::session::run(info, &params, &p, &cfg, &mut rec).unwrap();
                 rounds += end.counts.queries;
                 solved_rounds += rec
                     .events

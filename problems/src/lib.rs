@@ -22,7 +22,6 @@ pub mod nn;
 pub mod union_find;
 
 #[cfg(feature = "geometry")]
-#[cfg(feature = "geometry")]
 pub mod collision;
 #[cfg(feature = "geometry")]
 pub mod local_planner;
@@ -34,6 +33,8 @@ pub mod problem;
 pub mod rigid_motion;
 #[cfg(feature = "geometry")]
 mod trig;
+#[cfg(feature = "geometry")]
+pub mod validity;
 #[cfg(feature = "geometry")]
 pub mod wavefront;
 

@@ -1,19 +1,9 @@
 //! The straight-line local planner, checked by binary subdivision.
 
 use crate::cspace::Interpolator;
-use crate::problem::Problem;
 use crate::rigid_motion::RigidSteps;
-
-/// Result of checking one straight motion.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Motion {
-    /// Every checked intermediate configuration was valid.
-    pub success: bool,
-    /// Collision checks spent.
-    pub checks: u64,
-    /// Length of the motion in the C-space metric.
-    pub length: f64,
-}
+pub use crate::validity::Motion;
+use crate::validity::{MotionValidator, StateValidity};
 
 /// Collision checks between two questions of [`LocalPlanner::check_until`]'s `stop`: a
 /// heavy mesh's check takes tens of microseconds, so a stop is seen within milliseconds, and
@@ -42,13 +32,13 @@ impl LocalPlanner {
     pub const NAME: &'static str = "straight-line";
 
     /// Number of segments the motion from `a` to `b` is cut into.
-    pub fn segments(&self, problem: &Problem, a: &[f64], b: &[f64]) -> usize {
-        let ext = problem.cspace.motion_extent(a, b);
+    pub fn segments<V: StateValidity + ?Sized>(&self, problem: &V, a: &[f64], b: &[f64]) -> usize {
+        let ext = problem.cspace().motion_extent(a, b);
         ((ext / self.resolution).ceil() as usize).max(1)
     }
 
     /// Checks the motion from `a` to `b`; the endpoints are taken as already checked.
-    pub fn check(&self, problem: &Problem, a: &[f64], b: &[f64]) -> Motion {
+    pub fn check<V: StateValidity + ?Sized>(&self, problem: &V, a: &[f64], b: &[f64]) -> Motion {
         self.check_until(problem, a, b, || false)
             .unwrap_or_else(|partial| partial)
     }
@@ -57,14 +47,15 @@ impl LocalPlanner {
     /// whether to give up: a motion can take up to a million steps of a heavy mesh, and an
     /// interrupt or a time limit must not wait for it. `Err` holds the abandoned motion's
     /// figures so far (`success` false: it was not shown free).
-    pub fn check_until(
+    pub fn check_until<V: StateValidity + ?Sized>(
         &self,
-        problem: &Problem,
+        problem: &V,
         a: &[f64],
         b: &[f64],
         mut stop: impl FnMut() -> bool,
     ) -> Result<Motion, Motion> {
-        let length = problem.distance(a, b);
+        let cs = problem.cspace();
+        let length = cs.distance(a, b);
         let n = self.segments(problem, a, b);
         let mut checks = 0;
         // Breadth-first over index intervals: midpoints of the coarsest intervals first.
@@ -73,12 +64,12 @@ impl LocalPlanner {
         let mut q = Vec::with_capacity(a.len());
         // Between in-bounds endpoints every point is in bounds too (boxes are convex, slerp
         // stays unit), so only collisions need checking.
-        let inside = problem.cspace.in_bounds(a) && problem.cspace.in_bounds(b);
+        let inside = cs.in_bounds(a) && cs.in_bounds(b);
         // A rigid robot between in-bounds endpoints is placed straight from the step index.
         let mut walk = if inside && problem.is_rigid() {
-            Walk::Rigid(RigidSteps::new(&problem.cspace, a, b, n))
+            Walk::Rigid(RigidSteps::new(cs, a, b, n))
         } else {
-            Walk::Path(problem.cspace.interpolator(a, b))
+            Walk::Path(cs.interpolator(a, b))
         };
         let failed = |checks| Motion {
             success: false,
@@ -116,5 +107,18 @@ impl LocalPlanner {
             checks,
             length,
         })
+    }
+}
+
+/// The straight-line local planner on any state validity checker.
+impl MotionValidator for LocalPlanner {
+    fn check_motion_until<V: StateValidity + ?Sized>(
+        &self,
+        states: &V,
+        a: &[f64],
+        b: &[f64],
+        stop: impl FnMut() -> bool,
+    ) -> Result<Motion, Motion> {
+        self.check_until(states, a, b, stop)
     }
 }

@@ -373,6 +373,30 @@ impl Problem {
     }
 }
 
+/// A problem is OMPL's state validity checker for its own C-space: bounds, then its robot
+/// against its obstacles.
+impl crate::validity::StateValidity for Problem {
+    fn cspace(&self) -> &CSpace {
+        &self.cspace
+    }
+
+    fn collision_free(&self, q: &[f64]) -> bool {
+        Problem::collision_free(self, q)
+    }
+
+    fn is_valid(&self, q: &[f64]) -> bool {
+        Problem::is_valid(self, q)
+    }
+
+    fn is_rigid(&self) -> bool {
+        Problem::is_rigid(self)
+    }
+
+    fn rigid_free(&self, pose: &Pose) -> bool {
+        Problem::rigid_free(self, pose)
+    }
+}
+
 impl std::fmt::Debug for Problem {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Problem")

@@ -5,6 +5,10 @@ use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
+/// Components smaller than this are measured exactly by traversals each time they change, by
+/// default (`global.diameter_exact_below`); larger ones are certified within the tolerance.
+pub const DIAMETER_EXACT_BELOW: u32 = 64;
+
 /// Probability `p` of testing, offline, the neighbours of `v'` the planner did not try.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
@@ -130,7 +134,7 @@ impl Default for GlobalConfig {
             diameter: DiameterMode::Auto,
             diameter_weight: DiameterWeight::Length,
             diameter_tolerance: 0.001,
-            diameter_exact_below: crate::diameter_certified::SMALL,
+            diameter_exact_below: DIAMETER_EXACT_BELOW,
             diameter_every: Every::Auto(Auto::Auto),
         }
     }

@@ -154,8 +154,8 @@ pub struct Certified {
 }
 
 /// Components smaller than this are measured exactly by traversals each time they change, by
-/// default (`global.diameter_exact_below`).
-pub const SMALL: u32 = 64;
+/// default (the configuration's default, [`crate::config::DIAMETER_EXACT_BELOW`]).
+pub const SMALL: u32 = crate::config::DIAMETER_EXACT_BELOW;
 
 impl Certified {
     /// Empty, for the given weighting and relative tolerance (0: exact).

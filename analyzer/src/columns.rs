@@ -6,7 +6,7 @@
 use crate::fixed::{Six, SixJoined};
 use crate::metrics::phases::PhaseRow;
 use crate::regions::RegionRow;
-use crate::report::{share, Bin, NodeRow};
+use crate::rows::{share, Bin, NodeRow};
 use planscope_schemas::NodeClass;
 use std::fmt;
 

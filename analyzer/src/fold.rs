@@ -8,12 +8,12 @@
 //! such a shared fact (region statistics count members by class), so the replay decides them
 //! once and hands each decision to every fold as [`Step::Classified`].
 
-use crate::metrics::node_class::{Classified, NodeClass};
-use crate::metrics::visibility::Visibility;
-use crate::regions::RegionRow;
-use crate::report::{Bin, GoalRegionSummary, NodeRow, RegionsSummary};
+use crate::growth::Visibility;
 use crate::roadmap::Roadmap;
-use planscope_schemas::{EdgeAttempt, NodeAdded, PhaseStarted, Query, RunEnd, Sample};
+use crate::rows::{
+    Bin, Classified, GoalRegionSummary, NodeRow, PhaseRow, RegionRow, RegionsSummary,
+};
+use planscope_schemas::{EdgeAttempt, NodeAdded, NodeClass, PhaseStarted, Query, RunEnd, Sample};
 use std::collections::BTreeMap;
 
 /// What the log has built so far, shared by every fold.
@@ -153,7 +153,7 @@ pub struct Findings {
     /// Node count at which each witness query was first solved.
     pub queries_first_solved: BTreeMap<String, Option<u64>>,
     /// When every witness query had first been solved.
-    pub first_solution: Option<crate::report::FirstSolution>,
+    pub first_solution: Option<crate::rows::FirstSolution>,
     /// The first witness query's last path length.
     pub solution_length: Option<f64>,
     /// Offline tests and their collision checks (p > 0).
@@ -170,7 +170,7 @@ pub struct Findings {
     /// The log ended without its footer or `/run/end`.
     pub truncated: bool,
     /// One row per phase (one for a run of one planner).
-    pub phases: Vec<crate::metrics::phases::PhaseRow>,
+    pub phases: Vec<PhaseRow>,
 }
 
 /// One metric family, folded over the event stream. Every method has a default that does

@@ -17,6 +17,7 @@ pub mod diameter_search;
 pub mod error;
 mod fixed;
 pub mod fold;
+pub mod growth;
 pub mod live;
 pub mod metrics;
 pub mod reader;
@@ -25,6 +26,7 @@ pub mod replay;
 pub mod report;
 mod report_text;
 pub mod roadmap;
+pub mod rows;
 pub mod stream;
 
 pub use error::{Error, Result};

@@ -1,7 +1,8 @@
 //! The readable summary `analyze` prints on stdout.
 
 use crate::columns::Num;
-use crate::report::{Report, STAGE_NAMES};
+use crate::report::Report;
+use crate::rows::STAGE_NAMES;
 use std::fmt::Write as _;
 
 impl Report {

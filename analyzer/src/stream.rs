@@ -16,23 +16,12 @@ use crate::metrics::rate_of_change::Stages;
 use crate::metrics::solutions::Solutions;
 use crate::metrics::visibility::GrowthSites;
 use crate::regions::Regions;
-use crate::report::{Bin, NodeRow};
+use crate::rows::{Bin, NodeRow};
 use planscope_problems::cspace::{CSpace, Metric};
 use planscope_schemas::{Clock, Event, GrowthOutcome, RunEnd, RunStart};
 use std::fmt;
 
-/// Whether node `node` (ids count up from 0) closes a bin of `bin_size` nodes: the node after
-/// a bin's last one does, so a bin's row is final once every event of its nodes is in. A live
-/// analysis waits for the folds at the same node.
-pub fn closes_bin(node: u64, bin_size: u64) -> bool {
-    node > 0 && node.is_multiple_of(bin_size.max(1))
-}
-
-/// The bin node `node` falls in (a switching run's phase counts its crossings from the bin of
-/// its first node).
-pub fn bin_of(node: u64, bin_size: u64) -> u64 {
-    node / bin_size.max(1)
-}
+pub use crate::rows::{bin_of, closes_bin};
 
 /// An event that breaks what the events before it established (e.g. an edge naming a node
 /// never added).

@@ -2,7 +2,7 @@
 //! nodes, and the bin's time.
 
 use crate::fold::{Fold, Model, Step, StepKind};
-use crate::report::Bin;
+use crate::rows::Bin;
 
 /// Counts what the log says it did.
 #[derive(Debug, Default)]

@@ -6,8 +6,8 @@ use crate::config::{DiameterMode, DiameterWeight, Every, GlobalConfig};
 use crate::diameter_certified::{Certified, SMALL};
 use crate::diameter_search::{diameter, sweep_from, Found, Traversal, PROOF_BUDGET};
 use crate::fold::{Findings, Fold, Model, StepKind};
-use crate::report::Bin;
 use crate::roadmap::Roadmap;
+use crate::rows::Bin;
 use std::collections::BTreeMap;
 
 /// Components at least this big retry a failed proof only when they have doubled (sweep mode).

@@ -19,27 +19,14 @@
 use super::offline::Offline;
 use crate::config::Probability;
 use crate::fold::{Fold, Model, Step, StepKind};
-use crate::report::Bin;
 use crate::roadmap::Roadmap;
+use crate::rows::Bin;
 use planscope_schemas::PerClass;
 use rand::RngExt;
 
 pub use planscope_schemas::NodeClass;
 
-/// What the classifier decided about one node.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Classified {
-    /// The node.
-    pub node: u32,
-    /// Its class.
-    pub class: NodeClass,
-    /// E(v).
-    pub expansion: f64,
-    /// Name (smallest node id) of its component once its attempts were in.
-    pub component: u32,
-    /// Neighbour pairs tested offline for it.
-    pub offline_tests: u32,
-}
+pub use crate::rows::Classified;
 
 #[derive(Debug)]
 struct Window {

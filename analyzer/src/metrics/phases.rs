@@ -5,48 +5,10 @@
 
 use crate::fold::{Findings, Fold, Model, Step, StepKind};
 use crate::metrics::rate_of_change::first_fall;
-use planscope_schemas::{PerClass, PhaseStarted, RunStart};
-use serde::Serialize;
+use planscope_schemas::{PhaseStarted, RunStart};
 use std::collections::BTreeSet;
 
-/// One row of `phases.csv` (and of `summary.json`'s `phases`).
-#[derive(Debug, Clone, Default, PartialEq, Serialize)]
-pub struct PhaseRow {
-    /// Index from 0.
-    pub phase: u32,
-    /// The phase's planner.
-    pub planner: String,
-    /// Its first node's id (nodes before it are earlier phases').
-    pub first_node: u64,
-    /// The bin its first node fell in; its stage crossings are over bins from here on.
-    pub first_bin: u64,
-    /// Nodes it added.
-    pub nodes: u64,
-    /// Samples it drew.
-    pub samples: u64,
-    /// Of those, valid.
-    pub valid_samples: u64,
-    /// Collision checks it made (samples and motions).
-    pub checks: u64,
-    /// Local-planner calls it made.
-    pub edges_tried: u64,
-    /// Edges it added.
-    pub edges_added: u64,
-    /// Classes of the nodes it added (cc-create, cc-merge, cc-expand, cc-oversample).
-    pub new_nodes: PerClass<u64>,
-    /// Connected components when it ended.
-    pub components: u64,
-    /// Witness queries solved (at least once) when it ended.
-    pub queries_solved: u64,
-    /// Seconds it ran (wall-clock logs only).
-    pub time_s: Option<f64>,
-    /// What ended it: the stage whose start switched to the next phase, or the run's stop
-    /// reason for the last.
-    pub ended_by: String,
-    /// First bin of each stage (t_hg, t_md, t_lw) by the first-fall rule over the phase's own
-    /// bins, up to its end (none: not within the phase).
-    pub crossings: [Option<u64>; 3],
-}
+pub use crate::rows::PhaseRow;
 
 /// The per-phase fold.
 #[derive(Debug)]
@@ -113,7 +75,7 @@ impl Phases {
             phase: p.phase,
             planner: p.planner.clone(),
             first_node: p.nodes,
-            first_bin: crate::stream::bin_of(p.nodes, self.bin_size),
+            first_bin: crate::rows::bin_of(p.nodes, self.bin_size),
             ..PhaseRow::default()
         });
     }

@@ -3,7 +3,7 @@
 
 use crate::config::StageRule;
 use crate::fold::{Findings, Fold, Model, StepKind};
-use crate::report::Bin;
+use crate::rows::Bin;
 use planscope_schemas::Stage;
 
 /// Delta(i, k) = sum over j in 0..k of |A(i-j) - A(i-j-1)| / A(i-j-1), over the terms that exist

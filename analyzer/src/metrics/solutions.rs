@@ -3,7 +3,7 @@
 //! roadmap, inside the goal region (seed Table X).
 
 use crate::fold::{Findings, Fold, Model, Step, StepKind};
-use crate::report::{Bin, FirstSolution, GoalReached, GoalRegionSummary};
+use crate::rows::{Bin, FirstSolution, GoalReached, GoalRegionSummary};
 use planscope_schemas::Query;
 use std::collections::BTreeMap;
 

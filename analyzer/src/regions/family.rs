@@ -4,8 +4,8 @@
 //! regions whose members or internal edges changed, on the schedule `regions.subgraph_every`.
 
 use super::stats::{subgraph, Scratch};
-use crate::metrics::node_class::NodeClass;
 use crate::roadmap::Roadmap;
+use planscope_schemas::NodeClass;
 use planscope_schemas::PerClass;
 use std::collections::BTreeSet;
 

@@ -3,7 +3,7 @@
 
 use super::Regions;
 use crate::fold::{Findings, Fold, Model, Step, StepKind};
-use crate::report::{share, Bin, RegionsSummary};
+use crate::rows::{share, Bin, RegionsSummary};
 
 impl Regions {
     /// Re-places a node among the feature groups after its V_g or E(v) changed.

@@ -18,15 +18,14 @@ mod grid;
 pub mod stats;
 
 use crate::config::{Every, Feature, Radius, RegionsConfig};
-use crate::metrics::node_class::NodeClass;
-use crate::metrics::visibility::Visibility;
+use crate::growth::Visibility;
 use crate::roadmap::Roadmap;
 use family::Family;
 use grid::Grid;
 use planscope_problems::cspace::CSpace;
 use planscope_problems::nn::NnIndex;
+use planscope_schemas::NodeClass;
 use planscope_schemas::PerClass;
-use serde::Serialize;
 use stats::{entropy, Scratch};
 
 /// Nodes per walk interval under `subgraph_every = "auto"`.
@@ -38,49 +37,7 @@ const AUTO_ROWS_UP_TO: usize = 5000;
 /// Names of the simple-feature groups.
 pub const GROUPS: [&str; 4] = ["low", "medium", "high", "none"];
 
-/// One row of `regions.csv`.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct RegionRow {
-    /// Bin.
-    pub bin: u64,
-    /// Family.
-    pub family: &'static str,
-    /// Region name.
-    pub region: String,
-    /// Nodes in it.
-    pub nodes: u64,
-    /// Their share of all nodes.
-    pub share: f64,
-    /// Classes of its nodes (create, merge, expand, oversample).
-    pub classes: PerClass<u64>,
-    /// Samples in it (spatial families; 0 otherwise).
-    pub samples: u64,
-    /// Valid / invalid entropy of those samples (bits).
-    pub entropy: f64,
-    /// Components of the roadmap restricted to the region.
-    pub components: u64,
-    /// Diameter (hops) of its largest component.
-    pub max_diameter: f64,
-    /// Sum of its components' diameters.
-    pub sum_diameter: f64,
-    /// Bin the three subgraph figures are from (they are re-walked on `subgraph_every`).
-    pub subgraph_bin: Option<u64>,
-    /// Standard deviation per coordinate.
-    pub dof_std: Vec<f64>,
-    /// Coordinates from the most constrained (smallest spread relative to its bounds) on.
-    pub constrained: Vec<String>,
-    /// The same order as coordinate indices into `dof_std` (for `region_dofs.csv`).
-    #[serde(skip)]
-    pub order: Vec<usize>,
-    /// Nodes that joined in this bin.
-    pub recent_nodes: u64,
-    /// Their classes (as known at the bin's end).
-    pub recent_classes: PerClass<u64>,
-    /// Samples located in it in this bin.
-    pub recent_samples: u64,
-    /// Their valid / invalid entropy.
-    pub recent_entropy: f64,
-}
+pub use crate::rows::RegionRow;
 
 /// The region folds.
 pub struct Regions {

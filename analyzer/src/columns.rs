@@ -6,7 +6,7 @@
 use crate::fixed::{Six, SixJoined};
 use crate::metrics::phases::PhaseRow;
 use crate::regions::RegionRow;
-use crate::rows::{share, Bin, NodeRow};
+use crate::rows::{share, Bin, ExtraColumn, NodeRow};
 use planscope_schemas::NodeClass;
 use std::fmt;
 
@@ -376,6 +376,43 @@ pub fn write_csv<R>(
     let mut s = header(columns);
     for r in rows {
         write_row(columns, r, &mut s);
+        if s.len() >= SPILL {
+            out.write_all(s.as_bytes())?;
+            s.clear();
+        }
+    }
+    out.write_all(s.as_bytes())
+}
+
+/// `bins.csv` streamed into `out`: planscope's columns, then those users' folds added
+/// (`extra`, cells from [`Bin::extra`]; a value that is not finite is an empty cell). Without
+/// extra columns, exactly [`write_csv`] of [`BINS`].
+pub fn write_bins(
+    extra: &[ExtraColumn],
+    rows: &[Bin],
+    out: &mut dyn std::io::Write,
+) -> std::io::Result<()> {
+    if extra.is_empty() {
+        return write_csv(BINS, rows, out);
+    }
+    let mut s = header(BINS);
+    s.pop();
+    for c in extra {
+        s.push(',');
+        CsvField(&c.name).put(&mut s);
+    }
+    s.push('\n');
+    for r in rows {
+        write_row(BINS, r, &mut s);
+        s.pop();
+        for i in 0..extra.len() {
+            s.push(',');
+            match r.extra.get(i) {
+                Some(&x) if x.is_finite() => Num(x).put(&mut s),
+                _ => {}
+            }
+        }
+        s.push('\n');
         if s.len() >= SPILL {
             out.write_all(s.as_bytes())?;
             s.clear();

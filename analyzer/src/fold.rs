@@ -11,7 +11,7 @@
 use crate::growth::Visibility;
 use crate::roadmap::Roadmap;
 use crate::rows::{
-    Bin, Classified, GoalRegionSummary, NodeRow, PhaseRow, RegionRow, RegionsSummary,
+    Bin, Classified, ExtraColumn, GoalRegionSummary, NodeRow, PhaseRow, RegionRow, RegionsSummary,
 };
 use planscope_schemas::{EdgeAttempt, NodeAdded, NodeClass, PhaseStarted, Query, RunEnd, Sample};
 use std::collections::BTreeMap;
@@ -171,6 +171,8 @@ pub struct Findings {
     pub truncated: bool,
     /// One row per phase (one for a run of one planner).
     pub phases: Vec<PhaseRow>,
+    /// The columns users' folds added to the bins, in the order of [`Bin::extra`].
+    pub extra_columns: Vec<ExtraColumn>,
 }
 
 /// One metric family, folded over the event stream. Every method has a default that does
@@ -190,6 +192,14 @@ pub trait Fold: Send {
     /// One event, of a kind in [`Fold::steps`].
     fn step(&mut self, model: &mut Model, step: Step<'_>) {
         let _ = (model, step);
+    }
+
+    /// The columns of `bins.csv` this fold adds after planscope's (none by default; planscope's
+    /// own folds declare theirs in `columns.rs`). At each [`Fold::close_bin`] the fold pushes
+    /// one value per column onto [`Bin::extra`], in this order; a missing value is written as
+    /// empty, extra ones are dropped.
+    fn columns(&self) -> Vec<ExtraColumn> {
+        Vec::new()
     }
 
     /// The open bin closes (`last`: at the end of the log): write this fold's columns of `bin`.

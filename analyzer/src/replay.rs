@@ -3,6 +3,7 @@
 
 use crate::config::Config;
 use crate::error::{Error, Result};
+use crate::fold::Fold;
 use crate::metrics::offline::Offline;
 use crate::reader::{Item, LogReader, Message};
 use crate::report::{file_sha256, Report};
@@ -90,6 +91,29 @@ pub fn analyze(path: &Path, config: &Config) -> Result<Report> {
 /// [`analyze`], reporting progress.
 pub fn analyze_with(path: &Path, config: &Config, progress: &mut dyn Progress) -> Result<Report> {
     analyze_on(path, config, progress, Reading::Thread, true)
+}
+
+/// [`analyze`] with folds of the caller's run after planscope's ([`Replay::with_fold`]): each
+/// sees every event and bin as planscope's folds do, and the columns it declares
+/// ([`Fold::columns`]) follow planscope's in the report's `bins.csv`. See
+/// `examples/custom_metric.rs`.
+pub fn analyze_with_folds(
+    path: &Path,
+    config: &Config,
+    folds: Vec<Box<dyn Fold>>,
+) -> Result<Report> {
+    let r = LogReader::open(path)?;
+    let sha = file_sha256(path);
+    analyze_reader(
+        path,
+        r,
+        config,
+        &mut (),
+        Reading::Thread,
+        true,
+        folds,
+        || sha,
+    )
 }
 
 /// Where the log is read and decoded.
@@ -211,7 +235,16 @@ pub fn analyze_on(
         // No thread to be had: hash here.
         Err(_) => file_sha256(path),
     };
-    analyze_reader(path, r, config, progress, reading, region_rows, log_sha256)
+    analyze_reader(
+        path,
+        r,
+        config,
+        progress,
+        reading,
+        region_rows,
+        Vec::new(),
+        log_sha256,
+    )
 }
 
 /// [`analyze`] of a log held in memory (`name` stands for it in messages and in the
@@ -235,11 +268,14 @@ pub fn analyze_bytes(
         &mut (),
         Reading::Inline,
         region_rows,
+        Vec::new(),
         || Ok(sha),
     )
 }
 
-/// The replay of an open log; `log_sha256` gives the log's hash once the reading is done.
+/// The replay of an open log, with `folds` after planscope's; `log_sha256` gives the log's
+/// hash once the reading is done.
+#[allow(clippy::too_many_arguments)]
 fn analyze_reader(
     path: &Path,
     r: LogReader,
@@ -247,6 +283,7 @@ fn analyze_reader(
     progress: &mut dyn Progress,
     reading: Reading,
     region_rows: bool,
+    folds: Vec<Box<dyn Fold>>,
     log_sha256: impl FnOnce() -> Result<String>,
 ) -> Result<Report> {
     let config = &config.for_run(&r.start);
@@ -262,6 +299,9 @@ fn analyze_reader(
         offline,
         region_rows,
     });
+    for f in folds {
+        replay = replay.with_fold(f);
+    }
     let file_len = r.file_len;
     let share_decoding = !config.regions.enabled && !config.needs_problem();
     let mut src = Source::new(r, reading, share_decoding);

@@ -10,8 +10,8 @@ use crate::fold::Findings;
 /// The rows and totals live in [`crate::rows`], below the folds; re-exported here, where a
 /// report's reader looks for them.
 pub use crate::rows::{
-    share, Bin, ClassTotal, Crossing, FirstSolution, GoalReached, GoalRegionSummary, NodeRow,
-    RegionRow, RegionsSummary, Summary, VisibilityOfNodes, VisibilityTotal, STAGE_NAMES,
+    share, Bin, ClassTotal, Crossing, ExtraColumn, FirstSolution, GoalReached, GoalRegionSummary,
+    NodeRow, RegionRow, RegionsSummary, Summary, VisibilityOfNodes, VisibilityTotal, STAGE_NAMES,
 };
 use planscope_schemas::RunStart;
 use std::path::Path;
@@ -27,6 +27,8 @@ pub struct Report {
     pub nodes: Vec<NodeRow>,
     /// One row per region per bin.
     pub regions: Vec<RegionRow>,
+    /// The columns users' folds added to `bins.csv` ([`Bin::extra`] holds their cells).
+    pub extra_columns: Vec<ExtraColumn>,
 }
 
 impl Report {
@@ -57,6 +59,7 @@ impl Report {
             run_end,
             truncated,
             phases,
+            extra_columns,
         } = findings;
         let last = bins.last().cloned().unwrap_or_default();
         let n = last.nodes;
@@ -144,12 +147,16 @@ impl Report {
             bins,
             nodes,
             regions,
+            extra_columns,
         }
     }
 
     /// `bins.csv`.
     pub fn bins_csv(&self) -> String {
-        columns::csv(columns::BINS, &self.bins)
+        let mut out = Vec::new();
+        // Writing into memory cannot fail.
+        let _ = columns::write_bins(&self.extra_columns, &self.bins, &mut out);
+        String::from_utf8_lossy(&out).into_owned()
     }
 
     /// `phases.csv`.
@@ -258,7 +265,7 @@ impl Report {
         let files: [(&str, Fill); 7] = [
             (
                 "bins.csv",
-                Box::new(|w| columns::write_csv(columns::BINS, &self.bins, w)),
+                Box::new(|w| columns::write_bins(&self.extra_columns, &self.bins, w)),
             ),
             (
                 "nodes.csv",

@@ -74,6 +74,10 @@ pub struct Bin {
     pub queries_solved: u64,
     /// Coverage regions and growth sites (when coverage regions are computed).
     pub coverage: Option<(u64, u64)>,
+    /// The cells of the columns users' folds add ([`ExtraColumn`], from
+    /// [`crate::fold::Fold::columns`]), in the order the folds were added; empty without them.
+    #[serde(skip)]
+    pub extra: Vec<f64>,
 }
 
 /// One row of `nodes.csv`.
@@ -415,4 +419,16 @@ pub fn closes_bin(node: u64, bin_size: u64) -> bool {
 /// its first node).
 pub fn bin_of(node: u64, bin_size: u64) -> u64 {
     node / bin_size.max(1)
+}
+
+/// A column a fold of a user's adds to `bins.csv`, after planscope's own: the fold declares it
+/// in [`crate::fold::Fold::columns`] and writes its cell of each bin into [`Bin::extra`].
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ExtraColumn {
+    /// Name in the CSV header (must not be one of planscope's).
+    pub name: String,
+    /// Unit, or how the value reads.
+    pub unit: String,
+    /// What it means.
+    pub meaning: String,
 }

@@ -16,7 +16,7 @@ use crate::metrics::rate_of_change::Stages;
 use crate::metrics::solutions::Solutions;
 use crate::metrics::visibility::GrowthSites;
 use crate::regions::Regions;
-use crate::rows::{Bin, NodeRow};
+use crate::rows::{Bin, ExtraColumn, NodeRow};
 use planscope_problems::cspace::{CSpace, Metric};
 use planscope_schemas::{Clock, Event, GrowthOutcome, RunEnd, RunStart};
 use std::fmt;
@@ -88,6 +88,9 @@ pub struct Replay {
     run_end: Option<RunEnd>,
     /// Phase events so far.
     phases: u32,
+    /// The columns users' folds add, and how many each fold (by index) adds.
+    extra_columns: Vec<ExtraColumn>,
+    extra_counts: Vec<usize>,
 }
 
 impl Replay {
@@ -144,6 +147,8 @@ impl Replay {
             tree_mode: None,
             run_end: None,
             phases: 0,
+            extra_columns: Vec::new(),
+            extra_counts: Vec::new(),
         };
         for f in folds {
             replay.add(f);
@@ -153,6 +158,9 @@ impl Replay {
 
     fn add(&mut self, fold: Box<dyn Fold>) {
         self.keep_configs |= fold.needs_configs();
+        let columns = fold.columns();
+        self.extra_counts.push(columns.len());
+        self.extra_columns.extend(columns);
         for &k in fold.steps() {
             self.readers[k as usize].push(self.folds.len());
         }
@@ -203,8 +211,11 @@ impl Replay {
             bin: self.model.bin,
             ..Bin::default()
         };
-        for f in &mut self.folds {
+        for (f, &extra) in self.folds.iter_mut().zip(&self.extra_counts) {
+            let before = bin.extra.len();
             f.close_bin(&mut self.model, &mut bin, last);
+            // Each fold's cells land under its own columns, whatever it pushed.
+            bin.extra.resize(before + extra, f64::NAN);
         }
         self.bins.push(bin);
         self.model.bin += 1;
@@ -415,6 +426,7 @@ impl Replay {
             nodes: std::mem::take(&mut self.model.nodes),
             offline_tests: self.classifier.offline().map(|o| (o.tests, o.checks)),
             run_end: self.run_end.take(),
+            extra_columns: std::mem::take(&mut self.extra_columns),
             ..Findings::default()
         };
         for f in &mut self.folds {

@@ -39,8 +39,7 @@ impl LocalPlanner {
 
     /// Checks the motion from `a` to `b`; the endpoints are taken as already checked.
     pub fn check<V: StateValidity + ?Sized>(&self, problem: &V, a: &[f64], b: &[f64]) -> Motion {
-        self.check_until(problem, a, b, || false)
-            .unwrap_or_else(|partial| partial)
+        self.check_motion(problem, a, b)
     }
 
     /// [`LocalPlanner::check`], asking `stop` every [`STOP_POLL_CHECKS`] collision checks

@@ -12,7 +12,6 @@ use crate::stream::{bin_of, closes_bin, Replay, Setup};
 use planscope_schemas::sink::{Feedback, LiveView, Recorder};
 use planscope_schemas::{Event, RunStart, Stage};
 use std::collections::BTreeMap;
-use std::sync::atomic::{AtomicBool, AtomicU8, Ordering};
 use std::sync::mpsc::{sync_channel, Receiver, SyncSender};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
@@ -65,18 +64,25 @@ impl Decision {
     }
 }
 
-/// What the analysis thread tells the planner thread.
-#[derive(Default)]
-struct Shared {
-    /// The decision is taken: the run should stop.
-    stop: AtomicBool,
-    /// The current stage, as an index into [`Stage::ALL`] plus one (0: none yet).
-    stage: AtomicU8,
-    decision: Mutex<Option<Decision>>,
+/// What the analysis knew when it closed a bin (or took a phase's start): handed to the
+/// planner thread, which answers from the last one it took.
+#[derive(Debug, Clone, Default)]
+struct Snapshot {
+    /// The current stage (none before the first bin closed).
+    stage: Option<Stage>,
+    /// The crossing asked for fired: the run (or phase) should stop.
+    stop: bool,
     /// The crossing that raised `stop` (a switch or the stop), as the next phase's event
     /// records it.
-    crossing: Mutex<Option<(Stage, u64)>>,
-    view: Mutex<LiveView>,
+    crossing: Option<(Stage, u64)>,
+    /// `--stop-at`'s decision, once taken.
+    decision: Option<Decision>,
+    view: LiveView,
+}
+
+/// What the analysis thread leaves for the end.
+#[derive(Default)]
+struct Shared {
     broken: Mutex<Option<String>>,
 }
 
@@ -84,15 +90,24 @@ struct Shared {
 const BATCH: usize = 256;
 
 /// A sink that analyzes what the run records: events go in batches to the folds on a thread of
-/// their own (as the MCAP writer has), so the planner's thread only hands them over. When something reads the analysis while planning (`--stop-at`,
-/// `--switch-at`, a planner that adapts to it), the planner's thread waits (blocked, no CPU) at
-/// the node that closes a bin until the folds have closed it too, so the stage it reads and the
-/// stop it is asked for are those of every bin so far, at the same node in every rerun (same
-/// seed, same run). Otherwise (`record --live` alone) it never waits: the folds follow on their
-/// own core.
+/// their own (as the MCAP writer has), so the planner's thread only hands them over.
+///
+/// When something reads the analysis while planning (`--stop-at`, `--switch-at`, a planner
+/// that adapts to it), the run reads it one bin behind: at the node that closes bin `b` the
+/// planner's thread takes what the folds knew when they closed bin `b - 1` (waiting, blocked, in
+/// the rare case they have not closed it yet), so the folds close a bin while the planner plans
+/// the next, and the stage it reads and the stop it is asked for are the same at the same node
+/// in every rerun (same seed, same run). A phase's start is read at once: the planner waits
+/// there until the folds have taken it. Otherwise (`record --live` alone) it never waits.
 pub struct LiveAnalysis {
     tx: Option<SyncSender<(Vec<Event>, bool)>>,
-    ack: Receiver<()>,
+    ack: Receiver<Snapshot>,
+    /// Snapshots asked for and not yet taken.
+    pending: usize,
+    /// The last snapshot taken: what [`Feedback`] answers from.
+    seen: Snapshot,
+    /// `/nodes` events recorded.
+    nodes: u64,
     batch: Vec<Event>,
     bin_size: u64,
     shared: Arc<Shared>,
@@ -123,7 +138,7 @@ struct Analysis {
     sequence: u32,
     started: Instant,
     nodes: u64,
-    shared: Arc<Shared>,
+    state: Snapshot,
 }
 
 impl Analysis {
@@ -140,8 +155,8 @@ impl Analysis {
             // The planner waits on this event: the next phase starts with no stop asked for.
             self.phase = p.phase as usize;
             self.phase_bin = bin_of(self.nodes, self.bin_size) as usize;
-            self.shared.stage.store(1, Ordering::Relaxed);
-            self.shared.stop.store(false, Ordering::Relaxed);
+            self.state.stage = Some(Stage::ALL[0]);
+            self.state.stop = false;
         }
         if self.replay.bins().len() > self.seen_bins {
             self.bins_closed();
@@ -169,9 +184,7 @@ impl Analysis {
         let crossings =
             first_fall(&a, &b, self.window, &self.thresholds).map(|c| c.map(|i| i + from));
         let now = stage(self.seen_bins - 1, &crossings);
-        self.shared
-            .stage
-            .store(now.index() as u8 + 1, Ordering::Relaxed);
+        self.state.stage = Some(now);
         let coverage = bins.last().and_then(|b| b.coverage).map(|c| c.0);
         if coverage > self.coverage {
             self.coverage = coverage;
@@ -186,32 +199,27 @@ impl Analysis {
             coverage_regions: self.coverage,
             coverage_flat_bins: self.coverage_flat_bins,
         };
-        if let Ok(mut v) = self.shared.view.lock() {
-            *v = view;
-        }
+        self.state.view = view;
         let (Some(k), stops) = self.target() else {
             return;
         };
-        if self.shared.stop.load(Ordering::Relaxed) {
+        if self.state.stop {
             return;
         }
         let Some(at) = crossings[k] else { return };
-        if let Ok(mut c) = self.shared.crossing.lock() {
-            *c = Some((Stage::ALL[k], at as u64));
-        }
+        self.state.crossing = Some((Stage::ALL[k], at as u64));
         if stops {
             let nodes = bins.get(at).map_or(0, |b| b.nodes);
-            if let Ok(mut d) = self.shared.decision.lock() {
-                *d = Some(Decision {
-                    stage: Stage::ALL[k],
-                    threshold: self.thresholds[k],
-                    bin: at as u64,
-                    nodes,
-                    nodes_at_decision: self.nodes,
-                });
-            }
+            self.state.decision = Some(Decision {
+                stage: Stage::ALL[k],
+                threshold: self.thresholds[k],
+                bin: at as u64,
+                nodes,
+                // The planner's thread sets it when it takes this (one bin later).
+                nodes_at_decision: 0,
+            });
         }
-        self.shared.stop.store(true, Ordering::Relaxed);
+        self.state.stop = true;
     }
 }
 
@@ -242,7 +250,7 @@ impl LiveAnalysis {
         let sync = read_live || stop_at.is_some() || start.switch.is_some();
         let shared = Arc::new(Shared::default());
         let (tx, rx) = sync_channel::<(Vec<Event>, bool)>(16);
-        let (ack_tx, ack) = sync_channel::<()>(1);
+        let (ack_tx, ack) = sync_channel::<Snapshot>(2);
         let bin_size = config.bin_size;
         let mut config = config.clone();
         if !read_live {
@@ -285,7 +293,7 @@ impl LiveAnalysis {
                     sequence: 1,
                     started: Instant::now(),
                     nodes: 0,
-                    shared: theirs,
+                    state: Snapshot::default(),
                 };
                 let mut ok = true;
                 for (events, sync) in rx {
@@ -294,14 +302,14 @@ impl LiveAnalysis {
                             break;
                         }
                         if let Err(why) = a.push(e) {
-                            if let Ok(mut b) = a.shared.broken.lock() {
+                            if let Ok(mut b) = theirs.broken.lock() {
                                 *b = Some(why);
                             }
                             // The log goes on; the analysis stops at the first bad event.
                             ok = false;
                         }
                     }
-                    if sync && ack_tx.send(()).is_err() {
+                    if sync && ack_tx.send(a.state.clone()).is_err() {
                         return;
                     }
                 }
@@ -310,6 +318,9 @@ impl LiveAnalysis {
         Ok(LiveAnalysis {
             tx: Some(tx),
             ack,
+            pending: 0,
+            seen: Snapshot::default(),
+            nodes: 0,
             batch: Vec::with_capacity(BATCH),
             bin_size,
             shared,
@@ -337,15 +348,22 @@ impl LiveAnalysis {
     pub fn finish(mut self) -> (Option<Decision>, Option<String>) {
         self.send(false);
         self.tx.take();
+        // Snapshots the run no longer reads: taken and dropped, so the thread never waits on
+        // them.
+        while self.pending > 0 && self.ack.recv().is_ok() {
+            self.pending -= 1;
+        }
         if let Some(h) = self.handle.take() {
             let _ = h.join();
         }
-        let decision = self.shared.decision.lock().ok().and_then(|d| d.clone());
+        // Only a decision the run took: one the folds reached after the planner's last bin
+        // never stopped it.
+        let decision = self.seen.decision.clone();
         let broken = self.shared.broken.lock().ok().and_then(|b| b.clone());
         (decision, broken)
     }
 
-    /// Hands the batch over; with `sync`, waits until the folds have taken all of it.
+    /// Hands the batch over; with `sync`, asks for the snapshot the folds take after it.
     fn send(&mut self, sync: bool) {
         if self.batch.is_empty() && !sync {
             return;
@@ -354,7 +372,26 @@ impl LiveAnalysis {
         if let Some(tx) = &self.tx {
             // A gone analysis thread just drops them; then there is no answer to wait for.
             if tx.send((batch, sync)).is_ok() && sync {
-                let _ = self.ack.recv();
+                self.pending += 1;
+            }
+        }
+    }
+
+    /// Takes snapshots, in order, until at most `left` are still to come.
+    fn take_until(&mut self, left: usize) {
+        while self.pending > left {
+            let Ok(next) = self.ack.recv() else {
+                // The analysis thread is gone: nothing more will come.
+                self.pending = 0;
+                return;
+            };
+            self.pending -= 1;
+            let was_decided = self.seen.decision.is_some();
+            self.seen = next;
+            if !was_decided {
+                if let Some(d) = &mut self.seen.decision {
+                    d.nodes_at_decision = self.nodes;
+                }
             }
         }
     }
@@ -364,39 +401,43 @@ impl Recorder for LiveAnalysis {
     fn record(&mut self, event: Event) {
         // The replay's own rule: the node after a bin's last closes that bin.
         // So does a phase's start: the analysis resets the stop before the phase plans.
-        let closes = match &event {
-            Event::Node(n) => closes_bin(n.node, self.bin_size),
+        let (closes, phase) = match &event {
+            Event::Node(n) => {
+                self.nodes += 1;
+                (closes_bin(n.node, self.bin_size), false)
+            }
             Event::Phase(_) => {
                 self.phases += 1;
-                true
+                (true, true)
             }
-            _ => false,
+            _ => (false, false),
         };
         self.batch.push(event);
         if closes || self.batch.len() >= BATCH {
             self.send(closes && self.sync);
+        }
+        if closes && self.sync {
+            // A bin's end: what the folds knew a bin ago. A phase's start: what they know now.
+            self.take_until(if phase { 0 } else { 1 });
         }
     }
 }
 
 impl Feedback for LiveAnalysis {
     fn stage(&self) -> Option<Stage> {
-        match self.shared.stage.load(Ordering::Relaxed) {
-            0 => None,
-            k => Stage::ALL.get(k as usize - 1).copied(),
-        }
+        self.seen.stage
     }
 
     fn stop_requested(&self) -> bool {
-        self.shared.stop.load(Ordering::Relaxed)
+        self.seen.stop
     }
 
     fn stop_crossing(&self) -> Option<(Stage, u64)> {
-        self.shared.crossing.lock().ok().and_then(|c| *c)
+        self.seen.crossing
     }
 
     fn view(&self) -> Option<LiveView> {
-        self.shared.view.lock().ok().map(|v| v.clone())
+        Some(self.seen.view.clone())
     }
 }
 

@@ -12,8 +12,8 @@
 
 use crate::{Event, RunEnd, RunStart, Stage};
 
-/// What a live analysis knows of the run as of the last bin it closed (taken while the planner
-/// waited, so the same at the same node in every rerun): what a planner may adapt to.
+/// What a live analysis knew of the run as of a closed bin (the run reads it one bin behind, at
+/// fixed nodes, so the same at the same node in every rerun): what a planner may adapt to.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct LiveView {
     /// Bins closed.

@@ -62,8 +62,8 @@ pub struct PlannerInfo {
     pub grows_trees: bool,
     /// Plans on what the live analysis finds ([`Ctx::view`], [`Ctx::stage`]): `record` and sweeps
     /// then run it with the analysis live (without it, it never adapts), and the planner's
-    /// thread waits for the folds at each bin's end, so what it reads, and so the run, is the
-    /// same in every rerun. A planner that reads the analysis without saying so here reads
+    /// thread takes the folds' snapshot of the bin before at each bin's end, so what it reads,
+    /// and so the run, is the same in every rerun. A planner that reads the analysis without saying so here reads
     /// whatever the folds' thread has reached, which depends on the machine's load.
     pub uses_live: bool,
 }

@@ -300,7 +300,9 @@ impl Progress {
             std::thread::spawn(move || {
                 while !done.load(Ordering::Relaxed) {
                     bar.set_position(nodes.load(Ordering::Relaxed));
-                    std::thread::sleep(Duration::from_millis(100));
+                    // Parked, not asleep: `finish` wakes it, so the run's end never waits for
+                    // the next redraw.
+                    std::thread::park_timeout(Duration::from_millis(100));
                 }
             })
         };
@@ -310,6 +312,7 @@ impl Progress {
     /// Stops drawing and clears the bar.
     fn finish(self) {
         self.done.store(true, Ordering::Relaxed);
+        self.drawer.thread().unpark();
         let _ = self.drawer.join();
         self.bar.finish_and_clear();
     }

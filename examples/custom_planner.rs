@@ -199,8 +199,10 @@ fn main() -> anyhow::Result<()> {
     let decay = report.summary.stages[2].bin.ok_or_else(|| {
         anyhow::anyhow!("analyze finds no learning decay in the self-stopped run")
     })?;
+    // The run reads its live analysis one bin behind: it learns of the crossing at bin `decay`
+    // at the end of bin `decay + 1`, and stops in the bin after (the log's last, partial bin).
     anyhow::ensure!(
-        end.stop_reason == StopReason::Planner && report.bins.len() as u64 <= decay + 2,
+        end.stop_reason == StopReason::Planner && report.bins.len() as u64 <= decay + 3,
         "stopped on {:?} with {} bins, learning decay at bin {decay}",
         end.stop_reason,
         report.bins.len()

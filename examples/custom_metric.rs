@@ -13,9 +13,9 @@ use planscope_analyzer::config::Config;
 use planscope_analyzer::fold::{Fold, Model, Step, StepKind};
 use planscope_analyzer::replay::analyze_with_folds;
 use planscope_analyzer::rows::{Bin, ExtraColumn};
-use planscope_recorder::planners::{self, RunConfig};
-use planscope_recorder::{session, Problem};
+use planscope_recorder::Problem;
 use planscope_schemas::Clock;
+use planscope_study::run_spec::{RunRequest, Stop};
 
 /// Degrees kept edge by edge; the mean and the isolated count written at each bin's end.
 #[derive(Default)]
@@ -80,15 +80,17 @@ fn main() -> anyhow::Result<()> {
         None => dir.path().to_path_buf(),
     };
     std::fs::create_dir_all(&out)?;
-    let info = planners::planner("basic-prm")?;
-    let params = planners::Params::resolve(info.name, info.params, &problem, &[])?;
-    let cfg = RunConfig {
+    let run = RunRequest {
         seed: 3,
-        max_nodes: Some(400),
-        ..RunConfig::default()
+        stop: Stop {
+            nodes: Some(400),
+            ..Stop::default()
+        },
+        clock: Clock::Logical,
+        ..RunRequest::new("basic-prm")
     };
     let log = out.join("basic-prm.mcap");
-    session::record(&problem, info, &params, &cfg, Clock::Logical, Some(&log))?;
+    run.spec(&problem, None)?.run(Some(&log))?;
 
     let config = Config::default();
     let report = analyze_with_folds(&log, &config, vec![Box::new(Degrees::default())])?;

@@ -20,6 +20,9 @@ pub struct Column<R: 'static> {
     pub meaning: &'static str,
     /// Writes the row's cell (without separators).
     pub cell: fn(&R, &mut String),
+    /// The cell as a number: the value it writes, `None` when it is empty, text or a list of
+    /// several (what compare aggregates and plots read, with no second spelling of it).
+    pub value: fn(&R) -> Option<f64>,
 }
 
 /// A column: name, unit, meaning, the format of its cell and the cell's value from row `r`.
@@ -31,6 +34,7 @@ macro_rules! col {
             unit: $unit,
             meaning: $meaning,
             cell: |$r, out| Cell::put(($value).six(), out),
+            value: |$r| Cell::number(($value).six()),
         }
     };
     ($name:literal, $unit:literal, $meaning:literal, "{}", |$r:ident| $value:expr) => {
@@ -39,6 +43,7 @@ macro_rules! col {
             unit: $unit,
             meaning: $meaning,
             cell: |$r, out| Cell::put($value, out),
+            value: |$r| Cell::number($value),
         }
     };
 }
@@ -336,6 +341,11 @@ pub const PHASES: &[Column<PhaseRow>] = &[
     col!("t_lw_bin", "index", "the same for t_lw (learning decay)", "{}", |r| Joined(|| r.crossings[2])),
 ];
 
+/// The column of `columns` named `name`.
+pub fn named<R>(columns: &'static [Column<R>], name: &str) -> Option<&'static Column<R>> {
+    columns.iter().find(|c| c.name == name)
+}
+
 /// The CSV header line of `columns`, with its newline.
 pub fn header<R>(columns: &[Column<R>]) -> String {
     let mut s = columns.iter().map(|c| c.name).collect::<Vec<_>>().join(",");
@@ -474,14 +484,28 @@ where
             x.put(out);
         }
     }
+    fn number(self) -> Option<f64> {
+        only((self.0)())?.number()
+    }
 }
 
 /// A cell's value as CSV text, appended straight to the row: integers by `itoa`, six-decimal
 /// numbers by [`Six`], text as it is; no `core::fmt` on the way (the region tables hold
 /// millions of cells, and its machinery was a fifth of an analysis).
-pub(crate) trait Cell {
+pub(crate) trait Cell: Sized {
     /// Appends the cell's text to `out`.
     fn put(self, out: &mut String);
+    /// The cell as a number (`None`: text, empty, or a list of several).
+    fn number(self) -> Option<f64> {
+        None
+    }
+}
+
+/// The one item of `items`, if there is exactly one.
+fn only<I: IntoIterator>(items: I) -> Option<I::Item> {
+    let mut it = items.into_iter();
+    let first = it.next()?;
+    it.next().is_none().then_some(first)
 }
 
 macro_rules! integer_cell {
@@ -490,6 +514,9 @@ macro_rules! integer_cell {
             #[inline]
             fn put(self, out: &mut String) {
                 out.push_str(itoa::Buffer::new().format(self));
+            }
+            fn number(self) -> Option<f64> {
+                Some(self as f64)
             }
         }
     )*};
@@ -515,6 +542,9 @@ impl Cell for Six {
     fn put(self, out: &mut String) {
         Six::put(self, out);
     }
+    fn number(self) -> Option<f64> {
+        Some(self.0)
+    }
 }
 
 impl<F, I> Cell for SixJoined<F>
@@ -531,6 +561,9 @@ where
             Six(*std::borrow::Borrow::borrow(&x)).put(out);
         }
     }
+    fn number(self) -> Option<f64> {
+        only((self.0)()).map(|x| *std::borrow::Borrow::borrow(&x))
+    }
 }
 
 impl Cell for Num {
@@ -541,6 +574,9 @@ impl Cell for Num {
         } else {
             Six(x).put(out);
         }
+    }
+    fn number(self) -> Option<f64> {
+        Some(self.0)
     }
 }
 

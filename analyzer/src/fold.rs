@@ -173,6 +173,8 @@ pub struct Findings {
     pub phases: Vec<PhaseRow>,
     /// The columns users' folds added to the bins, in the order of [`Bin::extra`].
     pub extra_columns: Vec<ExtraColumn>,
+    /// What folds left besides rows (a [`crate::trace::Trace`], a user fold's own values).
+    pub artefacts: crate::trace::Artefacts,
 }
 
 /// One metric family, folded over the event stream. Every method has a default that does

@@ -28,5 +28,6 @@ mod report_text;
 pub mod roadmap;
 pub mod rows;
 pub mod stream;
+pub mod trace;
 
 pub use error::{Error, Result};

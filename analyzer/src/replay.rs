@@ -8,6 +8,7 @@ use crate::metrics::offline::Offline;
 use crate::reader::{Item, LogReader, Message};
 use crate::report::{file_sha256, Report};
 use crate::stream::{Replay, Setup};
+use crate::trace::TraceFold;
 use std::path::Path;
 
 /// A goal region: centre and radius.
@@ -103,17 +104,47 @@ pub fn analyze_with_folds(
     folds: Vec<Box<dyn Fold>>,
 ) -> Result<Report> {
     let r = LogReader::open(path)?;
-    let sha = file_sha256(path);
+    let sha = hash_beside(path);
+    analyze_reader(path, r, config, &mut (), Reading::Thread, true, folds, sha)
+}
+
+/// [`analyze_with`] keeping the roadmap as the log built it: the report's artefacts hold a
+/// [`Trace`](crate::trace::Trace), from which the roadmap figure and the Foxglove view are drawn.
+pub fn analyze_traced(path: &Path, config: &Config, progress: &mut dyn Progress) -> Result<Report> {
+    let r = LogReader::open(path)?;
+    let trace = TraceFold::new(r.start.clone(), r.problem_files());
+    let sha = hash_beside(path);
     analyze_reader(
         path,
         r,
         config,
-        &mut (),
+        progress,
         Reading::Thread,
         true,
-        folds,
-        || sha,
+        vec![Box::new(trace)],
+        sha,
     )
+}
+
+/// The log's hash for the report, computed on a thread of its own beside the reading and the
+/// folds (one of which leaves a core mostly idle) instead of after them; joined by calling
+/// the result.
+fn hash_beside(path: &Path) -> impl FnOnce() -> Result<String> {
+    let sha = {
+        let path = path.to_path_buf();
+        std::thread::Builder::new()
+            .name("log-sha256".into())
+            .spawn(move || file_sha256(&path))
+    };
+    let path = path.to_path_buf();
+    move || match sha {
+        Ok(handle) => handle.join().map_err(|_| Error::Log {
+            path: path.clone(),
+            message: "hashing thread panicked".into(),
+        })?,
+        // No thread to be had: hash here.
+        Err(_) => file_sha256(&path),
+    }
 }
 
 /// Where the log is read and decoded.
@@ -218,23 +249,7 @@ pub fn analyze_on(
     region_rows: bool,
 ) -> Result<Report> {
     let r = LogReader::open(path)?;
-    // The log's hash for the report is a pass of its own over the file: on its own thread it
-    // runs beside the reading and the folds (one of which leaves a core mostly idle) instead
-    // of after them.
-    let sha = {
-        let path = path.to_path_buf();
-        std::thread::Builder::new()
-            .name("log-sha256".into())
-            .spawn(move || file_sha256(&path))
-    };
-    let log_sha256 = || match sha {
-        Ok(handle) => handle.join().map_err(|_| Error::Log {
-            path: path.into(),
-            message: "hashing thread panicked".into(),
-        })?,
-        // No thread to be had: hash here.
-        Err(_) => file_sha256(path),
-    };
+    let log_sha256 = hash_beside(path);
     analyze_reader(
         path,
         r,

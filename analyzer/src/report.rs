@@ -29,6 +29,9 @@ pub struct Report {
     pub regions: Vec<RegionRow>,
     /// The columns users' folds added to `bins.csv` ([`Bin::extra`] holds their cells).
     pub extra_columns: Vec<ExtraColumn>,
+    /// What folds left besides rows: a [`crate::trace::Trace`] when the replay kept one
+    /// ([`crate::replay::analyze_traced`]), a user fold's own values.
+    pub artefacts: crate::trace::Artefacts,
 }
 
 impl Report {
@@ -60,6 +63,7 @@ impl Report {
             truncated,
             phases,
             extra_columns,
+            artefacts,
         } = findings;
         let last = bins.last().cloned().unwrap_or_default();
         let n = last.nodes;
@@ -148,6 +152,7 @@ impl Report {
             nodes,
             regions,
             extra_columns,
+            artefacts,
         }
     }
 

@@ -69,3 +69,44 @@ fn every_row_has_one_cell_per_declared_column() {
         assert!(rows > 0, "{key} has no rows");
     }
 }
+
+/// A column's number is the value its cell writes: what compare aggregates is what the CSV
+/// says, to the cell's six decimals; text, empty and multi-item cells have none.
+#[test]
+fn every_numeric_cell_reads_as_its_value() {
+    fn check<R>(key: &str, cols: &[Column<R>], rows: &[R]) -> (usize, usize) {
+        let (mut numbers, mut others) = (0, 0);
+        for row in rows {
+            for c in cols {
+                let mut text = String::new();
+                (c.cell)(row, &mut text);
+                match ((c.value)(row), text.parse::<f64>()) {
+                    (Some(v), Ok(t)) => {
+                        numbers += 1;
+                        assert!(
+                            (v - t).abs() <= 5e-7 * v.abs().max(1.0) || (v.is_nan() && t.is_nan()),
+                            "{key}.{}: value {v}, cell '{text}'",
+                            c.name
+                        );
+                    }
+                    (Some(v), Err(_)) => {
+                        assert!(v.is_nan(), "{key}.{}: value {v}, cell '{text}'", c.name)
+                    }
+                    (None, Ok(t)) => panic!("{key}.{}: no value, cell reads {t}", c.name),
+                    (None, Err(_)) => others += 1,
+                }
+            }
+        }
+        (numbers, others)
+    }
+    let log = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../schemas/golden/2.0/planar-box-rrt-connect.mcap");
+    let report = analyze(&log, &Config::default()).unwrap();
+    let (numbers, others) = check("bins", BINS, &report.bins);
+    assert!(
+        numbers > 20 * report.bins.len() && others > 0,
+        "{numbers} numbers, {others} others"
+    );
+    check("nodes", NODES, &report.nodes);
+    check("regions", REGIONS, &report.regions);
+}

@@ -2,7 +2,7 @@
 
 use clap::ValueEnum;
 use indicatif::ProgressBar;
-use planscope_analyzer::replay::{analyze_with, Progress};
+use planscope_analyzer::replay::{analyze_traced, analyze_with, Progress};
 use std::path::PathBuf;
 
 #[derive(Clone, Copy, ValueEnum, PartialEq)]
@@ -123,7 +123,12 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     for log in &a.logs {
         let mut progress = bar(log);
         let started = std::time::Instant::now();
-        let result = analyze_with(log, &cfg, &mut progress);
+        // The figures draw the roadmap from the replay's trace, not from a second reading.
+        let result = if a.plots {
+            analyze_traced(log, &cfg, &mut progress)
+        } else {
+            analyze_with(log, &cfg, &mut progress)
+        };
         if a.stats {
             eprintln!(
                 "stats: {}: {:.3} s, peak memory {} kB",
@@ -168,8 +173,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                 .map_err(|e| anyhow::anyhow!("--out {}: {e}", dir.display()))?;
             report.write(&dir)?;
             if a.plots {
-                let n =
-                    planscope_study::plots::report(&dir.join("plots"), &report, log, &plot_opts)?;
+                let n = planscope_study::plots::report(&dir.join("plots"), &report, &plot_opts)?;
                 eprintln!("wrote {n} plots to {}", dir.join("plots").display());
             }
             eprintln!("wrote {}", dir.display());

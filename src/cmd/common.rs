@@ -205,12 +205,7 @@ pub fn positive<T: std::str::FromStr + PartialOrd + From<u8>>(s: &str) -> Result
 }
 
 /// A contract enum as the contract spells it (`nodes`, `wall`, `stage`), not as Rust does.
-pub fn word<T: serde::Serialize + std::fmt::Debug>(x: &T) -> String {
-    serde_json::to_value(x)
-        .ok()
-        .and_then(|v| v.as_str().map(String::from))
-        .unwrap_or_else(|| format!("{x:?}").to_lowercase())
-}
+pub use planscope_study::run_spec::word;
 
 /// Planner parameters as `k=20 attempts=10`: whole numbers without a decimal point.
 pub fn params_text(params: &std::collections::BTreeMap<String, serde_json::Value>) -> String {

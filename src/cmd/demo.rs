@@ -1,10 +1,9 @@
 //! `planscope demo`: the main job on a bundled default.
 
 use planscope_analyzer::config::Config;
-use planscope_analyzer::replay::analyze;
-use planscope_recorder::planners::{self, Params, RunConfig};
-use planscope_recorder::{session, Problem};
-use planscope_schemas::Clock;
+use planscope_analyzer::replay::analyze_traced;
+use planscope_recorder::Problem;
+use planscope_study::run_spec::{RunRequest, Stop};
 use std::path::PathBuf;
 
 const PROBLEM: &str = "rigid-windows";
@@ -29,21 +28,22 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             .keep(),
     };
     let problem = Problem::open(PROBLEM)?;
-    let info = planners::planner(PLANNER)?;
-    let params = Params::resolve(info.name, info.params, &problem, &[])?;
-    let cfg = RunConfig {
-        seed: 1,
-        max_nodes: Some(300),
-        ..RunConfig::default()
-    };
+    let spec = RunRequest {
+        stop: Stop {
+            nodes: Some(300),
+            ..Stop::default()
+        },
+        ..RunRequest::new(PLANNER)
+    }
+    .spec(&problem, None)?;
     let log = dir.join(format!("{PROBLEM}-{PLANNER}-seed1.mcap"));
     eprintln!("recording {PLANNER} on {PROBLEM} (300 nodes) ...");
-    session::record(&problem, info, &params, &cfg, Clock::Wall, Some(&log))?;
-    let report = analyze(&log, &Config::default())?;
+    spec.run(Some(&log))?;
+    let report = analyze_traced(&log, &Config::default(), &mut ())?;
     let out = dir.join("analysis");
     report.write(&out)?;
     let plots = out.join("plots");
-    let n = planscope_study::plots::report(&plots, &report, &log, &Default::default())?;
+    let n = planscope_study::plots::report(&plots, &report, &Default::default())?;
     out!("{}", report.summary_text());
     outln!("log:      {}", log.display());
     outln!(

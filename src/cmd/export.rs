@@ -58,14 +58,14 @@ fn check_out(out: &std::path::Path, inputs: &[&std::path::Path]) -> anyhow::Resu
 fn foxglove(a: Foxglove) -> anyhow::Result<()> {
     check_out(&a.out, &[&a.log])?;
     let cfg = a.cfg.load()?;
-    let report = planscope_analyzer::replay::analyze(&a.log, &cfg)?;
+    let report = planscope_analyzer::replay::analyze_traced(&a.log, &cfg, &mut ())?;
     if report.summary.truncated {
         eprintln!(
             "warning: {} is truncated: the view shows it up to its last complete chunk",
             a.log.display()
         );
     }
-    let w = planscope_study::export::foxglove::write(&a.log, &report, &a.out)?;
+    let w = planscope_study::export::foxglove::write(&report, &a.out)?;
     if w.start_ns == 0 {
         eprintln!("warning: the log has no start time (logical clock): times start at 1970");
     }

@@ -2,13 +2,13 @@
 
 use anyhow::{bail, Context};
 use clap::ValueEnum;
-use planscope_recorder::planners::{self, params::parse_assignment, RunConfig};
+use planscope_recorder::planners::RunConfig;
 use planscope_recorder::Problem;
-use planscope_schemas::{Clock, Stage};
-use planscope_study::run_spec::{self, split_sets, RunSpec};
+use planscope_schemas::Clock;
+use planscope_study::run_spec::{self, RunRequest, Stop};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::sync::{Arc, OnceLock};
+use std::sync::Arc;
 use std::time::Duration;
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -87,59 +87,46 @@ pub struct Args {
     pub out: Option<PathBuf>,
 }
 
+impl Args {
+    /// The run the flags describe.
+    fn request(&self) -> RunRequest {
+        RunRequest {
+            then: self.then.clone(),
+            seed: self.seed,
+            stop: Stop {
+                nodes: self.nodes,
+                iterations: self.iterations,
+                time: self.time,
+                until_solved: self.until_solved,
+            },
+            sets: self.set.clone(),
+            stop_at: self.stop_at.clone(),
+            switch_at: self.switch_at.clone(),
+            live: self.live,
+            config: self.config.clone(),
+            clock: match self.clock {
+                ClockArg::Wall => Clock::Wall,
+                ClockArg::Logical => Clock::Logical,
+            },
+            query_every: self.query_every,
+            ..RunRequest::new(self.planner.clone())
+        }
+    }
+}
+
 pub fn run(a: Args) -> anyhow::Result<()> {
-    if a.out.is_none() && !a.no_record {
-        bail!("give -o FILE for the log, or --no-record");
-    }
-    let max_time = a
-        .time
-        .map(planners::check_time_limit)
-        .transpose()
-        .map_err(|e| anyhow::anyhow!("--time {e}"))?;
-    let stage = |flag: &str, name: &Option<String>| {
-        name.as_deref()
-            .map(|s| {
-                Stage::from_name(s).ok_or_else(|| {
-                    anyhow::anyhow!(
-                        "{flag} {s}: not a learning stage crossing ({})",
-                        Stage::names_with_aliases()
-                    )
-                })
-            })
-            .transpose()
+    let out = match (&a.out, a.no_record) {
+        (_, true) => None,
+        (Some(out), false) => Some(out.as_path()),
+        (None, false) => bail!("give -o FILE for the log, or --no-record"),
     };
-    let stop_at = stage("--stop-at", &a.stop_at)?;
-    let switch_at = stage("--switch-at", &a.switch_at)?;
-    let (analysis_sets, planner_sets) = split_sets(&a.set);
-    let mut infos = vec![planners::planner(&a.planner)?];
-    for name in &a.then {
-        infos.push(planners::planner(name.trim()).map_err(|e| anyhow::anyhow!("--then: {e}"))?);
-    }
-    let live =
-        a.live || stop_at.is_some() || switch_at.is_some() || infos.iter().any(|i| i.uses_live);
-    if !live && (a.config.is_some() || !analysis_sets.is_empty()) {
-        bail!(
-            "--config and dotted --set keys configure the live analysis: add --live, --stop-at or --switch-at"
-        );
-    }
-    let analysis = planscope_analyzer::config::Config::load(a.config.as_deref(), &analysis_sets)?;
+    let request = a.request();
+    // Flags are checked before the problem is loaded, and the output before anything runs.
+    request.check()?;
     let problem = Problem::open(&a.problem)?;
-    if let (Some(out), false) = (&a.out, a.no_record) {
-        // The problem's own files (when it was given as a path) are inputs too.
-        let main = std::path::Path::new(&a.problem);
-        let dir = main.parent().unwrap_or(std::path::Path::new("."));
-        let inputs: Vec<PathBuf> = std::iter::once(main.to_path_buf())
-            .chain(problem.files.files.keys().map(|n| dir.join(n)))
-            .collect();
-        let inputs: Vec<&std::path::Path> = inputs.iter().map(PathBuf::as_path).collect();
-        planscope_recorder::problems::files::check_output(out, &inputs)
-            .map_err(|e| anyhow::anyhow!("-o {}: {e}", out.display()))?;
+    if let Some(out) = out {
+        run_spec::check_output(&a.problem, &problem, out)?;
     }
-    let overrides = planner_sets
-        .iter()
-        .map(|s| parse_assignment(s))
-        .collect::<Result<Vec<_>, _>>()?;
-    let phases = run_spec::phases(&problem, &infos, &overrides)?;
     let interrupt = Arc::new(AtomicBool::new(false));
     {
         let flag = interrupt.clone();
@@ -147,114 +134,17 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         // the log is then finished with stop_reason "interrupted".
         let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
     }
-    let clock = match a.clock {
-        ClockArg::Wall => Clock::Wall,
-        ClockArg::Logical => Clock::Logical,
-    };
-    let no_rule =
-        a.nodes.is_none() && a.iterations.is_none() && a.time.is_none() && !a.until_solved;
-    let default_nodes = if stop_at.is_some() {
-        run_spec::STOP_AT_NODE_CAP
-    } else {
-        500
-    };
-    let cfg = RunConfig {
-        seed: a.seed,
-        max_nodes: if no_rule {
-            Some(default_nodes)
-        } else {
-            a.nodes
-        },
-        max_iterations: a.iterations,
-        max_time,
-        stop_when_solved: a.until_solved,
-        query_every: a.query_every.max(1),
-        interrupt: Some(interrupt),
-        timing: clock == Clock::Wall,
-        progress: None,
-        first_solution: Some(Arc::new(OnceLock::new())),
-    };
-    let first = cfg.first_solution.clone();
-    let mut spec = RunSpec {
-        problem: &problem,
-        phases,
-        switch_at,
-        stop_at,
-        live: a.live,
-        analysis,
-        cfg,
-        clock,
-    };
+    let mut spec = request.spec(&problem, Some(interrupt))?;
     let began = std::time::Instant::now();
-    let out = if a.no_record { None } else { a.out.as_deref() };
-    let info = spec.phases[0].info;
     let bar = Progress::start(&mut spec.cfg);
     let outcome = spec.run(out);
     bar.finish();
-    let outcome =
-        outcome.with_context(|| format!("recording {} on {}", info.name, problem.name))?;
-    let (end, summary, decision, started) = (
-        outcome.end,
-        outcome.summary,
-        outcome.decision,
-        outcome.phases_started,
-    );
-    let phases = spec.phases;
-    let c = &end.counts;
-    let seconds = end
-        .time
-        .total_ns
-        .map_or(began.elapsed().as_secs_f64(), |ns| ns as f64 * 1e-9);
-    let solved = match first.as_ref().and_then(|f| f.get()) {
-        Some(f) => format!(
-            "solved (first solution at {:.3} s, {} nodes, {} checks)",
-            f.elapsed.as_secs_f64(),
-            f.nodes,
-            f.checks
-        ),
-        None if problem.queries.is_empty() => "no queries".into(),
-        None => "not solved".into(),
-    };
-    let name = phases
-        .iter()
-        .map(|p| p.info.name)
-        .collect::<Vec<_>>()
-        .join(">");
-    eprintln!(
-        "{name} on {}: {solved}; {seconds:.3} s, {} nodes, {} edges ({} tried), {} samples, {} checks; \
-         stopped on {}",
-        problem.name,
-        c.nodes,
-        c.edges_added,
-        c.edges,
-        c.samples,
-        c.checks,
-        super::common::word(&end.stop_reason)
-    );
-    if let Some(stage) = switch_at {
-        if started < phases.len() {
-            eprintln!(
-                "switch-at {stage}: not reached in phase {} ({}); {} of {} phases ran",
-                started - 1,
-                phases[started - 1].info.name,
-                started,
-                phases.len()
-            );
-        }
+    let outcome = outcome
+        .with_context(|| format!("recording {} on {}", spec.phases[0].info.name, problem.name))?;
+    for line in outcome.describe(&spec, began.elapsed()) {
+        eprintln!("{line}");
     }
-    if let Some(stage) = stop_at {
-        match &decision {
-            Some(d) => eprintln!(
-                "stop-at {stage}: started at bin {} ({} nodes; t = {}), decided at {} nodes",
-                d.bin, d.nodes, d.threshold, d.nodes_at_decision
-            ),
-            None => eprintln!(
-                "stop-at {stage}: not reached; the run ended on its other stop rule ({})",
-                super::common::word(&end.stop_reason)
-            ),
-        }
-    }
-    if let (Some(s), Some(p)) = (summary, out) {
+    if let (Some(s), Some(p)) = (&outcome.summary, out) {
         eprintln!(
             "wrote {} ({} messages, {} bytes)",
             p.display(),
@@ -262,7 +152,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             s.bytes
         );
     }
-    if end.stop_reason == planscope_schemas::StopReason::Interrupted {
+    if outcome.interrupted() {
         // The log is finished; the exit says the run was cut short, as shells expect of a
         // program a signal stopped (128 + SIGINT).
         eprintln!("interrupted: the log is finished, with stop reason interrupted");

@@ -2,7 +2,7 @@
 
 use anyhow::{bail, Context};
 use indicatif::ProgressBar;
-use planscope_study::sweep::{parse_shard, stale, Manifest, RunDone, SweepRun};
+use planscope_study::sweep::{parse_shard, slurm, stale, Manifest, RunDone, SweepRun};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -205,94 +205,14 @@ pub fn execute(
     done
 }
 
-/// Shell-quotes `s` for the scripts.
-fn quote(s: &str) -> String {
-    format!("'{}'", s.replace('\'', r"'\''"))
-}
-
 fn emit_slurm(a: &Args, m: &Manifest) -> anyhow::Result<()> {
-    let abs = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf());
-    let exe = std::env::current_exe().unwrap_or_else(|_| PathBuf::from("planscope"));
-    let manifest = abs(&a.manifest);
-    let out = abs(&a.out);
-    // A line break would end the `#SBATCH` line and run the rest as a shell command.
-    for (flag, v) in std::iter::once(("--slurm-time", &a.slurm_time))
-        .chain(a.sbatch.iter().map(|o| ("--sbatch", o)))
-    {
-        if v.chars().any(char::is_control) {
-            anyhow::bail!("{flag} {v:?}: a control character (a line break?) in a Slurm option");
-        }
-    }
-    let tasks = a
-        .slurm_tasks
-        .unwrap_or(m.runs.len().min(100))
-        .clamp(1, m.runs.len().max(1));
-    let dir = a.out.join("slurm");
-    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
-    let extra: String = a.sbatch.iter().map(|o| format!("#SBATCH {o}\n")).collect();
-    let runs = format!(
-        "#!/bin/bash\n\
-         # Runs of sweep '{name}' ({n} runs in {tasks} array tasks); written by planscope sweep --emit-slurm.\n\
-         #SBATCH --job-name={name}-runs\n\
-         #SBATCH --array=0-{last}\n\
-         #SBATCH --cpus-per-task={cpus}\n\
-         #SBATCH --time={time}\n\
-         #SBATCH --output={logs}/runs-%A_%a.out\n\
-         {extra}\
-         set -euo pipefail\n\
-         # --shard with no value reads SLURM_ARRAY_TASK_ID / SLURM_ARRAY_TASK_COUNT.\n\
-         exec {exe} sweep {manifest} --out {out} --shard --jobs \"${{SLURM_CPUS_PER_TASK:-1}}\"\n",
-        name = m.name,
-        n = m.runs.len(),
-        last = tasks - 1,
-        cpus = a.slurm_cpus.max(1),
-        time = a.slurm_time,
-        logs = quote(&abs(&dir).display().to_string()),
-        exe = quote(&exe.display().to_string()),
-        manifest = quote(&manifest.display().to_string()),
-        out = quote(&out.display().to_string()),
-    );
-    let compare = format!(
-        "#!/bin/bash\n\
-         # Comparison of sweep '{name}', after every array task succeeded.\n\
-         #SBATCH --job-name={name}-compare\n\
-         #SBATCH --cpus-per-task={cpus}\n\
-         #SBATCH --time={time}\n\
-         #SBATCH --output={logs}/compare-%j.out\n\
-         {extra}\
-         set -euo pipefail\n\
-         exec {exe} compare {out} --out {cmp} --plots --jobs \"${{SLURM_CPUS_PER_TASK:-1}}\"\n",
-        name = m.name,
-        cpus = a.slurm_cpus.max(1),
-        time = a.slurm_time,
-        logs = quote(&abs(&dir).display().to_string()),
-        exe = quote(&exe.display().to_string()),
-        out = quote(&out.display().to_string()),
-        cmp = quote(&out.join("compare").display().to_string()),
-    );
-    let submit = format!(
-        "#!/bin/bash\n\
-         # Submits the runs as an array job, then the comparison once all of them succeeded.\n\
-         set -euo pipefail\n\
-         cd {dir}\n\
-         runs=$(sbatch --parsable runs.sbatch)\n\
-         sbatch --dependency=afterok:\"${{runs%%;*}}\" compare.sbatch\n",
-        dir = quote(&abs(&dir).display().to_string()),
-    );
-    for (name, text) in [
-        ("runs.sbatch", runs),
-        ("compare.sbatch", compare),
-        ("submit.sh", submit),
-    ] {
-        let p = dir.join(name);
-        write_atomic(&p, &text)?;
-        #[cfg(unix)]
-        {
-            use std::os::unix::fs::PermissionsExt;
-            let _ = std::fs::set_permissions(&p, std::fs::Permissions::from_mode(0o755));
-        }
-    }
-    write_atomic(&a.out.join("manifest.json"), &m.to_json(&out))?;
+    let options = slurm::SlurmOptions {
+        tasks: a.slurm_tasks,
+        cpus: a.slurm_cpus,
+        time: a.slurm_time.clone(),
+        sbatch: a.sbatch.clone(),
+    };
+    let (dir, tasks) = slurm::emit(m, &a.manifest, &a.out, &options)?;
     eprintln!(
         "wrote {0}/runs.sbatch ({1} runs in {tasks} array tasks), {0}/compare.sbatch and {0}/submit.sh; \
          submit with: bash {0}/submit.sh",

@@ -56,9 +56,9 @@ pub fn world(problem: &planscope_recorder::Problem) -> (Vec<[f64; 3]>, Vec<u32>)
 
 /// The problem embedded in the log `reader` is reading (None: it has no problem attachments).
 pub fn embedded_problem(
-    reader: &planscope_analyzer::reader::LogReader,
+    trace: &planscope_analyzer::trace::Trace,
 ) -> crate::Result<Option<planscope_recorder::Problem>> {
-    let Some((main, files)) = reader.problem_files() else {
+    let Some((main, files)) = trace.problem_files.clone() else {
         return Ok(None);
     };
     let files = planscope_recorder::problems::problem::ProblemFiles { main, files };

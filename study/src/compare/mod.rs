@@ -10,15 +10,16 @@ mod tables;
 pub use benchmark::{Benchmark, Spread};
 
 use crate::error::{Error, Result};
+use planscope_analyzer::columns::BINS;
 use planscope_analyzer::config::Config;
 use planscope_analyzer::replay::{analyze_on, Reading};
 use planscope_analyzer::report::{share, Bin, Summary};
-use planscope_schemas::{NodeClass, PerClass};
+use planscope_schemas::PerClass;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Mutex;
+use std::sync::{LazyLock, Mutex};
 
 pub use tables::{write, Tables};
 
@@ -229,9 +230,12 @@ impl Stat {
     }
 }
 
-/// A quantity aggregated per node count, declared once: `series.csv`'s columns, the
-/// comparison's statistics and the figures' look-ups all come from [`SERIES`].
-#[derive(Debug, Clone, Copy)]
+/// A quantity aggregated per node count: `series.csv`'s columns, the comparison's statistics
+/// and the figures' look-ups all come from [`SERIES`]. Most are a `bins.csv` column under the
+/// name compare has always given it (its unit, meaning and value are the column's, declared
+/// once in `planscope_analyzer::columns`); the others need the run (its witness queries) or
+/// spread a count over all nodes, and are declared here.
+#[derive(Clone, Copy)]
 pub struct Quantity {
     /// Name (`series.csv` has `<name>_mean` and `<name>_std`).
     pub name: &'static str,
@@ -239,118 +243,106 @@ pub struct Quantity {
     pub unit: &'static str,
     /// What it is.
     pub meaning: &'static str,
-    /// Its value at one bin; the second argument is the run's witness-query count.
-    pub value: fn(&Bin, u64) -> f64,
+    source: Source,
 }
 
-const fn q(
-    name: &'static str,
-    unit: &'static str,
-    meaning: &'static str,
-    value: fn(&Bin, u64) -> f64,
-) -> Quantity {
-    Quantity {
-        name,
-        unit,
-        meaning,
-        value,
+#[derive(Clone, Copy)]
+enum Source {
+    /// A `bins.csv` column's value (`NaN` where its cell is empty).
+    Column(fn(&Bin) -> Option<f64>),
+    /// Its value at one bin; the second argument is the run's witness-query count.
+    Run(fn(&Bin, u64) -> f64),
+}
+
+impl std::fmt::Debug for Quantity {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Quantity")
+            .field("name", &self.name)
+            .finish()
     }
 }
 
-/// The quantities aggregated per node count.
-pub const SERIES: &[Quantity] = &[
-    q("cc_create", "share", "cc-create nodes / nodes", |b, _| {
-        share(b.classified[NodeClass::Create], b.nodes)
-    }),
-    q("cc_merge", "share", "cc-merge nodes / nodes", |b, _| {
-        share(b.classified[NodeClass::Merge], b.nodes)
-    }),
-    q("cc_expand", "share", "cc-expand nodes / nodes", |b, _| {
-        share(b.classified[NodeClass::Expand], b.nodes)
-    }),
-    q(
-        "cc_oversample",
-        "share",
-        "cc-oversample nodes / nodes",
-        |b, _| share(b.classified[NodeClass::Oversample], b.nodes),
-    ),
-    q(
-        "max_diameter",
-        "hops, length or steps",
-        "largest component diameter",
-        |b, _| b.max_diameter,
-    ),
-    q(
-        "sum_diameter",
-        "hops, length or steps",
-        "sum of the component diameters",
-        |b, _| b.sum_diameter,
-    ),
-    q(
-        "delta_max_diameter",
-        "rate",
-        "rate of change of max_diameter",
-        |b, _| b.delta_max_diameter,
-    ),
-    q(
-        "delta_sum_diameter",
-        "rate",
-        "rate of change of sum_diameter",
-        |b, _| b.delta_sum_diameter,
-    ),
-    q("components", "count", "connected components", |b, _| {
-        b.components as f64
-    }),
-    q(
-        "visibility_low",
-        "share",
-        "growth sites with V_g in [0, 1/3)",
-        |b, _| share(b.visibility[0], b.growth_sites),
-    ),
-    q(
-        "visibility_mid",
-        "share",
-        "growth sites with V_g in [1/3, 2/3)",
-        |b, _| share(b.visibility[1], b.growth_sites),
-    ),
-    q(
-        "visibility_high",
-        "share",
-        "growth sites with V_g in [2/3, 1]",
-        |b, _| share(b.visibility[2], b.growth_sites),
-    ),
-    q(
-        "coverage_rate",
-        "share",
-        "coverage regions / growth sites",
-        |b, _| b.coverage.map_or(f64::NAN, |(c, sites)| share(c, sites)),
-    ),
-    q(
-        "queries_solved",
-        "share",
-        "witness queries solved so far / queries",
-        |b, q| share(b.queries_solved, q),
-    ),
-    // The text's Tables VIII-IX spread the visibility regions' populations over all nodes.
-    q(
-        "visibility_low_of_nodes",
-        "share",
-        "nodes with V_g in [0, 1/3)",
-        |b, _| share(b.visibility[0], b.nodes),
-    ),
-    q(
-        "visibility_mid_of_nodes",
-        "share",
-        "nodes with V_g in [1/3, 2/3)",
-        |b, _| share(b.visibility[1], b.nodes),
-    ),
-    q(
-        "visibility_high_of_nodes",
-        "share",
-        "nodes with V_g in [2/3, 1]",
-        |b, _| share(b.visibility[2], b.nodes),
-    ),
-];
+impl Quantity {
+    /// Its value at bin `b` of a run with `queries` witness queries.
+    pub fn value(&self, b: &Bin, queries: u64) -> f64 {
+        match self.source {
+            Source::Column(v) => v(b).unwrap_or(f64::NAN),
+            Source::Run(v) => v(b, queries),
+        }
+    }
+
+    /// `bins.csv`'s column `column`, aggregated as `name`; a column that is not there is a
+    /// bug, caught by the first comparison (and the tests).
+    fn column(name: &'static str, column: &str) -> Quantity {
+        let c = planscope_analyzer::columns::named(BINS, column)
+            .unwrap_or_else(|| panic!("series {name}: no bins.csv column named '{column}'"));
+        Quantity {
+            name,
+            unit: c.unit,
+            meaning: c.meaning,
+            source: Source::Column(c.value),
+        }
+    }
+
+    const fn run(
+        name: &'static str,
+        unit: &'static str,
+        meaning: &'static str,
+        value: fn(&Bin, u64) -> f64,
+    ) -> Quantity {
+        Quantity {
+            name,
+            unit,
+            meaning,
+            source: Source::Run(value),
+        }
+    }
+}
+
+/// The quantities aggregated per node count, in `series.csv`'s order.
+pub static SERIES: LazyLock<Vec<Quantity>> = LazyLock::new(|| {
+    let c = Quantity::column;
+    vec![
+        c("cc_create", "pop_cc_create"),
+        c("cc_merge", "pop_cc_merge"),
+        c("cc_expand", "pop_cc_expand"),
+        c("cc_oversample", "pop_cc_oversample"),
+        c("max_diameter", "max_diameter"),
+        c("sum_diameter", "sum_diameter"),
+        c("delta_max_diameter", "delta_max_diameter"),
+        c("delta_sum_diameter", "delta_sum_diameter"),
+        c("components", "components"),
+        c("visibility_low", "vis_low"),
+        c("visibility_mid", "vis_mid"),
+        c("visibility_high", "vis_high"),
+        c("coverage_rate", "coverage_rate"),
+        Quantity::run(
+            "queries_solved",
+            "share",
+            "witness queries solved so far / queries",
+            |b, q| share(b.queries_solved, q),
+        ),
+        // The text's Tables VIII-IX spread the visibility regions' populations over all nodes.
+        Quantity::run(
+            "visibility_low_of_nodes",
+            "share",
+            "nodes with V_g in [0, 1/3)",
+            |b, _| share(b.visibility[0], b.nodes),
+        ),
+        Quantity::run(
+            "visibility_mid_of_nodes",
+            "share",
+            "nodes with V_g in [1/3, 2/3)",
+            |b, _| share(b.visibility[1], b.nodes),
+        ),
+        Quantity::run(
+            "visibility_high_of_nodes",
+            "share",
+            "nodes with V_g in [2/3, 1]",
+            |b, _| share(b.visibility[2], b.nodes),
+        ),
+    ]
+});
 
 /// The position of quantity `name` in [`SERIES`]; a name that is not there is a bug in the
 /// caller, reported as such rather than read as another quantity.
@@ -363,10 +355,7 @@ pub fn series_index(name: &str) -> usize {
 
 /// The [`SERIES`] values of one bin; `queries` is the run's witness-query count.
 fn values(b: &Bin, queries: usize) -> Vec<f64> {
-    SERIES
-        .iter()
-        .map(|s| (s.value)(b, queries as u64))
-        .collect()
+    SERIES.iter().map(|s| s.value(b, queries as u64)).collect()
 }
 
 /// One node count of a group.
@@ -689,6 +678,34 @@ mod tests {
             nodes,
             runs,
             stats: vec![Stat { mean: 0.5, std }; SERIES.len()],
+        }
+    }
+
+    #[test]
+    fn series_from_columns_read_the_bins_csv_cells() {
+        let log = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../schemas/golden/2.0/planar-box-rrt-connect.mcap");
+        let report = planscope_analyzer::replay::analyze(&log, &Config::default()).unwrap();
+        let csv = report.bins_csv();
+        let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+        let names = SERIES.iter().map(|q| q.name).collect::<Vec<_>>();
+        assert_eq!(names.len(), 17, "{names:?}");
+        // Each column-backed quantity is the cell of its column, bin by bin.
+        for (q, col) in [
+            ("cc_merge", "pop_cc_merge"),
+            ("max_diameter", "max_diameter"),
+            ("visibility_high", "vis_high"),
+        ] {
+            let k = header.iter().position(|h| *h == col).unwrap();
+            for (b, line) in report.bins.iter().zip(csv.lines().skip(1)) {
+                let cell: f64 = line.split(',').nth(k).unwrap().parse().unwrap();
+                let v = SERIES[series_index(q)].value(b, 1);
+                assert!(
+                    (v - cell).abs() < 1e-6,
+                    "{q} at bin {}: {v} vs {cell}",
+                    b.bin
+                );
+            }
         }
     }
 

@@ -39,7 +39,7 @@ impl Tables {
     /// `series.csv`: per group and node count, mean and std of every [`SERIES`] quantity.
     pub fn series_csv(&self) -> String {
         let mut s = String::from("group,problem,planner,nodes,runs");
-        for q in SERIES {
+        for q in SERIES.iter() {
             let n = q.name;
             let _ = write!(s, ",{n}_mean,{n}_std");
         }

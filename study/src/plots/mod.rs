@@ -5,6 +5,7 @@
 
 mod chart;
 mod roadmap;
+pub(crate) use roadmap::trace_of;
 mod ticks;
 
 pub use chart::{Chart, Format, Layout, Line, Style};
@@ -135,15 +136,16 @@ fn line(name: &str, color: RGBColor, bins: &[Bin], f: impl Fn(&Bin) -> f64) -> L
     }
 }
 
-/// Every figure of one analysed log into `dir`; `log` is re-read for the roadmap projection.
-/// Returns the number of files written.
-pub fn report(dir: &Path, r: &Report, log: &Path, o: &Options) -> Result<usize> {
+/// Every figure of one analysed log into `dir`; the roadmap projection is drawn from the
+/// replay's trace ([`analyze_traced`](planscope_analyzer::replay::analyze_traced)). Returns the
+/// number of files written.
+pub fn report(dir: &Path, r: &Report, o: &Options) -> Result<usize> {
     mkdir(dir)?;
-    write_all(dir, &report_charts(r, log, o)?, o)
+    write_all(dir, &report_charts(r, o)?, o)
 }
 
 /// The figures of one analysed log, by file stem.
-pub fn report_charts(r: &Report, log: &Path, o: &Options) -> Result<Vec<(String, Chart)>> {
+pub fn report_charts(r: &Report, o: &Options) -> Result<Vec<(String, Chart)>> {
     let mut out: Vec<(String, Chart)> = Vec::new();
     let s = &r.summary;
     let unit = crate::compare::diameter_unit(s.config.global.diameter_weight);
@@ -247,7 +249,7 @@ pub fn report_charts(r: &Report, log: &Path, o: &Options) -> Result<Vec<(String,
     c.bars = bars(hist.map(|h| h as f64));
     out.push(("visibility_histogram".into(), c));
 
-    out.push(("roadmap".into(), roadmap::chart(r, log, o, &who)?));
+    out.push(("roadmap".into(), roadmap::chart(r, o, &who)?));
     Ok(out)
 }
 
@@ -517,11 +519,11 @@ mod tests {
             }
         };
         for log in &logs {
-            let r = planscope_analyzer::replay::analyze(log, &config).unwrap();
-            for (name, c) in report_charts(&r, log, &o).unwrap() {
+            let r = planscope_analyzer::replay::analyze_traced(log, &config, &mut ()).unwrap();
+            for (name, c) in report_charts(&r, &o).unwrap() {
                 check(&name, &c);
             }
-            let roadmap = report_charts(&r, log, &o).unwrap().pop().unwrap().1;
+            let roadmap = report_charts(&r, &o).unwrap().pop().unwrap().1;
             if r.summary.planner == "rrt-connect" {
                 assert_eq!(roadmap.segment_legend.len(), 2, "two trees, two colours");
                 assert!(roadmap.paths.len() == 1 && roadmap.markers.len() == 2);

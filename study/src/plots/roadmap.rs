@@ -4,9 +4,9 @@
 
 use super::{Chart, ColorBy, Options, CLASS_COLORS, PALETTE};
 use crate::error::{Error, Result};
-use planscope_analyzer::reader::{Item, LogReader};
+use planscope_analyzer::reader::LogReader;
 use planscope_analyzer::report::Report;
-use planscope_schemas::Event;
+use planscope_analyzer::trace::Trace;
 use planscope_schemas::NodeClass;
 use plotters::style::RGBColor;
 use std::collections::BTreeMap;
@@ -43,14 +43,25 @@ pub fn check_dofs(log: &Path, o: &Options) -> Result<()> {
     Ok(())
 }
 
-/// The projection of the log's roadmap (re-read from `log`) with `r`'s node classes.
-pub fn chart(r: &Report, log: &Path, o: &Options, who: &str) -> Result<Chart> {
-    let mut reader = LogReader::open(log)?;
-    let names = reader.start.problem.dof_names.clone();
-    let problem = crate::shapes::embedded_problem(&reader)?;
+/// The trace the replay kept of `r`'s log ([`analyze_traced`](planscope_analyzer::replay::analyze_traced)).
+pub(crate) fn trace_of(r: &Report) -> Result<&Trace> {
+    r.artefacts.get::<Trace>().ok_or_else(|| {
+        Error::Usage(format!(
+            "{}: the analysis kept no trace of the roadmap (analyze it with analyze_traced)",
+            r.summary.log
+        ))
+    })
+}
+
+/// The projection of the roadmap of `r`'s log (the replay's [`Trace`]) with `r`'s node
+/// classes.
+pub fn chart(r: &Report, o: &Options, who: &str) -> Result<Chart> {
+    let trace = trace_of(r)?;
+    let names = trace.start.problem.dof_names.clone();
+    let problem = crate::shapes::embedded_problem(trace)?;
     let [i, j] = o
         .dofs
-        .unwrap_or_else(|| auto_dofs(&names, &reader.start.problem.bounds, problem.as_ref()));
+        .unwrap_or_else(|| auto_dofs(&names, &trace.start.problem.bounds, problem.as_ref()));
     let dims = names.len();
     if i >= dims || j >= dims {
         return Err(Error::Usage(format!(
@@ -60,45 +71,29 @@ pub fn chart(r: &Report, log: &Path, o: &Options, who: &str) -> Result<Chart> {
     }
     let axis = |k: usize| ["x", "y", "z"].iter().position(|a| *a == names[k]);
     let workspace = axis(i).zip(axis(j)).filter(|(a, b)| a != b);
-    let mut xy: Vec<(f64, f64)> = Vec::new();
-    let mut tree_of: Vec<Option<u32>> = Vec::new();
-    let mut edges = Vec::new();
+    let xy: Vec<(f64, f64)> = trace
+        .nodes
+        .iter()
+        .map(|n| (n.config[i], n.config[j]))
+        .collect();
+    let edges: Vec<_> = trace
+        .edges
+        .iter()
+        .map(|&(a, b, _)| (xy[a as usize], xy[b as usize], trace.nodes[a as usize].tree))
+        .collect();
     let mut solution: Option<Vec<(f64, f64)>> = None;
-    let mut first_query: Option<String> = None;
     let mut ends: Option<((f64, f64), (f64, f64))> = None;
-    while let Some(item) = reader.next_item()? {
-        let Item::Event { event, .. } = item else {
-            continue;
-        };
-        match event {
-            Event::Node(nd) => {
-                xy.push((nd.config[i], nd.config[j]));
-                tree_of.push(nd.tree);
+    // The first witness query's last path found: its final solution.
+    if let Some(first) = trace.queries.first() {
+        for q in trace.queries.iter().filter(|q| q.name == first.name) {
+            let at = |c: &[f64]| (c[i], c[j]);
+            ends = Some((at(&q.start), at(&q.goal)));
+            if q.solved {
+                let mut p = vec![at(&q.start)];
+                p.extend(q.path.iter().filter_map(|&n| xy.get(n as usize).copied()));
+                p.push(at(&q.goal));
+                solution = Some(p);
             }
-            Event::Edge(e) if e.added => {
-                if let (Some(&a), Some(&b)) = (
-                    xy.get(e.from as usize),
-                    e.to.and_then(|t| xy.get(t as usize)),
-                ) {
-                    edges.push((a, b, tree_of[e.from as usize]));
-                }
-            }
-            Event::Query(q) => {
-                // The first witness query's last path found: its final solution.
-                let name = first_query.get_or_insert_with(|| q.name.clone());
-                if *name != q.name {
-                    continue;
-                }
-                let at = |c: &[f64]| (c[i], c[j]);
-                ends = Some((at(&q.start), at(&q.goal)));
-                if q.solved {
-                    let mut p = vec![at(&q.start)];
-                    p.extend(q.path.iter().filter_map(|&n| xy.get(n as usize).copied()));
-                    p.push(at(&q.goal));
-                    solution = Some(p);
-                }
-            }
-            _ => {}
         }
     }
     let mut c = Chart {

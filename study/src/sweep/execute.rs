@@ -2,11 +2,9 @@
 
 use super::{Manifest, SweepRun};
 use crate::error::{Error, Result};
-use crate::run_spec::{self, RunSpec};
-use planscope_analyzer::config::Config;
-use planscope_recorder::planners::{self, params::parse_assignment, RunConfig};
+use crate::run_spec::{RunRequest, RunSpec};
 use planscope_recorder::{session, Problem};
-use planscope_schemas::{Clock, Stage, StopReason};
+use planscope_schemas::{Clock, StopReason};
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -114,57 +112,22 @@ pub(super) fn spec<'a>(
     let (_, problem) = problems
         .get(&run.problem)
         .ok_or_else(|| Error::Usage(format!("problem {} was not loaded", run.problem)))?;
-    let infos = std::iter::once(&run.planner)
-        .chain(&run.then)
-        .map(|name| Ok(planners::planner(name)?))
-        .collect::<Result<Vec<_>>>()?;
-    let set = run
-        .set
-        .iter()
-        .map(|s| parse_assignment(s))
-        .collect::<std::result::Result<Vec<_>, _>>()?;
-    let stage = |name: &Option<String>| -> Result<Option<Stage>> {
-        name.as_deref()
-            .map(|s| {
-                Stage::from_name(s)
-                    .ok_or_else(|| Error::Usage(format!("{s}: not a learning stage")))
-            })
-            .transpose()
-    };
-    let clock = clock_of(run);
-    Ok(RunSpec {
-        problem,
-        phases: run_spec::phases(problem, &infos, &set)?,
-        switch_at: stage(&run.switch_at)?,
-        stop_at: stage(&run.stop_at)?,
-        live: false,
-        analysis: Config::default(),
-        cfg: run_config(run, clock, interrupt),
-        clock,
-    })
-}
-
-fn clock_of(run: &SweepRun) -> Clock {
-    if run.logical_clock {
-        Clock::Logical
-    } else {
-        Clock::Wall
-    }
-}
-
-fn run_config(run: &SweepRun, clock: Clock, interrupt: &Arc<AtomicBool>) -> RunConfig {
-    RunConfig {
+    RunRequest {
+        then: run.then.clone(),
         seed: run.seed,
-        max_nodes: run.stop.nodes,
-        max_iterations: run.stop.iterations,
-        max_time: run.stop.time.map(Duration::from_secs_f64),
-        stop_when_solved: run.stop.until_solved,
+        stop: run.stop.clone(),
+        sets: run.set.clone(),
+        stop_at: run.stop_at.clone(),
+        switch_at: run.switch_at.clone(),
+        clock: if run.logical_clock {
+            Clock::Logical
+        } else {
+            Clock::Wall
+        },
         query_every: run.query_every,
-        interrupt: Some(interrupt.clone()),
-        timing: clock == Clock::Wall,
-        progress: None,
-        first_solution: None,
+        ..RunRequest::new(run.planner.clone())
     }
+    .spec(problem, Some(interrupt.clone()))
 }
 
 /// Why the log at `path` is not a finished log of `run` (`None`: it is): it must be complete

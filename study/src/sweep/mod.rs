@@ -22,6 +22,7 @@
 //! ```
 
 mod execute;
+pub mod slurm;
 pub use execute::{execute, stale, RunDone};
 
 use crate::error::{Error, Result};
@@ -36,29 +37,7 @@ use std::path::{Path, PathBuf};
 /// starts (even with `--dry-run`).
 pub const MAX_SEEDS: u32 = 10_000;
 
-/// When a run stops (any rule that is met stops it).
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Stop {
-    /// Nodes in the roadmap.
-    pub nodes: Option<u64>,
-    /// Planner iterations.
-    pub iterations: Option<u64>,
-    /// Seconds of planning.
-    pub time: Option<f64>,
-    /// Every witness query solved.
-    #[serde(default)]
-    pub until_solved: bool,
-}
-
-impl Stop {
-    fn is_empty(&self) -> bool {
-        self.nodes.is_none()
-            && self.iterations.is_none()
-            && self.time.is_none()
-            && !self.until_solved
-    }
-}
+pub use crate::run_spec::Stop;
 
 /// A planner entry of a group: a bare name, or a name with a label and parameter overrides.
 #[derive(Debug, Clone, PartialEq, Deserialize)]

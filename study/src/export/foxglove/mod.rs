@@ -16,9 +16,7 @@ use foxglove::messages::{
 use foxglove::{Context, McapWriter};
 use geometry::{identity, position, rgba, triangle_list, triangles_in};
 use parry3d_f64::math::Pose as PPose;
-use planscope_analyzer::reader::{Item, LogReader};
 use planscope_analyzer::report::Report;
-use planscope_schemas::Event;
 use std::path::{Path, PathBuf};
 
 /// The topics written.
@@ -115,7 +113,7 @@ fn entity(id: &str, ns: u64) -> SceneEntity {
 }
 
 /// Writes the Foxglove view of `log` (analyzed as `report`) to `out`.
-pub fn write(log: &Path, report: &Report, out: &Path) -> Result<Written> {
+pub fn write(report: &Report, out: &Path) -> Result<Written> {
     let io = |e: std::io::Error| Error::Io {
         path: out.to_path_buf(),
         source: e,
@@ -124,14 +122,14 @@ pub fn write(log: &Path, report: &Report, out: &Path) -> Result<Written> {
         path: out.to_path_buf(),
         message: e.to_string(),
     };
-    let mut reader = LogReader::open(log)?;
-    let start = reader.start.clone();
+    let trace = crate::plots::trace_of(report)?;
+    let start = &trace.start;
     let start_ns = start
         .started_at
         .as_deref()
         .and_then(unix_nanos)
         .unwrap_or(0);
-    let problem = crate::shapes::embedded_problem(&reader)?;
+    let problem = crate::shapes::embedded_problem(trace)?;
     let translation = start
         .problem
         .dof_names
@@ -203,8 +201,7 @@ pub fn write(log: &Path, report: &Report, out: &Path) -> Result<Written> {
     let mut bin_edges: Vec<(u64, u64)> = Vec::new();
     let mut bins = report.bins.iter().peekable();
     let mut poses = Vec::new();
-    let mut last_ns = start_ns;
-    let size = node_size(&start);
+    let size = node_size(start);
     let flush = |bin: u64,
                  ns: u64,
                  nodes: &mut Vec<u64>,
@@ -259,69 +256,22 @@ pub fn write(log: &Path, report: &Report, out: &Path) -> Result<Written> {
         map_ch.log_with_time(&scene(vec![e]), ns);
         w.messages[1] += 1;
     };
-    while let Some(item) = reader.next_item()? {
-        let Item::Event {
-            log_time, event, ..
-        } = item
-        else {
-            continue;
-        };
-        let ns = start_ns + log_time;
-        last_ns = ns;
-        match event {
-            Event::Node(n) => {
-                while let Some(b) = bins.peek() {
-                    if b.nodes > n.node {
-                        break;
-                    }
-                    flush(
-                        b.bin,
-                        start_ns + b.log_time,
-                        &mut bin_nodes,
-                        &mut bin_edges,
-                        &configs,
-                        &trees,
-                        &mut w,
-                    );
-                    bins.next();
-                }
-                if let Some(p) = &problem {
-                    p.placement(&n.config, &mut poses);
-                    let transforms = poses
-                        .iter()
-                        .enumerate()
-                        .map(|(i, q)| FrameTransform {
-                            timestamp: Some(stamp(ns)),
-                            parent_frame_id: WORLD.into(),
-                            child_frame_id: format!("link{i}"),
-                            translation: Some(Vector3 {
-                                x: q.translation.x,
-                                y: q.translation.y,
-                                z: q.translation.z,
-                            }),
-                            rotation: Some(Quaternion {
-                                x: q.rotation.x,
-                                y: q.rotation.y,
-                                z: q.rotation.z,
-                                w: q.rotation.w,
-                            }),
-                        })
-                        .collect();
-                    tf_ch.log_with_time(&FrameTransforms { transforms }, ns);
-                    w.messages[3] += 1;
-                }
-                bin_nodes.push(n.node);
-                configs.push(n.config);
-                trees.push(n.tree);
+    // The trace's events in log order: each node, then the edges added and the queries tried
+    // before the next node.
+    let (mut edges, mut queries) = (
+        trace.edges.iter().peekable(),
+        trace.queries.iter().peekable(),
+    );
+    let mut at_nodes =
+        |k: u64, configs: &[Vec<f64>], bin_edges: &mut Vec<(u64, u64)>, w: &mut Written| {
+            while let Some(&(a, b, _)) = edges.next_if(|e| e.2 <= k) {
+                bin_edges.push((a as u64, b as u64));
             }
-            Event::Edge(e) if e.added => {
-                if let Some(to) = e.to {
-                    if (e.from as usize) < configs.len() && (to as usize) < configs.len() {
-                        bin_edges.push((e.from, to));
-                    }
+            while let Some(q) = queries.next_if(|q| q.after_nodes <= k) {
+                if !q.solved {
+                    continue;
                 }
-            }
-            Event::Query(q) if q.solved => {
+                let ns = start_ns + q.log_time;
                 let mut line = LinePrimitive {
                     r#type: line_primitive::Type::LineStrip as i32,
                     pose: Some(identity()),
@@ -342,9 +292,57 @@ pub fn write(log: &Path, report: &Report, out: &Path) -> Result<Written> {
                 query_ch.log_with_time(&scene(vec![e]), ns);
                 w.messages[4] += 1;
             }
-            _ => {}
+        };
+    at_nodes(0, &configs, &mut bin_edges, &mut w);
+    for (id, n) in trace.nodes.iter().enumerate() {
+        let id = id as u64;
+        let ns = start_ns + n.log_time;
+        while let Some(b) = bins.peek() {
+            if b.nodes > id {
+                break;
+            }
+            flush(
+                b.bin,
+                start_ns + b.log_time,
+                &mut bin_nodes,
+                &mut bin_edges,
+                &configs,
+                &trees,
+                &mut w,
+            );
+            bins.next();
         }
+        if let Some(p) = &problem {
+            p.placement(&n.config, &mut poses);
+            let transforms = poses
+                .iter()
+                .enumerate()
+                .map(|(i, q)| FrameTransform {
+                    timestamp: Some(stamp(ns)),
+                    parent_frame_id: WORLD.into(),
+                    child_frame_id: format!("link{i}"),
+                    translation: Some(Vector3 {
+                        x: q.translation.x,
+                        y: q.translation.y,
+                        z: q.translation.z,
+                    }),
+                    rotation: Some(Quaternion {
+                        x: q.rotation.x,
+                        y: q.rotation.y,
+                        z: q.rotation.z,
+                        w: q.rotation.w,
+                    }),
+                })
+                .collect();
+            tf_ch.log_with_time(&FrameTransforms { transforms }, ns);
+            w.messages[3] += 1;
+        }
+        bin_nodes.push(id);
+        configs.push(n.config.clone());
+        trees.push(n.tree);
+        at_nodes(id + 1, &configs, &mut bin_edges, &mut w);
     }
+    let last_ns = start_ns + trace.last_log_time;
     for b in bins {
         flush(
             b.bin,

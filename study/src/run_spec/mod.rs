@@ -16,6 +16,9 @@ use planscope_recorder::{session, Problem};
 use planscope_schemas::{Clock, RunEnd, RunStart, Stage};
 use std::path::Path;
 
+mod request;
+pub use request::{check_output, word, RunRequest, Stop, DEFAULT_NODES};
+
 /// Nodes a run that stops at a stage is capped at when it has no other stop rule.
 pub const STOP_AT_NODE_CAP: u64 = 20_000;
 

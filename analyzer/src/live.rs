@@ -80,11 +80,8 @@ struct Snapshot {
     view: LiveView,
 }
 
-/// What the analysis thread leaves for the end.
-#[derive(Default)]
-struct Shared {
-    broken: Mutex<Option<String>>,
-}
+/// Why the analysis thread stopped early, left for the end.
+type Broken = Arc<Mutex<Option<String>>>;
 
 /// Events handed to the analysis thread at a time.
 const BATCH: usize = 256;
@@ -110,7 +107,7 @@ pub struct LiveAnalysis {
     nodes: u64,
     batch: Vec<Event>,
     bin_size: u64,
-    shared: Arc<Shared>,
+    broken: Broken,
     handle: Option<JoinHandle<()>>,
     /// `/run/phase` events recorded.
     phases: usize,
@@ -248,7 +245,7 @@ impl LiveAnalysis {
     ) -> Result<LiveAnalysis> {
         Self::check(config, stop_at)?;
         let sync = read_live || stop_at.is_some() || start.switch.is_some();
-        let shared = Arc::new(Shared::default());
+        let broken = Broken::default();
         let (tx, rx) = sync_channel::<(Vec<Event>, bool)>(16);
         let (ack_tx, ack) = sync_channel::<Snapshot>(2);
         let bin_size = config.bin_size;
@@ -261,7 +258,7 @@ impl LiveAnalysis {
         }
         let ours = config.clone();
         let start = start.clone();
-        let theirs = shared.clone();
+        let theirs = broken.clone();
         let handle = std::thread::Builder::new()
             .name("planscope-live".into())
             .spawn(move || {
@@ -302,7 +299,7 @@ impl LiveAnalysis {
                             break;
                         }
                         if let Err(why) = a.push(e) {
-                            if let Ok(mut b) = theirs.broken.lock() {
+                            if let Ok(mut b) = theirs.lock() {
                                 *b = Some(why);
                             }
                             // The log goes on; the analysis stops at the first bad event.
@@ -323,7 +320,7 @@ impl LiveAnalysis {
             nodes: 0,
             batch: Vec::with_capacity(BATCH),
             bin_size,
-            shared,
+            broken,
             handle: Some(handle),
             phases: 0,
             sync,
@@ -359,7 +356,7 @@ impl LiveAnalysis {
         // Only a decision the run took: one the folds reached after the planner's last bin
         // never stopped it.
         let decision = self.seen.decision.clone();
-        let broken = self.shared.broken.lock().ok().and_then(|b| b.clone());
+        let broken = self.broken.lock().ok().and_then(|b| b.clone());
         (decision, broken)
     }
 

@@ -13,7 +13,10 @@ use crate::roadmap::Roadmap;
 use crate::rows::{
     Bin, Classified, ExtraColumn, GoalRegionSummary, NodeRow, PhaseRow, RegionRow, RegionsSummary,
 };
-use planscope_schemas::{EdgeAttempt, NodeAdded, NodeClass, PhaseStarted, Query, RunEnd, Sample};
+use planscope_schemas::{
+    EdgeAttempt, EdgeChecked, NodeAdded, NodeClass, NodeRemoved, PhaseStarted, Query, RunEnd,
+    Sample,
+};
 use std::collections::BTreeMap;
 
 /// What the log has built so far, shared by every fold.
@@ -80,6 +83,25 @@ pub enum Step<'a> {
     Classified(&'a Classified),
     /// A phase of a switching run began.
     Phase(&'a PhaseStarted),
+    /// A lazy planner checked an edge it had placed unchecked; an invalid one is already out
+    /// of the roadmap (whose [`Roadmap::generation`] moved).
+    EdgeChecked {
+        /// One end.
+        from: u32,
+        /// The other.
+        to: u32,
+        /// The logged event.
+        event: &'a EdgeChecked,
+    },
+    /// A node left the graph with its edges; it is already out of the roadmap.
+    NodeRemoved {
+        /// Its id.
+        id: u32,
+        /// The nodes it was joined to.
+        former: &'a [u32],
+        /// The logged event.
+        event: &'a NodeRemoved,
+    },
 }
 
 /// The kinds of [`Step`], for [`Fold::steps`].
@@ -101,11 +123,15 @@ pub enum StepKind {
     Classified,
     /// [`Step::Phase`].
     Phase,
+    /// [`Step::EdgeChecked`].
+    EdgeChecked,
+    /// [`Step::NodeRemoved`].
+    NodeRemoved,
 }
 
 impl StepKind {
     /// Every kind.
-    pub const ALL: [StepKind; 8] = [
+    pub const ALL: [StepKind; 10] = [
         StepKind::Sample,
         StepKind::Node,
         StepKind::Edge,
@@ -114,6 +140,8 @@ impl StepKind {
         StepKind::Query,
         StepKind::Classified,
         StepKind::Phase,
+        StepKind::EdgeChecked,
+        StepKind::NodeRemoved,
     ];
 }
 
@@ -129,6 +157,8 @@ impl Step<'_> {
             Step::Query(_) => StepKind::Query,
             Step::Classified(_) => StepKind::Classified,
             Step::Phase(_) => StepKind::Phase,
+            Step::EdgeChecked { .. } => StepKind::EdgeChecked,
+            Step::NodeRemoved { .. } => StepKind::NodeRemoved,
         }
     }
 }

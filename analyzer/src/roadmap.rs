@@ -1,7 +1,12 @@
-//! The roadmap rebuilt during replay: adjacency lists (append-only, so a node's neighbours
-//! "before" some moment are a prefix of its list) and a union-find over components that knows
-//! each component's size and smallest node id, and which components changed since they were
-//! last measured.
+//! The roadmap rebuilt during replay: adjacency lists (append-only between removals, so a
+//! node's neighbours "before" some moment are a prefix of its list) and a union-find over
+//! components that knows each component's size and smallest node id, and which components
+//! changed since they were last measured.
+//!
+//! Lazy planners (contract 2.4) take edges and nodes out again. A removal rebuilds the
+//! union-find over what is left and bumps [`Roadmap::generation`], which tells what keeps
+//! state across bins (the diameters) to start over; a removed node keeps its id and belongs to
+//! no component.
 
 use std::collections::BTreeSet;
 
@@ -22,6 +27,10 @@ pub struct Roadmap {
     /// Edges added since [`Roadmap::take_new_edges`].
     new_edges: Vec<(u32, u32, f64)>,
     edges: u64,
+    /// Whether each node is still in the graph.
+    alive: Vec<bool>,
+    /// Removals so far.
+    generation: u64,
 }
 
 impl Roadmap {
@@ -54,7 +63,91 @@ impl Roadmap {
         self.min_id.push(id);
         self.components += 1;
         self.dirty.insert(id);
+        self.alive.push(true);
         id
+    }
+
+    /// Whether node `v` is still in the graph (not removed).
+    pub fn is_alive(&self, v: u32) -> bool {
+        self.alive.get(v as usize).copied().unwrap_or(false)
+    }
+
+    /// Removals so far: when it changes, components were rebuilt and every one is dirty.
+    pub fn generation(&self) -> u64 {
+        self.generation
+    }
+
+    /// Whether an edge joins `a` and `b`.
+    pub fn has_edge(&self, a: u32, b: u32) -> bool {
+        self.adj
+            .get(a as usize)
+            .is_some_and(|l| l.iter().any(|&(x, _)| x == b))
+    }
+
+    /// Takes one edge between `a` and `b` out (false: there is none).
+    pub fn remove_edge(&mut self, a: u32, b: u32) -> bool {
+        let take = |l: &mut Vec<(u32, f64)>, x: u32| match l.iter().position(|&(y, _)| y == x) {
+            Some(i) => {
+                l.remove(i);
+                true
+            }
+            None => false,
+        };
+        if !take(&mut self.adj[a as usize], b) {
+            return false;
+        }
+        if a != b {
+            take(&mut self.adj[b as usize], a);
+        }
+        self.edges -= 1;
+        self.rebuild();
+        true
+    }
+
+    /// Takes node `v` out with every edge it has; its id stays, in no component. Returns the
+    /// nodes it was joined to.
+    pub fn remove_node(&mut self, v: u32) -> Vec<u32> {
+        let list = std::mem::take(&mut self.adj[v as usize]);
+        for &(u, _) in &list {
+            if u != v {
+                self.adj[u as usize].retain(|&(x, _)| x != v);
+            }
+        }
+        self.edges -= list.iter().filter(|&&(u, _)| u != v).count() as u64
+            + list.iter().filter(|&&(u, _)| u == v).count() as u64 / 2;
+        self.alive[v as usize] = false;
+        self.rebuild();
+        let mut former: Vec<u32> = list
+            .into_iter()
+            .map(|(u, _)| u)
+            .filter(|&u| u != v)
+            .collect();
+        former.sort_unstable();
+        former.dedup();
+        former
+    }
+
+    /// The union-find again over the nodes and edges left, every component dirty.
+    fn rebuild(&mut self) {
+        let n = self.adj.len() as u32;
+        self.parent = (0..n).collect();
+        self.size = vec![1; n as usize];
+        self.min_id = (0..n).collect();
+        self.components = self.alive.iter().filter(|&&a| a).count() as u64;
+        self.largest = (0..n).find(|&v| self.alive[v as usize]).unwrap_or(0);
+        for a in 0..n {
+            for i in 0..self.adj[a as usize].len() {
+                let b = self.adj[a as usize][i].0;
+                if a < b {
+                    self.union(a, b);
+                }
+            }
+        }
+        self.absorbed.clear();
+        self.new_edges.clear();
+        let live: Vec<u32> = (0..n).filter(|&v| self.alive[v as usize]).collect();
+        self.dirty = live.into_iter().map(|v| self.find(v)).collect();
+        self.generation += 1;
     }
 
     /// Adds an undirected edge (both ends must exist).
@@ -118,7 +211,7 @@ impl Roadmap {
 
     /// Root of the largest component (none when the roadmap is empty).
     pub fn largest_root(&mut self) -> Option<u32> {
-        if self.adj.is_empty() {
+        if self.components == 0 {
             return None;
         }
         let l = self.largest;
@@ -144,6 +237,32 @@ impl Roadmap {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn removals_leave_the_components_of_what_is_left() {
+        let mut g = Roadmap::default();
+        for _ in 0..5 {
+            g.add_node();
+        }
+        for (a, b) in [(0, 1), (1, 2), (2, 3), (3, 4)] {
+            g.add_edge(a, b, 1.0);
+        }
+        assert_eq!((g.components(), g.edges()), (1, 4));
+        assert!(g.remove_edge(2, 1));
+        assert!(!g.remove_edge(2, 1));
+        assert_eq!((g.components(), g.edges(), g.generation()), (2, 3, 1));
+        assert_eq!(g.component_size(4), 3);
+        assert_eq!(g.component_name(4), 2);
+        g.remove_node(3);
+        assert!(!g.is_alive(3) && g.is_alive(4));
+        // {0, 1}, {2}, {4}; node 3 is in none.
+        assert_eq!((g.components(), g.edges()), (3, 1));
+        let (dirty, _) = g.take_dirty();
+        assert_eq!(dirty.len(), 3);
+        let l = g.largest_root().unwrap();
+        assert_eq!(g.component_name(l), 0);
+        assert!(!g.has_edge(2, 3) && g.has_edge(1, 0));
+    }
 
     #[test]
     fn components_sizes_and_names() {

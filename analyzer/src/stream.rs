@@ -201,6 +201,19 @@ impl Replay {
         self.dispatch(Step::Classified(&c));
     }
 
+    /// Before an edge or a node leaves the graph: the node whose connections are still being
+    /// logged is classified now, on the graph as it stands (its class counts components
+    /// before and after its edges, and its neighbours' edges before it, which a removal would
+    /// change under it).
+    fn before_removal(&mut self) {
+        if let Some(c) = self
+            .classifier
+            .finish(&mut self.model.roadmap, &self.model.configs)
+        {
+            self.classified(c);
+        }
+    }
+
     fn attempt(&mut self, node: u32, success: bool) {
         let first = self.model.visibility.attempt(node, success);
         self.dispatch(Step::Attempt { node, first });
@@ -324,6 +337,14 @@ impl Replay {
                     }
                     None => None,
                 };
+                if let Some(gone) = std::iter::once(from)
+                    .chain(to)
+                    .find(|&v| !self.model.roadmap.is_alive(v))
+                {
+                    return Err(invalid(format!(
+                        "the edge names node {gone}, which was removed"
+                    )));
+                }
                 if e.added && !e.success {
                     return Err(invalid("edge marked added but not successful".into()));
                 }
@@ -346,6 +367,33 @@ impl Replay {
                     self.model.roadmap.add_edge(from, to, w);
                     self.dispatch(Step::EdgeAdded { from, to });
                 }
+            }
+            Event::EdgeChecked(c) => {
+                let from = known(c.from, "the checked edge's 'from'")?;
+                let to = known(c.to, "the checked edge's 'to'")?;
+                if !self.model.roadmap.has_edge(from, to) {
+                    return Err(invalid(format!(
+                        "edge {from}-{to} is checked, but no edge joins them"
+                    )));
+                }
+                if !c.valid {
+                    self.before_removal();
+                    self.model.roadmap.remove_edge(from, to);
+                }
+                self.dispatch(Step::EdgeChecked { from, to, event: c });
+            }
+            Event::NodeRemoved(r) => {
+                let id = known(r.node, "the removed node")?;
+                if !self.model.roadmap.is_alive(id) {
+                    return Err(invalid(format!("node {id} is removed twice")));
+                }
+                self.before_removal();
+                let former = self.model.roadmap.remove_node(id);
+                self.dispatch(Step::NodeRemoved {
+                    id,
+                    former: &former,
+                    event: r,
+                });
             }
             Event::Growth(g) => {
                 let site = known(g.site, "the growth's site")?;

@@ -29,6 +29,8 @@ macro_rules! each {
             Event::Growth($m) => $body,
             Event::Query($m) => $body,
             Event::Phase($m) => $body,
+            Event::EdgeChecked($m) => $body,
+            Event::NodeRemoved($m) => $body,
         }
     };
 }
@@ -59,6 +61,8 @@ fn decode(format: &str, like: &Event, data: &[u8]) -> anyhow::Result<Event> {
         (f, Event::Growth(_)) => Event::Growth(de(f, data)?),
         (f, Event::Query(_)) => Event::Query(de(f, data)?),
         (f, Event::Phase(_)) => Event::Phase(de(f, data)?),
+        (f, Event::EdgeChecked(_)) => Event::EdgeChecked(de(f, data)?),
+        (f, Event::NodeRemoved(_)) => Event::NodeRemoved(de(f, data)?),
     })
 }
 

@@ -278,6 +278,7 @@ pub unsafe extern "C" fn planscope_log_edge(
             length,
             iteration: l.counts.iterations,
             purpose: purpose.into(),
+            unchecked: false,
         });
         l.emit(ev, at)?;
         l.counts.edges += 1;

@@ -144,6 +144,10 @@ class Writer:
         self._seq = 0
         self._t0 = time.monotonic_ns()
         self._tree_mode = None
+        # The graph as it stands, for lazy planners' checks and removals (contract 2.4).
+        self._adj = {}
+        self._unchecked = set()
+        self._removed = set()
         self._closed = False
         self._file = open(path, "wb")
         self._w = McapWriter(self._file, compression=CompressionType.ZSTD)
@@ -233,8 +237,11 @@ class Writer:
         return nid
 
     def edge(self, frm, to=None, success=False, added=False, checks=1, length=None,
-             target=None, purpose="connect", iteration=None, at_ns=None):
-        """One local-planner call from node ``frm`` to node ``to`` (or to ``target``)."""
+             target=None, purpose="connect", iteration=None, at_ns=None, unchecked=False):
+        """One local-planner call from node ``frm`` to node ``to`` (or to ``target``).
+
+        ``unchecked=True``: a lazy planner placed the edge without checking its motion (it is
+        then added, with no checks); :meth:`edge_checked` may check it later."""
         frm = self._known(frm, "edge 'from'")
         if to is not None:
             to = self._known(to, "edge 'to'")
@@ -244,14 +251,55 @@ class Writer:
             raise LogError("an edge cannot be added when its motion failed")
         if length is None:
             raise LogError("edge length: give the motion's length in the space's metric")
-        self._emit("/edges", {"from": frm, "to": to,
-                              "target": None if target is None else list(map(float, target)),
-                              "success": bool(success), "added": bool(added),
-                              "checks": int(checks), "length": float(length),
-                              "iteration": self._it(iteration), "purpose": purpose}, at_ns)
+        if unchecked and (to is None or int(checks) != 0):
+            raise LogError("an unchecked edge joins two nodes and spends no checks")
+        msg = {"from": frm, "to": to,
+               "target": None if target is None else list(map(float, target)),
+               "success": bool(success or unchecked), "added": bool(added or unchecked),
+               "checks": int(checks), "length": float(length),
+               "iteration": self._it(iteration), "purpose": purpose}
+        if unchecked:
+            msg["unchecked"] = True
+        self._emit("/edges", msg, at_ns)
         self.counts["edges"] += 1
-        self.counts["edges_added"] += bool(added)
+        self.counts["edges_added"] += bool(added or unchecked)
         self.counts["checks"] += int(checks)
+        if added or unchecked:
+            self._adj.setdefault(frm, set()).add(to)
+            self._adj.setdefault(to, set()).add(frm)
+        if unchecked:
+            self._unchecked.add(frozenset((frm, to)))
+
+    def edge_checked(self, frm, to, valid, checks, purpose="path", iteration=None, at_ns=None):
+        """A lazy planner's check of the unchecked edge ``frm``-``to``; an invalid one leaves
+        the graph (contract 2.4)."""
+        frm = self._known(frm, "checked edge 'from'")
+        to = self._known(to, "checked edge 'to'")
+        key = frozenset((frm, to))
+        if key not in self._unchecked:
+            raise LogError(f"edge {frm}-{to} is checked, but no unchecked edge joins them")
+        self._emit("/edges/checked", {"from": frm, "to": to, "valid": bool(valid),
+                                      "checks": int(checks), "iteration": self._it(iteration),
+                                      "purpose": purpose}, at_ns)
+        self.counts["checks"] += int(checks)
+        if not valid:
+            self._unchecked.discard(key)
+            self._adj.get(frm, set()).discard(to)
+            self._adj.get(to, set()).discard(frm)
+            self.counts["edges_added"] -= 1
+
+    def node_removed(self, node, checks=1, purpose="invalid", iteration=None, at_ns=None):
+        """Takes ``node`` out of the graph with its edges (contract 2.4); its id stays."""
+        node = self._known(node, "removed node")
+        self._emit("/nodes/removed", {"node": node, "checks": int(checks),
+                                      "iteration": self._it(iteration), "purpose": purpose},
+                   at_ns)
+        self.counts["checks"] += int(checks)
+        self._removed.add(node)
+        for u in self._adj.pop(node, set()):
+            self._adj.get(u, set()).discard(node)
+            self._unchecked.discard(frozenset((node, u)))
+            self.counts["edges_added"] -= 1
 
     def growth(self, site, target, outcome, step, tree=None, new_node=None, iteration=None,
                at_ns=None):
@@ -337,6 +385,8 @@ class Writer:
         n = _integer(node)
         if isinstance(n, bool) or not isinstance(n, int) or not 0 <= n < self.counts["nodes"]:
             raise LogError(f"{what} names node {node!r}, which was not added")
+        if n in self._removed:
+            raise LogError(f"{what} names node {n}, which was removed")
         return n
 
     def _config(self, q, what):

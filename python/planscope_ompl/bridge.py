@@ -9,7 +9,8 @@ nodes, edges, trees and parents are OMPL's, each event at the time of its call, 
 OMPL's solve time; the log is written after `solve` returns, outside its clock. What it cannot
 see: states OMPL draws without checking them (RRT's random targets appear only as motion ends),
 nearest-neighbour work, the time per phase, and changes to the graph after a node is added
-(RRT*'s rewiring, the informed planners' pruning, lazy planners' edges found invalid later).
+(RRT*'s rewiring, the informed planners' pruning). Lazy planners (LBKPIECE1) are recorded with
+contract 2.4's unchecked edges, later checks and removed nodes (`lazy.py`).
 """
 import inspect
 import math
@@ -20,6 +21,7 @@ from pathlib import Path
 from ompl import base as ob, geometric as og, util as ou
 
 from planscope_log import Space, Writer
+from . import lazy
 from .graph import Graph, Replay
 from .omplapp import Problem, read_cfg
 
@@ -41,7 +43,7 @@ ROADMAPS = {"prm", "prmstar", "lazyprm", "lazyprmstar", "spars", "spars2"}
 # The planners whose logs CI checks to be OMPL's own graph exactly (python/tests/
 # check_ompl_bridge.py: nodes, edges, components, parents, every motion check, OMPL's clock);
 # the others are recorded the same way, and say so when run.
-CHECKED = {"prm", "prmstar", "rrt", "rrtconnect", "kpiece1", "bkpiece1", "fmt"}
+CHECKED = {"prm", "prmstar", "rrt", "rrtconnect", "kpiece1", "bkpiece1", "fmt", "lbkpiece1"}
 
 
 def _setter(key):
@@ -244,6 +246,9 @@ def record(cfg, planner, out, seed=1, seconds=1.0, sets=(), graph_out=None):
     path = []
     if solved:
         path = [rec.config(s) for s in rec.ss.getSolutionPath().getStates()]
+    if planner in lazy.LAZY:
+        return lazy.write(rec, planner, out, seed, solved, elapsed, graph, params, step, path,
+                          ("planscope_ompl", ou_version()), _query)
     return _write(rec, planner, out, seed, solved, elapsed, graph, params, step, path)
 
 

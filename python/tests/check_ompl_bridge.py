@@ -24,9 +24,11 @@ from ompl_graph import against_ompl  # noqa: E402
 # node, every edge an added edge and nothing else, the same components, each tree node's parent
 # its PlannerData neighbour towards the root, every motion check an edge attempt. The others are
 # recorded and analyzed, and what differs is printed: RRT*'s rewiring and the informed planners'
-# pruning change the graph after a node is added, which the contract cannot say yet (issue "OMPL
-# faithfully", item 5), and LBKPIECE1 checks most motions only lazily.
+# pruning change the graph after a node is added, which the contract cannot say yet. LBKPIECE1,
+# lazy, is checked as the graph as it stands at the end (contract 2.4's removals taken out).
 EXACT = CHECKED
+# Lazy planners: their joins are never seen, only their checks (no growth attempts to count).
+LAZY = {"lbkpiece1"}
 # Planners that stop at their first solution: OMPL's solve time is its time to that solution.
 # (PRM stops too, but its second thread looks for a solution only every few milliseconds, so
 # the roadmap joins start and goal before OMPL notices: its log's solution may only be earlier.)
@@ -65,7 +67,10 @@ def run_one(planscope, cfg, planner, out, seconds=2.0, seed=1):
     assert s["nodes"] > 1, (s["nodes"], mapped)
     assert end["edges"] > end["edges_added"], f"{planner}: no failed motion was logged"
     v = s["visibility"]
-    assert v["low"] + v["mid"] > 0, f"{planner}: every growth site has V_g = 1: {v}"
+    assert v["low"] + v["mid"] > 0 or planner in LAZY, \
+        f"{planner}: every growth site has V_g = 1: {v}"
+    if planner in LAZY:
+        assert mapped["removed_nodes"] > 0, f"{planner}: no node was taken out: {mapped}"
     if mapped["solved"]:
         assert s["first_solution"] is not None, f"{planner}: OMPL solved, the log did not"
         # Roadmaps and FMT*'s keep states no edge reaches; the other trees are one component.
@@ -88,10 +93,11 @@ def main(planscope, cfg, out):
     assert len(PLANNERS) > len(EXACT), f"only {sorted(PLANNERS)} found in OMPL's bindings"
     solved = [run_one(planscope, cfg, p, out) for p in sorted(EXACT)]
     assert any(solved), "no OMPL planner solved the problem"
-    # Larger trees, several seeds: RRTConnect's two trees and RRT's one on the planar maze.
+    # Larger trees, several seeds: RRTConnect's two trees and RRT's one on the planar maze, and
+    # LBKPIECE1's lazily checked ones.
     maze = Path(cfg).parent / "Maze_planar.cfg"
     assert maze.is_file(), f"{maze}: OMPL.app's planar maze is needed beside {cfg}"
-    for planner in ("rrtconnect", "rrt"):
+    for planner in ("rrtconnect", "rrt", "lbkpiece1"):
         for seed in (1, 2, 3):
             run_one(planscope, maze, planner, out, seconds=3.0, seed=seed)
     others = sorted(set(PLANNERS) - EXACT)

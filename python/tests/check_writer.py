@@ -159,6 +159,28 @@ def events_carry_the_planners_time(planscope, out):
     assert s["nodes"] == 1 and s["run_end"]["time"]["total_ns"] >= 5_000_000_000, s["run_end"]
 
 
+def lazy_planners_take_edges_and_nodes_out(planscope, out):
+    """Contract 2.4: edges placed unchecked, checked later (an invalid one leaves the graph),
+    and a node taken out with its edges; the analysis is of the graph as it stands."""
+    space = Space.from_toml(PROBLEM)
+    log = out / "lazy.mcap"
+    with Writer(log, PROBLEM, space, "lazy") as w:
+        n = [w.node([1.0 + i, 1.0]) for i in range(4)]
+        for a, b in [(0, 1), (1, 2), (2, 3), (0, 3)]:
+            w.edge(n[a], n[b], length=1.0, checks=0, unchecked=True)
+        refuses(lambda: w.edge(n[0], n[2], length=1.0, checks=2, unchecked=True), "no checks")
+        refuses(lambda: w.edge_checked(n[0], n[2], True, 3), "no unchecked edge")
+        w.edge_checked(n[1], n[2], False, 4)
+        w.edge_checked(n[0], n[1], True, 5)
+        w.node_removed(n[3], checks=1)
+        refuses(lambda: w.edge(n[3], n[0], True, True, length=1.0), "removed")
+        counts = dict(w.counts)
+    s = analyze(planscope, log)
+    # {0, 1} joined, {2} alone; node 3 and its two edges gone.
+    assert s["components"] == 2 and s["edges"] == 1 == counts["edges_added"], (s, counts)
+    assert s["run_end"]["counts"]["checks"] == 10, s["run_end"]
+
+
 def start_planner(out, name):
     log = out / name
     code = PLANNER.format(root=str(HERE.parent), problem=str(PROBLEM), log=str(log))
@@ -246,6 +268,7 @@ def main(planscope, out):
     writer_refuses_bad_messages(planscope, out)
     writer_checks_values_before_writing(planscope, out)
     events_carry_the_planners_time(planscope, out)
+    lazy_planners_take_edges_and_nodes_out(planscope, out)
     killed_planners_leave_readable_logs(planscope, out)
     print("planscope_log: example analyzed, bad messages and values refused, "
           "killed and terminated planners' logs read")

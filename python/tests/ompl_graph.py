@@ -6,10 +6,12 @@ import json
 
 
 def read_log(log):
-    """The log's nodes (id -> (config, tree, parent)), added edges, motions (edge attempts and
-    motions from states that are not nodes) and run end."""
+    """The log's graph as it stands at the end: nodes (id -> (config, tree, parent)) and edges
+    (a lazy planner's removals taken out), the motions checked (edge attempts, later checks of
+    unchecked edges, and motions from states that are not nodes) and the run end."""
     from mcap.reader import make_reader
     nodes, added, attempts, end = {}, [], 0, None
+    removed = set()
     with open(log, "rb") as f:
         for _, channel, message in make_reader(f).iter_messages():
             m = json.loads(message.data)
@@ -19,11 +21,24 @@ def read_log(log):
                 # A motion neither end of which is a node: its start, logged as a sample.
                 attempts += 1
             elif channel.topic == "/edges":
-                attempts += 1
+                # An edge placed unchecked (contract 2.4) is no motion check.
+                attempts += not m.get("unchecked", False)
                 if m["added"]:
                     added.append((m["from"], m["to"]))
+            elif channel.topic == "/edges/checked":
+                attempts += 1
+                if not m["valid"]:
+                    added.remove((m["from"], m["to"]) if (m["from"], m["to"]) in added
+                                 else (m["to"], m["from"]))
+            elif channel.topic == "/nodes/removed":
+                removed.add(m["node"])
             elif channel.topic == "/run/end":
                 end = m
+    # Removed nodes leave with their edges; the others are renumbered densely, in order.
+    keep = sorted(n for n in nodes if n not in removed)
+    new = {n: i for i, n in enumerate(keep)}
+    nodes = {new[n]: (q, t, new.get(p)) for n, (q, t, p) in nodes.items() if n in new}
+    added = [(new[a], new[b]) for a, b in added if a in new and b in new]
     return nodes, added, attempts, end
 
 

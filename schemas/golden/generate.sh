@@ -28,6 +28,10 @@ fi
 if "$bin" record --help | grep -q -- --switch-at; then
   "$bin" record --problem rigid-maze --planner basic-prm --switch-at learning-decay --then obprm --nodes 340 --seed 1 --clock logical -o "$dir/rigid-maze-basic-prm-switch.mcap" >/dev/null 2>&1
 fi
+# From 2.4: a lazy planner's run (unchecked edges, `/edges/checked`, edges taken out).
+if "$bin" planners 2>/dev/null | grep -q lazy-prm; then
+  "$bin" record --problem planar-box --planner lazy-prm --until-solved --nodes 400 --seed 1 --clock logical -o "$dir/planar-box-lazy-prm.mcap" >/dev/null 2>&1
+fi
 analyze rigid-windows-basic-prm.mcap default
 analyze rigid-windows-basic-prm.mcap p0.5 node.expansion_probability=0.5
 analyze planar-box-rrt-connect.mcap default
@@ -37,4 +41,7 @@ if [ -f "$dir/rigid-maze-basic-prm-stop-at.mcap" ]; then
 fi
 if [ -f "$dir/rigid-maze-basic-prm-switch.mcap" ]; then
   analyze rigid-maze-basic-prm-switch.mcap default
+fi
+if [ -f "$dir/planar-box-lazy-prm.mcap" ]; then
+  analyze planar-box-lazy-prm.mcap default
 fi

@@ -27,6 +27,12 @@
 //! 2.3 (from 2.2): `RunStart.switch` and the `/run/phase` topic ([`PhaseStarted`]) for runs
 //! that switch planners at a learning stage (`record --switch-at`).
 //!
+//! 2.4 (from 2.3): lazy planners. `EdgeAttempt.unchecked` (an edge placed without a motion
+//! check), the `/edges/checked` topic ([`EdgeChecked`]: the later check of such an edge, which
+//! takes it out of the graph when the motion is invalid) and the `/nodes/removed` topic
+//! ([`NodeRemoved`]: a node taken out with its edges). Roadmaps may now lose edges and nodes;
+//! a 2.3 reader ignores the new topics and reads the graph as if nothing were taken out.
+//!
 //! To regenerate the schema files after changing a type:
 //! `PLANSCOPE_BLESS=1 cargo test -p planscope-schemas --test contract`.
 
@@ -43,7 +49,7 @@ pub use stage::Stage;
 
 /// Version of the log contract, `MAJOR.MINOR.PATCH`. Readers accept any log whose major version
 /// is not newer than [`SCHEMA_MAJOR`]; minor versions only add optional fields.
-pub const SCHEMA_VERSION: &str = "2.3.0";
+pub const SCHEMA_VERSION: &str = "2.4.0";
 
 /// Major part of [`SCHEMA_VERSION`].
 pub const SCHEMA_MAJOR: u64 = 2;
@@ -73,6 +79,10 @@ pub mod topics {
     pub const QUERIES: &str = "/queries";
     /// [`crate::PhaseStarted`]: a phase of a switching run began (since 2.3).
     pub const RUN_PHASE: &str = "/run/phase";
+    /// [`crate::EdgeChecked`]: a lazy planner checked an edge it placed unchecked (since 2.4).
+    pub const EDGES_CHECKED: &str = "/edges/checked";
+    /// [`crate::NodeRemoved`]: a node left the graph with its edges (since 2.4).
+    pub const NODES_REMOVED: &str = "/nodes/removed";
     /// [`crate::RunEnd`], the last message of every complete log.
     pub const RUN_END: &str = "/run/end";
 }
@@ -102,7 +112,7 @@ macro_rules! schema {
 }
 
 /// Every message type of the contract, in the order channels are created.
-pub const MESSAGE_SCHEMAS: [MessageSchema; 8] = [
+pub const MESSAGE_SCHEMAS: [MessageSchema; 10] = [
     schema!(topics::RUN_START, "RunStart"),
     schema!(topics::SAMPLES, "Sample"),
     schema!(topics::NODES, "NodeAdded"),
@@ -110,6 +120,8 @@ pub const MESSAGE_SCHEMAS: [MessageSchema; 8] = [
     schema!(topics::GROWTH, "GrowthAttempt"),
     schema!(topics::QUERIES, "Query"),
     schema!(topics::RUN_PHASE, "PhaseStarted"),
+    schema!(topics::EDGES_CHECKED, "EdgeChecked"),
+    schema!(topics::NODES_REMOVED, "NodeRemoved"),
     schema!(topics::RUN_END, "RunEnd"),
 ];
 
@@ -161,6 +173,8 @@ pub fn generate(name: &str) -> Option<serde_json::Value> {
         "GrowthAttempt" => of::<GrowthAttempt>(),
         "Query" => of::<Query>(),
         "PhaseStarted" => of::<PhaseStarted>(),
+        "EdgeChecked" => of::<EdgeChecked>(),
+        "NodeRemoved" => of::<NodeRemoved>(),
         "RunEnd" => of::<RunEnd>(),
         _ => return None,
     })

@@ -207,6 +207,47 @@ pub struct EdgeAttempt {
     pub iteration: u64,
     /// Why it was tried: `connect`, `extend`, `merge-trees`, `query`, ...
     pub purpose: String,
+    /// The edge was placed without checking the motion (a lazy planner's): `success` is then
+    /// true and `checks` 0, and an `/edges/checked` message may later check it (and take it
+    /// out). Absent (false) before 2.4.
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub unchecked: bool,
+}
+
+fn is_false(b: &bool) -> bool {
+    !*b
+}
+
+/// A lazy planner's check of an edge it placed unchecked (`EdgeAttempt.unchecked`): the
+/// motion is valid and the edge stays, or it is not and the edge leaves the graph. Since 2.4.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct EdgeChecked {
+    /// One end of the edge.
+    pub from: u64,
+    /// The other end.
+    pub to: u64,
+    /// The local planner found the motion collision-free; false: the edge was removed.
+    pub valid: bool,
+    /// Collision checks spent.
+    pub checks: u64,
+    /// Planner iteration.
+    pub iteration: u64,
+    /// Why it was checked: `path` (it lay on a candidate path), ...
+    pub purpose: String,
+}
+
+/// A node taken out of the graph with every edge it still has (a lazy planner's node found
+/// invalid, say); its id is not reused. Since 2.4.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct NodeRemoved {
+    /// The node.
+    pub node: u64,
+    /// Collision checks spent deciding it.
+    pub checks: u64,
+    /// Planner iteration.
+    pub iteration: u64,
+    /// Why: `invalid`, ...
+    pub purpose: String,
 }
 
 /// Outcome of a tree growth attempt.
@@ -348,6 +389,10 @@ pub enum Event {
     Query(Query),
     /// On `/run/phase` (since 2.3).
     Phase(PhaseStarted),
+    /// On `/edges/checked` (since 2.4).
+    EdgeChecked(EdgeChecked),
+    /// On `/nodes/removed` (since 2.4).
+    NodeRemoved(NodeRemoved),
 }
 
 impl Event {
@@ -361,6 +406,8 @@ impl Event {
             Event::Growth(_) => GROWTH,
             Event::Query(_) => QUERIES,
             Event::Phase(_) => RUN_PHASE,
+            Event::EdgeChecked(_) => EDGES_CHECKED,
+            Event::NodeRemoved(_) => NODES_REMOVED,
         }
     }
 
@@ -373,6 +420,8 @@ impl Event {
             Event::Growth(m) => serde_json::to_writer(out, m),
             Event::Query(m) => serde_json::to_writer(out, m),
             Event::Phase(m) => serde_json::to_writer(out, m),
+            Event::EdgeChecked(m) => serde_json::to_writer(out, m),
+            Event::NodeRemoved(m) => serde_json::to_writer(out, m),
         }
     }
 
@@ -399,6 +448,8 @@ impl Event {
             GROWTH => serde_json::from_slice(data).map(Event::Growth),
             QUERIES => serde_json::from_slice(data).map(Event::Query),
             RUN_PHASE => serde_json::from_slice(data).map(Event::Phase),
+            EDGES_CHECKED => serde_json::from_slice(data).map(Event::EdgeChecked),
+            NODES_REMOVED => serde_json::from_slice(data).map(Event::NodeRemoved),
             _ => return None,
         })
     }

@@ -45,6 +45,10 @@ pub enum EventKind {
     Query,
     /// [`Event::Phase`].
     Phase,
+    /// [`Event::EdgeChecked`].
+    EdgeChecked,
+    /// [`Event::NodeRemoved`].
+    NodeRemoved,
 }
 
 impl EventKind {
@@ -57,6 +61,8 @@ impl EventKind {
             Event::Growth(_) => EventKind::Growth,
             Event::Query(_) => EventKind::Query,
             Event::Phase(_) => EventKind::Phase,
+            Event::EdgeChecked(_) => EventKind::EdgeChecked,
+            Event::NodeRemoved(_) => EventKind::NodeRemoved,
         }
     }
 }

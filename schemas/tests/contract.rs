@@ -125,6 +125,42 @@ fn examples() -> Vec<(&'static str, Value)> {
                 length: 0.25,
                 iteration: 2,
                 purpose: "connect".into(),
+                unchecked: false,
+            }),
+        ),
+        (
+            topics::EDGES,
+            v(&EdgeAttempt {
+                from: 1,
+                to: Some(0),
+                target: None,
+                success: true,
+                added: true,
+                checks: 0,
+                length: 0.25,
+                iteration: 2,
+                purpose: "connect".into(),
+                unchecked: true,
+            }),
+        ),
+        (
+            topics::EDGES_CHECKED,
+            v(&EdgeChecked {
+                from: 1,
+                to: 0,
+                valid: false,
+                checks: 4,
+                iteration: 3,
+                purpose: "path".into(),
+            }),
+        ),
+        (
+            topics::NODES_REMOVED,
+            v(&NodeRemoved {
+                node: 1,
+                checks: 1,
+                iteration: 3,
+                purpose: "invalid".into(),
             }),
         ),
         (
@@ -139,6 +175,7 @@ fn examples() -> Vec<(&'static str, Value)> {
                 length: 1.0,
                 iteration: 2,
                 purpose: "extend".into(),
+                unchecked: false,
             }),
         ),
         (
@@ -316,7 +353,32 @@ fn closed(v: &Value) -> Value {
     fn walk(v: &mut Value) {
         if let Some(obj) = v.as_object_mut() {
             if let Some(props) = obj.get("properties").and_then(Value::as_object) {
-                let names: Vec<Value> = props.keys().map(|k| json!(k)).collect();
+                // Writers write every field: the required ones and the nullable ones (serde
+                // writes `None` as null). A field that is neither (added by a minor version with
+                // a default) is written only when it differs from its default, so that older
+                // runs' logs stay byte for byte what they were.
+                let required: Vec<&Value> = obj
+                    .get("required")
+                    .and_then(Value::as_array)
+                    .map(|r| r.iter().collect())
+                    .unwrap_or_default();
+                let nullable = |p: &Value| {
+                    let null =
+                        |t: &Value| t == "null" || t.get("type").is_some_and(|x| x == "null");
+                    p.get("type")
+                        .and_then(Value::as_array)
+                        .is_some_and(|ts| ts.iter().any(null))
+                        || ["anyOf", "oneOf"].iter().any(|k| {
+                            p.get(*k)
+                                .and_then(Value::as_array)
+                                .is_some_and(|alts| alts.iter().any(null))
+                        })
+                };
+                let names: Vec<Value> = props
+                    .iter()
+                    .filter(|(k, p)| required.contains(&&json!(k)) || nullable(p))
+                    .map(|(k, _)| json!(k))
+                    .collect();
                 obj.insert("required".into(), Value::Array(names));
                 obj.insert("additionalProperties".into(), json!(false));
             }

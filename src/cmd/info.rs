@@ -38,6 +38,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                     solved.query(q, log_time)
                 }
                 Event::Node(_) => nodes += 1,
+                Event::EdgeChecked(c) => solved.motion(c.checks),
+                Event::NodeRemoved(r) => solved.motion(r.checks),
                 Event::Growth(_) => {}
                 Event::Phase(p) => phases.push(format!(
                     "{} from node {}{}",

@@ -44,6 +44,14 @@ fn read(path: &Path) -> Log {
                 }
             }
             Some(Ok(Event::Sample(s))) => sample_checks += s.checks,
+            // A lazy planner's later check (contract 2.4): an invalid edge leaves the graph.
+            Some(Ok(Event::EdgeChecked(c))) => {
+                sample_checks += c.checks;
+                if !c.valid {
+                    log.edges
+                        .retain(|&e| e != (c.from, c.to) && e != (c.to, c.from));
+                }
+            }
             Some(Ok(Event::Query(q))) => log.solved |= q.solved && q.name == "start-goal",
             _ => {}
         }
@@ -147,7 +155,7 @@ fn check(problem: &str, planner: &str, nodes: u64) -> Log {
 fn every_planner_on_a_planar_problem() {
     assert_eq!(
         all().count(),
-        10,
+        11,
         "the registry lost or gained a planner: update the docs"
     );
     for p in all() {

@@ -27,7 +27,13 @@ impl Counts {
 
 impl Fold for Counts {
     fn steps(&self) -> &'static [StepKind] {
-        &[StepKind::Sample, StepKind::Node, StepKind::Edge]
+        &[
+            StepKind::Sample,
+            StepKind::Node,
+            StepKind::Edge,
+            StepKind::EdgeChecked,
+            StepKind::NodeRemoved,
+        ]
     }
 
     fn step(&mut self, _: &mut Model, step: Step<'_>) {
@@ -42,6 +48,8 @@ impl Fold for Counts {
                 self.edges_tried += 1;
                 self.checks += event.checks;
             }
+            Step::EdgeChecked { event, .. } => self.checks += event.checks,
+            Step::NodeRemoved { event, .. } => self.checks += event.checks,
             _ => {}
         }
     }

@@ -29,6 +29,9 @@ pub struct Diameters {
     pub recomputed: u64,
     /// Of those, the ones not proven exact (an interval, or the sweep's lower bound).
     pub unproven: u64,
+    /// The roadmap's [`Roadmap::generation`] the state is of.
+    generation: u64,
+    tolerance: Option<f64>,
 }
 
 impl Diameters {
@@ -48,6 +51,12 @@ impl Diameters {
             t: Traversal::default(),
             recomputed: 0,
             unproven: 0,
+            generation: 0,
+            tolerance: match mode {
+                DiameterMode::Auto => Some(tolerance),
+                DiameterMode::Exact => Some(0.0),
+                DiameterMode::Sweep => None,
+            },
         }
     }
 
@@ -67,6 +76,19 @@ impl Diameters {
 
     /// Brings the diameters of changed components up to date.
     pub fn update(&mut self, g: &mut Roadmap) {
+        if g.generation() != self.generation {
+            // Edges or nodes were taken out (a lazy planner): nothing kept across bins holds,
+            // every component is dirty, and each is measured afresh.
+            self.generation = g.generation();
+            self.cache.clear();
+            self.proof_tried.clear();
+            if let (Some(c), Some(tol)) = (&mut self.certified, self.tolerance) {
+                let (traversals, recentred) = (c.traversals, c.recentred);
+                *c = Certified::new(self.weight, tol);
+                c.traversals = traversals;
+                c.recentred = recentred;
+            }
+        }
         let edges = g.take_new_edges();
         let (dirty, absorbed) = g.take_dirty();
         if let Some(c) = &mut self.certified {

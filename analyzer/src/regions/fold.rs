@@ -24,6 +24,8 @@ impl Fold for Regions {
             StepKind::Attempt,
             StepKind::EdgeAdded,
             StepKind::Classified,
+            StepKind::EdgeChecked,
+            StepKind::NodeRemoved,
         ]
     }
 
@@ -47,7 +49,18 @@ impl Fold for Regions {
                 self.classify(c.node, c.class);
                 self.regroup_in(c.node, m);
             }
-            Step::Edge { .. } | Step::Query(_) | Step::Phase(_) => {}
+            // A removal changes the restricted roadmaps of the regions its ends are in.
+            Step::EdgeChecked { from, to, event } if !event.valid => {
+                self.touch(from);
+                self.touch(to);
+            }
+            Step::NodeRemoved { id, former, .. } => {
+                self.touch(id);
+                for &u in former {
+                    self.touch(u);
+                }
+            }
+            Step::Edge { .. } | Step::Query(_) | Step::Phase(_) | Step::EdgeChecked { .. } => {}
         }
     }
 

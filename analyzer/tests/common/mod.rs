@@ -83,6 +83,45 @@ pub fn edge(from: u64, to: u64, success: bool) -> Event {
         length: 1.0,
         iteration: 0,
         purpose: "connect".into(),
+        unchecked: false,
+    })
+}
+
+/// An edge placed unchecked (a lazy planner's).
+pub fn lazy_edge(from: u64, to: u64) -> Event {
+    Event::Edge(EdgeAttempt {
+        from,
+        to: Some(to),
+        target: None,
+        success: true,
+        added: true,
+        checks: 0,
+        length: 1.0,
+        iteration: 0,
+        purpose: "connect".into(),
+        unchecked: true,
+    })
+}
+
+/// A lazy planner's check of an unchecked edge.
+pub fn checked(from: u64, to: u64, valid: bool) -> Event {
+    Event::EdgeChecked(EdgeChecked {
+        from,
+        to,
+        valid,
+        checks: 3,
+        iteration: 0,
+        purpose: "path".into(),
+    })
+}
+
+/// A node taken out with its edges.
+pub fn removed(node: u64) -> Event {
+    Event::NodeRemoved(NodeRemoved {
+        node,
+        checks: 1,
+        iteration: 0,
+        purpose: "invalid".into(),
     })
 }
 

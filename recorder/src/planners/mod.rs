@@ -18,6 +18,8 @@ mod basic_prm;
 mod bridge_test;
 mod est;
 mod gauss_prm;
+mod lazy_edges;
+mod lazy_prm;
 mod maprm;
 mod obprm;
 pub mod params;
@@ -123,6 +125,7 @@ registry!(
     est::Est,
     rpp::Rpp,
     adaptive_prm::AdaptivePrm,
+    lazy_prm::LazyPrm,
 );
 
 fn unknown(name: &str) -> Error {

@@ -31,7 +31,7 @@ pub enum Phase {
 
 /// Where a motion goes: a node, or a configuration that is not one (yet).
 #[derive(Clone, Copy)]
-enum To<'t> {
+pub(super) enum To<'t> {
     Node(usize),
     Config(&'t [f64]),
 }
@@ -51,8 +51,12 @@ pub struct Ctx<'a, R: Recorder> {
     tree_index: Vec<nn::NnIndex>,
     /// Tree of each node (tree planners).
     pub(super) tree_of: Vec<Option<u32>>,
-    /// Adjacency with edge weights.
+    /// Adjacency with edge weights: the edges whose motions were checked.
     pub(super) adj: Vec<Vec<(usize, f64)>>,
+    /// Edges a lazy planner placed unchecked and has not checked yet, with their lengths: in
+    /// the log's graph, not in `adj` (so components, witness queries and `neighbours` see
+    /// checked edges only).
+    pub(super) lazy: Vec<Vec<(usize, f64)>>,
     /// Connected components.
     pub(super) uf: UnionFind,
     /// Current iteration.
@@ -85,6 +89,7 @@ impl<'a, R: Recorder> Ctx<'a, R> {
             tree_index: Vec::new(),
             tree_of: Vec::new(),
             adj: Vec::new(),
+            lazy: Vec::new(),
             uf: UnionFind::default(),
             iteration: 0,
             rec,
@@ -127,7 +132,7 @@ impl<'a, R: Recorder> Ctx<'a, R> {
     /// The motion from node `from` to `to`, timed as connection, given up when an interrupt
     /// arrives or (while planning) the time limit passes; a given-up motion reads as blocked,
     /// and ends the run (see `abandoned`).
-    fn motion(&mut self, from: usize, to: To<'_>) -> Motion {
+    pub(super) fn motion(&mut self, from: usize, to: To<'_>) -> Motion {
         let a = &self.nodes[from];
         let b = match to {
             To::Node(n) => &self.nodes[n],
@@ -220,6 +225,7 @@ impl<'a, R: Recorder> Ctx<'a, R> {
         }
         self.tree_of.push(tree);
         self.adj.push(Vec::new());
+        self.lazy.push(Vec::new());
         self.uf.push();
         self.counts.nodes += 1;
         self.cfg.publish(self.counts.nodes);
@@ -247,6 +253,7 @@ impl<'a, R: Recorder> Ctx<'a, R> {
                 length: m.length,
                 iteration,
                 purpose: purpose.into(),
+                unchecked: false,
             })
         });
         m.success
@@ -274,6 +281,7 @@ impl<'a, R: Recorder> Ctx<'a, R> {
                 length: m.length,
                 iteration,
                 purpose: purpose.into(),
+                unchecked: false,
             })
         });
         (m.success, m.length)
@@ -313,6 +321,7 @@ impl<'a, R: Recorder> Ctx<'a, R> {
                 length: m.length,
                 iteration,
                 purpose: purpose.into(),
+                unchecked: false,
             })
         });
         node

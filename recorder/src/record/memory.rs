@@ -17,16 +17,23 @@ pub struct MemoryRecorder {
     pub violations: Vec<String>,
     samples_valid: Vec<bool>,
     node_tree: Vec<Option<u32>>,
+    /// Nodes taken out (`/nodes/removed`).
+    removed: std::collections::BTreeSet<u64>,
+    /// Edges placed unchecked and still in the graph, smaller end first.
+    unchecked: std::collections::BTreeSet<(u64, u64)>,
 }
 
 impl MemoryRecorder {
     fn check(&mut self, event: &Event) -> Result<(), String> {
         let nodes = self.node_tree.len() as u64;
+        let removed = &self.removed;
         let node = |n: u64, what: &str| {
-            if n < nodes {
-                Ok(())
-            } else {
+            if n >= nodes {
                 Err(format!("{what} {n} is not a node yet ({nodes} nodes)"))
+            } else if removed.contains(&n) {
+                Err(format!("{what} {n} was removed"))
+            } else {
+                Ok(())
             }
         };
         if self.start.is_none() {
@@ -72,6 +79,32 @@ impl MemoryRecorder {
                 if e.added && !(e.success && e.to.is_some()) {
                     return Err("an added edge is a successful motion between nodes".into());
                 }
+                if e.unchecked {
+                    if !(e.added && e.checks == 0) {
+                        return Err("an unchecked edge is added, with no checks spent".into());
+                    }
+                    let to = e.to.unwrap_or(e.from);
+                    self.unchecked.insert((e.from.min(to), e.from.max(to)));
+                }
+            }
+            Event::EdgeChecked(c) => {
+                node(c.from, "checked edge from")?;
+                node(c.to, "checked edge to")?;
+                let key = (c.from.min(c.to), c.from.max(c.to));
+                if !self.unchecked.contains(&key) {
+                    return Err(format!(
+                        "edge {}-{} is checked, but no unchecked edge joins them",
+                        c.from, c.to
+                    ));
+                }
+                if !c.valid {
+                    self.unchecked.remove(&key);
+                }
+            }
+            Event::NodeRemoved(r) => {
+                node(r.node, "removed node")?;
+                self.removed.insert(r.node);
+                self.unchecked.retain(|&(a, b)| a != r.node && b != r.node);
             }
             Event::Growth(g) => {
                 node(g.site, "growth site")?;

@@ -9,7 +9,7 @@ use planscope_analyzer::config::Config;
 use planscope_analyzer::reader::LogReader;
 use planscope_analyzer::replay::analyze;
 use planscope_recorder::planners::{self, Params, RunConfig};
-use planscope_recorder::{session, Problem};
+use planscope_recorder::Problem;
 use planscope_schemas::Clock;
 use std::path::Path;
 
@@ -76,9 +76,8 @@ fn scaling(a: &Args, dir: &Path) -> anyhow::Result<()> {
         let mut an: Vec<Vec<f64>> = vec![vec![]; variants.len()];
         let mut last = None;
         for _ in 0..a.runs.max(1) {
-            let (t, r) = process_cpu(|| {
-                session::record(&p, info, &params, &cfg, Clock::Logical, Some(&log))
-            });
+            let (t, r) =
+                process_cpu(|| super::record(&p, info, &params, &cfg, Clock::Logical, Some(&log)));
             r?;
             rec.push(t);
             for (i, sets) in variants.iter().enumerate() {
@@ -180,7 +179,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     for (planner, problem) in [("basic-prm", "rigid-maze"), ("rrt-connect", "rigid-walls")] {
         let (p, info, params, cfg) = super::setup(planner, problem, a.nodes)?;
         let log = dir.path().join(format!("{planner}-{problem}.mcap"));
-        let (rec, r) = time(|| session::record(&p, info, &params, &cfg, Clock::Wall, Some(&log)));
+        let (rec, r) = time(|| super::record(&p, info, &params, &cfg, Clock::Wall, Some(&log)));
         r?;
         let (mut an, mut full, mut bare, mut dec) = (vec![], vec![], vec![], vec![]);
         let mut events = 0;
@@ -262,7 +261,7 @@ fn big(a: &Args, dir: &Path) -> anyhow::Result<()> {
         } else {
             eprintln!("recording {n} Basic-PRM nodes on planar-point ...");
             let (c, (t, r)) = process_cpu(|| {
-                time(|| session::record(&p, info, &params, &cfg, Clock::Logical, Some(&log)))
+                time(|| super::record(&p, info, &params, &cfg, Clock::Logical, Some(&log)))
             });
             let s = r?.1.unwrap_or_default();
             format!(

@@ -37,6 +37,38 @@ fn setup(
     Ok((p, info, params, cfg))
 }
 
+/// The run of `info` (with `params`) on `p` under `cfg`, recorded to `out` (`None`: nothing
+/// written) as `planscope record` runs it: through the study crate's `RunSpec`. The benchmarks
+/// that measure a sink `RunSpec` does not take (the null and discarding recorders, a tee,
+/// compression settings) call the recorder's `session` layer under it instead.
+fn record(
+    p: &Problem,
+    info: &'static PlannerInfo,
+    params: &Params,
+    cfg: &RunConfig,
+    clock: planscope_schemas::Clock,
+    out: Option<&std::path::Path>,
+) -> anyhow::Result<(
+    planscope_schemas::RunEnd,
+    Option<planscope_recorder::record::RecordSummary>,
+)> {
+    let spec = planscope_study::run_spec::RunSpec {
+        problem: p,
+        phases: vec![planners::PhasePlan {
+            info,
+            params: params.clone(),
+        }],
+        switch_at: None,
+        stop_at: None,
+        live: false,
+        analysis: Default::default(),
+        cfg: cfg.clone(),
+        clock,
+    };
+    let o = spec.run(out)?;
+    Ok((o.end, o.summary))
+}
+
 /// Speed benchmarks of planscope (the figures of BENCHMARKS.md); build with --release.
 #[derive(clap::Parser)]
 #[command(name = "planscope-bench", version, about)]

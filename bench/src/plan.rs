@@ -8,7 +8,7 @@ use super::peers::{self, median, write_triangles};
 use super::time;
 use anyhow::bail;
 use planscope_recorder::planners::{self, Params, RunConfig};
-use planscope_recorder::{session, Problem};
+use planscope_recorder::Problem;
 use planscope_schemas::Clock;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -106,7 +106,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let (mut ours, mut theirs) = (Vec::new(), Vec::new());
     for seed in 1..=a.seeds {
         let c = cfg(seed);
-        let (d, r) = time(|| session::record(&p, info, &params, &c, Clock::Wall, None));
+        let (d, r) = time(|| super::record(&p, info, &params, &c, Clock::Wall, None));
         let (end, _) = r?;
         ours.push(d.as_secs_f64());
         let peer_planner = if prm { "prm" } else { "rrtconnect" };

@@ -77,7 +77,7 @@ fn per_node(a: &Args, dir: &std::path::Path) -> anyhow::Result<()> {
             _ => dir.join(format!("per-node-{n}.mcap")),
         };
         let cpu = cpu_time::ProcessTime::now();
-        let (t, r) = time(|| session::record(&p, info, &params, &cfg, Clock::Logical, Some(&log)));
+        let (t, r) = time(|| super::record(&p, info, &params, &cfg, Clock::Logical, Some(&log)));
         let c = cpu.elapsed().as_secs_f64();
         let s = r?.1.unwrap_or_default();
         let per = 1e6 * c / n as f64;
@@ -123,7 +123,7 @@ fn writer(a: &Args, dir: &std::path::Path) -> anyhow::Result<()> {
                 let t = cpu_time::ProcessTime::now();
                 let options = McapOptions::new().clock(Clock::Wall);
                 let summary = match side {
-                    0 => session::record(&p, info, &params, &cfg, Clock::Wall, None)?.1,
+                    0 => super::record(&p, info, &params, &cfg, Clock::Wall, None)?.1,
                     1 => {
                         session::run(info, &params, &p, &cfg, Discard(0))?;
                         None
@@ -216,14 +216,14 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                 match (round + side) % 3 {
                     0 => {
                         let (t, c, _) =
-                            timed(|| session::record(&p, info, &params, &cfg, Clock::Wall, None));
+                            timed(|| super::record(&p, info, &params, &cfg, Clock::Wall, None));
                         null.push(t);
                         null_cpu.push(c);
                     }
                     1 => build.push(time(|| session::run(info, &params, &p, &cfg, Discard(0))).0),
                     _ => {
                         let (t, c, r) = timed(|| {
-                            session::record(&p, info, &params, &cfg, Clock::Wall, Some(&log))
+                            super::record(&p, info, &params, &cfg, Clock::Wall, Some(&log))
                         });
                         let s = r?.1.unwrap_or_default();
                         mcap.push(t);
@@ -277,7 +277,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             ..RunConfig::default()
         };
         let log = dir.path().join(format!("{}.mcap", info.name));
-        let (t, r) = time(|| session::record(&p, info, &params, &cfg, Clock::Wall, Some(&log)));
+        let (t, r) = time(|| super::record(&p, info, &params, &cfg, Clock::Wall, Some(&log)));
         let (end, s) = r?;
         let s = s.unwrap_or_default();
         let nodes = end.counts.nodes;

@@ -4,7 +4,6 @@
 use super::{median, time};
 use planscope_analyzer::config::Config;
 use planscope_analyzer::replay::{analyze_on, Reading};
-use planscope_recorder::session;
 use planscope_schemas::Clock;
 use planscope_study::compare::{self, Tables};
 use planscope_study::sweep::{execute, Manifest};
@@ -88,7 +87,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     println!();
     // The machine's own ceiling: the same planning, unrecorded, once alone and twice at once.
     let (p, info, params, cfg) = super::setup("basic-prm", "serial-hook-5", a.nodes / 5)?;
-    let run = || session::record(&p, info, &params, &cfg, Clock::Wall, None).map(|_| ());
+    let run = || super::record(&p, info, &params, &cfg, Clock::Wall, None).map(|_| ());
     let (mut alone, mut pair) = (Vec::new(), Vec::new());
     for _ in 0..a.rounds.max(1) {
         let (t, r) = time(run);
@@ -99,7 +98,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                 let h = s.spawn(|| {
                     let (p2, info2, params2, cfg2) =
                         super::setup("basic-prm", "serial-hook-5", a.nodes / 5)?;
-                    session::record(&p2, info2, &params2, &cfg2, Clock::Wall, None)?;
+                    super::record(&p2, info2, &params2, &cfg2, Clock::Wall, None)?;
                     anyhow::Ok(())
                 });
                 let mine = run();

@@ -204,7 +204,7 @@ pub struct Findings {
     /// The columns users' folds added to the bins, in the order of [`Bin::extra`].
     pub extra_columns: Vec<ExtraColumn>,
     /// What folds left besides rows (a [`crate::trace::Trace`], a user fold's own values).
-    pub artefacts: crate::trace::Artefacts,
+    pub artefacts: crate::artefacts::Artefacts,
 }
 
 /// One metric family, folded over the event stream. Every method has a default that does

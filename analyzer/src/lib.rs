@@ -10,6 +10,7 @@
 
 #![deny(missing_docs)]
 
+pub mod artefacts;
 pub mod columns;
 pub mod config;
 pub mod diameter_certified;

@@ -31,7 +31,7 @@ pub struct Report {
     pub extra_columns: Vec<ExtraColumn>,
     /// What folds left besides rows: a [`crate::trace::Trace`] when the replay kept one
     /// ([`crate::replay::analyze_traced`]), a user fold's own values.
-    pub artefacts: crate::trace::Artefacts,
+    pub artefacts: crate::artefacts::Artefacts,
 }
 
 impl Report {

@@ -12,7 +12,7 @@ use super::{Ctx, ParamSpec, Params, Planner, PlannerInfo};
 use crate::error::Result;
 use crate::record::Recorder;
 use planscope_schemas::StopReason;
-use std::cmp::Ordering;
+use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
 const BATCH: ParamSpec = ParamSpec {
@@ -131,26 +131,16 @@ fn check_path<R: Recorder>(ctx: &mut Ctx<'_, R>, path: &[usize]) -> bool {
 
 /// The shortest path from `s` to `g` over checked and unchecked edges (by length), if any.
 fn shortest<R: Recorder>(ctx: &Ctx<'_, R>, s: usize, g: usize) -> Option<Vec<usize>> {
-    #[derive(PartialEq)]
-    struct Item(f64, usize);
-    impl Eq for Item {}
-    impl PartialOrd for Item {
-        fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
-            Some(self.cmp(o))
-        }
-    }
-    impl Ord for Item {
-        fn cmp(&self, o: &Self) -> Ordering {
-            o.0.total_cmp(&self.0).then_with(|| o.1.cmp(&self.1))
-        }
-    }
     let n = ctx.nodes().len();
     let mut dist = vec![f64::INFINITY; n];
     let mut prev = vec![usize::MAX; n];
+    // Lengths are finite and non-negative, and such floats order as their bits: a min-heap on
+    // (length, node) with no float wrapper.
     let mut heap = BinaryHeap::new();
     dist[s] = 0.0;
-    heap.push(Item(0.0, s));
-    while let Some(Item(d, u)) = heap.pop() {
+    heap.push(Reverse((0f64.to_bits(), s)));
+    while let Some(Reverse((bits, u))) = heap.pop() {
+        let d = f64::from_bits(bits);
         if u == g {
             let mut path = vec![g];
             while let Some(&p) = path.last().map(|&x| &prev[x]) {
@@ -170,7 +160,7 @@ fn shortest<R: Recorder>(ctx: &Ctx<'_, R>, s: usize, g: usize) -> Option<Vec<usi
             if nd < dist[v] {
                 dist[v] = nd;
                 prev[v] = u;
-                heap.push(Item(nd, v));
+                heap.push(Reverse((nd.to_bits(), v)));
             }
         }
     }

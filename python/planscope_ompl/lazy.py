@@ -32,6 +32,10 @@ def write(rec, planner, out, seed, solved, elapsed, g, params, step, path, softw
         neighbours.setdefault(b, []).append(a)
     adjacency = {}
     stats = {"removed": 0, "unmapped": 0, "late": 0}
+    # OMPL's solution path, by canonical vertex: the log's witness query says it is solved
+    # the moment the log's graph holds every step of it (once OMPL has checked its motions).
+    on_path = [g.vertex.get(q) for q in path]
+    solution_logged = False
     purpose = "extend" if tree else "connect"
     last = 0
     with Writer(out, rec.cfg, rec.space, f"ompl-{planner}", params, seed=seed,
@@ -81,6 +85,16 @@ def write(rec, planner, out, seed, solved, elapsed, g, params, step, path, softw
                             join(node[w], n, at, it)
             return node[v]
 
+        def report(at):
+            """The witness query answered by OMPL's path, if the log's graph has all of it."""
+            if None in on_path or any(v not in node for v in on_path):
+                return False
+            ids = [node[v] for v in on_path]
+            ids = [n for i, n in enumerate(ids) if i == 0 or n != ids[i - 1]]
+            if not all(frozenset(p) in joined for p in zip(ids, ids[1:])):
+                return False
+            return query(log, rec, cfg, ids, at)
+
         for v in g.starts:
             if tree:
                 ensure(v, 0, 0)
@@ -117,6 +131,8 @@ def write(rec, planner, out, seed, solved, elapsed, g, params, step, path, softw
                         joined.add(key)
                         adjacency.setdefault(a, set()).add(b)
                         adjacency.setdefault(b, set()).add(a)
+                if path and not solution_logged:
+                    solution_logged = report(at)
                 continue
             if v1 is None and v2 is None:
                 stats["unmapped"] += 1
@@ -144,12 +160,8 @@ def write(rec, planner, out, seed, solved, elapsed, g, params, step, path, softw
             a, b = (node[v] for v in e)
             if frozenset((a, b)) not in joined:
                 join(a, b, end, log.counts["iterations"])
-        solution_logged = False
-        if path:
-            ids = [node.get(g.vertex.get(q)) for q in path]
-            ids = [n for i, n in enumerate(ids) if i == 0 or n != ids[i - 1]]
-            if None not in ids and all(frozenset(p) in joined for p in zip(ids, ids[1:])):
-                solution_logged = query(log, rec, cfg, ids, end)
+        if path and not solution_logged:
+            solution_logged = report(end)
         log.total_ns = end
         log.stop_reason = "solved" if solved else "time"
         counts = dict(log.counts)

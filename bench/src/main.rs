@@ -64,6 +64,7 @@ fn record(
         analysis: Default::default(),
         cfg: cfg.clone(),
         clock,
+        compression: Default::default(),
     };
     let o = spec.run(out)?;
     Ok((o.end, o.summary))

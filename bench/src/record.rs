@@ -5,7 +5,7 @@
 
 use super::{median, time};
 use planscope_recorder::planners::{self, Params, RunConfig, PLANNERS};
-use planscope_recorder::record::{Feedback, McapOptions, Recorder};
+use planscope_recorder::record::{Compression, Feedback, McapOptions, Recorder};
 use planscope_recorder::{session, Problem};
 use planscope_schemas::{Clock, Event};
 use std::time::Duration;
@@ -96,8 +96,8 @@ fn per_node(a: &Args, dir: &std::path::Path) -> anyhow::Result<()> {
 }
 
 /// Whole-process CPU of recording, part by part: the null recorder, every event built and
-/// dropped (the planner thread's share), then the MCAP writer uncompressed and with zstd at
-/// levels 1 (the default) and 3. Sides alternate, medians of `--runs`.
+/// dropped (the planner thread's share), then the MCAP writer uncompressed, with LZ4 (the
+/// default) and with zstd level 1. Sides alternate, medians of `--runs`.
 fn writer(a: &Args, dir: &std::path::Path) -> anyhow::Result<()> {
     println!(
         "## Where recording's CPU goes ({} nodes, whole process, median of {} runs per side, alternating)\n",
@@ -107,8 +107,8 @@ fn writer(a: &Args, dir: &std::path::Path) -> anyhow::Result<()> {
         "null recorder",
         "events built, dropped",
         "MCAP uncompressed",
-        "MCAP zstd 1 (default)",
-        "MCAP zstd 3",
+        "MCAP LZ4 (default)",
+        "MCAP zstd 1",
     ];
     println!("| planner | problem | side | CPU s | / null | bytes |");
     println!("|---|---|---|---|---|---|");
@@ -134,7 +134,7 @@ fn writer(a: &Args, dir: &std::path::Path) -> anyhow::Result<()> {
                             info,
                             &params,
                             &cfg,
-                            options.uncompressed(),
+                            options.compression(Compression::None),
                             Some(&log),
                         )?
                         .1
@@ -146,7 +146,7 @@ fn writer(a: &Args, dir: &std::path::Path) -> anyhow::Result<()> {
                             info,
                             &params,
                             &cfg,
-                            options.compression_level(3),
+                            options.compression(Compression::Zstd(1)),
                             Some(&log),
                         )?
                         .1

@@ -38,6 +38,7 @@
 
 #![deny(missing_docs)]
 
+mod json_out;
 mod messages;
 mod node_class;
 pub mod sink;

@@ -414,10 +414,22 @@ impl Event {
     /// Serializes the event's message (without the enum wrapper) as JSON into `out`.
     pub fn write_json(&self, out: &mut Vec<u8>) -> serde_json::Result<()> {
         match self {
-            Event::Sample(m) => serde_json::to_writer(out, m),
-            Event::Node(m) => serde_json::to_writer(out, m),
-            Event::Edge(m) => serde_json::to_writer(out, m),
-            Event::Growth(m) => serde_json::to_writer(out, m),
+            Event::Sample(m) => {
+                crate::json_out::sample(m, out);
+                Ok(())
+            }
+            Event::Node(m) => {
+                crate::json_out::node(m, out);
+                Ok(())
+            }
+            Event::Edge(m) => {
+                crate::json_out::edge(m, out);
+                Ok(())
+            }
+            Event::Growth(m) => {
+                crate::json_out::growth(m, out);
+                Ok(())
+            }
             Event::Query(m) => serde_json::to_writer(out, m),
             Event::Phase(m) => serde_json::to_writer(out, m),
             Event::EdgeChecked(m) => serde_json::to_writer(out, m),

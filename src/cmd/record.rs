@@ -3,6 +3,7 @@
 use anyhow::{bail, Context};
 use clap::ValueEnum;
 use planscope_recorder::planners::RunConfig;
+use planscope_recorder::record::Compression;
 use planscope_recorder::Problem;
 use planscope_schemas::Clock;
 use planscope_study::run_spec::{self, RunRequest, Stop};
@@ -15,6 +16,16 @@ use std::time::Duration;
 pub enum ClockArg {
     Wall,
     Logical,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+pub enum CompressionArg {
+    /// LZ4 chunks: the cheapest to write and to read.
+    Lz4,
+    /// zstd (level 1) chunks: about two thirds of LZ4's bytes for about twice its writing CPU.
+    Zstd,
+    /// Uncompressed chunks.
+    None,
 }
 
 #[derive(clap::Args)]
@@ -76,6 +87,9 @@ pub struct Args {
     /// `logical`: log_time = sequence and no wall time written (byte-identical reruns).
     #[arg(long, value_enum, default_value_t = ClockArg::Wall)]
     pub clock: ClockArg,
+    /// How the log's chunks are compressed.
+    #[arg(long, value_enum, default_value_t = CompressionArg::Lz4)]
+    pub compression: CompressionArg,
     /// Run with the null recorder and write nothing (for overhead measurements).
     #[arg(long)]
     pub no_record: bool,
@@ -109,6 +123,11 @@ impl Args {
                 ClockArg::Logical => Clock::Logical,
             },
             query_every: self.query_every,
+            compression: match self.compression {
+                CompressionArg::Lz4 => Compression::Lz4,
+                CompressionArg::Zstd => Compression::Zstd(1),
+                CompressionArg::None => Compression::None,
+            },
             ..RunRequest::new(self.planner.clone())
         }
     }

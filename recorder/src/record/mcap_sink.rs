@@ -1,11 +1,12 @@
 //! The MCAP sink: options builder -> recorder -> explicit [`McapRecorder::finish`].
 //!
 //! The planner thread only stamps events (sequence, log time) and hands them over in batches; a
-//! writer thread serialises them to JSON and writes zstd chunks. A chunk is closed every
+//! writer thread serialises them to JSON and writes compressed chunks (`mcap_file`). A chunk is closed every
 //! `chunk_messages` messages and, under the wall clock, at least once per `flush_interval`, so a
 //! killed process loses at most the last chunk. Under the logical clock chunks are cut by
 //! message count only, so the same run gives a byte-identical file.
 
+use super::mcap_file::{Compression, McapFile};
 use super::{Feedback, Recorder};
 use crate::error::{Error, Result};
 use planscope_schemas::{
@@ -37,8 +38,7 @@ pub struct McapOptions {
     clock: Clock,
     chunk_messages: usize,
     flush_interval: Duration,
-    compression_level: u32,
-    compressed: bool,
+    compression: Compression,
     batch: usize,
 }
 
@@ -48,8 +48,7 @@ impl Default for McapOptions {
             clock: Clock::Wall,
             chunk_messages: 4096,
             flush_interval: Duration::from_secs(1),
-            compression_level: 1,
-            compressed: true,
+            compression: Compression::Lz4,
             batch: 512,
         }
     }
@@ -70,7 +69,7 @@ pub struct RecordSummary {
 }
 
 impl McapOptions {
-    /// Defaults: wall clock, chunks of 4096 messages, flushed at least every second, zstd level 1 (smaller and cheaper than 3 on these chunks).
+    /// Defaults: wall clock, chunks of 4096 messages, flushed at least every second, LZ4 chunks.
     pub fn new() -> Self {
         Self::default()
     }
@@ -93,16 +92,10 @@ impl McapOptions {
         self
     }
 
-    /// zstd compression level.
-    pub fn compression_level(mut self, level: u32) -> Self {
-        self.compression_level = level;
-        self
-    }
-
-    /// Chunks written uncompressed (about 3.7 times the bytes on planscope's events): for
-    /// measuring what compression costs the writer, or logs read back at once on a fast disk.
-    pub fn uncompressed(mut self) -> Self {
-        self.compressed = false;
+    /// How chunks are compressed: LZ4 by default; zstd for smaller logs at about 1.1 times the
+    /// recording's CPU; none (about 3.7 times the bytes) for measuring what compression costs.
+    pub fn compression(mut self, compression: Compression) -> Self {
+        self.compression = compression;
         self
     }
 
@@ -123,68 +116,37 @@ impl McapOptions {
         // Under an exclusive lock: a second run writing the same path is refused, not mixed in.
         let file =
             planscope_problems::files::create_locked(path).map_err(|e| Error::io(path, e))?;
-        let log_err = |e: mcap::McapError| Error::Log {
+        let io_err = |e: std::io::Error| Error::Log {
             path: path.to_path_buf(),
-            source: match e {
-                mcap::McapError::Io(io) => Box::new(io),
-                other => Box::new(other),
-            },
+            source: Box::new(e),
         };
-        let mut w = mcap::WriteOptions::new()
-            .profile(PROFILE)
-            .library(concat!("planscope ", env!("CARGO_PKG_VERSION")))
-            .compression(self.compressed.then_some(mcap::Compression::Zstd))
-            .compression_level(self.compression_level)
-            // zstd's own worker threads (one per CPU by default) competed with the planner for
-            // the cores; compressing on our writer thread alone leaves the planner its core.
-            .compression_threads(0)
-            // Byte-size cut as a backstop; it depends only on content, so it stays deterministic.
-            .chunk_size(Some(8 << 20))
-            // Each chunk is built in memory and written whole, lengths included: a process
-            // killed mid-chunk leaves a cut record at the end of the file, never a chunk whose
-            // lengths are still placeholders in the middle of written data.
-            .disable_seeking(true)
-            .create(BufWriter::new(file))
-            .map_err(log_err)?;
+        let mut w = McapFile::new(
+            BufWriter::new(file),
+            PROFILE,
+            concat!("planscope ", env!("CARGO_PKG_VERSION")),
+            self.compression,
+        )
+        .map_err(io_err)?;
         let mut channels = BTreeMap::new();
         for s in MESSAGE_SCHEMAS {
             let sid = w
                 .add_schema(s.name, "jsonschema", s.text.as_bytes())
-                .map_err(log_err)?;
-            let cid = w
-                .add_channel(sid, s.topic, "json", &BTreeMap::new())
-                .map_err(log_err)?;
+                .map_err(io_err)?;
+            let cid = w.add_channel(sid, s.topic, "json").map_err(io_err)?;
             channels.insert(s.topic, cid);
         }
         for a in attachments {
-            w.attach(&mcap::Attachment {
-                log_time: 0,
-                create_time: 0,
-                name: a.name.clone(),
-                media_type: a.media_type.clone(),
-                data: std::borrow::Cow::Borrowed(&a.data),
-            })
-            .map_err(log_err)?;
+            w.attach(&a.name, &a.media_type, &a.data).map_err(io_err)?;
         }
-        w.write_metadata(&mcap::records::Metadata {
-            name: METADATA_NAME.into(),
-            metadata,
-        })
-        .map_err(log_err)?;
+        w.metadata(METADATA_NAME, &metadata).map_err(io_err)?;
         let data = serde_json::to_vec(start).map_err(|e| Error::Log {
             path: path.into(),
             source: Box::new(e),
         })?;
-        let header = mcap::records::MessageHeader {
-            channel_id: channels[topics::RUN_START],
-            sequence: 0,
-            log_time: 0,
-            publish_time: 0,
-        };
-        w.write_to_known_channel(&header, &data).map_err(log_err)?;
+        w.message(channels[topics::RUN_START], 0, 0, &data);
         // On disk before planning starts: a run killed in its first second still reads as a
         // (truncated) planscope log.
-        w.flush().map_err(log_err)?;
+        w.flush_chunk().map_err(io_err)?;
         let (tx, rx) = sync_channel::<Batch>(8);
         // Emptied batches travel back, so their memory is reused rather than freshly faulted in.
         let (free_tx, free_rx) = sync_channel::<Vec<Stamped>>(8);
@@ -227,6 +189,9 @@ impl McapOptions {
         })
     }
 }
+
+/// A chunk holding this many bytes is closed whatever its message count.
+const CHUNK_BYTES: usize = 8 << 20;
 
 struct Stamped {
     sequence: u32,
@@ -419,7 +384,7 @@ impl Drop for McapRecorder {
 }
 
 struct WriterThread {
-    w: mcap::Writer<BufWriter<File>>,
+    w: McapFile<BufWriter<File>>,
     channels: BTreeMap<&'static str, u16>,
     path: PathBuf,
     chunk_messages: usize,
@@ -437,28 +402,22 @@ impl WriterThread {
         }
     }
 
-    /// An mcap error, with the OS error itself as the source when there is one (so the user
-    /// reads "No space left on device", not mcap's generic I/O message).
-    fn mcap_err(&self, e: mcap::McapError) -> Error {
-        match e {
-            mcap::McapError::Io(io) => self.err(io),
-            other => self.err(other),
-        }
-    }
-
-    fn write(&mut self, topic: &str, sequence: u32, log_time: u64, data: &[u8]) -> Result<()> {
-        let header = mcap::records::MessageHeader {
-            channel_id: self.channels[topic],
-            sequence,
-            log_time,
-            publish_time: log_time,
-        };
+    /// Writes a message on `topic` whose JSON `json` appends.
+    fn write(
+        &mut self,
+        topic: &str,
+        sequence: u32,
+        log_time: u64,
+        json: impl FnOnce(&mut Vec<u8>) -> serde_json::Result<()>,
+    ) -> Result<()> {
         self.w
-            .write_to_known_channel(&header, data)
-            .map_err(|e| self.mcap_err(e))?;
+            .message_with(self.channels[topic], sequence, log_time, json)
+            .map_err(|e| self.err(e))?;
         self.messages += 1;
         self.in_chunk += 1;
-        if self.in_chunk >= self.chunk_messages {
+        // The byte cut is a backstop for huge messages; like the count, it depends only on
+        // content, so the logical clock's logs stay byte-reproducible.
+        if self.in_chunk >= self.chunk_messages || self.w.chunk_len() >= CHUNK_BYTES {
             self.flush()?;
         }
         Ok(())
@@ -466,7 +425,7 @@ impl WriterThread {
 
     fn flush(&mut self) -> Result<()> {
         if self.in_chunk > 0 {
-            self.w.flush().map_err(|e| self.mcap_err(e))?;
+            self.w.flush_chunk().map_err(|e| self.err(e))?;
             self.chunks += 1;
             self.in_chunk = 0;
         }
@@ -477,28 +436,25 @@ impl WriterThread {
     fn handle(
         &mut self,
         batch: Batch,
-        buf: &mut Vec<u8>,
         free: &SyncSender<Vec<Stamped>>,
     ) -> Result<Option<RecordSummary>> {
         match batch {
             Batch::Events(events) => {
-                self.write_events(&events, buf)?;
+                self.write_events(&events)?;
                 // Back to the planner thread, events and all (see `hand_over`); a full return
                 // channel (or a recorder gone) drops them here instead.
                 let _ = free.try_send(events);
                 Ok(None)
             }
             Batch::End(seq, t, end, metadata) => {
-                buf.clear();
-                serde_json::to_writer(&mut *buf, &*end).map_err(|e| self.err(e))?;
-                self.write(topics::RUN_END, seq, t, buf)?;
+                self.write(topics::RUN_END, seq, t, |out| {
+                    serde_json::to_writer(out, &*end)
+                })?;
                 self.flush()?;
                 for (name, metadata) in metadata {
-                    self.w
-                        .write_metadata(&mcap::records::Metadata { name, metadata })
-                        .map_err(|e| self.mcap_err(e))?;
+                    self.w.metadata(&name, &metadata).map_err(|e| self.err(e))?;
                 }
-                self.w.finish().map_err(|e| self.mcap_err(e))?;
+                self.w.finish().map_err(|e| self.err(e))?;
                 let bytes = std::fs::metadata(&self.path).map(|m| m.len()).unwrap_or(0);
                 Ok(Some(RecordSummary {
                     messages: self.messages,
@@ -510,11 +466,11 @@ impl WriterThread {
         }
     }
 
-    fn write_events(&mut self, events: &[Stamped], buf: &mut Vec<u8>) -> Result<()> {
+    fn write_events(&mut self, events: &[Stamped]) -> Result<()> {
         for s in events {
-            buf.clear();
-            s.event.write_json(&mut *buf).map_err(|e| self.err(e))?;
-            self.write(s.event.topic(), s.sequence, s.log_time, buf)?;
+            self.write(s.event.topic(), s.sequence, s.log_time, |out| {
+                s.event.write_json(out)
+            })?;
         }
         Ok(())
     }
@@ -527,21 +483,20 @@ impl WriterThread {
         &mut self,
         rx: &Receiver<Batch>,
         pending: &Mutex<Vec<Stamped>>,
-        buf: &mut Vec<u8>,
         free: &SyncSender<Vec<Stamped>>,
     ) -> Result<Option<RecordSummary>> {
         let Ok(mut waiting) = pending.try_lock() else {
             return Ok(None);
         };
         while let Ok(b) = rx.try_recv() {
-            if let Some(done) = self.handle(b, buf, free)? {
+            if let Some(done) = self.handle(b, free)? {
                 return Ok(Some(done));
             }
         }
         if !waiting.is_empty() {
             let events = std::mem::take(&mut *waiting);
             drop(waiting);
-            self.write_events(&events, buf)?;
+            self.write_events(&events)?;
         }
         Ok(None)
     }
@@ -552,7 +507,6 @@ impl WriterThread {
         free: SyncSender<Vec<Stamped>>,
         pending: Arc<Mutex<Vec<Stamped>>>,
     ) -> Result<RecordSummary> {
-        let mut buf = Vec::with_capacity(1024);
         let mut last_flush = Instant::now();
         loop {
             let next = match self.flush_interval {
@@ -574,9 +528,9 @@ impl WriterThread {
                 },
             };
             let done = match next {
-                Some(b) => self.handle(b, &mut buf, &free)?,
+                Some(b) => self.handle(b, &free)?,
                 // Only under the wall clock (the logical clock's logs stay byte-reproducible).
-                None => self.take_stalled(&rx, &pending, &mut buf, &free)?,
+                None => self.take_stalled(&rx, &pending, &free)?,
             };
             if let Some(summary) = done {
                 return Ok(summary);

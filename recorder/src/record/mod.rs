@@ -15,9 +15,11 @@
 //!   the motion was a `success`; a motion to a non-node names its `target` instead of `to`;
 //! - a growth attempt's `site` and `new_node` are nodes of the attempt's `tree`.
 
+mod mcap_file;
 mod mcap_sink;
 mod memory;
 
+pub use mcap_file::Compression;
 pub use mcap_sink::{Attachment, McapOptions, McapRecorder, RecordSummary};
 pub use memory::MemoryRecorder;
 

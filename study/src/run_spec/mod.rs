@@ -11,7 +11,7 @@ use planscope_analyzer::replay::STOP_AT_METADATA;
 use planscope_recorder::planners::{
     self, Params, PhasePlan, Planner, PlannerInfo, RunConfig, WithPlanner,
 };
-use planscope_recorder::record::{McapOptions, McapRecorder, RecordSummary, Tee};
+use planscope_recorder::record::{Compression, McapOptions, McapRecorder, RecordSummary, Tee};
 use planscope_recorder::{session, Problem};
 use planscope_schemas::{Clock, RunEnd, RunStart, Stage};
 use std::path::Path;
@@ -41,6 +41,8 @@ pub struct RunSpec<'p> {
     pub cfg: RunConfig,
     /// How `log_time` is stamped.
     pub clock: Clock,
+    /// How the log's chunks are compressed (`record --compression`).
+    pub compression: Compression,
 }
 
 /// What a run gave.
@@ -156,6 +158,13 @@ impl RunSpec<'_> {
         })
     }
 
+    /// The log's settings: the run's clock and compression.
+    fn log(&self) -> McapOptions {
+        McapOptions::new()
+            .clock(self.clock)
+            .compression(self.compression)
+    }
+
     /// Records the run to `out` (`None`: nothing is written, the planner still runs).
     pub fn run(&self, out: Option<&Path>) -> Result<RunOutcome> {
         self.check()?;
@@ -166,12 +175,12 @@ impl RunSpec<'_> {
         };
         let (end, summary, decision, phases_started) = match (self.is_live(), self.switch_at) {
             (false, _) => {
-                let (end, summary) = session::record(
+                let (end, summary) = session::record_with(
                     self.problem,
                     first.info,
                     &first.params,
                     &self.cfg,
-                    self.clock,
+                    self.log(),
                     out,
                 )?;
                 (end, summary, None, 1)
@@ -181,7 +190,7 @@ impl RunSpec<'_> {
                 &self.phases,
                 at.index(),
                 &self.cfg,
-                self.clock,
+                self.log(),
                 out,
                 &options,
             )?,
@@ -191,7 +200,7 @@ impl RunSpec<'_> {
                     first.info,
                     &first.params,
                     &self.cfg,
-                    self.clock,
+                    self.log(),
                     out,
                     &options,
                 )?;
@@ -216,7 +225,7 @@ pub fn record(
     info: &PlannerInfo,
     params: &Params,
     cfg: &RunConfig,
-    clock: Clock,
+    log: McapOptions,
     out: Option<&Path>,
     live: &LiveOptions,
 ) -> Result<(RunEnd, Option<RecordSummary>, Option<Decision>)> {
@@ -224,7 +233,7 @@ pub fn record(
         problem: &'a Problem,
         params: &'a Params,
         cfg: &'a RunConfig,
-        clock: Clock,
+        log: McapOptions,
         out: Option<&'a Path>,
         live: &'a LiveOptions,
     }
@@ -232,12 +241,12 @@ pub fn record(
         type Output = (RunEnd, Option<RecordSummary>, Option<Decision>);
         fn with<P: Planner>(self) -> planscope_recorder::Result<Self::Output> {
             let mut planner = P::from_params(self.params)?;
-            record_planner(
+            record_planner_with(
                 self.problem,
                 &mut planner,
                 self.params,
                 self.cfg,
-                self.clock,
+                self.log,
                 self.out,
                 self.live,
             )
@@ -250,7 +259,7 @@ pub fn record(
             problem,
             params,
             cfg,
-            clock,
+            log,
             out,
             live,
         },
@@ -267,11 +276,25 @@ pub fn record_planner<P: Planner>(
     out: Option<&Path>,
     options: &LiveOptions,
 ) -> Result<(RunEnd, Option<RecordSummary>, Option<Decision>)> {
+    let log = McapOptions::new().clock(clock);
+    record_planner_with(problem, planner, params, cfg, log, out, options)
+}
+
+/// [`record_planner`] with the log's settings given (its clock is the run's).
+pub fn record_planner_with<P: Planner>(
+    problem: &Problem,
+    planner: &mut P,
+    params: &Params,
+    cfg: &RunConfig,
+    log: McapOptions,
+    out: Option<&Path>,
+    options: &LiveOptions,
+) -> Result<(RunEnd, Option<RecordSummary>, Option<Decision>)> {
     planners::check_applicable(&P::INFO, problem)?;
-    let start = session::run_start(problem, &P::INFO, params, cfg.seed, clock)?;
+    let start = session::run_start(problem, &P::INFO, params, cfg.seed, log.clock_of())?;
     let reads = P::INFO.uses_live;
     let (end, summary, decision, _) =
-        record_with(problem, &start, cfg, clock, out, options, reads, |live| {
+        record_with(problem, &start, cfg, log, out, options, reads, |live| {
             Ok(planners::run_started(planner, problem, cfg, &start, live)?)
         })?;
     Ok((end, summary, decision))
@@ -285,14 +308,15 @@ pub fn record_phases(
     phases: &[PhasePlan],
     at: usize,
     cfg: &RunConfig,
-    clock: Clock,
+    log: McapOptions,
     out: Option<&Path>,
     options: &LiveOptions,
 ) -> Result<(RunEnd, Option<RecordSummary>, Option<Decision>, usize)> {
     planners::check_phases(phases, problem)?;
+    let clock = log.clock_of();
     let start = session::run_start_phases(problem, phases, Stage::ALL[at].name(), cfg.seed, clock)?;
     let reads = phases.iter().any(|p| p.info.uses_live);
-    record_with(problem, &start, cfg, clock, out, options, reads, |live| {
+    record_with(problem, &start, cfg, log, out, options, reads, |live| {
         Ok(planners::run_phases(phases, problem, cfg, &start, live)?)
     })
 }
@@ -306,7 +330,7 @@ fn record_with(
     problem: &Problem,
     start: &RunStart,
     cfg: &RunConfig,
-    clock: Clock,
+    log: McapOptions,
     out: Option<&Path>,
     options: &LiveOptions,
     read_live: bool,
@@ -315,11 +339,11 @@ fn record_with(
     let config = options.config.for_run(start);
     LiveAnalysis::check(&config, options.stop_at)?;
     let rec = match out {
-        Some(out) => Some(McapOptions::new().clock(clock).create(
+        Some(out) => Some(log.clone().create(
             out,
             start,
             &session::attachments(problem),
-            session::log_metadata(problem, cfg, clock, start),
+            session::log_metadata(problem, cfg, log.clock_of(), start),
         )?),
         None => None,
     };

@@ -7,6 +7,7 @@ use super::{phases, split_sets, RunOutcome, RunSpec, STOP_AT_NODE_CAP};
 use crate::error::{Error, Result};
 use planscope_analyzer::config::Config;
 use planscope_recorder::planners::{self, params::parse_assignment, PlannerInfo, RunConfig};
+use planscope_recorder::record::Compression;
 use planscope_recorder::Problem;
 use planscope_schemas::{Clock, Stage, StopReason};
 use serde::{Deserialize, Serialize};
@@ -69,6 +70,8 @@ pub struct RunRequest {
     pub clock: Clock,
     /// Witness queries are tried every this many new nodes.
     pub query_every: u64,
+    /// How the log's chunks are compressed.
+    pub compression: Compression,
 }
 
 impl RunRequest {
@@ -86,6 +89,7 @@ impl RunRequest {
             config: None,
             clock: Clock::Wall,
             query_every: 20,
+            compression: Compression::Lz4,
         }
     }
 
@@ -175,6 +179,7 @@ impl RunRequest {
                 first_solution: Some(Arc::new(OnceLock::new())),
             },
             clock: self.clock,
+            compression: self.compression,
         };
         spec.check()?;
         Ok(spec)

@@ -185,15 +185,24 @@ impl<W: Write> McapFile<W> {
             times: None,
             channel_counts: BTreeMap::new(),
         };
-        let mut buf = std::mem::take(&mut f.scratch);
-        buf.clear();
-        buf.extend_from_slice(MAGIC);
-        let mut r = Rec::begin(&mut buf, op::HEADER);
-        r.str(profile).str(library);
-        r.end();
-        f.write_data(&buf)?;
-        f.scratch = buf;
+        f.emit(|buf| {
+            buf.extend_from_slice(MAGIC);
+            let mut r = Rec::begin(buf, op::HEADER);
+            r.str(profile).str(library);
+            r.end();
+        })?;
         Ok(f)
+    }
+
+    /// Writes to the data section what `build` puts in the scratch buffer; returns its length.
+    fn emit(&mut self, build: impl FnOnce(&mut Vec<u8>)) -> io::Result<u64> {
+        let mut buf = std::mem::take(&mut self.scratch);
+        buf.clear();
+        build(&mut buf);
+        let written = self.write_data(&buf);
+        let length = buf.len() as u64;
+        self.scratch = buf;
+        written.map(|()| length)
     }
 
     /// Writes to the data section, which the data-end record's CRC covers.
@@ -216,11 +225,7 @@ impl<W: Write> McapFile<W> {
         data: &[u8],
     ) -> io::Result<u16> {
         let id = self.schemas.len() as u16 + 1;
-        let mut buf = std::mem::take(&mut self.scratch);
-        buf.clear();
-        schema_record(&mut buf, id, name, encoding, data);
-        self.write_data(&buf)?;
-        self.scratch = buf;
+        self.emit(|buf| schema_record(buf, id, name, encoding, data))?;
         self.schemas
             .push((id, name.into(), encoding.into(), data.to_vec()));
         Ok(id)
@@ -234,11 +239,7 @@ impl<W: Write> McapFile<W> {
         encoding: &str,
     ) -> io::Result<u16> {
         let id = self.channels.len() as u16;
-        let mut buf = std::mem::take(&mut self.scratch);
-        buf.clear();
-        channel_record(&mut buf, id, schema, topic, encoding);
-        self.write_data(&buf)?;
-        self.scratch = buf;
+        self.emit(|buf| channel_record(buf, id, schema, topic, encoding))?;
         self.channels
             .push((id, schema, topic.into(), encoding.into()));
         Ok(id)
@@ -247,18 +248,15 @@ impl<W: Write> McapFile<W> {
     /// Writes an attachment record (outside any chunk) and indexes it.
     pub(crate) fn attach(&mut self, name: &str, media_type: &str, data: &[u8]) -> io::Result<()> {
         let offset = self.pos;
-        let mut buf = std::mem::take(&mut self.scratch);
-        buf.clear();
-        let mut r = Rec::begin(&mut buf, op::ATTACHMENT);
-        r.u64(0).u64(0).str(name).str(media_type);
-        r.u64(data.len() as u64).bytes(data);
-        // The attachment's CRC covers its fields before the CRC itself.
-        let crc = crc32fast::hash(&r.buf[r.start + 8..]);
-        r.u32(crc);
-        r.end();
-        self.write_data(&buf)?;
-        let length = buf.len() as u64;
-        self.scratch = buf;
+        let length = self.emit(|buf| {
+            let mut r = Rec::begin(buf, op::ATTACHMENT);
+            r.u64(0).u64(0).str(name).str(media_type);
+            r.u64(data.len() as u64).bytes(data);
+            // The attachment's CRC covers its fields before the CRC itself.
+            let crc = crc32fast::hash(&r.buf[r.start + 8..]);
+            r.u32(crc);
+            r.end();
+        })?;
         self.attachment_indexes.push((
             offset,
             length,
@@ -278,14 +276,11 @@ impl<W: Write> McapFile<W> {
         entries: &BTreeMap<String, String>,
     ) -> io::Result<()> {
         let offset = self.pos;
-        let mut buf = std::mem::take(&mut self.scratch);
-        buf.clear();
-        let mut r = Rec::begin(&mut buf, op::METADATA);
-        r.str(name).map(entries);
-        r.end();
-        self.write_data(&buf)?;
-        let length = buf.len() as u64;
-        self.scratch = buf;
+        let length = self.emit(|buf| {
+            let mut r = Rec::begin(buf, op::METADATA);
+            r.str(name).map(entries);
+            r.end();
+        })?;
         self.metadata_indexes.push((offset, length, name.into()));
         Ok(())
     }

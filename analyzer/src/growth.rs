@@ -64,6 +64,14 @@ impl Visibility {
             .collect()
     }
 
+    /// The growth sites whose V_g is at least 2/3, by id.
+    pub fn high(&self) -> Vec<u64> {
+        (0..self.attempts.len())
+            .filter(|&i| self.attempts[i] > 0 && bucket(self.successes[i], self.attempts[i]) == 2)
+            .map(|i| i as u64)
+            .collect()
+    }
+
     /// Growth sites with V_g in [0, 1/3), [1/3, 2/3) and [2/3, 1].
     pub fn distribution(&self) -> [u64; 3] {
         self.buckets

@@ -193,6 +193,7 @@ impl Analysis {
             bins: self.seen_bins as u64,
             stage: Some(now),
             low_visibility: self.replay.model().visibility.low().into(),
+            high_visibility: self.replay.model().visibility.high().into(),
             coverage_regions: self.coverage,
             coverage_flat_bins: self.coverage_flat_bins,
         };

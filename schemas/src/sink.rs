@@ -23,6 +23,9 @@ pub struct LiveView {
     /// Nodes tried as growth sites whose visibility V_g is below 1/3 (the seed's low band,
     /// Figs 41/43), by id.
     pub low_visibility: std::sync::Arc<[u64]>,
+    /// Nodes tried as growth sites whose visibility V_g is at least 2/3 (the high band), by id
+    /// in increasing order.
+    pub high_visibility: std::sync::Arc<[u64]>,
     /// Coverage regions, when the analysis computes them.
     pub coverage_regions: Option<u64>,
     /// Closed bins since the coverage regions last grew in number.

@@ -301,3 +301,77 @@ fn adaptive_prm_samples_near_hard_nodes_only_after_learning_decays() {
         hard[0]
     );
 }
+
+/// Each sample's configuration with the node count when it was drawn.
+fn samples_with_nodes(log: &Path) -> Vec<(u64, Vec<f64>)> {
+    let mut r = LogReader::open(log).unwrap();
+    let (mut nodes, mut out) = (0u64, Vec::new());
+    while let Some(item) = r.next_item().unwrap() {
+        match item {
+            Item::Event {
+                event: Event::Node(_),
+                ..
+            } => nodes += 1,
+            Item::Event {
+                event: Event::Sample(s),
+                ..
+            } => out.push((nodes, s.config)),
+            _ => {}
+        }
+    }
+    out
+}
+
+#[test]
+fn adaptive_prm_thins_easy_regions_only_once_it_adapts() {
+    let dir = tempfile::tempdir().unwrap();
+    let logs: Vec<_> = ["0", "1"]
+        .iter()
+        .map(|thin| {
+            let log = dir.path().join(format!("thin-{thin}.mcap"));
+            let set = format!("thin={thin}");
+            ok(&[
+                "record",
+                "--problem",
+                "rigid-maze",
+                "--planner",
+                "adaptive-prm",
+                "--set",
+                "stall=0",
+                "--set",
+                &set,
+                "--nodes",
+                "800",
+                "--clock",
+                "logical",
+                "-o",
+                log.to_str().unwrap(),
+            ]);
+            log
+        })
+        .collect();
+    let out = dir.path().join("an");
+    ok(&[
+        "analyze",
+        logs[0].to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let decay = csv(&out.join("bins.csv"))
+        .iter()
+        .position(|b| b["stage_first_fall"] == "learning-decay")
+        .expect("learning decay within 800 nodes") as u64;
+    let (plain, thinned) = (samples_with_nodes(&logs[0]), samples_with_nodes(&logs[1]));
+    let first_difference = plain
+        .iter()
+        .zip(&thinned)
+        .position(|(a, b)| a != b)
+        .expect("thin=1 changed no sample");
+    // The same draws until the view says the run adapts (a bin after the crossing), then some
+    // uniform draws are dropped unchecked.
+    assert!(
+        plain[first_difference].0 > (decay + 1) * 20,
+        "the runs part at {} nodes, learning decay at bin {decay}",
+        plain[first_difference].0
+    );
+}

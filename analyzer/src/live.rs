@@ -272,6 +272,9 @@ impl LiveAnalysis {
                         .map(|g| (g.center.clone(), g.radius)),
                     offline,
                     region_rows: false,
+                    // Stages and the view read no node class: the classifier (and its offline
+                    // tests at p > 0) would be a fifth of the live folds' work for nothing.
+                    classes: false,
                 });
                 let mut a = Analysis {
                     replay,

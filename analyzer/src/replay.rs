@@ -313,6 +313,7 @@ fn analyze_reader(
         goal,
         offline,
         region_rows,
+        classes: true,
     });
     for f in folds {
         replay = replay.with_fold(f);

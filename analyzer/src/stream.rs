@@ -60,6 +60,9 @@ pub struct Setup<'a> {
     pub offline: Option<Offline>,
     /// Per-region rows and statistics (false: only coverage counts).
     pub region_rows: bool,
+    /// Node classes (false: no node is classified, and p > 0 runs no offline test; for the live
+    /// analysis, whose stages and view do not depend on them).
+    pub classes: bool,
 }
 
 /// The C-space the log's `/run/start` describes (coordinates, bounds, metric), for the region
@@ -73,7 +76,7 @@ fn logged_cspace(start: &RunStart) -> Option<CSpace> {
 /// A replay in progress.
 pub struct Replay {
     model: Model,
-    classifier: Classifier,
+    classifier: Option<Classifier>,
     folds: Vec<Box<dyn Fold>>,
     /// Per step kind, the folds that read it.
     readers: [Vec<usize>; StepKind::ALL.len()],
@@ -103,6 +106,7 @@ impl Replay {
             goal,
             offline,
             region_rows,
+            classes,
         } = setup;
         let mut folds: Vec<Box<dyn Fold>> = vec![
             Box::new(Counts::new(start.clock == Clock::Wall)),
@@ -136,7 +140,7 @@ impl Replay {
         let keep_configs = offline.is_some();
         let mut replay = Replay {
             model: Model::default(),
-            classifier: Classifier::new(config.node.expansion_threshold, offline),
+            classifier: classes.then(|| Classifier::new(config.node.expansion_threshold, offline)),
             folds: Vec::new(),
             readers: Default::default(),
             bins: Vec::new(),
@@ -206,10 +210,10 @@ impl Replay {
     /// before and after its edges, and its neighbours' edges before it, which a removal would
     /// change under it).
     fn before_removal(&mut self) {
-        if let Some(c) = self
-            .classifier
-            .finish(&mut self.model.roadmap, &self.model.configs)
-        {
+        let model = &mut self.model;
+        let c =
+            (self.classifier.as_mut()).and_then(|cl| cl.finish(&mut model.roadmap, &model.configs));
+        if let Some(c) = c {
             self.classified(c);
         }
     }
@@ -291,10 +295,10 @@ impl Replay {
                 }
                 config(&node.config, "the node's")?;
                 let v = n as u32;
-                if let Some(c) =
-                    self.classifier
-                        .node(&mut self.model.roadmap, v, &self.model.configs)
-                {
+                let model = &mut self.model;
+                let c = (self.classifier.as_mut())
+                    .and_then(|cl| cl.node(&mut model.roadmap, v, &model.configs));
+                if let Some(c) = c {
                     self.classified(c);
                 }
                 if closes_bin(n, self.bin_size) {
@@ -356,8 +360,9 @@ impl Replay {
                 }
                 self.dispatch(Step::Edge { from, to, event: e });
                 let Some(to) = to else { return Ok(()) };
-                self.classifier
-                    .edge(&self.model.roadmap, from, to, e.success, e.added);
+                if let Some(cl) = &mut self.classifier {
+                    cl.edge(&self.model.roadmap, from, to, e.success, e.added);
+                }
                 if self.tree_mode == Some(false) {
                     self.attempt(from, e.success);
                     self.attempt(to, e.success);
@@ -462,17 +467,14 @@ impl Replay {
     /// Ends the stream: classifies the last node, closes the last bin and collects every
     /// fold's findings.
     pub fn finish(mut self) -> Findings {
-        if let Some(c) = self
-            .classifier
-            .finish(&mut self.model.roadmap, &self.model.configs)
-        {
-            self.classified(c);
-        }
+        self.before_removal();
         self.close_bin(true);
         let mut out = Findings {
             bins: std::mem::take(&mut self.bins),
             nodes: std::mem::take(&mut self.model.nodes),
-            offline_tests: self.classifier.offline().map(|o| (o.tests, o.checks)),
+            offline_tests: (self.classifier.as_ref())
+                .and_then(|cl| cl.offline())
+                .map(|o| (o.tests, o.checks)),
             run_end: self.run_end.take(),
             extra_columns: std::mem::take(&mut self.extra_columns),
             ..Findings::default()

@@ -37,6 +37,7 @@ impl Recorder for Live<'_> {
             goal,
             offline: None,
             region_rows: true,
+            classes: true,
         }));
     }
 

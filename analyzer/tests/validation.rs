@@ -82,6 +82,7 @@ fn a_live_stream_refuses_non_finite_configs() {
         goal: None,
         offline: None,
         region_rows: true,
+        classes: true,
     });
     replay.push(1, 1, &node(0, [0.0, 0.0])).unwrap();
     let e = replay

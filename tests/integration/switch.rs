@@ -214,22 +214,11 @@ fn bad_switches_are_one_line_errors() {
 
 /// Nodes in the roadmap when each hard-region sample was drawn.
 fn hard_region_samples(log: &Path) -> Vec<u64> {
-    let mut r = LogReader::open(log).unwrap();
-    let (mut nodes, mut hard) = (0u64, Vec::new());
-    while let Some(item) = r.next_item().unwrap() {
-        match item {
-            Item::Event {
-                event: Event::Node(_),
-                ..
-            } => nodes += 1,
-            Item::Event {
-                event: Event::Sample(s),
-                ..
-            } if s.purpose == "hard-region" => hard.push(nodes),
-            _ => {}
-        }
-    }
-    hard
+    samples_with_nodes(log)
+        .into_iter()
+        .filter(|(_, s)| s.purpose == "hard-region")
+        .map(|(nodes, _)| nodes)
+        .collect()
 }
 
 #[test]
@@ -302,8 +291,8 @@ fn adaptive_prm_samples_near_hard_nodes_only_after_learning_decays() {
     );
 }
 
-/// Each sample's configuration with the node count when it was drawn.
-fn samples_with_nodes(log: &Path) -> Vec<(u64, Vec<f64>)> {
+/// Each sample with the node count when it was drawn.
+fn samples_with_nodes(log: &Path) -> Vec<(u64, planscope_schemas::Sample)> {
     let mut r = LogReader::open(log).unwrap();
     let (mut nodes, mut out) = (0u64, Vec::new());
     while let Some(item) = r.next_item().unwrap() {
@@ -315,7 +304,7 @@ fn samples_with_nodes(log: &Path) -> Vec<(u64, Vec<f64>)> {
             Item::Event {
                 event: Event::Sample(s),
                 ..
-            } => out.push((nodes, s.config)),
+            } => out.push((nodes, s)),
             _ => {}
         }
     }

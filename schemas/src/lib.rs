@@ -38,7 +38,10 @@
 
 #![deny(missing_docs)]
 
+mod json_in;
 mod json_out;
+#[cfg(test)]
+mod json_tests;
 mod messages;
 mod node_class;
 pub mod sink;

@@ -454,16 +454,27 @@ impl Event {
             ))));
         }
         Some(match topic {
-            SAMPLES => serde_json::from_slice(data).map(Event::Sample),
-            NODES => serde_json::from_slice(data).map(Event::Node),
-            EDGES => serde_json::from_slice(data).map(Event::Edge),
-            GROWTH => serde_json::from_slice(data).map(Event::Growth),
+            // The writer's own layout first; anything else is serde_json's (json_in.rs).
+            SAMPLES => fast_or_serde(data, crate::json_in::sample).map(Event::Sample),
+            NODES => fast_or_serde(data, crate::json_in::node).map(Event::Node),
+            EDGES => fast_or_serde(data, crate::json_in::edge).map(Event::Edge),
+            GROWTH => fast_or_serde(data, crate::json_in::growth).map(Event::Growth),
             QUERIES => serde_json::from_slice(data).map(Event::Query),
             RUN_PHASE => serde_json::from_slice(data).map(Event::Phase),
             EDGES_CHECKED => serde_json::from_slice(data).map(Event::EdgeChecked),
             NODES_REMOVED => serde_json::from_slice(data).map(Event::NodeRemoved),
             _ => return None,
         })
+    }
+}
+
+fn fast_or_serde<T: serde::de::DeserializeOwned>(
+    data: &[u8],
+    fast: fn(&[u8]) -> Option<T>,
+) -> serde_json::Result<T> {
+    match fast(data) {
+        Some(v) => Ok(v),
+        None => serde_json::from_slice(data),
     }
 }
 

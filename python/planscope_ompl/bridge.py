@@ -44,6 +44,9 @@ ROADMAPS = {"prm", "prmstar", "lazyprm", "lazyprmstar", "spars", "spars2"}
 # check_ompl_bridge.py: nodes, edges, components, parents, every motion check, OMPL's clock);
 # the others are recorded the same way, and say so when run.
 CHECKED = {"prm", "prmstar", "rrt", "rrtconnect", "kpiece1", "bkpiece1", "fmt", "lbkpiece1"}
+# Whether the installed bindings hand a Python motion validator OMPL's partial-motion checks
+# (`checkMotionWithLastValid`); PyPI `ompl` 2.0.1's do not.
+MOTION_PARTIAL = hasattr(ob.MotionValidator, "checkMotionWithLastValid")
 
 
 def _setter(key):
@@ -170,7 +173,8 @@ class Recorded:
 
         class Motion(ob.MotionValidator):
             # OMPL's DiscreteMotionValidator: the states at OMPL's own segment count, in order.
-            def checkMotion(self, s1, s2):
+            def _walk(self, s1, s2):
+                """(valid, checks, segments): the first invalid state is at checks / segments."""
                 n = space.validSegmentCount(s1, s2)
                 tmp = space.allocState()
                 ok, checks = True, 0
@@ -182,7 +186,25 @@ class Recorded:
                         break
                 rec.calls.append(("motion", rec.config(s1), rec.config(s2), ok, checks,
                                   time.monotonic_ns() - rec.t0))
-                return ok
+                return ok, checks, n
+
+            def checkMotion(self, s1, s2):
+                return self._walk(s1, s2)[0]
+
+            # The partial-motion form (`checkMotion(s1, s2, lastValid)`), under the name OMPL's
+            # newer nanobind bindings forward it by (MOTION_PARTIAL): the fraction of the
+            # motion before its first invalid state, and that state written into `last`, as
+            # DiscreteMotionValidator does. PyPI `ompl` 2.0.1's bindings never call it (their
+            # three-argument form calls `checkMotion(s1, s2)` and leaves lastValid as the
+            # planner set it), so there KPIECE1-style planners drop the valid prefix.
+            def checkMotionWithLastValid(self, s1, s2, last):
+                ok, checks, n = self._walk(s1, s2)
+                if ok:
+                    return True, 1.0
+                fraction = (checks - 1) / n
+                if last is not None:
+                    space.interpolate(s1, s2, fraction, last)
+                return False, fraction
 
         # The checkers must outlive the planner: keep references.
         self._validity, self._motion = Validity(si), Motion(si)

@@ -16,7 +16,7 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
-from planscope_ompl.bridge import CHECKED, PLANNERS, record  # noqa: E402
+from planscope_ompl.bridge import CHECKED, MOTION_PARTIAL, PLANNERS, Recorded, record  # noqa: E402
 from ompl_graph import against_ompl  # noqa: E402
 
 
@@ -86,9 +86,47 @@ def run_one(planscope, cfg, planner, out, seconds=2.0, seed=1):
     return mapped["solved"]
 
 
+def check_partial_motions(cfg, tries=2000):
+    """The bridge's partial-motion check on blocked motions of `cfg`: the fraction before the
+    first invalid state and that state, as OMPL's DiscreteMotionValidator gives them (the last
+    valid state is valid, one segment further is not). Returns how many motions were checked."""
+    rec = Recorded(cfg)
+    space, si = rec.si, rec.ompl_space
+    sampler = space.allocDefaultStateSampler()
+    s1, s2, last, probe = (space.allocState() for _ in range(4))
+    valid = rec._validity.isValid
+    seen = 0
+    for _ in range(tries):
+        sampler.sampleUniform(s1)
+        sampler.sampleUniform(s2)
+        if not valid(s1):
+            continue
+        ok, fraction = rec._motion.checkMotionWithLastValid(s1, s2, last)
+        n = space.validSegmentCount(s1, s2)
+        if ok:
+            assert fraction == 1.0, fraction
+            continue
+        assert 0.0 <= fraction < 1.0 and abs(fraction * n - round(fraction * n)) < 1e-9, (fraction, n)
+        space.interpolate(s1, s2, fraction, probe)
+        assert space.distance(probe, last) < 1e-9, "the last valid state is not at the fraction"
+        assert valid(last), "the last valid state is in collision"
+        space.interpolate(s1, s2, fraction + 1.0 / n, probe)
+        assert not valid(probe), "the state one segment past the last valid one is free"
+        assert rec._motion.checkMotion(s1, s2) is False
+        seen += 1
+    assert seen > 10, f"only {seen} blocked motions in {tries} tries on {cfg}"
+    return seen
+
+
 def main(planscope, cfg, out):
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
+    partial = check_partial_motions(cfg)
+    # Whether OMPL's planners reach that check depends on the bindings: PyPI `ompl` 2.0.1's
+    # call the two-argument form instead, so KPIECE1 and LBKPIECE1 drop a motion's valid
+    # prefix under the bridge (issue "OMPL faithfully", item 4; the C ABI route has it).
+    print(f"partial motions: {partial} blocked motions checked; the installed bindings "
+          f"{'forward' if MOTION_PARTIAL else 'do not forward'} them to the bridge")
     assert EXACT <= set(PLANNERS), (EXACT, sorted(PLANNERS))
     assert len(PLANNERS) > len(EXACT), f"only {sorted(PLANNERS)} found in OMPL's bindings"
     solved = [run_one(planscope, cfg, p, out) for p in sorted(EXACT)]

@@ -41,6 +41,16 @@ pub struct Interval {
 /// Sources a component keeps before it settles fringe nodes with one-off traversals instead.
 const MAX_SOURCES: usize = 48;
 
+/// Past [`MAX_SOURCES`], a component keeps up to this many while all sources together stay
+/// within [`SPARE_SOURCE_BYTES`]: on a dense component whose diameter shrinks as edges arrive,
+/// the same fringe nodes fail certification bin after bin, and a kept source costs a check
+/// per new edge where a one-off traversal costs a walk of the component every bin.
+const MAX_KEPT_SOURCES: usize = 256;
+
+/// The byte budget of sources past [`MAX_SOURCES`] (a small roadmap gets them all; a
+/// million-node one, where 48 sources already exceed it, none).
+const SPARE_SOURCE_BYTES: usize = SOURCE_BYTES / 4;
+
 /// Bytes of source distances kept over all components; components past it are measured by
 /// traversals each time (as the bounded sweep does).
 const SOURCE_BYTES: usize = 1 << 30;
@@ -196,6 +206,11 @@ impl Certified {
         }
     }
 
+    /// Drops the state of every component whose root `gone` names (a removal touched it).
+    pub fn forget(&mut self, gone: impl Fn(u32) -> bool) {
+        self.comps.retain(|&root, _| !gone(root));
+    }
+
     /// Brings every kept source up to date with the edges added since the last call.
     pub fn edges_added(&mut self, g: &Roadmap, edges: &[(u32, u32, f64)]) {
         let graph = Weighted::new(g, self.weight);
@@ -294,6 +309,7 @@ impl Certified {
     /// Certifies the component's fringe against its sources, adding sources where none
     /// certifies a fringe node.
     fn certify(&mut self, g: &Roadmap, root: u32) -> Interval {
+        let mut spare = SPARE_SOURCE_BYTES.saturating_sub(self.source_bytes());
         let weight = self.weight;
         let tolerance = self.tolerance;
         let Certified {
@@ -347,8 +363,12 @@ impl Certified {
                 continue;
             }
             *traversals += 1;
-            let e = if c.sources.len() < MAX_SOURCES {
+            let need = graph.node_count() * std::mem::size_of::<f64>();
+            let keep = c.sources.len() < MAX_SOURCES
+                || (c.sources.len() < MAX_KEPT_SOURCES && spare >= need);
+            let e = if keep {
                 let s = Source::new(&graph, v);
+                spare = spare.saturating_sub(s.bytes());
                 let e = s.ecc;
                 if e > lower {
                     (lower, endpoint) = (e, s.far);

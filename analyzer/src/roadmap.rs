@@ -4,9 +4,10 @@
 //! changed since they were last measured.
 //!
 //! Lazy planners (contract 2.4) take edges and nodes out again. A removal rebuilds the
-//! union-find over what is left and bumps [`Roadmap::generation`], which tells what keeps
-//! state across bins (the diameters) to start over; a removed node keeps its id and belongs to
-//! no component.
+//! union-find of the one component it touched (its other components keep their roots) and
+//! notes that component's nodes ([`Roadmap::take_reset`]), which tells what keeps state across
+//! bins (the diameters) to start over for them alone; a removed node keeps its id and belongs
+//! to no component.
 
 use std::collections::BTreeSet;
 
@@ -31,6 +32,11 @@ pub struct Roadmap {
     alive: Vec<bool>,
     /// Removals so far.
     generation: u64,
+    /// Nodes of the components removals touched since [`Roadmap::take_reset`].
+    reset: Vec<u32>,
+    /// Visit marks of [`Roadmap::reach`]: a node is seen when its mark is `stamp`.
+    marks: Vec<u32>,
+    stamp: u32,
 }
 
 impl Roadmap {
@@ -72,7 +78,7 @@ impl Roadmap {
         self.alive.get(v as usize).copied().unwrap_or(false)
     }
 
-    /// Removals so far: when it changes, components were rebuilt and every one is dirty.
+    /// Removals so far.
     pub fn generation(&self) -> u64 {
         self.generation
     }
@@ -100,7 +106,7 @@ impl Roadmap {
             take(&mut self.adj[b as usize], a);
         }
         self.edges -= 1;
-        self.rebuild();
+        self.rebuild_around(&[a, b], None);
         true
     }
 
@@ -116,7 +122,6 @@ impl Roadmap {
         self.edges -= list.iter().filter(|&&(u, _)| u != v).count() as u64
             + list.iter().filter(|&&(u, _)| u == v).count() as u64 / 2;
         self.alive[v as usize] = false;
-        self.rebuild();
         let mut former: Vec<u32> = list
             .into_iter()
             .map(|(u, _)| u)
@@ -124,18 +129,33 @@ impl Roadmap {
             .collect();
         former.sort_unstable();
         former.dedup();
+        self.rebuild_around(&former, Some(v));
         former
     }
 
-    /// The union-find again over the nodes and edges left, every component dirty.
-    fn rebuild(&mut self) {
-        let n = self.adj.len() as u32;
-        self.parent = (0..n).collect();
-        self.size = vec![1; n as usize];
-        self.min_id = (0..n).collect();
-        self.components = self.alive.iter().filter(|&&a| a).count() as u64;
-        self.largest = (0..n).find(|&v| self.alive[v as usize]).unwrap_or(0);
-        for a in 0..n {
+    /// The union-find again over the component that held `seeds` (and `removed`, a node just
+    /// taken out) before a removal: what the seeds still reach is that component's nodes, since
+    /// a removal only splits. The other components keep their roots; the touched one's parts
+    /// are dirty and its nodes noted for [`Roadmap::take_reset`].
+    fn rebuild_around(&mut self, seeds: &[u32], removed: Option<u32>) {
+        let anchor = removed.or(seeds.first().copied());
+        let Some(anchor) = anchor else { return };
+        let old_root = self.find(anchor);
+        let largest_touched = self.components > 0 && self.find(self.largest) == old_root;
+        let members = self.reach(seeds);
+        self.components -= 1;
+        if let Some(v) = removed {
+            self.parent[v as usize] = v;
+            self.size[v as usize] = 1;
+            self.min_id[v as usize] = v;
+        }
+        for &v in &members {
+            self.parent[v as usize] = v;
+            self.size[v as usize] = 1;
+            self.min_id[v as usize] = v;
+        }
+        self.components += members.len() as u64;
+        for &a in &members {
             for i in 0..self.adj[a as usize].len() {
                 let b = self.adj[a as usize][i].0;
                 if a < b {
@@ -143,11 +163,75 @@ impl Roadmap {
                 }
             }
         }
-        self.absorbed.clear();
-        self.new_edges.clear();
-        let live: Vec<u32> = (0..n).filter(|&v| self.alive[v as usize]).collect();
-        self.dirty = live.into_iter().map(|v| self.find(v)).collect();
+        if largest_touched {
+            self.largest = self.scan_largest();
+        }
+        for &v in &members {
+            let r = self.find(v);
+            self.dirty.insert(r);
+        }
+        self.reset.extend(members);
+        self.reset.extend(removed);
         self.generation += 1;
+    }
+
+    /// The nodes reachable from `seeds` (alive ones: a removed node has no edges left).
+    fn reach(&mut self, seeds: &[u32]) -> Vec<u32> {
+        if self.marks.len() < self.adj.len() {
+            self.marks.resize(self.adj.len(), 0);
+        }
+        self.stamp = self.stamp.wrapping_add(1);
+        if self.stamp == 0 {
+            self.marks.iter_mut().for_each(|m| *m = 0);
+            self.stamp = 1;
+        }
+        let mut out = Vec::new();
+        for &s in seeds {
+            if self.alive[s as usize] && self.marks[s as usize] != self.stamp {
+                self.marks[s as usize] = self.stamp;
+                out.push(s);
+            }
+        }
+        let mut i = 0;
+        while i < out.len() {
+            let a = out[i] as usize;
+            for &(b, _) in &self.adj[a] {
+                if self.marks[b as usize] != self.stamp {
+                    self.marks[b as usize] = self.stamp;
+                    out.push(b);
+                }
+            }
+            i += 1;
+        }
+        out
+    }
+
+    /// The largest component's root, ties to the smaller smallest id (as [`Roadmap::union`]
+    /// keeps it).
+    fn scan_largest(&self) -> u32 {
+        let mut best: Option<u32> = None;
+        for v in 0..self.adj.len() as u32 {
+            if !self.alive[v as usize] || self.parent[v as usize] != v {
+                continue;
+            }
+            let better = match best {
+                None => true,
+                Some(b) => {
+                    let (sv, sb) = (self.size[v as usize], self.size[b as usize]);
+                    sv > sb || (sv == sb && self.min_id[v as usize] < self.min_id[b as usize])
+                }
+            };
+            if better {
+                best = Some(v);
+            }
+        }
+        best.unwrap_or(0)
+    }
+
+    /// The nodes of every component a removal touched since the last call (a node may be
+    /// listed more than once): state kept for them across bins no longer holds.
+    pub fn take_reset(&mut self) -> Vec<u32> {
+        std::mem::take(&mut self.reset)
     }
 
     /// Adds an undirected edge (both ends must exist).

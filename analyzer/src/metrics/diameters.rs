@@ -8,7 +8,7 @@ use crate::diameter_search::{diameter, sweep_from, Found, Traversal, PROOF_BUDGE
 use crate::fold::{Findings, Fold, Model, StepKind};
 use crate::roadmap::Roadmap;
 use crate::rows::Bin;
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashSet};
 
 /// Components at least this big retry a failed proof only when they have doubled (sweep mode).
 const BIG_COMPONENT: u32 = 4096;
@@ -29,9 +29,6 @@ pub struct Diameters {
     pub recomputed: u64,
     /// Of those, the ones not proven exact (an interval, or the sweep's lower bound).
     pub unproven: u64,
-    /// The roadmap's [`Roadmap::generation`] the state is of.
-    generation: u64,
-    tolerance: Option<f64>,
 }
 
 impl Diameters {
@@ -51,12 +48,6 @@ impl Diameters {
             t: Traversal::default(),
             recomputed: 0,
             unproven: 0,
-            generation: 0,
-            tolerance: match mode {
-                DiameterMode::Auto => Some(tolerance),
-                DiameterMode::Exact => Some(0.0),
-                DiameterMode::Sweep => None,
-            },
         }
     }
 
@@ -76,28 +67,31 @@ impl Diameters {
 
     /// Brings the diameters of changed components up to date.
     pub fn update(&mut self, g: &mut Roadmap) {
-        if g.generation() != self.generation {
-            // Edges or nodes were taken out (a lazy planner): nothing kept across bins holds,
-            // every component is dirty, and each is measured afresh.
-            self.generation = g.generation();
-            self.cache.clear();
-            self.proof_tried.clear();
-            if let (Some(c), Some(tol)) = (&mut self.certified, self.tolerance) {
-                let (traversals, recentred) = (c.traversals, c.recentred);
-                *c = Certified::new(self.weight, tol);
-                c.traversals = traversals;
-                c.recentred = recentred;
-            }
-        }
         let edges = g.take_new_edges();
         let (dirty, absorbed) = g.take_dirty();
+        // Edges or nodes were taken out (a lazy planner): what is kept across bins assumes
+        // growth, so every component that now holds a node a removal touched starts afresh
+        // (its parts are dirty; a kept state merged into one would still see a removed edge
+        // among `edges`); the others keep their state.
+        let reset: HashSet<u32> = g
+            .take_reset()
+            .into_iter()
+            .map(|v| if g.is_alive(v) { g.find(v) } else { v })
+            .collect();
         if let Some(c) = &mut self.certified {
             c.merged(g, &absorbed);
+            if !reset.is_empty() {
+                c.forget(|root| reset.contains(&root));
+            }
             c.edges_added(g, &edges);
         }
         for r in absorbed {
             self.cache.remove(&r);
             self.proof_tried.remove(&r);
+        }
+        if !reset.is_empty() {
+            self.cache.retain(|r, _| !reset.contains(r));
+            self.proof_tried.retain(|r, _| !reset.contains(r));
         }
         for r in dirty {
             let size = g.component_size(r);
@@ -256,5 +250,106 @@ mod tests {
         d.update(&mut g);
         assert_eq!(d.recomputed, 5);
         assert_eq!(d.max_and_sum(&mut g), ((5.0, 5.0), (5.0, 5.0)));
+    }
+
+    /// A roadmap built from scratch with `g`'s live nodes and edges (same ids; removed nodes
+    /// are isolated and then dropped from the comparison by their absent component).
+    fn from_scratch(g: &Roadmap) -> Roadmap {
+        let mut h = Roadmap::default();
+        for _ in 0..g.len() {
+            h.add_node();
+        }
+        for (a, list) in g.adj.iter().enumerate() {
+            for &(b, w) in list {
+                if (a as u32) < b {
+                    h.add_edge(a as u32, b, w);
+                }
+            }
+        }
+        h
+    }
+
+    /// Lazy-planner histories (nodes and edges added, edges and nodes taken out, diameters
+    /// measured in between): the kept state of untouched components, the rebuilt one of
+    /// touched ones, give what a from-scratch measurement of the graph as it stands gives.
+    #[test]
+    fn removals_keep_untouched_components_and_match_a_fresh_measurement() {
+        let mut seed = 0x853C_49E6_748F_EA9Bu64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        for mode in [DiameterMode::Exact, DiameterMode::Sweep, DiameterMode::Auto] {
+            for round in 0..100 {
+                let mut g = Roadmap::default();
+                let mut d = Diameters::new(mode, DiameterWeight::Length, 0.0).exact_below(8);
+                let mut removed = 0;
+                for step in 0..400 {
+                    let n = g.len() as u64;
+                    match next() % 10 {
+                        0..=2 => {
+                            g.add_node();
+                        }
+                        3..=6 if n > 1 => {
+                            let (a, b) = ((next() % n) as u32, (next() % n) as u32);
+                            if a != b && g.is_alive(a) && g.is_alive(b) && !g.has_edge(a, b) {
+                                g.add_edge(a, b, 1.0 + (next() % 7) as f64);
+                            }
+                        }
+                        7 | 8 if n > 0 => {
+                            let a = (next() % n) as u32;
+                            if let Some(&(b, _)) = g.adj[a as usize].first() {
+                                removed += u64::from(g.remove_edge(a, b));
+                            }
+                        }
+                        9 if n > 0 => {
+                            let v = (next() % n) as u32;
+                            if g.is_alive(v) && next() % 3 == 0 {
+                                g.remove_node(v);
+                                removed += 1;
+                            }
+                        }
+                        _ => {}
+                    }
+                    if step % 7 != 0 {
+                        continue;
+                    }
+                    d.update(&mut g);
+                    let mut h = from_scratch(&g);
+                    let dead = (0..g.len() as u32).filter(|&v| !g.is_alive(v)).count() as u64;
+                    assert_eq!(g.components(), h.components() - dead, "round {round}");
+                    let mut fresh =
+                        Diameters::new(mode, DiameterWeight::Length, 0.0).exact_below(8);
+                    fresh.update(&mut h);
+                    let ours = d.max_and_sum(&mut g);
+                    let (fmax, _) = fresh.max_and_sum(&mut h);
+                    let lg = g
+                        .largest_root()
+                        .map(|r| (g.component_size(r), g.component_name(r)));
+                    // The fresh graph's removed nodes are isolated singletons; they cannot be its
+                    // largest unless every component is a singleton.
+                    let lh = h
+                        .largest_root()
+                        .map(|r| (h.component_size(r), h.component_name(r)));
+                    if lh.is_some_and(|(size, _)| size > 1) {
+                        assert_eq!(lg, lh, "mode {mode:?} round {round} step {step}");
+                        if mode != DiameterMode::Sweep {
+                            assert_eq!(ours.0, fmax, "mode {mode:?} round {round} step {step}");
+                        }
+                    }
+                    if mode == DiameterMode::Exact {
+                        // Removed nodes add 0 to the fresh sum.
+                        assert_eq!(
+                            ours.1,
+                            fresh.max_and_sum(&mut h).1,
+                            "round {round} step {step}"
+                        );
+                    }
+                }
+                assert!(removed > 0);
+            }
+        }
     }
 }

@@ -211,27 +211,36 @@ impl Certified {
         self.comps.retain(|&root, _| !gone(root));
     }
 
-    /// Brings every kept source up to date with the edges added since the last call.
+    /// Brings every kept source up to date with the edges added since the last call (merges
+    /// followed first: an edge can bring closer only the nodes of the component it is in now,
+    /// so each component is offered its own edges, in the order added).
     pub fn edges_added(&mut self, g: &Roadmap, edges: &[(u32, u32, f64)]) {
         let graph = Weighted::new(g, self.weight);
         let mut changes: Vec<(usize, f64, f64)> = Vec::new();
-        for c in self.comps.values_mut() {
+        let mut by_comp: HashMap<u32, Vec<(usize, usize, f64)>> = HashMap::new();
+        for &(a, b, w) in edges {
+            let r = g.root_of(a);
+            if self.comps.contains_key(&r) {
+                let w = if graph.hops { 1.0 } else { w };
+                by_comp
+                    .entry(r)
+                    .or_default()
+                    .push((a as usize, b as usize, w));
+            }
+        }
+        for (root, edges) in &by_comp {
+            let c = self.comps.get_mut(root).expect("a tracked component");
             for (i, s) in c.sources.iter_mut().enumerate() {
-                for &(a, b, w) in edges {
-                    let w = if graph.hops { 1.0 } else { w };
-                    changes.clear();
-                    s.paths
-                        .edge_added(&graph, a as usize, b as usize, w, &mut |v, o, nw| {
-                            changes.push((v, o, nw))
-                        });
-                    for &(v, old, new) in &changes {
-                        s.note(v, old, new);
-                        if i == 0 {
-                            if old.is_finite() {
-                                c.by_center.remove(&(key(old), v as u32));
-                            }
-                            c.by_center.insert((key(new), v as u32));
+                changes.clear();
+                s.paths
+                    .edges_added(&graph, edges, &mut |v, o, nw| changes.push((v, o, nw)));
+                for &(v, old, new) in &changes {
+                    s.note(v, old, new);
+                    if i == 0 {
+                        if old.is_finite() {
+                            c.by_center.remove(&(key(old), v as u32));
                         }
+                        c.by_center.insert((key(new), v as u32));
                     }
                 }
             }

@@ -281,6 +281,15 @@ impl Roadmap {
         big
     }
 
+    /// The root of `x`'s component, without shortening the path there (for readers that hold
+    /// the roadmap shared).
+    pub fn root_of(&self, mut x: u32) -> u32 {
+        while self.parent[x as usize] != x {
+            x = self.parent[x as usize];
+        }
+        x
+    }
+
     /// Nodes in the component of `x`.
     pub fn component_size(&mut self, x: u32) -> u32 {
         let r = self.find(x);

@@ -157,6 +157,36 @@ impl GrowingPaths {
         }
     }
 
+    /// Updates the distances for every edge of `edges` (each `(a, b, w)`, all already in `g`)
+    /// at once: the ends an edge brings closer seed one Dijkstra, so a node is settled once
+    /// for the batch where [`GrowingPaths::edge_added`] edge by edge settles a new node again
+    /// for each of its edges. The distances are the same; `changed` may see fewer
+    /// intermediate values (each call still has `new < old`, and the last one for a node
+    /// gives its final distance).
+    pub fn edges_added<G: Neighbours + ?Sized>(
+        &mut self,
+        g: &G,
+        edges: &[(usize, usize, f64)],
+        changed: &mut impl FnMut(usize, f64, f64),
+    ) {
+        self.fit(g.node_count());
+        self.heap.clear();
+        for &(a, b, w) in edges {
+            for (x, y) in [(a, b), (b, a)] {
+                let nd = self.dist[x] + w;
+                if nd < self.dist[y] {
+                    changed(y, self.dist[y], nd);
+                    self.dist[y] = nd;
+                    if self.keep_paths {
+                        self.pred[y] = x as u32;
+                    }
+                    self.heap.push(Reverse((key(nd), y as u32)));
+                }
+            }
+        }
+        self.run(g, changed);
+    }
+
     /// Dijkstra from `start`, whose distance was just set, relaxing only improvements.
     fn settle<G: Neighbours + ?Sized>(
         &mut self,
@@ -168,6 +198,11 @@ impl GrowingPaths {
         self.heap.clear();
         self.heap
             .push(Reverse((key(self.dist[start]), start as u32)));
+        self.run(g, changed);
+    }
+
+    /// Dijkstra from the nodes in the heap, relaxing only improvements.
+    fn run<G: Neighbours + ?Sized>(&mut self, g: &G, changed: &mut impl FnMut(usize, f64, f64)) {
         while let Some(Reverse((k, u))) = self.heap.pop() {
             let u = u as usize;
             let du = self.dist[u];
@@ -261,5 +296,50 @@ mod tests {
             }
         }
         assert!(changes > 200, "only {changes} distance changes");
+    }
+
+    /// Edges added in batches (a bin's worth, as the diameters take them) give the distances,
+    /// to the bit, that a full search gives after each batch.
+    #[test]
+    fn batches_of_edges_equal_a_full_search() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let mut seeded = 0usize;
+        for _ in 0..60 {
+            let mut adj: Vec<Vec<(u32, f64)>> = vec![Vec::new()];
+            let mut paths = GrowingPaths::new(adj.as_slice(), 0, true);
+            for _ in 0..rng.random_range(3..30) {
+                let mut batch = Vec::new();
+                for _ in 0..rng.random_range(1..20) {
+                    if adj.len() < 2 || rng.random_bool(0.3) {
+                        adj.push(Vec::new());
+                        continue;
+                    }
+                    let a = rng.random_range(0..adj.len());
+                    let b = rng.random_range(0..adj.len());
+                    if a == b {
+                        continue;
+                    }
+                    // Some equal weights, so that ties between paths occur.
+                    let w = f64::from(rng.random_range(1..4u8)) * 0.1;
+                    adj[a].push((b as u32, w));
+                    adj[b].push((a as u32, w));
+                    batch.push((a, b, w));
+                }
+                let mut last = vec![None; adj.len()];
+                paths.edges_added(adj.as_slice(), &batch, &mut |v, old, new| {
+                    assert!(new < old);
+                    last[v] = Some(new);
+                    seeded += 1;
+                });
+                let full = dijkstra(&adj, 0);
+                for (v, &d) in full.iter().enumerate() {
+                    assert_eq!(paths.dist(v).to_bits(), d.to_bits(), "node {v}");
+                    if let Some(l) = last[v] {
+                        assert_eq!(l.to_bits(), d.to_bits(), "the last change of {v}");
+                    }
+                }
+            }
+        }
+        assert!(seeded > 200, "only {seeded} distance changes");
     }
 }

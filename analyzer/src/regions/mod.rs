@@ -67,6 +67,8 @@ pub struct Regions {
     /// Per-region statistics and rows are computed (false: only the coverage counts, for
     /// comparisons that report nothing else of the regions).
     pub with_rows: bool,
+    /// Nodes an edge touched since the last walk ([`Regions::touch`]).
+    touched: Vec<u32>,
 }
 
 struct Coverage {
@@ -144,6 +146,7 @@ impl Regions {
             rows: Vec::new(),
             coverage_per_bin: Vec::new(),
             with_rows: true,
+            touched: Vec::new(),
         }
     }
 
@@ -239,15 +242,29 @@ impl Regions {
         }
     }
 
-    /// An edge at node `id` was added.
+    /// An edge at node `id` was added (or taken out): the restricted roadmaps of its regions
+    /// changed. Noted here and applied to the families at the next walk, each node once: an
+    /// edge touches both its ends' regions in every family, and walks are bins apart.
     pub fn touch(&mut self, id: u32) {
-        self.feature.touch(id);
-        for (_, fam, _) in &mut self.axes {
-            fam.touch(id);
+        if self.with_rows {
+            self.touched.push(id);
         }
-        if let Some(c) = &mut self.coverage {
-            c.family.touch(id);
+    }
+
+    /// Marks the regions of every node touched since the last walk.
+    fn apply_touches(&mut self) {
+        self.touched.sort_unstable();
+        self.touched.dedup();
+        for &id in &self.touched {
+            self.feature.touch(id);
+            for (_, fam, _) in &mut self.axes {
+                fam.touch(id);
+            }
+            if let Some(c) = &mut self.coverage {
+                c.family.touch(id);
+            }
         }
+        self.touched.clear();
     }
 
     fn group(&self, id: u32, vis: &Visibility, expansion: &[Option<f64>]) -> u8 {
@@ -352,6 +369,7 @@ impl Regions {
         let walk = last || self.walked_at.is_none_or(|w| bin >= w + every);
         if walk {
             self.walked_at = Some(bin);
+            self.apply_touches();
         }
         let rows_now = last
             || match self.cfg.rows_every {

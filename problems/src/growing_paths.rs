@@ -253,6 +253,29 @@ mod tests {
         d
     }
 
+    /// One step of a random growing graph: a node (always while there are fewer than two),
+    /// else an edge of weight `w` between two distinct nodes, which is returned.
+    fn grow(
+        rng: &mut rand_chacha::ChaCha8Rng,
+        adj: &mut Vec<Vec<(u32, f64)>>,
+        w: f64,
+    ) -> Option<(usize, usize)> {
+        if adj.len() < 2 || rng.random_bool(0.3) {
+            adj.push(Vec::new());
+            return None;
+        }
+        let (a, b) = (
+            rng.random_range(0..adj.len()),
+            rng.random_range(0..adj.len()),
+        );
+        if a == b {
+            return None;
+        }
+        adj[a].push((b as u32, w));
+        adj[b].push((a as u32, w));
+        Some((a, b))
+    }
+
     #[test]
     fn equals_a_full_search_after_every_insertion() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
@@ -261,17 +284,8 @@ mod tests {
             let mut adj: Vec<Vec<(u32, f64)>> = vec![Vec::new()];
             let mut paths = GrowingPaths::new(adj.as_slice(), 0, true);
             for _ in 0..rng.random_range(5..120) {
-                if adj.len() < 2 || rng.random_bool(0.3) {
-                    adj.push(Vec::new());
-                } else {
-                    let a = rng.random_range(0..adj.len());
-                    let b = rng.random_range(0..adj.len());
-                    if a == b {
-                        continue;
-                    }
-                    let w = rng.random_range(0.0..3.0);
-                    adj[a].push((b as u32, w));
-                    adj[b].push((a as u32, w));
+                let w = rng.random_range(0.0..3.0);
+                if let Some((a, b)) = grow(&mut rng, &mut adj, w) {
                     paths.edge_added(adj.as_slice(), a, b, w, &mut |_, old, new| {
                         assert!(new < old);
                         changes += 1;
@@ -310,20 +324,11 @@ mod tests {
             for _ in 0..rng.random_range(3..30) {
                 let mut batch = Vec::new();
                 for _ in 0..rng.random_range(1..20) {
-                    if adj.len() < 2 || rng.random_bool(0.3) {
-                        adj.push(Vec::new());
-                        continue;
-                    }
-                    let a = rng.random_range(0..adj.len());
-                    let b = rng.random_range(0..adj.len());
-                    if a == b {
-                        continue;
-                    }
                     // Some equal weights, so that ties between paths occur.
                     let w = f64::from(rng.random_range(1..4u8)) * 0.1;
-                    adj[a].push((b as u32, w));
-                    adj[b].push((a as u32, w));
-                    batch.push((a, b, w));
+                    if let Some((a, b)) = grow(&mut rng, &mut adj, w) {
+                        batch.push((a, b, w));
+                    }
                 }
                 let mut last = vec![None; adj.len()];
                 paths.edges_added(adj.as_slice(), &batch, &mut |v, old, new| {

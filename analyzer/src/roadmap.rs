@@ -32,8 +32,10 @@ pub struct Roadmap {
     alive: Vec<bool>,
     /// Removals so far.
     generation: u64,
-    /// Nodes of the components removals touched since [`Roadmap::take_reset`].
+    /// Nodes of the components removals touched since [`Roadmap::take_reset`], each once
+    /// (`in_reset`), so the list stays within the node count whatever the removals.
     reset: Vec<u32>,
+    in_reset: Vec<bool>,
     /// Visit marks of [`Roadmap::reach`]: a node is seen when its mark is `stamp`.
     marks: Vec<u32>,
     stamp: u32,
@@ -170,8 +172,14 @@ impl Roadmap {
             let r = self.find(v);
             self.dirty.insert(r);
         }
-        self.reset.extend(members);
-        self.reset.extend(removed);
+        if self.in_reset.len() < self.adj.len() {
+            self.in_reset.resize(self.adj.len(), false);
+        }
+        for v in members.into_iter().chain(removed) {
+            if !std::mem::replace(&mut self.in_reset[v as usize], true) {
+                self.reset.push(v);
+            }
+        }
         self.generation += 1;
     }
 
@@ -228,9 +236,12 @@ impl Roadmap {
         best.unwrap_or(0)
     }
 
-    /// The nodes of every component a removal touched since the last call (a node may be
-    /// listed more than once): state kept for them across bins no longer holds.
+    /// The nodes of every component a removal touched since the last call, each once: state
+    /// kept for them across bins no longer holds.
     pub fn take_reset(&mut self) -> Vec<u32> {
+        for &v in &self.reset {
+            self.in_reset[v as usize] = false;
+        }
         std::mem::take(&mut self.reset)
     }
 
@@ -355,6 +366,33 @@ mod tests {
         let l = g.largest_root().unwrap();
         assert_eq!(g.component_name(l), 0);
         assert!(!g.has_edge(2, 3) && g.has_edge(1, 0));
+    }
+
+    #[test]
+    fn removals_list_each_touched_node_once_and_only_their_component() {
+        let mut g = Roadmap::default();
+        for _ in 0..6 {
+            g.add_node();
+        }
+        // {0, 1, 2} and {3, 4, 5}: removals in the first leave the second alone.
+        for (a, b) in [(0, 1), (1, 2), (0, 2), (3, 4), (4, 5)] {
+            g.add_edge(a, b, 1.0);
+        }
+        let (root, _) = (g.find(3), g.take_dirty());
+        assert!(g.remove_edge(0, 1) && g.remove_edge(1, 2));
+        let mut reset = g.take_reset();
+        reset.sort_unstable();
+        assert_eq!(reset, vec![0, 1, 2]);
+        assert_eq!(g.find(3), root, "the untouched component keeps its root");
+        let (dirty, _) = g.take_dirty();
+        assert!(!dirty.contains(&root), "{dirty:?}");
+        assert_eq!((g.components(), g.component_size(2)), (3, 2));
+        assert!(g.take_reset().is_empty());
+        g.remove_node(4);
+        let mut reset = g.take_reset();
+        reset.sort_unstable();
+        assert_eq!(reset, vec![3, 4, 5]);
+        assert_eq!(g.components(), 4);
     }
 
     #[test]

@@ -255,22 +255,7 @@ fn adaptive_prm_samples_near_hard_nodes_only_after_learning_decays() {
     let dir = tempfile::tempdir().unwrap();
     let log = dir.path().join("adaptive.mcap");
     let l = log.to_str().unwrap();
-    let o = run(&[
-        "record",
-        "--problem",
-        "rigid-maze",
-        "--planner",
-        "adaptive-prm",
-        "--set",
-        "stall=0",
-        "--nodes",
-        "800",
-        "--clock",
-        "logical",
-        "-o",
-        l,
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    record_adaptive(&log, &[]);
     let hard = hard_region_samples(&log);
     let out = dir.path().join("an");
     ok(&["analyze", l, "--out", out.to_str().unwrap()]);
@@ -289,6 +274,28 @@ fn adaptive_prm_samples_near_hard_nodes_only_after_learning_decays() {
         "first hard-region sample at {} nodes, learning decay at bin {decay}",
         hard[0]
     );
+}
+
+/// Records adaptive-prm on rigid-maze (800 nodes, logical clock, no stall stop) to `log`, with
+/// `extra` arguments.
+fn record_adaptive(log: &Path, extra: &[&str]) {
+    let mut args = vec![
+        "record",
+        "--problem",
+        "rigid-maze",
+        "--planner",
+        "adaptive-prm",
+        "--set",
+        "stall=0",
+        "--nodes",
+        "800",
+        "--clock",
+        "logical",
+        "-o",
+        log.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    ok(&args);
 }
 
 /// Each sample with the node count when it was drawn.
@@ -318,24 +325,7 @@ fn adaptive_prm_thins_easy_regions_only_once_it_adapts() {
         .iter()
         .map(|thin| {
             let log = dir.path().join(format!("thin-{thin}.mcap"));
-            let set = format!("thin={thin}");
-            ok(&[
-                "record",
-                "--problem",
-                "rigid-maze",
-                "--planner",
-                "adaptive-prm",
-                "--set",
-                "stall=0",
-                "--set",
-                &set,
-                "--nodes",
-                "800",
-                "--clock",
-                "logical",
-                "-o",
-                log.to_str().unwrap(),
-            ]);
+            record_adaptive(&log, &["--set", &format!("thin={thin}")]);
             log
         })
         .collect();

@@ -338,13 +338,14 @@ impl<W: Write> McapFile<W> {
         let uncompressed_crc = crc32fast::hash(&self.chunk);
         let uncompressed_size = self.chunk.len() as u64;
         self.packed.clear();
-        match self.compression {
-            Compression::None => {}
+        let packed: &[u8] = match self.compression {
+            Compression::None => &self.chunk,
             Compression::Zstd(_) => {
                 let z = self.zstd.as_mut().expect("a zstd context for zstd chunks");
                 self.packed
                     .reserve(zstd::zstd_safe::compress_bound(self.chunk.len()));
                 z.compress_to_buffer(&self.chunk, &mut self.packed)?;
+                &self.packed
             }
             Compression::Lz4 => {
                 let mut enc = lz4::EncoderBuilder::new()
@@ -360,11 +361,8 @@ impl<W: Write> McapFile<W> {
                 let (packed, result) = enc.finish();
                 result?;
                 self.packed = packed;
+                &self.packed
             }
-        }
-        let packed: &[u8] = match self.compression {
-            Compression::None => &self.chunk,
-            _ => &self.packed,
         };
         let compressed_size = packed.len() as u64;
         let chunk_offset = self.pos;

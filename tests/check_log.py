@@ -1,14 +1,24 @@
 #!/usr/bin/env python3
 """Interoperability check: read a planscope log with the Python `mcap` reader, validate every
-message against the JSON Schema embedded in the file, and check sequence order and attachments.
+message against its JSON Schema (embedded in the file for JSON channels; for the protobuf
+channels of contract 3.0, decoded by protobuf's own library from the FileDescriptorSet in the
+file and validated against the repository's schema of the same name), and check sequence order
+and attachments.
 
 Usage: python3 tests/check_log.py LOG.mcap
 """
 import json
 import sys
+from pathlib import Path
 
 import jsonschema
 from mcap.reader import make_reader
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "python"))
+from planscope_log.messages import decoder  # noqa: E402
+
+HOT = {"/samples", "/nodes", "/edges", "/growth"}
 
 
 def main(path):
@@ -20,15 +30,27 @@ def main(path):
         reader = make_reader(f)
         header = reader.get_header()
         assert header.profile == "planscope", f"profile {header.profile!r}"
+        decoders = {}
         for schema, channel, message in reader.iter_messages(log_time_order=False):
-            assert schema.encoding == "jsonschema", schema.encoding
-            assert channel.message_encoding == "json", channel.message_encoding
             assert schema.name.startswith("planscope."), schema.name
+            if channel.message_encoding == "protobuf":
+                assert channel.topic in HOT, channel.topic
+                assert schema.encoding == "protobuf", schema.encoding
+            else:
+                assert schema.encoding == "jsonschema", schema.encoding
+                assert channel.message_encoding == "json", channel.message_encoding
             if schema.id not in validators:
-                doc = json.loads(schema.data)
+                if schema.encoding == "protobuf":
+                    doc = json.loads((ROOT / "schemas" / "schemas" /
+                                      f"{schema.name.removeprefix('planscope.')}.json").read_text())
+                else:
+                    doc = json.loads(schema.data)
                 jsonschema.Draft202012Validator.check_schema(doc)
                 validators[schema.id] = jsonschema.Draft202012Validator(doc)
-            msg = json.loads(message.data)
+                decoders[schema.id] = decoder(schema, channel)
+            msg = decoders[schema.id](message.data)
+            if schema.encoding == "protobuf":
+                counts["protobuf"] = counts.get("protobuf", 0) + 1
             errors = list(validators[schema.id].iter_errors(msg))
             assert not errors, f"{channel.topic} seq {message.sequence}: {errors[0].message}"
             assert message.sequence > last_seq, f"sequence {message.sequence} after {last_seq}"
@@ -45,8 +67,10 @@ def main(path):
     assert counts.get("/run/end") == 1, counts
     assert any(a.startswith("problem/") for a in attachments), attachments
     assert sorted(names) == sorted(attachments), (names, attachments)
+    protobuf = counts.pop("protobuf", 0)
     assert summary.statistics.message_count == sum(counts.values())
-    print(f"{path}: {sum(counts.values())} messages valid, sequence ordered; attachments {attachments}")
+    print(f"{path}: {sum(counts.values())} messages valid ({protobuf} protobuf), sequence ordered; "
+          f"attachments {attachments}")
 
 
 if __name__ == "__main__":

@@ -198,8 +198,8 @@ fn contains(got: &serde_json::Value, want: &serde_json::Value, at: String) -> Re
     }
 }
 
-/// Copies `src` with `extra` added to every JSON message and one message on an unknown topic
-/// after each `/nodes` message.
+/// Copies `src` with a field of a newer minor version added to every message (JSON or
+/// protobuf) and one message on an unknown topic after each `/nodes` message.
 fn extended(src: &Path, dst: &Path) {
     let bytes = std::fs::read(src).unwrap();
     let mut w = mcap::WriteOptions::new()
@@ -240,9 +240,16 @@ fn extended(src: &Path, dst: &Path) {
             w.add_channel(s, &ch.topic, &ch.message_encoding, &ch.metadata)
                 .unwrap()
         });
-        let mut v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
-        v["added_in_2_1"] = serde_json::json!({"note": "from a newer writer", "n": [1, 2]});
-        let data = serde_json::to_vec(&v).unwrap();
+        let data = if ch.message_encoding == "protobuf" {
+            // Field 15 (a string) and field 16 (a varint): numbers this version does not use.
+            let mut d = m.data.to_vec();
+            d.extend_from_slice(&[15 << 3 | 2, 3, b'n', b'e', b'w', 0x80, 0x01, 42]);
+            d
+        } else {
+            let mut v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
+            v["added_in_2_1"] = serde_json::json!({"note": "from a newer writer", "n": [1, 2]});
+            serde_json::to_vec(&v).unwrap()
+        };
         sequence += 1;
         let header = |channel_id, sequence| MessageHeader {
             channel_id,
@@ -263,8 +270,13 @@ fn extended(src: &Path, dst: &Path) {
 
 #[test]
 fn fields_and_topics_of_newer_minor_versions_change_nothing() {
-    for stem in ["rigid-windows-basic-prm", "planar-box-rrt-connect"] {
-        let log = golden().join("2.0").join(format!("{stem}.mcap"));
+    for (version, stem) in [
+        ("2.0", "rigid-windows-basic-prm"),
+        ("2.0", "planar-box-rrt-connect"),
+        ("3.0", "rigid-windows-basic-prm"),
+        ("3.0", "planar-box-rrt-connect"),
+    ] {
+        let log = golden().join(version).join(format!("{stem}.mcap"));
         let tmp = tempfile::tempdir().unwrap();
         let ext = tmp.path().join(format!("{stem}.mcap"));
         extended(&log, &ext);

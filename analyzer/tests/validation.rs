@@ -43,11 +43,14 @@ fn events_that_break_the_stream_are_errors() {
         vec![n(0, vec![0.0, 0.0, 0.0])],
         &["message 1 on /nodes", "3 values for the 2 coordinates"],
     );
-    // JSON has no NaN (serde writes null), so in a file it fails to parse; on a live stream
-    // the replay refuses it (below).
+    // Protobuf carries a NaN as it is (JSON wrote null, which failed to parse): the replay
+    // refuses it, in a file as on a live stream (below).
     expect(
         vec![sample(0, [f64::NAN, 1.0], true)],
-        &["message 1 on /samples does not parse"],
+        &[
+            "message 1 on /samples",
+            "non-finite value NaN at coordinate 0",
+        ],
     );
     expect(
         vec![node(0, [0.0, 0.0]), edge(0, 5, true)],

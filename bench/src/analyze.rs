@@ -128,23 +128,29 @@ fn bare_read(log: &Path) -> anyhow::Result<u64> {
     Ok(n)
 }
 
-/// Every message's topic and payload, held in memory, so decoding can be timed alone.
-fn payloads(log: &Path) -> anyhow::Result<Vec<(String, Vec<u8>)>> {
+/// A message's topic, encoding and payload.
+type Payload = (String, planscope_schemas::Encoding, Vec<u8>);
+
+/// Every message's topic, encoding and payload, held in memory, so decoding can be timed alone.
+fn payloads(log: &Path) -> anyhow::Result<Vec<Payload>> {
     let bytes = std::fs::read(log)?;
     let mut out = vec![];
     for m in mcap::MessageStream::new(&bytes)? {
         let m = m?;
-        out.push((m.channel.topic.clone(), m.data.into_owned()));
+        let Some(enc) = planscope_schemas::Encoding::parse(&m.channel.message_encoding) else {
+            continue;
+        };
+        out.push((m.channel.topic.clone(), enc, m.data.into_owned()));
     }
     Ok(out)
 }
 
-/// The JSON decode of every event message: the floor under any reading of a log.
-fn decode_all(msgs: &[(String, Vec<u8>)]) -> anyhow::Result<usize> {
+/// The decode of every event message: the floor under any reading of a log.
+fn decode_all(msgs: &[Payload]) -> anyhow::Result<usize> {
     let mut n = 0;
-    for (topic, data) in msgs {
-        if let Some(ev) = planscope_schemas::Event::from_json(topic, data) {
-            ev?;
+    for (topic, enc, data) in msgs {
+        if let Some(ev) = planscope_schemas::Event::decode(topic, *enc, data) {
+            ev.map_err(anyhow::Error::msg)?;
             n += 1;
         }
     }

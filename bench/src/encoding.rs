@@ -1,8 +1,9 @@
 //! What a binary message encoding would save: every event of a log encoded as the contract's
 //! JSON, as CBOR and as MessagePack (both self-describing, serde's names kept, MCAP's
 //! registered `cbor` and `msgpack` encodings), then decoded back, and compressed in chunks of
-//! 4096 messages with zstd level 1 as the recorder does. A measurement for the contract
-//! decision; planscope writes JSON.
+//! 4096 messages with zstd level 1. A measurement for the contract decision; since contract 3.0
+//! planscope writes the four hot topics in protobuf (`protobuf` here: the contract's mix,
+//! protobuf where the recorder writes it and JSON elsewhere).
 
 use planscope_analyzer::reader::{Item, LogReader};
 use planscope_schemas::Event;
@@ -38,6 +39,7 @@ macro_rules! each {
 fn encode(format: &str, e: &Event, out: &mut Vec<u8>) -> anyhow::Result<()> {
     match format {
         "json" => e.write_json(out)?,
+        "protobuf" => e.write(out)?,
         "cbor" => each!(e, m => ciborium::into_writer(m, &mut *out)?),
         _ => each!(e, m => rmp_serde::encode::write_named(out, m)?),
     }
@@ -55,6 +57,9 @@ fn decode(format: &str, like: &Event, data: &[u8]) -> anyhow::Result<Event> {
         ("json", e) => {
             Event::from_json(e.topic(), data).ok_or_else(|| anyhow::anyhow!("no event topic"))??
         }
+        ("protobuf", e) => Event::decode(e.topic(), e.encoding(), data)
+            .ok_or_else(|| anyhow::anyhow!("no event topic"))?
+            .map_err(anyhow::Error::msg)?,
         (f, Event::Sample(_)) => Event::Sample(de(f, data)?),
         (f, Event::Node(_)) => Event::Node(de(f, data)?),
         (f, Event::Edge(_)) => Event::Edge(de(f, data)?),
@@ -82,7 +87,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     );
     println!("| encoding | encode ms | decode ms | bytes | zstd 1 bytes | zstd 1 ms |");
     println!("|---|---|---|---|---|---|");
-    for format in ["json", "cbor", "msgpack"] {
+    for format in ["json", "protobuf", "cbor", "msgpack"] {
         let (mut enc, mut dec, mut zs) = (f64::MAX, f64::MAX, f64::MAX);
         let (mut bytes, mut packed) = (0, 0);
         for _ in 0..a.rounds.max(1) {

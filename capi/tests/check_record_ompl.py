@@ -17,6 +17,7 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parents[1] / "python" / "tests"))
+sys.path.insert(0, str(HERE.parents[1] / "python"))
 from ompl_graph import against_ompl  # noqa: E402
 
 
@@ -57,9 +58,10 @@ def one(record, planscope, cfg, planner, seed, out, seconds=5.0):
 def advanced(log):
     """Growth attempts of `log` that advanced part of the way (OMPL's partial motions)."""
     from mcap.reader import make_reader
+    from planscope_log.messages import read_messages
     with open(log, "rb") as f:
-        return sum(json.loads(m.data)["outcome"] == "advanced"
-                   for _, c, m in make_reader(f).iter_messages(topics=["/growth"]))
+        return sum(m["outcome"] == "advanced"
+                   for _, _, m in read_messages(make_reader(f), topics=["/growth"]))
 
 
 def main(record, planscope, resources, out):

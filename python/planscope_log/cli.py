@@ -1,10 +1,12 @@
 """`planscope-log LOG...`: checks logs against the contract this package carries: every message
 of a known topic validated against its schema (what the writer checks before writing), the
-first message `/run/start`, the profile planscope's. One line per log; exit status 2 when one
+first message `/run/start`, the profile planscope's. JSON and (on the four hot topics, from
+contract 3.0) protobuf messages are read; protobuf needs the `protobuf` package. One line per log; exit status 2 when one
 is not a valid planscope log."""
 import json
 import sys
 
+from .messages import decoder
 from .writer import LogError, compile_schema, load_contract
 
 
@@ -18,7 +20,8 @@ def check(path, contract, validators):
             header = reader.get_header()
             if header.profile != contract["profile"]:
                 return None, f"profile {header.profile!r}, not {contract['profile']!r}"
-            for _, channel, message in reader.iter_messages(log_time_order=False):
+            decoders = {}
+            for schema, channel, message in reader.iter_messages(log_time_order=False):
                 topic = channel.topic
                 if not counts and topic != "/run/start":
                     return None, f"the first message is on {topic}, not /run/start"
@@ -27,7 +30,10 @@ def check(path, contract, validators):
                 if check is None:
                     continue  # a topic of a newer minor version: readers skip it
                 try:
-                    check(json.loads(message.data))
+                    d = decoders.get(channel.id)
+                    if d is None:
+                        d = decoders[channel.id] = decoder(schema, channel)
+                    check(d(message.data))
                 except (LogError, ValueError) as e:
                     return None, f"message {message.sequence} on {topic}: {e}"
     except OSError as e:

@@ -233,11 +233,12 @@ def compiled_schemas_agree_with_jsonschema():
     # Every topic's messages of a log the Rust recorder wrote, and each with one field broken.
     from mcap.reader import make_reader
     cases = {}
+    from planscope_log.messages import read_messages
     with open(HERE.parents[1] / "samples" / "rigid-windows-basic-prm.mcap", "rb") as f:
-        for _, channel, message in make_reader(f).iter_messages():
+        for channel, _, m in read_messages(make_reader(f)):
             got = cases.setdefault(channel.topic, [])
             if len(got) < 40:
-                got.append(json.loads(message.data))
+                got.append(m)
     for topic, msgs in cases.items():
         for m in list(msgs[:3]):
             for key in m:

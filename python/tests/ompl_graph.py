@@ -2,7 +2,6 @@
 (check_ompl_bridge.py) and the C ABI's (capi/tests/check_record_ompl.py): `dump` is OMPL's
 PlannerData as JSON (vertices in planscope's layout, tags, directed edges, start and goal
 vertices, the validator's motion checks, OMPL's solve time)."""
-import json
 
 
 def read_log(log):
@@ -10,11 +9,11 @@ def read_log(log):
     (a lazy planner's removals taken out), the motions checked (edge attempts, later checks of
     unchecked edges, and motions from states that are not nodes) and the run end."""
     from mcap.reader import make_reader
+    from planscope_log.messages import read_messages
     nodes, added, attempts, end = {}, [], 0, None
     removed = set()
     with open(log, "rb") as f:
-        for _, channel, message in make_reader(f).iter_messages():
-            m = json.loads(message.data)
+        for channel, _, m in read_messages(make_reader(f)):
             if channel.topic == "/nodes":
                 nodes[m["node"]] = (tuple(m["config"]), m["tree"], m["parent"])
             elif channel.topic == "/samples" and m["purpose"] == "motion-start":

@@ -87,7 +87,8 @@ def read(log):
                 r["phases"].append((d["planner"], d["nodes"]))
             elif t == "/samples":
                 r["samples"] += 1
-                if b'"purpose":"hard-region"' in message.data:
+                # The purpose's text, in JSON (2.x) and protobuf (3.0) alike.
+                if b"hard-region" in message.data:
                     r["hard"] += 1
     r["solved"] = bool(solved) and all(solved.values())
     return r

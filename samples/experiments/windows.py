@@ -5,12 +5,15 @@ window of rigid-windows, read straight from a planscope log with the Python `mca
 The wall is the plane z = 0 (one cube thick); an added edge whose endpoints lie on opposite
 sides of it crosses at the x where its straight line meets z = 0, and that x names the window.
 
-Usage: python3 samples/experiments/windows.py LOG.mcap   (pip install mcap)
+Usage: python3 samples/experiments/windows.py LOG.mcap   (pip install mcap protobuf)
 """
-import json
 import sys
+from pathlib import Path
 
 from mcap.reader import make_reader
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "python"))
+from planscope_log.messages import read_messages  # noqa: E402
 
 # Window openings along x, left to right (problems/generate.py: square windows centred at
 # x = -7.25, -3.875, -0.75, 3.25, 1.5, 1.75, 2.5 and 3.5 wide).
@@ -21,11 +24,11 @@ def main(path):
     nodes = []
     first = {}
     with open(path, "rb") as f:
-        for _, channel, message in make_reader(f).iter_messages(log_time_order=False):
+        for channel, _, m in read_messages(make_reader(f), topics=["/nodes", "/edges"]):
             if channel.topic == "/nodes":
-                nodes.append(json.loads(message.data)["config"])
+                nodes.append(m["config"])
             elif channel.topic == "/edges":
-                e = json.loads(message.data)
+                e = m
                 if not e.get("added"):
                     continue
                 a, b = nodes[e["from"]], nodes[e["to"]]

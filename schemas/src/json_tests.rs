@@ -8,16 +8,16 @@ use crate::messages::{EdgeAttempt, GrowthAttempt, GrowthOutcome, NodeAdded, Samp
 use serde::{de::DeserializeOwned, Serialize};
 
 /// A small deterministic generator, so the tests need no RNG crate.
-struct Gen(u64);
+pub(crate) struct Gen(pub(crate) u64);
 
 impl Gen {
-    fn next(&mut self) -> u64 {
+    pub(crate) fn next(&mut self) -> u64 {
         self.0 ^= self.0 << 13;
         self.0 ^= self.0 >> 7;
         self.0 ^= self.0 << 17;
         self.0
     }
-    fn f64(&mut self) -> f64 {
+    pub(crate) fn f64(&mut self) -> f64 {
         match self.next() % 8 {
             0 => f64::from_bits(self.next()),
             1 => [
@@ -34,13 +34,13 @@ impl Gen {
             _ => (self.next() as f64 / u64::MAX as f64 - 0.5) * 40.0,
         }
     }
-    fn config(&mut self) -> Vec<f64> {
+    pub(crate) fn config(&mut self) -> Vec<f64> {
         (0..self.next() % 8).map(|_| self.f64()).collect()
     }
-    fn opt(&mut self) -> Option<u64> {
+    pub(crate) fn opt(&mut self) -> Option<u64> {
         (!self.next().is_multiple_of(3)).then(|| self.next() >> (self.next() % 64))
     }
-    fn text(&mut self) -> String {
+    pub(crate) fn text(&mut self) -> String {
         [
             "node",
             "connect",
@@ -54,7 +54,7 @@ impl Gen {
             .to_string()
     }
 
-    fn sample(&mut self) -> Sample {
+    pub(crate) fn sample(&mut self) -> Sample {
         Sample {
             id: self.next(),
             iteration: self.next() % 100_000,
@@ -64,7 +64,7 @@ impl Gen {
             checks: self.next() % 50,
         }
     }
-    fn node(&mut self) -> NodeAdded {
+    pub(crate) fn node(&mut self) -> NodeAdded {
         NodeAdded {
             node: self.next() % 1_000_000,
             sample: self.opt(),
@@ -74,7 +74,7 @@ impl Gen {
             parent: self.opt(),
         }
     }
-    fn edge(&mut self) -> EdgeAttempt {
+    pub(crate) fn edge(&mut self) -> EdgeAttempt {
         EdgeAttempt {
             from: self.next(),
             to: self.opt(),
@@ -88,7 +88,7 @@ impl Gen {
             unchecked: self.next().is_multiple_of(4),
         }
     }
-    fn growth(&mut self) -> GrowthAttempt {
+    pub(crate) fn growth(&mut self) -> GrowthAttempt {
         let outcomes = [
             GrowthOutcome::Reached,
             GrowthOutcome::Advanced,
@@ -107,7 +107,7 @@ impl Gen {
 
     /// `text` with one to three random edits drawn from JSON's own characters, so that most
     /// edits stay near-valid JSON: spaces, reordered digits, other keys, escapes.
-    fn edit(&mut self, text: &[u8]) -> Vec<u8> {
+    pub(crate) fn edit(&mut self, text: &[u8]) -> Vec<u8> {
         const BYTES: &[u8] = b" 0123456789-+.eE,:[]{}\"\\nulltruefalse\x01\xc3\xa9x";
         let mut t = text.to_vec();
         for _ in 0..1 + self.next() % 3 {

@@ -33,8 +33,19 @@
 //! ([`NodeRemoved`]: a node taken out with its edges). Roadmaps may now lose edges and nodes;
 //! a 2.3 reader ignores the new topics and reads the graph as if nothing were taken out.
 //!
+//! 3.0 (from 2.4): the recorder writes `/samples`, `/nodes`, `/edges` and `/growth` in
+//! protobuf (`schemas/schemas/planscope.proto`; schema records hold its FileDescriptorSet,
+//! [`PROTO_DESCRIPTOR`]) instead of JSON: no keys and no float formatting, so fewer bytes to
+//! write, compress and read. The messages mean what they meant; a reader takes `json` or
+//! `protobuf` on those four topics by the channel's message encoding ([`Encoding`]), so 2.x logs
+//! and writers that keep JSON (the Python writer) still read. A 2.x reader refuses a 3.0 log by
+//! its major version rather than misreading its binary messages. In protobuf, an absent
+//! `EdgeAttempt.target` is the empty list, and non-finite floats keep their value (JSON writes
+//! them as null).
+//!
 //! To regenerate the schema files after changing a type:
-//! `PLANSCOPE_BLESS=1 cargo test -p planscope-schemas --test contract`.
+//! `PLANSCOPE_BLESS=1 cargo test -p planscope-schemas --test contract` (which also compiles
+//! `planscope.proto` into `planscope.binpb`).
 
 #![deny(missing_docs)]
 
@@ -44,6 +55,10 @@ mod json_out;
 mod json_tests;
 mod messages;
 mod node_class;
+mod proto_in;
+mod proto_out;
+#[cfg(test)]
+mod proto_tests;
 pub mod sink;
 mod stage;
 
@@ -53,10 +68,52 @@ pub use stage::Stage;
 
 /// Version of the log contract, `MAJOR.MINOR.PATCH`. Readers accept any log whose major version
 /// is not newer than [`SCHEMA_MAJOR`]; minor versions only add optional fields.
-pub const SCHEMA_VERSION: &str = "2.4.0";
+pub const SCHEMA_VERSION: &str = "3.0.0";
 
 /// Major part of [`SCHEMA_VERSION`].
-pub const SCHEMA_MAJOR: u64 = 2;
+pub const SCHEMA_MAJOR: u64 = 3;
+
+/// `schemas/schemas/planscope.binpb`: the FileDescriptorSet of `planscope.proto`, the data of
+/// the schema record of every protobuf channel (what Foxglove and protobuf's own readers decode
+/// the messages by).
+pub const PROTO_DESCRIPTOR: &[u8] = include_bytes!("../schemas/planscope.binpb");
+
+/// How a channel's messages are encoded (its MCAP `message_encoding`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Encoding {
+    /// `json`, described by the topic's JSON Schema (schema encoding `jsonschema`).
+    Json,
+    /// `protobuf`, described by [`PROTO_DESCRIPTOR`] (schema encoding `protobuf`); only on the
+    /// four topics whose [`MessageSchema::encoding`] it is.
+    Protobuf,
+}
+
+impl Encoding {
+    /// The encoding named `s` in an MCAP channel record, if planscope reads it.
+    pub fn parse(s: &str) -> Option<Encoding> {
+        match s {
+            "json" => Some(Encoding::Json),
+            "protobuf" => Some(Encoding::Protobuf),
+            _ => None,
+        }
+    }
+
+    /// The MCAP message encoding name.
+    pub fn message_encoding(self) -> &'static str {
+        match self {
+            Encoding::Json => "json",
+            Encoding::Protobuf => "protobuf",
+        }
+    }
+
+    /// The MCAP schema encoding name that goes with it.
+    pub fn schema_encoding(self) -> &'static str {
+        match self {
+            Encoding::Json => "jsonschema",
+            Encoding::Protobuf => "protobuf",
+        }
+    }
+}
 
 /// MCAP profile name written in the file header.
 pub const PROFILE: &str = "planscope";
@@ -102,15 +159,32 @@ pub struct MessageSchema {
     pub file: &'static str,
     /// The JSON Schema (draft 2020-12) text.
     pub text: &'static str,
+    /// How the recorder writes the topic; a reader also takes JSON where this is protobuf.
+    pub encoding: Encoding,
+}
+
+impl MessageSchema {
+    /// The schema record's data for [`MessageSchema::encoding`]: the JSON Schema text, or the
+    /// FileDescriptorSet that defines the message named [`MessageSchema::name`].
+    pub fn schema_data(&self) -> &'static [u8] {
+        match self.encoding {
+            Encoding::Json => self.text.as_bytes(),
+            Encoding::Protobuf => PROTO_DESCRIPTOR,
+        }
+    }
 }
 
 macro_rules! schema {
     ($topic:expr, $ty:literal) => {
+        schema!($topic, $ty, Json)
+    };
+    ($topic:expr, $ty:literal, $enc:ident) => {
         MessageSchema {
             topic: $topic,
             name: concat!("planscope.", $ty),
             file: concat!($ty, ".json"),
             text: include_str!(concat!("../schemas/", $ty, ".json")),
+            encoding: Encoding::$enc,
         }
     };
 }
@@ -118,10 +192,10 @@ macro_rules! schema {
 /// Every message type of the contract, in the order channels are created.
 pub const MESSAGE_SCHEMAS: [MessageSchema; 10] = [
     schema!(topics::RUN_START, "RunStart"),
-    schema!(topics::SAMPLES, "Sample"),
-    schema!(topics::NODES, "NodeAdded"),
-    schema!(topics::EDGES, "EdgeAttempt"),
-    schema!(topics::GROWTH, "GrowthAttempt"),
+    schema!(topics::SAMPLES, "Sample", Protobuf),
+    schema!(topics::NODES, "NodeAdded", Protobuf),
+    schema!(topics::EDGES, "EdgeAttempt", Protobuf),
+    schema!(topics::GROWTH, "GrowthAttempt", Protobuf),
     schema!(topics::QUERIES, "Query"),
     schema!(topics::RUN_PHASE, "PhaseStarted"),
     schema!(topics::EDGES_CHECKED, "EdgeChecked"),
@@ -140,9 +214,17 @@ pub fn contract_json() -> serde_json::Value {
         "problem_attachment_prefix": PROBLEM_ATTACHMENT_PREFIX,
         "message_encoding": "json",
         "schema_encoding": "jsonschema",
+        "protobuf_descriptor": "planscope.binpb",
         "topics": MESSAGE_SCHEMAS
             .iter()
-            .map(|s| serde_json::json!({"topic": s.topic, "schema": s.name, "file": s.file}))
+            .map(|s| {
+                let mut t = serde_json::json!({"topic": s.topic, "schema": s.name, "file": s.file});
+                if s.encoding == Encoding::Protobuf {
+                    // The recorder's encoding for the topic; `json` is read on it too.
+                    t["recorder_encoding"] = "protobuf".into();
+                }
+                t
+            })
             .collect::<Vec<_>>(),
     })
 }

@@ -437,6 +437,59 @@ impl Event {
         }
     }
 
+    /// How the recorder writes the event: protobuf for samples, nodes, edge and growth
+    /// attempts (nearly every message of a log), JSON for the rest.
+    pub fn encoding(&self) -> crate::Encoding {
+        match self {
+            Event::Sample(_) | Event::Node(_) | Event::Edge(_) | Event::Growth(_) => {
+                crate::Encoding::Protobuf
+            }
+            _ => crate::Encoding::Json,
+        }
+    }
+
+    /// Serializes the event's message in [`Event::encoding`] into `out`.
+    pub fn write(&self, out: &mut Vec<u8>) -> serde_json::Result<()> {
+        match self {
+            Event::Sample(m) => crate::proto_out::sample(m, out),
+            Event::Node(m) => crate::proto_out::node(m, out),
+            Event::Edge(m) => crate::proto_out::edge(m, out),
+            Event::Growth(m) => crate::proto_out::growth(m, out),
+            _ => return self.write_json(out),
+        }
+        Ok(())
+    }
+
+    /// Parses a message of `topic` written in `encoding` (its channel's); `None` when `topic`
+    /// carries no event. JSON is read on every topic, protobuf on the four topics the recorder
+    /// writes in it; the size caps of [`Event::from_json`] apply to both.
+    pub fn decode(
+        topic: &str,
+        encoding: crate::Encoding,
+        data: &[u8],
+    ) -> Option<Result<Event, String>> {
+        use crate::topics::*;
+        if encoding == crate::Encoding::Json {
+            return Event::from_json(topic, data).map(|r| r.map_err(|e| e.to_string()));
+        }
+        if data.len() > MAX_EVENT_BYTES {
+            return Some(Err(format!(
+                "{} bytes, over the {MAX_EVENT_BYTES} bytes a {topic} message may have",
+                data.len()
+            )));
+        }
+        Some(match topic {
+            SAMPLES => crate::proto_in::sample(data).map(Event::Sample),
+            NODES => crate::proto_in::node(data).map(Event::Node),
+            EDGES => crate::proto_in::edge(data).map(Event::Edge),
+            GROWTH => crate::proto_in::growth(data).map(Event::Growth),
+            QUERIES | RUN_PHASE | EDGES_CHECKED | NODES_REMOVED => Err(format!(
+                "protobuf on {topic}, which planscope writes and reads as JSON only"
+            )),
+            _ => return None,
+        })
+    }
+
     /// Parses a message of `topic` from JSON; `None` when `topic` carries no event. A message
     /// longer than its topic's cap ([`MAX_EVENT_BYTES`], [`MAX_QUERY_BYTES`]) is refused before
     /// it is decoded, so a forged array cannot make the decoder allocate gigabytes.

@@ -422,6 +422,49 @@ fn schema_files_are_what_the_types_generate() {
 }
 
 #[test]
+fn proto_descriptor_is_what_the_proto_file_compiles_to() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("schemas");
+    let fds = protox::Compiler::new([&dir])
+        .unwrap()
+        .include_source_info(false)
+        .include_imports(true)
+        .open_file("planscope.proto")
+        .unwrap()
+        .file_descriptor_set();
+    let bytes = prost::Message::encode_to_vec(&fds);
+    if std::env::var_os("PLANSCOPE_BLESS").is_some() {
+        std::fs::write(dir.join("planscope.binpb"), &bytes).unwrap();
+    } else {
+        assert!(
+            PROTO_DESCRIPTOR == bytes.as_slice(),
+            "schemas/schemas/planscope.binpb is not what planscope.proto compiles to: rerun with PLANSCOPE_BLESS=1"
+        );
+    }
+    // Every protobuf topic's message is in it under its schema name.
+    let pool = prost_reflect::DescriptorPool::decode(PROTO_DESCRIPTOR).unwrap();
+    for s in MESSAGE_SCHEMAS
+        .iter()
+        .filter(|s| s.encoding == Encoding::Protobuf)
+    {
+        let m = pool
+            .get_message_by_name(s.name)
+            .unwrap_or_else(|| panic!("{} missing", s.name));
+        // Its fields are the JSON Schema's, by name.
+        let json: Value = serde_json::from_str(s.text).unwrap();
+        let mut want: Vec<String> = json["properties"]
+            .as_object()
+            .unwrap()
+            .keys()
+            .cloned()
+            .collect();
+        let mut got: Vec<String> = m.fields().map(|f| f.name().to_string()).collect();
+        want.sort();
+        got.sort();
+        assert_eq!(got, want, "{}: proto and JSON Schema fields differ", s.name);
+    }
+}
+
+#[test]
 fn contract_file_is_what_the_crate_generates() {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("contract.json");
     let text = serde_json::to_string_pretty(&planscope_schemas::contract_json()).unwrap() + "\n";
@@ -515,6 +558,7 @@ fn every_schema_file_has_a_type_and_a_topic() {
         .collect();
     files.sort();
     let mut known: Vec<String> = MESSAGE_SCHEMAS.iter().map(|s| s.file.to_string()).collect();
+    known.extend(["planscope.binpb".to_string(), "planscope.proto".to_string()]);
     known.sort();
     assert_eq!(files, known);
     for s in MESSAGE_SCHEMAS {

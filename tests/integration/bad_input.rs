@@ -91,12 +91,13 @@ fn start_json(dir: &Path) -> serde_json::Value {
 fn newer_schema_major_is_refused() {
     let dir = tempfile::tempdir().unwrap();
     let mut s = start_json(dir.path());
-    s["schema_version"] = "3.0.0".into();
+    let newer = format!("{}.0.0", planscope_schemas::SCHEMA_MAJOR + 1);
+    s["schema_version"] = newer.clone().into();
     let p = dir.path().join("new.mcap");
     write_log(&p, &[(topics::RUN_START, s.to_string())]);
     fails(
         &["info", p.to_str().unwrap()],
-        &["new.mcap", "3.0.0", "upgrade planscope"],
+        &["new.mcap", &newer, "upgrade planscope"],
     );
 }
 

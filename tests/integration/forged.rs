@@ -177,12 +177,15 @@ fn a_query_solved_through_nodes_the_log_lacks_is_refused() {
     for m in mcap::MessageStream::new(&bytes).unwrap() {
         let m = m.unwrap();
         if m.channel.topic == topics::EDGES {
-            let e: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
-            if e["added"] == true {
-                joined.insert(
-                    e["to"].as_u64().unwrap().max(e["from"].as_u64().unwrap()) * 1000
-                        + e["from"].as_u64().unwrap().min(e["to"].as_u64().unwrap()),
-                );
+            let enc = planscope_schemas::Encoding::parse(&m.channel.message_encoding).unwrap();
+            let Some(Ok(planscope_schemas::Event::Edge(e))) =
+                planscope_schemas::Event::decode(topics::EDGES, enc, &m.data)
+            else {
+                panic!("an edge attempt that does not decode")
+            };
+            if e.added {
+                let to = e.to.unwrap();
+                joined.insert(to.max(e.from) * 1000 + e.from.min(to));
             }
         }
     }

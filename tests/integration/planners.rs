@@ -1,7 +1,7 @@
 //! Every planner on a planar problem and on rigid-windows: the log's graph is consistent.
 
 use super::record;
-use planscope_schemas::{topics, Event, NodeAdded, RunEnd};
+use planscope_schemas::{topics, Encoding, Event, NodeAdded, RunEnd};
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -34,7 +34,8 @@ fn read(path: &Path) -> Log {
             log.end = serde_json::from_slice(&m.data).unwrap();
             continue;
         }
-        match Event::from_json(t, &m.data) {
+        let enc = Encoding::parse(&m.channel.message_encoding).expect("json or protobuf");
+        match Event::decode(t, enc, &m.data) {
             Some(Ok(Event::Node(n))) => log.nodes.push(n),
             Some(Ok(Event::Edge(e))) => {
                 sample_checks += e.checks;

@@ -15,7 +15,7 @@
 use crate::error::{Error, Result};
 use mcap::records::Record;
 use mcap::sans_io::linear_reader::{LinearReadEvent, LinearReader, LinearReaderOptions};
-use planscope_schemas::{major_version, topics, Event, RunEnd, RunStart, SCHEMA_MAJOR};
+use planscope_schemas::{major_version, topics, Encoding, Event, RunEnd, RunStart, SCHEMA_MAJOR};
 pub mod layout;
 mod records;
 pub mod validate;
@@ -71,7 +71,8 @@ pub struct LogReader {
     path: PathBuf,
     file: Box<dyn ByteSource>,
     reader: LinearReader,
-    channels: HashMap<u16, String>,
+    /// Each channel's topic and message encoding (its name when planscope does not read it).
+    channels: HashMap<u16, (String, Result<Encoding, String>)>,
     /// The run's first message.
     pub start: RunStart,
     /// Attachments met so far (all of them, since the recorder writes them first).
@@ -120,11 +121,12 @@ pub(crate) enum Message {
     Raw(RawEvent),
 }
 
-/// An event message whose JSON is still to be decoded.
+/// An event message still to be decoded.
 pub(crate) struct RawEvent {
     sequence: u32,
     log_time: u64,
     topic: String,
+    encoding: Encoding,
     data: Vec<u8>,
 }
 
@@ -134,10 +136,11 @@ impl RawEvent {
             sequence,
             log_time,
             topic,
+            encoding,
             data,
         } = self;
         let err = |message: String| log_error(path, message);
-        match Event::from_json(&topic, &data) {
+        match Event::decode(&topic, encoding, &data) {
             Some(Ok(event)) => Ok(Item::Event {
                 sequence,
                 log_time,
@@ -299,7 +302,7 @@ impl LogReader {
     fn topic(&self, channel: u16) -> &str {
         self.channels
             .get(&channel)
-            .map(String::as_str)
+            .map(|c| c.0.as_str())
             .unwrap_or("?")
     }
 
@@ -368,7 +371,9 @@ impl LogReader {
                     })?;
                     match rec {
                         Record::Channel(c) => {
-                            self.channels.insert(c.id, c.topic.clone());
+                            let encoding = Encoding::parse(&c.message_encoding)
+                                .ok_or_else(|| c.message_encoding.clone());
+                            self.channels.insert(c.id, (c.topic.clone(), encoding));
                         }
                         Record::Attachment { header, data, .. } => {
                             self.attachments.push(LogAttachment {
@@ -499,10 +504,19 @@ impl LogReader {
         if planscope_schemas::schema_for(&topic).is_none() {
             return Ok(Some(None));
         }
+        let encoding = match &self.channels[&channel].1 {
+            Ok(e) => *e,
+            Err(name) => {
+                return Err(self.err(format!(
+                    "message {sequence} on {topic} has message encoding '{name}': planscope reads json, and protobuf on /samples, /nodes, /edges and /growth"
+                )))
+            }
+        };
         let raw = RawEvent {
             sequence,
             log_time,
             topic,
+            encoding,
             data,
         };
         Ok(Some(Some(if decode {

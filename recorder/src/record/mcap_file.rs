@@ -355,7 +355,7 @@ impl<W: Write> McapFile<W> {
                     // Linked blocks copy each block's last 64 KiB aside for the next one, for
                     // no smaller chunks on these messages.
                     .block_mode(lz4::BlockMode::Independent)
-                    .block_size(lz4::BlockSize::Max256KB)
+                    .block_size(lz4::BlockSize::Max64KB)
                     .build(std::mem::take(&mut self.packed))?;
                 enc.write_all(&self.chunk)?;
                 let (packed, result) = enc.finish();

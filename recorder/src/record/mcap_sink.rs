@@ -130,9 +130,11 @@ impl McapOptions {
         let mut channels = BTreeMap::new();
         for s in MESSAGE_SCHEMAS {
             let sid = w
-                .add_schema(s.name, "jsonschema", s.text.as_bytes())
+                .add_schema(s.name, s.encoding.schema_encoding(), s.schema_data())
                 .map_err(io_err)?;
-            let cid = w.add_channel(sid, s.topic, "json").map_err(io_err)?;
+            let cid = w
+                .add_channel(sid, s.topic, s.encoding.message_encoding())
+                .map_err(io_err)?;
             channels.insert(s.topic, cid);
         }
         for a in attachments {
@@ -469,7 +471,7 @@ impl WriterThread {
     fn write_events(&mut self, events: &[Stamped]) -> Result<()> {
         for s in events {
             self.write(s.event.topic(), s.sequence, s.log_time, |out| {
-                s.event.write_json(out)
+                s.event.write(out)
             })?;
         }
         Ok(())

@@ -108,7 +108,7 @@ enum What {
     Live(live::Args),
     /// Sweep throughput with --jobs 2 against --jobs 1, and compare over many logs.
     Sweep(sweep::Args),
-    /// A log's events encoded as JSON, CBOR and MessagePack: time, bytes, zstd.
+    /// A log's events encoded as JSON, the contract's protobuf, CBOR and MessagePack: time, bytes, zstd.
     Encoding(encoding::Args),
     /// Writes the heavy OMPL.app-style problems (.cfg and OBJ meshes) that fcl and plan use.
     Heavy(heavy::Args),

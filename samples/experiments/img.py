@@ -2,7 +2,8 @@
 """EXPERIMENTS.md's "Metrics while planning" section: records the runs below (skipping logs
 already there) and prints the section's tables as Markdown.
 
-- IMG stop: Basic-PRM stopped at learning decay (`--stop-at`) against the same planner run to a
+- IMG stop: Basic-PRM stopped at learning decay (`--stop-at`, at the defaults n = 20, k = 4 and
+  at the seed's n = 50, k = 8 of `samples/seed-decay.toml`) against the same planner run to a
   fixed 2000 nodes, on rigid-maze, rigid-walls and OMPL.app's BugTrap_planar (a narrow passage).
 - Switching: Basic-PRM switching to OBPRM or Gauss-PRM at learning decay against each planner
   alone, until the witness queries are solved (at most 2000 nodes).
@@ -20,6 +21,7 @@ import sys
 from mcap.reader import make_reader
 
 SEEDS = range(1, 9)
+SEED_DECAY = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "seed-decay.toml")
 
 
 def problems(ompl):
@@ -39,6 +41,9 @@ def runs(ompl):
             base = ["--problem", p[name], "--planner", "basic-prm", "--nodes", "2000", "--seed", str(s)]
             out.append(("stop", name, "fixed 2000", s, base))
             out.append(("stop", name, "IMG stop", s, base + ["--stop-at", "learning-decay"]))
+            # The seed's own bin size and window (VI.B's largest), beside the defaults.
+            out.append(("stop", name, "IMG stop n=50 k=8", s,
+                        base + ["--stop-at", "learning-decay", "--config", SEED_DECAY]))
     for name in ["rigid-maze", "BugTrap_planar"]:
         for s in SEEDS:
             solve = ["--problem", p[name], "--nodes", "2000", "--until-solved", "--seed", str(s)]
@@ -121,7 +126,7 @@ def main():
     print("|---|---|---|---|---|---|---|---|")
     for problem in ["rigid-maze", "rigid-walls", "BugTrap_planar"]:
         fixed = results[("stop", problem, "fixed 2000")]
-        for config in ["fixed 2000", "IMG stop"]:
+        for config in ["fixed 2000", "IMG stop", "IMG stop n=50 k=8"]:
             rs = results[("stop", problem, config)]
             saved = [100 * (1 - r["nodes"] / f["nodes"]) for r, f in zip(rs, fixed)]
             print(f"| {problem} | {config} | {med([r['nodes'] for r in rs])} | "

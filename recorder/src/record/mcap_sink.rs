@@ -1,9 +1,10 @@
 //! The MCAP sink: options builder -> recorder -> explicit [`McapRecorder::finish`].
 //!
 //! The planner thread only stamps events (sequence, log time) and hands them over in batches; a
-//! writer thread serialises them to JSON and writes compressed chunks (`mcap_file`). A chunk is closed every
-//! `chunk_messages` messages and, under the wall clock, at least once per `flush_interval`, so a
-//! killed process loses at most the last chunk. Under the logical clock chunks are cut by
+//! writer thread serialises them (`Event::write`: protobuf on the hot topics, JSON elsewhere)
+//! and writes compressed chunks (`mcap_file`). A chunk is closed every `chunk_messages` messages
+//! and, under the wall clock, at least once per `flush_interval`, so a killed process loses at
+//! most the last chunk. Under the logical clock chunks are cut by
 //! message count only, so the same run gives a byte-identical file.
 
 use super::mcap_file::{Compression, McapFile};
@@ -404,16 +405,16 @@ impl WriterThread {
         }
     }
 
-    /// Writes a message on `topic` whose JSON `json` appends.
+    /// Writes a message on `topic` whose bytes (protobuf or JSON, the topic's encoding) `encode` appends.
     fn write(
         &mut self,
         topic: &str,
         sequence: u32,
         log_time: u64,
-        json: impl FnOnce(&mut Vec<u8>) -> serde_json::Result<()>,
+        encode: impl FnOnce(&mut Vec<u8>) -> serde_json::Result<()>,
     ) -> Result<()> {
         self.w
-            .message_with(self.channels[topic], sequence, log_time, json)
+            .message_with(self.channels[topic], sequence, log_time, encode)
             .map_err(|e| self.err(e))?;
         self.messages += 1;
         self.in_chunk += 1;

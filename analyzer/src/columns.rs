@@ -262,7 +262,7 @@ pub const REGIONS: &[Column<RegionRow>] = &[
         "names",
         "`;`-separated coordinate names, most constrained first",
         "{}",
-        |r| Joined(|| &r.constrained)
+        |r| Joined(|| r.constrained.names())
     ),
     col!(
         "recent_nodes",

@@ -223,8 +223,8 @@ impl Report {
     fn write_region_dofs(&self, out: &mut dyn std::io::Write) -> std::io::Result<()> {
         let mut s = String::from("bin,family,region,coordinate,dof,std,constrained_rank\n");
         for r in &self.regions {
-            for (rank, &i) in r.order.iter().enumerate() {
-                let name = r.constrained.get(rank).map(String::as_str).unwrap_or("");
+            for (rank, &i) in r.constrained.order().iter().enumerate() {
+                let name = r.constrained.get(rank).unwrap_or("");
                 let std = r.dof_std.get(i).copied().unwrap_or(f64::NAN);
                 r.bin.put(&mut s);
                 s.push(',');

@@ -6,6 +6,7 @@ use crate::config::Config;
 use planscope_schemas::{NodeClass, PerClass, RunEnd, Stage};
 use serde::Serialize;
 use std::collections::BTreeMap;
+use std::sync::Arc;
 
 /// A bin's stage by its name, empty while unlabelled.
 fn stage_or_empty<S: serde::Serializer>(s: &Option<Stage>, ser: S) -> Result<S::Ok, S::Error> {
@@ -328,10 +329,7 @@ pub struct RegionRow {
     /// Standard deviation per coordinate.
     pub dof_std: Vec<f64>,
     /// Coordinates from the most constrained (smallest spread relative to its bounds) on.
-    pub constrained: Vec<String>,
-    /// The same order as coordinate indices into `dof_std` (for `region_dofs.csv`).
-    #[serde(skip)]
-    pub order: Vec<usize>,
+    pub constrained: Coordinates,
     /// Nodes that joined in this bin.
     pub recent_nodes: u64,
     /// Their classes (as known at the bin's end).
@@ -431,4 +429,42 @@ pub struct ExtraColumn {
     pub unit: String,
     /// What it means.
     pub meaning: String,
+}
+
+/// Coordinates in an order (indices into the C-space's coordinates, with their names): the
+/// names are shared by every row, so a region row costs no copy of them. Serialised as the
+/// list of names.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Coordinates {
+    names: Arc<[String]>,
+    order: Vec<usize>,
+}
+
+impl Coordinates {
+    /// `order` over `names`; every index must name one of `names`.
+    pub fn new(names: Arc<[String]>, order: Vec<usize>) -> Self {
+        debug_assert!(order.iter().all(|&i| i < names.len()));
+        Coordinates { names, order }
+    }
+
+    /// The coordinate indices, in order.
+    pub fn order(&self) -> &[usize] {
+        &self.order
+    }
+
+    /// The coordinate names, in order.
+    pub fn names(&self) -> impl Iterator<Item = &str> + '_ {
+        self.order.iter().map(|&i| self.names[i].as_str())
+    }
+
+    /// The name at `rank` (0: first).
+    pub fn get(&self, rank: usize) -> Option<&str> {
+        self.order.get(rank).map(|&i| self.names[i].as_str())
+    }
+}
+
+impl Serialize for Coordinates {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(self.names())
+    }
 }

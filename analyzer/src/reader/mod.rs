@@ -71,8 +71,11 @@ pub struct LogReader {
     path: PathBuf,
     file: Box<dyn ByteSource>,
     reader: LinearReader,
-    /// Each channel's topic and message encoding (its name when planscope does not read it).
-    channels: HashMap<u16, (String, Result<Encoding, String>)>,
+    /// Each channel's topic and message encoding.
+    channels: HashMap<u16, Channel>,
+    /// The last message's bytes (one buffer for the whole read: a message copied out of its
+    /// chunk costs no allocation unless its decoding is left to another thread).
+    data: Vec<u8>,
     /// The run's first message.
     pub start: RunStart,
     /// Attachments met so far (all of them, since the recorder writes them first).
@@ -107,6 +110,15 @@ pub struct LogReader {
     salvaging: bool,
 }
 
+/// What the reader keeps of a channel record.
+struct Channel {
+    topic: String,
+    /// The contract's name for the topic, when it is one of the contract's.
+    known: Option<&'static str>,
+    /// The message encoding (its name when planscope does not read it).
+    encoding: Result<Encoding, String>,
+}
+
 /// An error in the log at `path`.
 fn log_error(path: &Path, message: impl Into<String>) -> Error {
     Error::Log {
@@ -125,7 +137,7 @@ pub(crate) enum Message {
 pub(crate) struct RawEvent {
     sequence: u32,
     log_time: u64,
-    topic: String,
+    topic: &'static str,
     encoding: Encoding,
     data: Vec<u8>,
 }
@@ -139,20 +151,32 @@ impl RawEvent {
             encoding,
             data,
         } = self;
-        let err = |message: String| log_error(path, message);
-        match Event::decode(&topic, encoding, &data) {
-            Some(Ok(event)) => Ok(Item::Event {
-                sequence,
-                log_time,
-                event,
-            }),
-            Some(Err(e)) => Err(err(format!(
-                "message {sequence} on {topic} does not parse: {e}"
-            ))),
-            None => Err(err(format!(
-                "message {sequence} on unknown topic '{topic}'"
-            ))),
-        }
+        decode_event(path, sequence, log_time, topic, encoding, &data)
+    }
+}
+
+/// Decodes message `sequence` on `topic`.
+fn decode_event(
+    path: &Path,
+    sequence: u32,
+    log_time: u64,
+    topic: &str,
+    encoding: Encoding,
+    data: &[u8],
+) -> Result<Item> {
+    let err = |message: String| log_error(path, message);
+    match Event::decode(topic, encoding, data) {
+        Some(Ok(event)) => Ok(Item::Event {
+            sequence,
+            log_time,
+            event,
+        }),
+        Some(Err(e)) => Err(err(format!(
+            "message {sequence} on {topic} does not parse: {e}"
+        ))),
+        None => Err(err(format!(
+            "message {sequence} on unknown topic '{topic}'"
+        ))),
     }
 }
 
@@ -166,12 +190,12 @@ impl Message {
     }
 }
 
+/// A record read: a message (its bytes in [`LogReader`]'s buffer) or the end.
 enum Raw {
     Message {
         channel: u16,
         sequence: u32,
         log_time: u64,
-        data: Vec<u8>,
     },
     Done,
 }
@@ -221,6 +245,7 @@ impl LogReader {
             file,
             reader: LinearReader::new_with_options(opts),
             channels: HashMap::new(),
+            data: Vec::new(),
             start: placeholder_start(),
             attachments: Vec::new(),
             metadata: BTreeMap::new(),
@@ -247,7 +272,8 @@ impl LogReader {
             Err(e) => return Err(e),
         };
         match first {
-            Raw::Message { channel, data, .. } if r.topic(channel) == topics::RUN_START => {
+            Raw::Message { channel, .. } if r.topic(channel) == topics::RUN_START => {
+                let data = std::mem::take(&mut r.data);
                 if data.len() > MAX_START_BYTES {
                     return Err(r.err(format!(
                         "/run/start is {} bytes, over the {MAX_START_BYTES} a run's description may have",
@@ -302,7 +328,7 @@ impl LogReader {
     fn topic(&self, channel: u16) -> &str {
         self.channels
             .get(&channel)
-            .map(|c| c.0.as_str())
+            .map(|c| c.topic.as_str())
             .unwrap_or("?")
     }
 
@@ -373,7 +399,15 @@ impl LogReader {
                         Record::Channel(c) => {
                             let encoding = Encoding::parse(&c.message_encoding)
                                 .ok_or_else(|| c.message_encoding.clone());
-                            self.channels.insert(c.id, (c.topic.clone(), encoding));
+                            let known = planscope_schemas::schema_for(&c.topic).map(|s| s.topic);
+                            self.channels.insert(
+                                c.id,
+                                Channel {
+                                    topic: c.topic.clone(),
+                                    known,
+                                    encoding,
+                                },
+                            );
                         }
                         Record::Attachment { header, data, .. } => {
                             self.attachments.push(LogAttachment {
@@ -387,11 +421,12 @@ impl LogReader {
                         }
                         Record::Message { header, data } => {
                             self.salvaged += u64::from(self.salvaging);
+                            self.data.clear();
+                            self.data.extend_from_slice(&data);
                             return Ok(Raw::Message {
                                 channel: header.channel_id,
                                 sequence: header.sequence,
                                 log_time: header.log_time,
-                                data: data.into_owned(),
                             });
                         }
                         // The summary section is never read (see the module docs).
@@ -459,7 +494,6 @@ impl LogReader {
             channel,
             sequence,
             log_time,
-            data,
         } = self.next_raw()?
         else {
             if !self.saw_end && !self.truncated {
@@ -475,18 +509,36 @@ impl LogReader {
             )));
         }
         self.last_sequence = sequence;
-        let topic = self.topic(channel).to_string();
         if self.saw_end {
             return Err(self.err(format!(
-                "message {sequence} on {topic} comes after /run/end, which must be the last message"
+                "message {sequence} on {} comes after /run/end, which must be the last message",
+                self.topic(channel)
             )));
         }
+        let topic = self
+            .channels
+            .get(&channel)
+            .map(|c| c.topic.as_str())
+            .unwrap_or("?");
         if topic == topics::RUN_START {
             return Err(self.err(format!(
                 "message {sequence} is a second /run/start: a log holds one run"
             )));
         }
-        *self.counts.entry(topic.clone()).or_default() += 1;
+        // Counted by the channel's own topic string: no allocation but a topic's first.
+        match self.counts.get_mut(topic) {
+            Some(n) => *n += 1,
+            None => {
+                self.counts.insert(topic.to_string(), 1);
+            }
+        }
+        let Some(chan) = self.channels.get(&channel) else {
+            return Ok(Some(None));
+        };
+        let Some(topic) = chan.known else {
+            return Ok(Some(None));
+        };
+        let data = &self.data;
         if topic == topics::RUN_END {
             if data.len() > planscope_schemas::MAX_EVENT_BYTES {
                 return Err(self.err(format!(
@@ -495,16 +547,13 @@ impl LogReader {
                     planscope_schemas::MAX_EVENT_BYTES
                 )));
             }
-            let end = serde_json::from_slice(&data).map_err(|e| {
+            let end = serde_json::from_slice(data).map_err(|e| {
                 self.err(format!("message {sequence} on {topic} does not parse: {e}"))
             })?;
             self.saw_end = true;
             return Ok(Some(Some(Message::Decoded(Item::End(end)))));
         }
-        if planscope_schemas::schema_for(&topic).is_none() {
-            return Ok(Some(None));
-        }
-        let encoding = match &self.channels[&channel].1 {
+        let encoding = match &chan.encoding {
             Ok(e) => *e,
             Err(name) => {
                 return Err(self.err(format!(
@@ -512,17 +561,18 @@ impl LogReader {
                 )))
             }
         };
-        let raw = RawEvent {
-            sequence,
-            log_time,
-            topic,
-            encoding,
-            data,
-        };
         Ok(Some(Some(if decode {
-            Message::Decoded(raw.decode(&self.path)?)
+            Message::Decoded(decode_event(
+                &self.path, sequence, log_time, topic, encoding, data,
+            )?)
         } else {
-            Message::Raw(raw)
+            Message::Raw(RawEvent {
+                sequence,
+                log_time,
+                topic,
+                encoding,
+                data: data.clone(),
+            })
         })))
     }
 

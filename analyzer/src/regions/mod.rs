@@ -37,12 +37,14 @@ const AUTO_ROWS_UP_TO: usize = 5000;
 /// Names of the simple-feature groups.
 pub const GROUPS: [&str; 4] = ["low", "medium", "high", "none"];
 
-pub use crate::rows::RegionRow;
+pub use crate::rows::{Coordinates, RegionRow};
+use std::sync::Arc;
 
 /// The region folds.
 pub struct Regions {
     cfg: RegionsConfig,
-    names: Vec<String>,
+    /// Coordinate names, shared by every row (`q<i>` past the run's own names).
+    names: Arc<[String]>,
     widths: Vec<f64>,
     feature: Family,
     group_of: Vec<u8>,
@@ -128,7 +130,7 @@ impl Regions {
         Regions {
             cfg: cfg.clone(),
             widths: bounds.iter().map(|[lo, hi]| hi - lo).collect(),
-            names,
+            names: names.into(),
             feature,
             group_of: Vec::new(),
             coverage,
@@ -380,7 +382,7 @@ impl Regions {
             self.rows_at = Some(bin);
         }
         let total = g.len() as u64;
-        let names = &self.names;
+        let names = &mut self.names;
         let widths = &self.widths;
         let scratch = &mut self.scratch;
         let rows = &mut self.rows;
@@ -401,6 +403,11 @@ impl Regions {
                     dof_std[i] / widths.get(i).copied().filter(|w| *w > 0.0).unwrap_or(1.0)
                 };
                 order.sort_by(|&a, &b| rel(a).total_cmp(&rel(b)).then(a.cmp(&b)));
+                if dof_std.len() > names.len() {
+                    *names = (0..dof_std.len())
+                        .map(|i| names.get(i).cloned().unwrap_or_else(|| format!("q{i}")))
+                        .collect();
+                }
                 rows.push(RegionRow {
                     bin,
                     family: fam.name,
@@ -422,11 +429,7 @@ impl Regions {
                     max_diameter: region.subgraph.1,
                     sum_diameter: region.subgraph.2,
                     subgraph_bin: region.subgraph_bin,
-                    constrained: order
-                        .iter()
-                        .map(|&i| names.get(i).cloned().unwrap_or_else(|| format!("q{i}")))
-                        .collect(),
-                    order,
+                    constrained: Coordinates::new(names.clone(), order),
                     dof_std,
                     recent_nodes: region.recent_nodes.len() as u64,
                     recent_classes,

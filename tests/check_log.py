@@ -16,7 +16,7 @@ from mcap.reader import make_reader
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "python"))
-from planscope_log.messages import decoder  # noqa: E402
+from planscope_log.messages import Decoders  # noqa: E402
 
 HOT = {"/samples", "/nodes", "/edges", "/growth"}
 
@@ -30,7 +30,7 @@ def main(path):
         reader = make_reader(f)
         header = reader.get_header()
         assert header.profile == "planscope", f"profile {header.profile!r}"
-        decoders = {}
+        decoders = Decoders()
         for schema, channel, message in reader.iter_messages(log_time_order=False):
             assert schema.name.startswith("planscope."), schema.name
             if channel.message_encoding == "protobuf":
@@ -47,8 +47,7 @@ def main(path):
                     doc = json.loads(schema.data)
                 jsonschema.Draft202012Validator.check_schema(doc)
                 validators[schema.id] = jsonschema.Draft202012Validator(doc)
-                decoders[schema.id] = decoder(schema, channel)
-            msg = decoders[schema.id](message.data)
+            msg = decoders.decode(schema, channel, message.data)
             if schema.encoding == "protobuf":
                 counts["protobuf"] = counts.get("protobuf", 0) + 1
             errors = list(validators[schema.id].iter_errors(msg))

@@ -6,7 +6,7 @@ is not a valid planscope log."""
 import json
 import sys
 
-from .messages import decoder
+from .messages import Decoders
 from .writer import LogError, compile_schema, load_contract
 
 
@@ -20,7 +20,7 @@ def check(path, contract, validators):
             header = reader.get_header()
             if header.profile != contract["profile"]:
                 return None, f"profile {header.profile!r}, not {contract['profile']!r}"
-            decoders = {}
+            decoders = Decoders()
             for schema, channel, message in reader.iter_messages(log_time_order=False):
                 topic = channel.topic
                 if not counts and topic != "/run/start":
@@ -30,10 +30,7 @@ def check(path, contract, validators):
                 if check is None:
                     continue  # a topic of a newer minor version: readers skip it
                 try:
-                    d = decoders.get(channel.id)
-                    if d is None:
-                        d = decoders[channel.id] = decoder(schema, channel)
-                    check(d(message.data))
+                    check(decoders.decode(schema, channel, message.data))
                 except (LogError, ValueError) as e:
                     return None, f"message {message.sequence} on {topic}: {e}"
     except OSError as e:

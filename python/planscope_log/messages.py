@@ -57,11 +57,22 @@ def decoder(schema, channel):
                      "not json or protobuf")
 
 
+class Decoders:
+    """Each channel's decoder, made when its first message comes."""
+
+    def __init__(self):
+        self._by_channel = {}
+
+    def decode(self, schema, channel, data):
+        """The JSON object of a message of `channel` (its `schema`) whose bytes are `data`."""
+        d = self._by_channel.get(channel.id)
+        if d is None:
+            d = self._by_channel[channel.id] = decoder(schema, channel)
+        return d(data)
+
+
 def read_messages(reader, topics=None):
     """(channel, message, object) for every message of an mcap `reader`, in file order."""
-    decoders = {}
+    decoders = Decoders()
     for schema, channel, message in reader.iter_messages(topics=topics, log_time_order=False):
-        d = decoders.get(channel.id)
-        if d is None:
-            d = decoders[channel.id] = decoder(schema, channel)
-        yield channel, message, d(message.data)
+        yield channel, message, decoders.decode(schema, channel, message.data)

@@ -437,18 +437,14 @@ impl Event {
         }
     }
 
-    /// How the recorder writes the event: protobuf for samples, nodes, edge and growth
-    /// attempts (nearly every message of a log), JSON for the rest.
+    /// How the recorder writes the event: its topic's [`crate::MessageSchema::encoding`]
+    /// (protobuf for samples, nodes, edge and growth attempts, JSON for the rest).
     pub fn encoding(&self) -> crate::Encoding {
-        match self {
-            Event::Sample(_) | Event::Node(_) | Event::Edge(_) | Event::Growth(_) => {
-                crate::Encoding::Protobuf
-            }
-            _ => crate::Encoding::Json,
-        }
+        crate::schema_for(self.topic()).map_or(crate::Encoding::Json, |s| s.encoding)
     }
 
-    /// Serializes the event's message in [`Event::encoding`] into `out`.
+    /// Serializes the event's message in [`Event::encoding`] into `out` (the four protobuf
+    /// kinds matched directly: this runs once per message on the writer thread).
     pub fn write(&self, out: &mut Vec<u8>) -> serde_json::Result<()> {
         match self {
             Event::Sample(m) => crate::proto_out::sample(m, out),

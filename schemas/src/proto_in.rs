@@ -8,6 +8,7 @@
 //! steps forward through the message, whose length the caller has capped.
 
 use crate::messages::{EdgeAttempt, GrowthAttempt, GrowthOutcome, NodeAdded, Sample};
+use crate::proto_out::OUTCOMES;
 
 /// A decoding failure, said as the field and what is wrong with it.
 pub(crate) type Result<T> = std::result::Result<T, String>;
@@ -252,16 +253,13 @@ pub(crate) fn growth(data: &[u8]) -> Result<GrowthAttempt> {
             2 => m.tree = Some(u32_of(&v, "tree")?),
             3 => push_f64s(&mut m.target, &v, "target")?,
             4 => {
-                m.outcome = match u64_of(&v, "outcome")? {
-                    0 => GrowthOutcome::Reached,
-                    1 => GrowthOutcome::Advanced,
-                    2 => GrowthOutcome::Trapped,
-                    x => {
-                        return Err(format!(
-                            "field `outcome` is {x}, not an outcome this version knows"
-                        ))
-                    }
-                }
+                let x = u64_of(&v, "outcome")?;
+                m.outcome = *usize::try_from(x)
+                    .ok()
+                    .and_then(|i| OUTCOMES.get(i))
+                    .ok_or_else(|| {
+                        format!("field `outcome` is {x}, not an outcome this version knows")
+                    })?;
             }
             5 => m.new_node = Some(u64_of(&v, "new_node")?),
             6 => m.step = f64_of(&v, "step")?,

@@ -106,12 +106,18 @@ pub(crate) fn edge(m: &EdgeAttempt, out: &mut Vec<u8>) {
         .bool(10, m.unchecked);
 }
 
+/// `GrowthAttempt.outcome`'s enum values, by number (`planscope.proto`).
+pub(crate) const OUTCOMES: [GrowthOutcome; 3] = [
+    GrowthOutcome::Reached,
+    GrowthOutcome::Advanced,
+    GrowthOutcome::Trapped,
+];
+
 pub(crate) fn growth(m: &GrowthAttempt, out: &mut Vec<u8>) {
-    let outcome = match m.outcome {
-        GrowthOutcome::Reached => 0,
-        GrowthOutcome::Advanced => 1,
-        GrowthOutcome::Trapped => 2,
-    };
+    let outcome = OUTCOMES
+        .iter()
+        .position(|&o| o == m.outcome)
+        .expect("every outcome has a number") as u64;
     Out(out)
         .u64(1, m.site)
         .opt_u64(2, m.tree.map(u64::from))

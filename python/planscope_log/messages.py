@@ -14,6 +14,7 @@ def _protobuf_decoder(schema):
     """bytes -> dict for messages of the protobuf `schema` record, in the JSON shape."""
     # Imported here: logs with JSON only need no protobuf package.
     from google.protobuf import descriptor_pb2, descriptor_pool, message_factory
+    from google.protobuf.message import DecodeError
 
     pool = descriptor_pool.DescriptorPool()
     for f in descriptor_pb2.FileDescriptorSet.FromString(schema.data).file:
@@ -24,7 +25,10 @@ def _protobuf_decoder(schema):
               for f in cls.DESCRIPTOR.fields]
 
     def decode(data):
-        m = cls.FromString(data)
+        try:
+            m = cls.FromString(data)
+        except DecodeError as e:
+            raise ValueError(f"does not parse as {schema.name}: {e}") from None
         out = {}
         for f, repeated in fields:
             v = getattr(m, f.name)
@@ -48,7 +52,8 @@ def _protobuf_decoder(schema):
 
 
 def decoder(schema, channel):
-    """A function from a message's bytes to its JSON object, for `channel` (its `schema`)."""
+    """A function from a message's bytes to its JSON object, for `channel` (its `schema`);
+    bytes that do not decode raise `ValueError`."""
     if channel.message_encoding == "json":
         return json.loads
     if channel.message_encoding == "protobuf" and schema is not None:

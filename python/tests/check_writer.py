@@ -261,6 +261,41 @@ def compiled_schemas_agree_with_jsonschema():
     assert len(cases) >= 6 and checked >= 500, (sorted(cases), checked)
 
 
+def damaged_protobuf_messages_are_one_line(out):
+    """`planscope-log` on a 3.0 log whose one edge attempt is cut short: one line naming the
+    message, exit status 2 (protobuf's own error, not a traceback)."""
+    from mcap.reader import make_reader
+    from mcap.writer import Writer as McapWriter
+    src = HERE.parents[1] / "samples" / "rigid-windows-basic-prm.mcap"
+    bad = out / "damaged-protobuf.mcap"
+    cut = None
+    with open(src, "rb") as f, open(bad, "wb") as g:
+        reader = make_reader(f)
+        w = McapWriter(g)
+        w.start(profile=reader.get_header().profile, library="check_writer")
+        schemas, channels = {}, {}
+        for schema, channel, message in reader.iter_messages(log_time_order=False):
+            if schema.id not in schemas:
+                schemas[schema.id] = w.register_schema(schema.name, schema.encoding, schema.data)
+            if channel.id not in channels:
+                channels[channel.id] = w.register_channel(
+                    channel.topic, channel.message_encoding, schemas[schema.id])
+            data = message.data
+            if cut is None and channel.topic == "/edges" and len(data) > 12:
+                # Inside the packed target or a double: the length says more than is left.
+                data, cut = data[:-3], message.sequence
+            w.add_message(channels[channel.id], message.log_time, data, message.publish_time,
+                          message.sequence)
+        w.finish()
+    assert cut is not None
+    done = subprocess.run([sys.executable, "-m", "planscope_log.cli", str(bad)],
+                          cwd=HERE.parent, capture_output=True, text=True)
+    lines = (done.stdout + done.stderr).strip().splitlines()
+    assert done.returncode == 2, (done.returncode, done.stdout, done.stderr)
+    assert len(lines) == 1 and f"message {cut} on /edges" in lines[0], lines
+    assert "EdgeAttempt" in lines[0], lines
+
+
 def main(planscope, out):
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -271,6 +306,7 @@ def main(planscope, out):
     events_carry_the_planners_time(planscope, out)
     lazy_planners_take_edges_and_nodes_out(planscope, out)
     killed_planners_leave_readable_logs(planscope, out)
+    damaged_protobuf_messages_are_one_line(out)
     print("planscope_log: example analyzed, bad messages and values refused, "
           "killed and terminated planners' logs read")
 

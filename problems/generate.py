@@ -120,11 +120,16 @@ write("rigid-windows",
 # --- rigid-maze (seed IV.B): "a 6-DOF rigid-body robot that should pass through a series of
 # tunnels with some dead-ends from the top to the bottom"; "its C-Space resembles the workspace,
 # it has two clear free areas, the tunnels form a long and narrow passage with dead ends, and the
-# obstacle occupies the majority of the planning space". Here: a block over y in [-11.67, 11.67]
-# (71 % of the bounds' volume) between two free areas 4.8 deep, carved with tunnels of square
-# section 5/3 for a 1.8 x 0.6 x 0.6 rod: across a tunnel the rod does not fit (lying in the
-# section it would need 1.8 + 0.6 <= 5/3 sqrt 2 = 2.36), so it must align with the tunnel and
-# turn in the rooms at the main tunnel's corners. The block's cells fill x and z of the bounds.
+# obstacle occupies the majority of the planning space"; Fig. 3(c) needs "a close-up view of the
+# robot". Here: a block over y in [-11.67, 11.67] (71 % of the bounds' volume) between two free
+# areas 4.8 deep, carved with tunnels of square section 5/3 on a 9 x 14 x 12 cell grid: a main
+# tunnel of 21 cells with four turns, and four dead ends. The robot is a small box (1.0 x 0.5 x
+# 0.5): its corners lie 0.61 from its centre, inside the tunnels' half section 0.83, so on a
+# tunnel's centre line it turns freely and the C-space is the workspace's tunnels thickened by
+# orientation. rigid-maze-rod is the same block for a 1.8 x 0.6 x 0.6 rod that cannot lie across a
+# tunnel (1.8 + 0.6 > 5/3 sqrt 2 = 2.36), with a room of 2 x 2 x 2 cells at each turn where it
+# can turn: what this project called rigid-maze until 2026-12-24 (orientation matters
+# everywhere, which the text's "resembles the workspace" does not allow).
 C = 5.0 / 3.0
 NX, NY, NZ = 9, 14, 12
 X0, Y0, Z0 = -8.0, -NY * C / 2, -9.0
@@ -147,96 +152,126 @@ dead = [polyline([(4, 9, 6), (1, 9, 6), (1, 9, 9)]),
         polyline([(7, 9, 6), (7, 9, 10)]),
         polyline([(7, 5, 6), (3, 5, 6), (3, 2, 6)]),
         polyline([(7, 5, 2), (2, 5, 2)])]
-# At each turn of the main tunnel a room of 2 x 2 x 2 cells, where the rod can turn: the
-# tunnels between them are too narrow for it to turn in.
 TURNS = [(4, 9, 6), (7, 9, 6), (7, 5, 6), (7, 5, 2)]
-rooms = set()
-for t in TURNS:
-    lo = [min(max(t[a] - 1, 0), n - 2) for a, n in zip(range(3), (NX, NY, NZ))]
-    for di in range(2):
-        for dj in range(2):
-            for dk in range(2):
-                rooms.add((lo[0] + di, lo[1] + dj, lo[2] + dk))
-carved = set(main) | rooms
-for d in dead:
-    carved.update(d)
-obst = []
-for j in range(NY):
-    # Runs of solid cells along x in each z row, then rows with the same runs merged along z.
-    rows = []
-    for k in range(NZ):
-        runs, i = [], 0
-        while i < NX:
-            if (i, j, k) in carved:
-                i += 1
-                continue
-            s0 = i
-            while i < NX and (i, j, k) not in carved:
-                i += 1
-            runs.append((s0, i))
-        rows.append(runs)
-    k = 0
-    while k < NZ:
-        k1 = k
-        while k1 + 1 < NZ and rows[k1 + 1] == rows[k]:
-            k1 += 1
-        for s0, e0 in rows[k]:
-            lo, hi = X0 + s0 * C, X0 + e0 * C
-            zl, zh = Z0 + k * C, Z0 + (k1 + 1) * C
-            obst.append(box([(hi - lo) / 2, C / 2, (zh - zl) / 2], [(lo + hi) / 2, Y0 + (j + 0.5) * C, (zl + zh) / 2]))
-        k = k1 + 1
-# Solid margins around the block, beyond the bounds.
-HY = NY * C / 2
-obst.append(box([9.5, HY, 1.5], [-0.5, 0.0, Z0 + NZ * C + 1.5]))
-obst.append(box([9.5, HY, 1.0], [-0.5, 0.0, Z0 - 1.0]))
-obst.append(box([1.0, HY, 12.0], [X0 - 1.0, 0.0, 1.0]))
-obst.append(box([1.0, HY, 12.0], [X0 + NX * C + 1.0, 0.0, 1.0]))
 def cell(c):
     i, j, k = c
     return [X0 + (i + 0.5) * C, Y0 + (j + 0.5) * C, Z0 + (k + 0.5) * C]
 # Rod along y: the first and last tunnel legs run along y.
 ALONG_Y = [0.0, 0.0, 0.707107, 0.707107]
-top, bottom = cell(main[0]), cell(main[-1])
-# Start and goal hold the rod along the first and last legs' axis, in front of their mouths.
-start = [top[0], 14.0, top[2]] + ALONG_Y
-goal = [bottom[0], -14.0, bottom[2]] + ALONG_Y
-open("rigid-maze.cells", "w").write(
-    "# Tunnel cells of rigid-maze, i j k: the centre of cell (i, j, k) is origin + size (i + 0.5, j + 0.5, k + 0.5).\n"
-    "# The first list is the main tunnel, top to bottom. Written by generate.py.\n"
-    + "grid %r %r %r %r\n" % (C, X0, Y0, Z0)
-    + "main " + " ".join("%d,%d,%d" % c for c in main) + "\n"
-    + "rooms " + " ".join("%d,%d,%d" % c for c in sorted(rooms)) + "\n"
-    + "".join("dead " + " ".join("%d,%d,%d" % c for c in d) + "\n" for d in dead))
-write("rigid-maze",
-      ['description = "6-DOF rod (1.8 x 0.6 x 0.6) from a free area on top, through tunnels with dead ends too narrow for the rod to turn across, to a free area below"',
-       "workspace = 3", 'rotation = "so3"', f"start = {fmt(start)}", f"goal = {fmt(goal)}",
-       "", "[bounds]", "x = [-8.0, 7.0]", "y = [-16.5, 16.5]", "z = [-9.0, 11.0]",
-       "", "[local_planner]", "resolution = 0.05",
-       "", "[goal_region]", f"center = {fmt([bottom[0], -13.25, bottom[2]])}", "radius = 1.5"],
-      [{"shapes": ["{ box = [0.9, 0.3, 0.3] }"]}],
-      obst,
-      queries=[("into-tunnel", start, cell(main[2]) + ALONG_Y)],
-      planner={"d": 10.0, "q": 0.03},
-      # The seed gives no tree parameters for rigid-maze but "the parameters that yielded the best
-      # performance for each method and problem in preliminary experiments" (IV.C): ours, over
-      # q in 0.008-0.025, and for RPP Barraquand and Latombe's potential, the workspace NF1
-      # (EXPERIMENTS.md, Table X).
-      own={"rrt-expand": {"q": 0.015}, "rrt-connect": {"q": 0.015}, "rpp": {"q": 0.01, "nf1": 80}})
+
+def maze(name, description, robot_half, with_rooms, own):
+    rooms = set()
+    if with_rooms:
+        # At each turn of the main tunnel a room of 2 x 2 x 2 cells, where a rod too long to
+        # turn in a tunnel can turn.
+        for t in TURNS:
+            lo = [min(max(t[a] - 1, 0), n - 2) for a, n in zip(range(3), (NX, NY, NZ))]
+            for di in range(2):
+                for dj in range(2):
+                    for dk in range(2):
+                        rooms.add((lo[0] + di, lo[1] + dj, lo[2] + dk))
+    carved = set(main) | rooms
+    for d in dead:
+        carved.update(d)
+    obst = []
+    for j in range(NY):
+        # Runs of solid cells along x in each z row, then rows with the same runs merged along z.
+        rows = []
+        for k in range(NZ):
+            runs, i = [], 0
+            while i < NX:
+                if (i, j, k) in carved:
+                    i += 1
+                    continue
+                s0 = i
+                while i < NX and (i, j, k) not in carved:
+                    i += 1
+                runs.append((s0, i))
+            rows.append(runs)
+        k = 0
+        while k < NZ:
+            k1 = k
+            while k1 + 1 < NZ and rows[k1 + 1] == rows[k]:
+                k1 += 1
+            for s0, e0 in rows[k]:
+                lo, hi = X0 + s0 * C, X0 + e0 * C
+                zl, zh = Z0 + k * C, Z0 + (k1 + 1) * C
+                obst.append(box([(hi - lo) / 2, C / 2, (zh - zl) / 2], [(lo + hi) / 2, Y0 + (j + 0.5) * C, (zl + zh) / 2]))
+            k = k1 + 1
+    # Solid margins around the block, beyond the bounds.
+    HY = NY * C / 2
+    obst.append(box([9.5, HY, 1.5], [-0.5, 0.0, Z0 + NZ * C + 1.5]))
+    obst.append(box([9.5, HY, 1.0], [-0.5, 0.0, Z0 - 1.0]))
+    obst.append(box([1.0, HY, 12.0], [X0 - 1.0, 0.0, 1.0]))
+    obst.append(box([1.0, HY, 12.0], [X0 + NX * C + 1.0, 0.0, 1.0]))
+    top, bottom = cell(main[0]), cell(main[-1])
+    # Start and goal hold the robot along the first and last legs' axis, in front of their mouths.
+    start = [top[0], 14.0, top[2]] + ALONG_Y
+    goal = [bottom[0], -14.0, bottom[2]] + ALONG_Y
+    open(f"{name}.cells", "w").write(
+        f"# Tunnel cells of {name}, i j k: the centre of cell (i, j, k) is origin + size (i + 0.5, j + 0.5, k + 0.5).\n"
+        "# The first list is the main tunnel, top to bottom. Written by generate.py.\n"
+        + "grid %r %r %r %r\n" % (C, X0, Y0, Z0)
+        + "main " + " ".join("%d,%d,%d" % c for c in main) + "\n"
+        + "rooms " + " ".join("%d,%d,%d" % c for c in sorted(rooms)) + "\n"
+        + "".join("dead " + " ".join("%d,%d,%d" % c for c in d) + "\n" for d in dead))
+    write(name,
+          [f'description = "{description}"',
+           "workspace = 3", 'rotation = "so3"', f"start = {fmt(start)}", f"goal = {fmt(goal)}",
+           "", "[bounds]", "x = [-8.0, 7.0]", "y = [-16.5, 16.5]", "z = [-9.0, 11.0]",
+           "", "[local_planner]", "resolution = 0.05",
+           "", "[goal_region]", f"center = {fmt([bottom[0], -13.25, bottom[2]])}", "radius = 1.5"],
+          [{"shapes": ["{ box = %s }" % fmt([float(h) for h in robot_half])]}],
+          obst,
+          queries=[("into-tunnel", start, cell(main[2]) + ALONG_Y)],
+          planner={"d": 10.0, "q": 0.03},
+          own=own)
+
+# The seed gives no tree parameters for rigid-maze but "the parameters that yielded the best
+# performance for each method and problem in preliminary experiments" (IV.C): ours, the best
+# median time to solve over q in 0.01-0.08 and seeds 1-4 (README.md), and for RPP Barraquand and
+# Latombe's potential, the workspace NF1 (EXPERIMENTS.md, Table X). EST solves at no q tried.
+maze("rigid-maze",
+     "6-DOF box (1.0 x 0.5 x 0.5), small enough to turn anywhere in the tunnels, from a free area on top through tunnels with dead ends to a free area below",
+     [0.5, 0.25, 0.25], False,
+     {"rrt-expand": {"q": 0.015}, "rrt-connect": {"q": 0.01}, "rpp": {"q": 0.015, "nf1": 80}})
+maze("rigid-maze-rod",
+     "6-DOF rod (1.8 x 0.6 x 0.6) from a free area on top, through tunnels with dead ends too narrow for the rod to turn across, to a free area below",
+     [0.9, 0.3, 0.3], True,
+     {"rrt-expand": {"q": 0.015}, "rrt-connect": {"q": 0.015}, "rpp": {"q": 0.01, "nf1": 80}})
 
 # --- rigid-hook (seed IV.B): "a 6-DOF rigid-body hook robot that should pass through the narrow
 # openings in the two walls that divide the environment into three chambers"; it "requires
 # simultaneous translational and rotational motions" (Fig. 5: "the 6-DOF robot needs to perform
-# translations and rotations"). The J (shaft 8 x 8 x 60, foot 24 long, tip 16 high) meets square
-# openings of 21 x 21: the shaft and the foot each fit, the J at no fixed orientation does (some
-# slice of it is wider than 21.8 at every orientation: tests/problems.rs checks a family).
+# translations and rotations"). The J (shaft 8 x 8 x 60, foot 24 long, tip 16 high) meets two
+# slots 30 x 12 at right angles: the lower along x, the upper along y. Each admits the J only with
+# its foot along the slot, so no fixed orientation passes both (tests/requires.rs checks the
+# slices of the J at 400 random orientations and the quarter turns); the J must turn a quarter
+# about its shaft between them, and does so in the middle chamber on the shipped path
+# (rigid-hook.path, checked with `planscope check --segments` in tests/integration).
 hook = ["{ box = [4.0, 4.0, 30.0] }", "{ box = [12.0, 4.0, 4.0], at = [8.0, 0.0, -26.0] }",
         "{ box = [4.0, 4.0, 8.0], at = [16.0, 0.0, -18.0] }"]
-HOOK_HOLE = 10.5
-walls = wall_with_hole(-100.0, 10.0, 150.0, (40.0, 0.0), (HOOK_HOLE, HOOK_HOLE)) + \
-        wall_with_hole(50.0, 10.0, 150.0, (-40.0, 30.0), (HOOK_HOLE, HOOK_HOLE))
+SLOT_LONG, SLOT_SHORT = 15.0, 6.0
+LOW_SLOT, HIGH_SLOT = (40.0, 0.0), (-40.0, 30.0)
+walls = wall_with_hole(-100.0, 10.0, 150.0, LOW_SLOT, (SLOT_LONG, SLOT_SHORT)) + \
+        wall_with_hole(50.0, 10.0, 150.0, HIGH_SLOT, (SLOT_SHORT, SLOT_LONG))
+QUARTER_Z = [0.0, 0.0, 0.707107, 0.707107]
+# The J's footprint is x in [-4, 20] (y in [-4, 4]) at the identity, y in [-4, 20] after the
+# quarter turn about z: its middle sits over a slot's centre 8 from the shaft.
+hook_path = [[0.0, 0.0, -300.0] + ID, [LOW_SLOT[0] - 8.0, 0.0, -300.0] + ID,
+             [LOW_SLOT[0] - 8.0, 0.0, -25.0] + ID, [LOW_SLOT[0] - 8.0, 0.0, -25.0] + QUARTER_Z,
+             [HIGH_SLOT[0], HIGH_SLOT[1] - 8.0, -25.0] + QUARTER_Z,
+             [HIGH_SLOT[0], HIGH_SLOT[1] - 8.0, 150.0] + QUARTER_Z, [0.0, 0.0, 150.0] + QUARTER_Z,
+             [0.0, 0.0, 150.0] + ID]
+def write_path(name, states, why):
+    open(f"{name}.path", "w").write(
+        f"# A solution of {name}: states joined by the local planner's straight motions ({why}).\n"
+        "# Written by generate.py; `planscope check --problem %s --states %s.path --segments` checks it.\n" % (name, name)
+        + "".join(" ".join(fmt(float(v)) for v in s) + "\n" for s in states))
+write_path("rigid-hook", hook_path, "through the lower slot foot along x, a quarter turn about the shaft, through the upper slot foot along y")
 write("rigid-hook",
-      ['description = "6-DOF J-shaped hook through 21 x 21 openings in two walls making three chambers: it must turn as it passes"',
-       "workspace = 3", 'rotation = "so3"', f"start = {fmt([0.0, 0.0, -300.0] + ID)}", f"goal = {fmt([0.0, 0.0, 150.0] + ID)}",
+      ['description = "6-DOF J-shaped hook through 30 x 12 slots at right angles in two walls making three chambers: it must turn between them"',
+       "workspace = 3", 'rotation = "so3"', f"start = {fmt(hook_path[0])}", f"goal = {fmt(hook_path[-1])}",
        "", "[bounds]", "x = [-100.0, 100.0]", "y = [-100.0, 100.0]", "z = [-400.0, 200.0]",
        "", "[local_planner]", "resolution = 1.0",
        "", "[goal_region]", "center = [0.0, 0.0, 150.0]", "radius = 45.0"],
@@ -269,21 +304,34 @@ write("rigid-walls",
       own={"rrt-expand": {"q": 0.06}, "rrt-connect": {"q": 0.06}, "est": {"q": 0.04, "k": 5},
            "rpp": {"q": 0.05, "t": 20}})
 
-# --- serial-hook-5: five links (6-DOF base + 4 joints) through one opening.
+# --- serial-hook-5 (seed IV.B): "five links that form a ten-DOF articulated robot that should
+# pass through the opening in the wall that divides the environment into two chambers"; "an
+# articulated version of the rigid-hook problem" (Fig. 7: "The 10-DOF robot can fold and unfold
+# to get through the opening"). Five links of 20 x 6 x 6 on joints about y: at the start and the
+# goal the first two are a straight shaft (40) and the last three curl a radian each, a crook
+# 51 x 38 whose every slice, whichever way it turns, is wider than the 16 x 16 opening
+# (tests/requires.rs); unfolded straight the chain passes it end first. The shipped path
+# (serial-hook-5.path) unfolds, stands the chain up, passes, lies it down and folds it again.
 links = [{"shapes": ["{ box = [10.0, 3.0, 3.0], at = [10.0, 0.0, 0.0] }"]}]
 for i in range(4):
-    axis = [0.0, 0.0, 1.0] if i % 2 == 0 else [0.0, 1.0, 0.0]
     links.append({"shapes": ["{ box = [9.0, 3.0, 3.0], at = [11.0, 0.0, 0.0] }"],
-                  "joint": ([20.0, 0.0, 0.0], axis, [-1.5708, 1.5708])})
-q0 = [-60.0, 0.0, -250.0, 0.0, 0.0, 0.0, 1.0, 0.6, 0.6, 0.6, 0.6]
-q1 = [-60.0, 0.0, 100.0, 0.0, 0.0, 0.0, 1.0, 0.6, 0.6, 0.6, 0.6]
+                  "joint": ([20.0, 0.0, 0.0], [0.0, 1.0, 0.0], [-1.5708, 1.5708])})
+CROOK, STRAIGHT = [0.0, 1.0, 1.0, 1.0], [0.0, 0.0, 0.0, 0.0]
+# A quarter turn about y takes the chain's x axis to +z: standing up, base end first.
+UP = [0.0, -0.707107, 0.0, 0.707107]
+SERIAL_HOLE = 8.0
+serial_path = [[-60.0, 0.0, -250.0] + ID + CROOK, [-60.0, 0.0, -250.0] + ID + STRAIGHT,
+               [-60.0, 0.0, -250.0] + UP + STRAIGHT, [0.0, 0.0, -250.0] + UP + STRAIGHT,
+               [0.0, 0.0, -80.0] + UP + STRAIGHT, [-60.0, 0.0, 100.0] + UP + STRAIGHT,
+               [-60.0, 0.0, 100.0] + ID + STRAIGHT, [-60.0, 0.0, 100.0] + ID + CROOK]
+write_path("serial-hook-5", serial_path, "unfolded, stood up, through the opening base first, laid down and folded")
 write("serial-hook-5",
-      ['description = "Five-link chain (10 DOF) through one square opening in a wall"',
-       "workspace = 3", 'rotation = "so3"', f"start = {fmt(q0)}", f"goal = {fmt(q1)}",
+      ['description = "Five-link chain (10 DOF) curled like a crook, unfolding to pass a 16 x 16 opening in a wall and folding again"',
+       "workspace = 3", 'rotation = "so3"', f"start = {fmt(serial_path[0])}", f"goal = {fmt(serial_path[-1])}",
        "", "[bounds]", "x = [-100.0, 100.0]", "y = [-100.0, 100.0]", "z = [-400.0, 200.0]",
        "", "[local_planner]", "resolution = 1.0",
        "", "[goal_region]", "center = [-60.0, 0.0, 100.0]", "radius = 30.0"],
-      links, wall_with_hole(-100.0, 10.0, 200.0, (0.0, 0.0), (20.0, 20.0)),
+      links, wall_with_hole(-100.0, 10.0, 200.0, (0.0, 0.0), (SERIAL_HOLE, SERIAL_HOLE)),
       planner={"d": 2.16, "q": 0.04},
       own={"rrt-expand": {"q": 0.04}, "rrt-connect": {"q": 0.04}, "est": {"q": 0.08, "k": 5},
            "rpp": {"q": 0.02, "t": 10}})

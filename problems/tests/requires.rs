@@ -72,30 +72,18 @@ fn orientations(p: &Problem, n: usize) -> Vec<Vec<f64>> {
     (0..n).map(|_| p.sample(&mut rng)[3..7].to_vec()).collect()
 }
 
-/// The widest horizontal slice (x or y extent of its bounding box) of a union of boxes turned
-/// by `m`, over slices every `step` in z.
-fn widest_slice(parts: &[([f64; 3], [f64; 3])], m: &[[f64; 3]; 3], step: f64) -> f64 {
-    let corners: Vec<[[f64; 3]; 8]> = parts
-        .iter()
-        .map(|(h, c)| {
-            std::array::from_fn(|i| {
-                let s = |b: usize| if i >> b & 1 == 1 { 1.0 } else { -1.0 };
-                rotate(
-                    m,
-                    [c[0] + s(0) * h[0], c[1] + s(1) * h[1], c[2] + s(2) * h[2]],
-                )
-            })
-        })
-        .collect();
+/// The x and y extents of the horizontal slices, every `step` in z, of a union of boxes given by
+/// their eight corners (already placed).
+fn slice_extents(corners: &[[[f64; 3]; 8]], step: f64) -> Vec<[f64; 2]> {
     let (lo, hi) = corners
         .iter()
         .flatten()
         .fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p[2]), b.max(p[2])));
-    let mut widest: f64 = 0.0;
+    let mut out = Vec::new();
     let mut z = lo;
     while z <= hi {
         let mut ext = [[f64::MAX, f64::MIN]; 2];
-        for c in &corners {
+        for c in corners {
             for a in 0..8usize {
                 for b in (a + 1)..8usize {
                     if (a ^ b).count_ones() != 1 {
@@ -114,52 +102,184 @@ fn widest_slice(parts: &[([f64; 3], [f64; 3])], m: &[[f64; 3]; 3], step: f64) ->
             }
         }
         if ext[0][0] <= ext[0][1] {
-            widest = widest.max(ext[0][1] - ext[0][0]).max(ext[1][1] - ext[1][0]);
+            out.push([ext[0][1] - ext[0][0], ext[1][1] - ext[1][0]]);
         }
         z += step;
     }
-    widest
+    out
 }
 
-#[test]
-fn rigid_hook_has_no_path_at_any_fixed_orientation() {
-    // Translating at a fixed orientation, every height of the hook passes the wall's mid-plane,
-    // where only the square opening is free: every horizontal slice must fit in the opening.
-    let t = toml_of("rigid-hook");
-    let hook = boxes(&t["robot"]["links"][0]["shapes"]);
-    assert_eq!(hook.len(), 3, "the J is a shaft, a foot and a tip");
-    // Each wall is four boxes; the two above and below the opening are as wide as it.
-    let walls = boxes(&t["obstacles"]);
-    let opening = walls
+/// The corners of boxes (half extents, centre) turned by `m`.
+fn turned_corners(parts: &[([f64; 3], [f64; 3])], m: &[[f64; 3]; 3]) -> Vec<[[f64; 3]; 8]> {
+    parts
         .iter()
-        .map(|(h, _)| 2.0 * h[0])
-        .fold(f64::MAX, f64::min);
-    assert!(
-        opening > 16.0,
-        "the 8 x 8 shaft must fit, and the foot's 8 x 8 section"
-    );
-    assert!(opening < 24.0, "the foot (24 long) must not fit lying flat");
-    let p = problem("rigid-hook");
-    let mut family = orientations(&p, 400);
+        .map(|(h, c)| {
+            std::array::from_fn(|i| {
+                let s = |b: usize| if i >> b & 1 == 1 { 1.0 } else { -1.0 };
+                rotate(
+                    m,
+                    [c[0] + s(0) * h[0], c[1] + s(1) * h[1], c[2] + s(2) * h[2]],
+                )
+            })
+        })
+        .collect()
+}
+
+/// The opening (x extent, y extent) of a wall written by `generate.py`'s `wall_with_hole`: four
+/// boxes, left, right, below and above the opening.
+fn opening(wall: &[([f64; 3], [f64; 3])]) -> [f64; 2] {
+    let [left, right, below, above] = [wall[0], wall[1], wall[2], wall[3]];
+    [
+        (right.1[0] - right.0[0]) - (left.1[0] + left.0[0]),
+        (above.1[1] - above.0[1]) - (below.1[1] + below.0[1]),
+    ]
+}
+
+/// Whether every slice fits an axis-aligned opening: a translation through the wall at this
+/// orientation needs each slice to lie in the opening when it crosses the wall's mid-plane.
+fn fits(slices: &[[f64; 2]], hole: [f64; 2]) -> bool {
+    slices.iter().all(|s| s[0] <= hole[0] && s[1] <= hole[1])
+}
+
+/// Random orientations, the identity and the eighth and quarter turns about each axis.
+fn family(p: &Problem) -> Vec<Vec<f64>> {
+    let mut family = orientations(p, 400);
     family.push(vec![0.0, 0.0, 0.0, 1.0]);
     for axis in 0..3 {
-        for quarter in 1..4 {
-            let a = quarter as f64 * std::f64::consts::FRAC_PI_4;
+        for eighth in 1..4 {
+            let a = eighth as f64 * std::f64::consts::FRAC_PI_8;
             let mut q = vec![0.0, 0.0, 0.0, a.cos()];
             q[axis] = a.sin();
             family.push(q);
         }
     }
-    for q in &family {
-        let w = widest_slice(&hook, &matrix(q), 0.25);
+    family
+}
+
+#[test]
+fn rigid_hook_has_no_path_at_any_fixed_orientation() {
+    // Translating at a fixed orientation, every height of the hook passes each wall's mid-plane,
+    // where only the opening is free: every horizontal slice must fit in both openings.
+    let t = toml_of("rigid-hook");
+    let hook = boxes(&t["robot"]["links"][0]["shapes"]);
+    assert_eq!(hook.len(), 3, "the J is a shaft, a foot and a tip");
+    let walls = boxes(&t["obstacles"]);
+    assert_eq!(walls.len(), 8, "two walls of four boxes");
+    let (low, high) = (opening(&walls[..4]), opening(&walls[4..]));
+    assert!(walls[0].1[2] < walls[4].1[2], "the first wall is the lower");
+    // Each slot takes the J at some orientation on its own (the foot, 24 + the shaft's half, along
+    // its length), at right angles to the other.
+    assert!(
+        low[0] > 24.0 && low[1] > 8.0 && low[1] < 16.0,
+        "lower slot {low:?}"
+    );
+    assert!(
+        high[1] > 24.0 && high[0] > 8.0 && high[0] < 16.0,
+        "upper slot {high:?}"
+    );
+    let p = problem("rigid-hook");
+    let quarter = [
+        0.0,
+        0.0,
+        std::f64::consts::FRAC_1_SQRT_2,
+        std::f64::consts::FRAC_1_SQRT_2,
+    ];
+    let at = |q: &[f64]| slice_extents(&turned_corners(&hook, &matrix(q)), 0.25);
+    assert!(
+        fits(&at(&[0.0, 0.0, 0.0, 1.0]), low),
+        "upright through the lower slot"
+    );
+    assert!(
+        fits(&at(&quarter), high),
+        "turned a quarter through the upper slot"
+    );
+    for q in family(&p) {
+        let s = at(&q);
         assert!(
-            w > opening,
-            "at orientation {q:?} every slice of the hook fits the {opening} opening (widest {w})"
+            !(fits(&s, low) && fits(&s, high)),
+            "at orientation {q:?} every slice of the hook fits both openings"
         );
     }
     // The straight line at the identity orientation is blocked: translation alone does not pass.
     let (s, g) = (p.start.clone().unwrap(), p.goal.clone().unwrap());
     assert!(!p.motion(&s, &g).success);
+}
+
+#[test]
+fn serial_hook_is_a_crook_that_must_unfold_to_pass() {
+    let p = problem("serial-hook-5");
+    let t = toml_of("serial-hook-5");
+    assert_eq!(
+        p.cspace.dof(),
+        10,
+        "five links: a free base and four joints"
+    );
+    let links: Vec<_> = t["robot"]["links"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|l| boxes(&l["shapes"])[0])
+        .collect();
+    let walls = boxes(&t["obstacles"]);
+    let hole = opening(&walls[..4]);
+    let corners = |q: &[f64], m: &[[f64; 3]; 3]| -> Vec<[[f64; 3]; 8]> {
+        let mut poses = Vec::new();
+        p.placement(q, &mut poses);
+        poses
+            .iter()
+            .zip(&links)
+            .map(|(pose, (h, c))| {
+                std::array::from_fn(|i| {
+                    let s = |b: usize| if i >> b & 1 == 1 { 1.0 } else { -1.0 };
+                    let local =
+                        Vector::new(c[0] + s(0) * h[0], c[1] + s(1) * h[1], c[2] + s(2) * h[2]);
+                    let w = pose.rotation * local + pose.translation;
+                    rotate(m, [w.x, w.y, w.z])
+                })
+            })
+            .collect()
+    };
+    let identity = matrix(&[0.0, 0.0, 0.0, 1.0]);
+    for q in [p.start.clone().unwrap(), p.goal.clone().unwrap()] {
+        // A crook (Fig. 7, "a variation of the rigid-hook problem"): the joints turn the chain
+        // back on itself, the last link's end lying over the straight shaft.
+        let turn: f64 = q[7..].iter().sum();
+        assert!(turn > 2.5, "the joints turn {turn} rad in all");
+        let mut poses = Vec::new();
+        p.placement(&q, &mut poses);
+        let tip = poses[4].rotation * Vector::new(20.0, 0.0, 0.0) + poses[4].translation;
+        let (base, elbow) = (poses[0].translation, poses[2].translation);
+        let along = (tip - base).dot((elbow - base).normalize());
+        assert!(
+            along > 0.0 && along < (elbow - base).length(),
+            "the tip {tip:?} lies beside the shaft"
+        );
+        // Curled, no slice fits the opening at any orientation: translation alone cannot pass.
+        for o in family(&p) {
+            let placed = corners(
+                &[&q[..3], &[0.0, 0.0, 0.0, 1.0], &q[7..]].concat(),
+                &matrix(&o),
+            );
+            let s = slice_extents(&placed, 0.5);
+            assert!(
+                !fits(&s, hole),
+                "curled at {o:?} the chain fits the {hole:?} opening"
+            );
+        }
+        assert!(!fits(&slice_extents(&corners(&q, &identity), 0.5), hole));
+    }
+    // Unfolded and stood up, the chain passes the opening end first.
+    let up = [
+        0.0,
+        -std::f64::consts::FRAC_1_SQRT_2,
+        0.0,
+        std::f64::consts::FRAC_1_SQRT_2,
+    ];
+    let straight = |z: f64| [vec![0.0, 0.0, z], up.to_vec(), vec![0.0; 4]].concat();
+    assert!(p.motion(&straight(-250.0), &straight(-80.0)).success);
+    // The same chain curled does not pass by the same motion.
+    let curled = |z: f64| [&straight(z)[..7], &p.start.as_ref().unwrap()[7..]].concat();
+    assert!(!p.motion(&curled(-250.0), &curled(-80.0)).success);
 }
 
 #[test]
@@ -224,8 +344,143 @@ fn rigid_windows_are_square_and_widen_left_to_right() {
 }
 
 #[test]
-fn rigid_maze_has_free_areas_and_a_rod_that_must_align() {
+fn rigid_maze_resembles_its_workspace() {
+    // "its C-Space resembles the workspace, it has two clear free areas, the tunnels form a long
+    // and narrow passage with dead ends, and the obstacle occupies the majority of the planning
+    // space"; "x [-8,7], y [-16.5,16.5], and z [-9,11]".
     let p = problem("rigid-maze");
+    let t = toml_of("rigid-maze");
+    let bounds: Vec<Vec<f64>> = ["x", "y", "z"]
+        .iter()
+        .map(|a| floats(&t["bounds"][*a]))
+        .collect();
+    assert_eq!(
+        bounds,
+        [vec![-8.0, 7.0], vec![-16.5, 16.5], vec![-9.0, 11.0]]
+    );
+    // Two clear free areas, above and below the block: the robot turns freely in them.
+    for y in [14.0, -14.0] {
+        for q in orientations(&p, 200) {
+            let c = [vec![-0.5, y, 1.0], q].concat();
+            assert!(p.is_valid(&c), "robot at {c:?} in a free area");
+        }
+    }
+    // On the tunnels' centre lines most orientations are free: the C-space is the tunnels.
+    let maze = common::maze_cells();
+    assert!(
+        maze.rooms.is_empty(),
+        "no rooms: the robot turns in the tunnels"
+    );
+    let turns = orientations(&p, 200);
+    let cells: Vec<[i32; 3]> = maze
+        .main
+        .iter()
+        .chain(maze.dead.iter().flatten())
+        .copied()
+        .collect();
+    let (mut free, mut tried) = (0, 0);
+    for c in &cells {
+        let at = maze.centre(*c);
+        let here = turns
+            .iter()
+            .filter(|q| p.is_valid(&[at.to_vec(), q.to_vec()].concat()))
+            .count();
+        assert!(
+            2 * here > turns.len(),
+            "{here} of {} orientations free at {at:?}",
+            turns.len()
+        );
+        free += here;
+        tried += turns.len();
+    }
+    assert!(
+        free as f64 > 0.9 * tried as f64,
+        "{free} of {tried} free on the centre lines"
+    );
+    // Narrow: one cell wide. Beside a tunnel cell, where no tunnel is, the robot is in the block.
+    let carved: std::collections::HashSet<[i32; 3]> = cells.iter().copied().collect();
+    let mut solid = 0;
+    for c in &maze.main {
+        for a in 0..3 {
+            for d in [-1, 1] {
+                let mut n = *c;
+                n[a] += d;
+                let inside = (0..3).all(|k| {
+                    let at = maze.centre(n)[k];
+                    at > bounds[k][0] && at < bounds[k][1]
+                }) && n[1] >= 0
+                    && n[1] < 14;
+                if carved.contains(&n) || !inside {
+                    continue;
+                }
+                let at = maze.centre(n);
+                assert!(
+                    !p.is_valid(&[at.to_vec(), vec![0.0, 0.0, 0.0, 1.0]].concat()),
+                    "{at:?}"
+                );
+                solid += 1;
+            }
+        }
+    }
+    assert!(solid > 40, "{solid} solid neighbours");
+    // A long passage from the top free area to the bottom one, with dead ends.
+    let main = &maze.main;
+    assert!(main.len() > 20, "a long passage: {} cells", main.len());
+    assert!(main
+        .windows(2)
+        .all(|w| (0..3).map(|a| (w[0][a] - w[1][a]).abs()).sum::<i32>() == 1));
+    assert_eq!(
+        (main[0][1], main[main.len() - 1][1]),
+        (13, 0),
+        "top to bottom"
+    );
+    assert!(maze.dead.len() >= 3, "dead ends");
+    for d in &maze.dead {
+        // A dead end leaves the main tunnel and ends blind: one cell on, the block again.
+        assert!(main.contains(&d[0]));
+        let (l, m) = (d[d.len() - 1], d[d.len() - 2]);
+        let beyond: [i32; 3] = std::array::from_fn(|a| 2 * l[a] - m[a]);
+        let at = maze.centre(beyond);
+        assert!(!carved.contains(&beyond));
+        assert!(
+            !p.is_valid(&[at.to_vec(), vec![0.0, 0.0, 0.0, 1.0]].concat()),
+            "beyond {l:?}"
+        );
+    }
+    // The obstacle occupies most of the planning space: the boxes (disjoint) inside the bounds.
+    let obstacles = boxes(&t["obstacles"]);
+    let clipped = |(h, c): &([f64; 3], [f64; 3])| -> [[f64; 2]; 3] {
+        std::array::from_fn(|a| {
+            [
+                (c[a] - h[a]).max(bounds[a][0]),
+                (c[a] + h[a]).min(bounds[a][1]),
+            ]
+        })
+    };
+    let volume = |r: &[[f64; 2]; 3]| r.iter().map(|s| (s[1] - s[0]).max(0.0)).product::<f64>();
+    let inside: Vec<_> = obstacles.iter().map(clipped).collect();
+    for (i, a) in inside.iter().enumerate() {
+        for b in &inside[i + 1..] {
+            let overlap: [[f64; 2]; 3] =
+                std::array::from_fn(|k| [a[k][0].max(b[k][0]), a[k][1].min(b[k][1])]);
+            assert!(volume(&overlap) < 1e-9, "obstacles overlap");
+        }
+    }
+    let total: f64 = bounds.iter().map(|s| s[1] - s[0]).product();
+    let share = inside.iter().map(volume).sum::<f64>() / total;
+    assert!(
+        share > 0.5 && share < 0.75,
+        "obstacles fill {share} of the bounds"
+    );
+    // The start-goal line crosses the block.
+    let (s, g) = (p.start.clone().unwrap(), p.goal.clone().unwrap());
+    assert!(!p.motion(&s, &g).success);
+}
+
+#[test]
+fn rigid_maze_rod_has_free_areas_and_a_rod_that_must_align() {
+    // The maze this project called rigid-maze until 2026-12-24, kept for what depends on it.
+    let p = problem("rigid-maze-rod");
     // Two clear free areas, above and below the block: the rod turns freely in them.
     for y in [14.0, -14.0] {
         for q in orientations(&p, 200) {
@@ -235,7 +490,7 @@ fn rigid_maze_has_free_areas_and_a_rod_that_must_align() {
     }
     // Every straight stretch of a tunnel (main or dead end) away from the rooms where it turns:
     // the rod along it is free, across it is not.
-    let maze = common::maze_cells();
+    let maze = common::maze_cells_of("rigid-maze-rod");
     let (main, rooms, dead) = (&maze.main, &maze.rooms, &maze.dead);
     assert!(main.len() > 20, "a long passage: {} cells", main.len());
     let size = maze.size;

@@ -56,7 +56,7 @@ fn config_and_overrides_reach_the_report() {
 }
 
 #[test]
-fn sweep_diameters_equal_exact_on_bundled_roadmaps() {
+fn sweep_diameters_bracket_exact_on_bundled_roadmaps() {
     let dir = tempfile::tempdir().unwrap();
     for (problem, planner) in [
         ("planar-point", "basic-prm"),
@@ -86,17 +86,47 @@ fn sweep_diameters_equal_exact_on_bundled_roadmaps() {
             ]);
             csvs.push(std::fs::read_to_string(out.join("bins.csv")).unwrap());
         }
-        let cols = |csv: &str| -> Vec<(String, String)> {
-            csv.lines()
-                .skip(1)
+        // (max, sum, max upper, sum upper, exact) of each bin.
+        let cols = |csv: &str| -> Vec<[f64; 5]> {
+            let mut lines = csv.lines();
+            let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+            let at = |name: &str| head.iter().position(|h| *h == name).unwrap();
+            let idx = [
+                "max_diameter",
+                "sum_diameter",
+                "max_diameter_upper",
+                "sum_diameter_upper",
+                "diameter_exact",
+            ]
+            .map(at);
+            lines
                 .map(|r| {
                     let f: Vec<&str> = r.split(',').collect();
-                    (f[12].to_string(), f[13].to_string())
+                    idx.map(|i| f[i].parse().unwrap())
                 })
                 .collect()
         };
-        assert_eq!(cols(&csvs[0]), cols(&csvs[1]), "{problem}: hops");
-        assert_eq!(cols(&csvs[2]), cols(&csvs[3]), "{problem}: length");
+        // The sweep is a proven interval around the exact values, a point where it says so
+        // (`diameter_exact`). Its lower bounds are often the exact values unproven: no count.
+        for (w, (sweep, exact)) in [(&csvs[0], &csvs[1]), (&csvs[2], &csvs[3])]
+            .into_iter()
+            .enumerate()
+        {
+            let (s, e) = (cols(sweep), cols(exact));
+            assert_eq!(s.len(), e.len());
+            for (b, (s, e)) in s.iter().zip(&e).enumerate() {
+                assert_eq!(e[4], 1.0, "{problem}: exact proves bin {b}");
+                for k in 0..2 {
+                    assert!(
+                        s[k] <= e[k] + 1e-9 && e[k] <= s[k + 2] + 1e-9,
+                        "{problem} weight {w} bin {b}: sweep {s:?} exact {e:?}"
+                    );
+                }
+                if s[4] == 1.0 {
+                    assert_eq!(&s[..2], &e[..2], "{problem} weight {w} bin {b}");
+                }
+            }
+        }
         assert_ne!(
             cols(&csvs[0]),
             cols(&csvs[2]),

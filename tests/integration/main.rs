@@ -293,6 +293,80 @@ fn check_states_and_segments() {
     assert_eq!(o.status.code(), Some(1));
 }
 
+/// The hooks ship a solution each (`problems/NAME.path`, issue 31): `check --segments` passes
+/// every state and motion, the path joins the problem's start to its goal, and the same states
+/// without their turns (each at the start's orientation and joints) do not pass.
+#[test]
+fn bundled_hook_paths_solve_their_problems() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("problems");
+    for name in ["rigid-hook", "serial-hook-5"] {
+        let path = root.join(format!("{name}.path"));
+        let o = run(&[
+            "check",
+            "--problem",
+            name,
+            "--states",
+            path.to_str().unwrap(),
+            "--segments",
+            "--format",
+            "csv",
+        ]);
+        let out = String::from_utf8_lossy(&o.stdout);
+        assert!(o.status.success(), "{name}: {out}");
+        let rows: Vec<&str> = out.lines().skip(1).collect();
+        assert!(rows.len() >= 4, "{name}: {out}");
+        assert!(
+            rows.iter()
+                .all(|r| r.starts_with(|c: char| c.is_ascii_digit()) && r.contains(",true,")),
+            "{out}"
+        );
+        let states: Vec<Vec<f64>> = std::fs::read_to_string(&path)
+            .unwrap()
+            .lines()
+            .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+            .map(|l| l.split_whitespace().map(|x| x.parse().unwrap()).collect())
+            .collect();
+        let p = planscope_problems::Problem::open(name).unwrap();
+        let near = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-6);
+        assert!(
+            near(&states[0], p.start.as_ref().unwrap()),
+            "{name} starts at its start"
+        );
+        assert!(
+            near(states.last().unwrap(), p.goal.as_ref().unwrap()),
+            "{name} ends at its goal"
+        );
+        let stiff: String = states
+            .iter()
+            .map(|s| {
+                let mut s = s.clone();
+                s[3..].copy_from_slice(&p.start.as_ref().unwrap()[3..]);
+                s.iter()
+                    .map(|x| x.to_string())
+                    .collect::<Vec<_>>()
+                    .join(" ")
+                    + "\n"
+            })
+            .collect();
+        let dir = tempfile::tempdir().unwrap();
+        let f = dir.path().join("stiff.path");
+        std::fs::write(&f, stiff).unwrap();
+        let o = run(&[
+            "check",
+            "--problem",
+            name,
+            "--states",
+            f.to_str().unwrap(),
+            "--segments",
+        ]);
+        assert_eq!(
+            o.status.code(),
+            Some(1),
+            "{name}: the path without turning passes"
+        );
+    }
+}
+
 /// `check` says what an invalid state touches and how deep, the clearance of valid ones with
 /// `--distance`, accepts shallow contacts with `--tolerance`, and reports a start in collision
 /// instead of refusing the problem.

@@ -223,13 +223,14 @@ fn coordinate(
     log.nodes.into_iter().map(move |n| n.config[axis])
 }
 
-/// RPP on rigid-maze descends the workspace NF1 (the problem's `[planner.rpp] nf1 = 80`) through
-/// the tunnels to the free area below; with the distance to the goal as its potential
-/// (`nf1=0`) it stays above y = 2, in the false minimum of the first room.
+/// RPP on rigid-maze-rod descends the workspace NF1 (the problem's `[planner.rpp] nf1 = 80`)
+/// through the tunnels to the free area below; with the distance to the goal as its potential
+/// (`nf1=0`) it stays above y = 2, in the false minimum of the first room (the rod cannot turn
+/// in the tunnels, so it cannot escape it by random walks).
 #[test]
 fn rpp_descends_the_maze_on_nf1_but_not_on_the_distance_to_the_goal() {
     let lowest = |extra: &[&str]| {
-        coordinate("rigid-maze", "rpp", 6000, extra, 1).fold(f64::INFINITY, f64::min)
+        coordinate("rigid-maze-rod", "rpp", 6000, extra, 1).fold(f64::INFINITY, f64::min)
     };
     let block_bottom = -11.67;
     let nf1 = lowest(&[]);

@@ -15,6 +15,7 @@ static BUNDLED: &[(&str, &str)] = bundle!(
     "planar-box",
     "rigid-windows",
     "rigid-maze",
+    "rigid-maze-rod",
     "rigid-hook",
     "rigid-walls",
     "serial-hook-5",

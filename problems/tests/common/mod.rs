@@ -1,4 +1,4 @@
-//! `rigid-maze.cells`, read by the problems' test binaries.
+//! `rigid-maze.cells` and `rigid-maze-rod.cells`, read by the problems' test binaries.
 #![allow(dead_code)]
 
 use std::path::Path;
@@ -11,7 +11,7 @@ pub struct MazeCells {
     pub origin: [f64; 3],
     /// The main tunnel, top to bottom.
     pub main: Vec<[i32; 3]>,
-    /// The rooms where the rod can turn.
+    /// The rooms where a rod can turn (none in rigid-maze, whose robot turns anywhere).
     pub rooms: Vec<[i32; 3]>,
     /// Each dead end, from the main tunnel out.
     pub dead: Vec<Vec<[i32; 3]>>,
@@ -36,9 +36,15 @@ fn cell_list(line: &str) -> Vec<[i32; 3]> {
 
 /// Reads `problems/rigid-maze.cells`.
 pub fn maze_cells() -> MazeCells {
-    let cells =
-        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("rigid-maze.cells"))
-            .unwrap();
+    maze_cells_of("rigid-maze")
+}
+
+/// Reads `problems/NAME.cells`.
+pub fn maze_cells_of(name: &str) -> MazeCells {
+    let cells = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("{name}.cells")),
+    )
+    .unwrap();
     let list = |key: &str| cell_list(cells.lines().find_map(|l| l.strip_prefix(key)).unwrap());
     let grid: Vec<f64> = cells
         .lines()

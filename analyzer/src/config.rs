@@ -114,8 +114,8 @@ pub struct GlobalConfig {
     pub window: usize,
     /// `auto`, `sweep` or `exact`.
     pub diameter: DiameterMode,
-    /// `length` (motion lengths), `steps` (the local planner's steps, the text's II.B.1) or
-    /// `hops`.
+    /// `steps` (the local planner's steps, the text's II.B.1; the default), `length` (motion
+    /// lengths) or `hops`.
     pub diameter_weight: DiameterWeight,
     /// `auto` stops refining a diameter once upper <= lower x (1 + this); in [0, 1].
     pub diameter_tolerance: f64,
@@ -132,7 +132,7 @@ impl Default for GlobalConfig {
         GlobalConfig {
             window: 4,
             diameter: DiameterMode::Auto,
-            diameter_weight: DiameterWeight::Length,
+            diameter_weight: DiameterWeight::Steps,
             diameter_tolerance: 0.001,
             diameter_exact_below: DIAMETER_EXACT_BELOW,
             diameter_every: Every::Auto(Auto::Auto),

@@ -55,18 +55,24 @@ const CORPUS_DEFAULTS: &[&str] = &[
     "node.expansion_probability=0",
 ];
 
+/// The default the corpora 2.2 to 3.0 were written with and today's does not keep: diameters
+/// weighted by motion length (the text's interpolation steps are the default since).
+const LENGTH_DEFAULTS: &[&str] = &["global.diameter_weight=length"];
+
 fn case_sets(case: &Path) -> Vec<String> {
     let named = case.file_name().unwrap().to_string_lossy();
-    // Corpora from 2.2 on were written under today's defaults.
     let version = case
         .parent()
         .and_then(Path::parent)
-        .and_then(Path::file_name);
-    let pinned = version.is_some_and(|v| ["1.0", "2.0", "2.1"].contains(&&*v.to_string_lossy()));
-    let pins: &[&str] = if named.starts_with("now-") || !pinned {
+        .and_then(Path::file_name)
+        .map(|v| v.to_string_lossy().to_string());
+    let version = version.as_deref().unwrap_or("");
+    let pins: &[&str] = if named.starts_with("now-") {
         &[]
-    } else {
+    } else if ["1.0", "2.0", "2.1"].contains(&version) {
         CORPUS_DEFAULTS
+    } else {
+        LENGTH_DEFAULTS
     };
     pins.iter()
         .map(|s| s.to_string())

@@ -87,8 +87,11 @@ fn what_was_taken_out_is_not_in_the_components_or_the_diameters() {
         .chain((0..6).map(|x| (24 + x, 30 + x)))
         .collect();
     let gone = 33;
-    let lazy = run(lazy_log(&invalid, gone), &[]);
-    let plain = run(checked_log(&invalid, gone), &[]);
+    // By length: in steps an unchecked edge weighs one (its attempt logged no checks), so the
+    // two logs' diameters differ by weighting, not by what was taken out.
+    let by_length = ["global.diameter_weight=length"];
+    let lazy = run(lazy_log(&invalid, gone), &by_length);
+    let plain = run(checked_log(&invalid, gone), &by_length);
     let (l, p) = (lazy.bins.last().unwrap(), plain.bins.last().unwrap());
     assert_eq!(l.nodes, p.nodes);
     assert_eq!(

@@ -184,7 +184,7 @@ fn bins_and_diameters() {
         ev.push(node(i, [1.0 + i as f64 * 0.1, 1.0]));
         ev.push(edge(i, i - 1, true));
     }
-    let r = run(ev, &["bin_size=3"]);
+    let r = run(ev, &["bin_size=3", "global.diameter_weight=length"]);
     let rows: Vec<_> = r
         .bins
         .iter()

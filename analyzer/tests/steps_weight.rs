@@ -93,7 +93,14 @@ fn steps_diameters_equal_an_all_pairs_search_over_the_logged_checks() {
         assert_eq!(col("max_diameter"), max, "{name}");
         assert_eq!(col("sum_diameter"), sum, "{name}");
         // Steps are not lengths: the same log weighted by length gives other diameters.
-        let by_length = Config::load(None, &["global.diameter=exact".to_string()]).unwrap();
+        let by_length = Config::load(
+            None,
+            &[
+                "global.diameter=exact".to_string(),
+                "global.diameter_weight=length".to_string(),
+            ],
+        )
+        .unwrap();
         let r2 = analyze(&log, &by_length).unwrap();
         let tmp2 = tempfile::tempdir().unwrap();
         r2.write(tmp2.path()).unwrap();

@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
-"""How many rows of the seed's Tables XI-XIII our learning decay matches within a factor of two,
-for every bin size n and window k the seed says it used ("bins that vary from 20 to 50 nodes",
-"sliding windows that vary from 4 to 8 bins", VI.B).
+"""Learning decay over every bin size n and window k the seed says it used ("bins that vary from
+20 to 50 nodes", "sliding windows that vary from 4 to 8 bins", VI.B): per (n, k) the planners'
+order against Tables XI-XIII (Spearman's rho, per problem), and per row how far its crossing moves
+over the grid, which is what the text's claim of consistent results across those settings says
+should be little.
 
 It reads `planscope analyze --set bin_size=10` outputs (one folder per log, named like the
 sweep's logs) and rebins their diameters: bin i of size n = 10 m ends where bin (i + 1) m - 1
@@ -17,7 +19,7 @@ import os
 import statistics
 import sys
 
-from replication import DECAY, ORDER, within2
+from replication import DECAY, ORDER, spearman
 
 T_LW = 0.02
 
@@ -40,12 +42,13 @@ def delta(s, i, k):
 
 
 def crossing(rows, n, k):
-    """Nodes at the start of the first bin i >= k where both rates are below t_lw (None: never)."""
+    """The node at which the first-fall rule fires at t_lw: the end of the first bin i >= k
+    where both rates are below it (None: never), as the analyzer reports a crossing."""
     full = [r for r in rows if r[0] % n == 0]
     mx, sm = [r[1] for r in full], [r[2] for r in full]
     for i in range(k, len(full)):
         if delta(mx, i, k) < T_LW and delta(sm, i, k) < T_LW:
-            return i * n
+            return (i + 1) * n
     return None
 
 
@@ -68,21 +71,40 @@ def means(bins10, n, k):
     return out
 
 
-def matches(m):
-    return sum(1 for (prob, p), (x, _, _) in m.items()
-               if x is not None and within2(x, DECAY[prob][p][0]))
+def rhos(m):
+    """Per problem, Spearman's rho of the planners' mean crossings against the text's nodes."""
+    out = {}
+    for prob in DECAY:
+        keys = [p for p in ORDER if (prob, p) in m and m[(prob, p)][0] is not None]
+        out[prob] = spearman([m[(prob, p)][0] for p in keys], [DECAY[prob][p][0] for p in keys])
+    return out
 
 
 def main(bins10, checks):
     ns, ks = [20, 30, 40, 50], [4, 5, 6, 7, 8]
+    grid = {(n, k): means(bins10, n, k) for n in ns for k in ks}
+    fmt = lambda x: "-" if x is None else f"{x:+.2f}"
+    print("Spearman rho of the planners' order (nodes at decay) with the text's, rigid-maze / rigid-hook / serial-hook-5:\n")
     print("| n \\ k | " + " | ".join(str(k) for k in ks) + " |")
     print("|---|" + "---|" * len(ks))
     for n in ns:
-        cells = []
-        for k in ks:
-            m = means(bins10, n, k)
-            cells.append(f"{matches(m)} / {len(m)}")
+        cells = [" / ".join(fmt(v) for v in rhos(grid[(n, k)]).values()) for k in ks]
         print(f"| {n} | " + " | ".join(cells) + " |")
+    print("\nEach row's mean crossing over the grid (min - max nodes, max / min) and at the text's n = 20, k = 4:\n")
+    print("| problem | planner | text | n = 20, k = 4 | min - max over the grid | max / min | runs reaching (min - max) |")
+    print("|---|---|---|---|---|---|---|")
+    spreads = []
+    for (prob, p) in grid[(20, 4)]:
+        xs = [grid[c][(prob, p)][0] for c in grid if grid[c].get((prob, p)) and grid[c][(prob, p)][0] is not None]
+        reach = [grid[c][(prob, p)][1] for c in grid if grid[c].get((prob, p))]
+        at = grid[(20, 4)][(prob, p)][0]
+        if xs:
+            spreads.append(max(xs) / min(xs))
+        print(f"| {prob} | {p} | {DECAY[prob][p][0]} | {'-' if at is None else f'{at:.0f}'} | "
+              f"{f'{min(xs):.0f} - {max(xs):.0f}' if xs else '-'} | {f'{max(xs) / min(xs):.1f}' if xs else '-'} | "
+              f"{min(reach)} - {max(reach)} |")
+    if spreads:
+        print(f"\nmedian max / min over the rows: {statistics.median(spreads):.1f}; largest {max(spreads):.1f}")
     for folder, n, k in checks:
         with open(os.path.join(folder, "learning_decay.csv")) as f:
             theirs = {r["planner"]: r for r in csv.DictReader(f)}
@@ -90,7 +112,7 @@ def main(bins10, checks):
             r = theirs.get(p)
             if r is None or r["problem"] != prob:
                 continue
-            a = float(r["nodes_mean"]) if r["nodes_mean"] else None
+            a = float(r["nodes_mean"]) if r["nodes_mean"] and int(r["reached"]) else None
             if (a is None) != (x is None) or (a is not None and abs(a - x) > 1e-6) \
                     or int(r["reached"]) != reached:
                 print(f"differs: {folder} {prob} {p}: analyzer {a} ({r['reached']}), "

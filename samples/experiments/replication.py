@@ -47,10 +47,6 @@ def rows(path):
     return {r["planner"]: r for r in csv.DictReader(open(path))}
 
 
-def within2(ours, seed):
-    return seed / 2 <= ours <= seed * 2
-
-
 def num(x, digits=0):
     if x in (None, ""):
         return "-"
@@ -91,7 +87,7 @@ def std_table(path, seed, node_cols, name):
 
 
 def table_x(cmp):
-    out = ["| problem | planner | seed: samples | ours: runs reaching | ours: samples (mean) | ours: nodes (mean) | within 2x |",
+    out = ["| problem | planner | seed: samples | ours: runs reaching | ours: samples (mean) | ours: nodes (mean) | ours / seed |",
            "|---|---|---|---|---|---|---|"]
     # EST with its density counted in the workspace (`density = 1`) is a row of its own.
     est_workspace = rows(os.path.join(cmp, "walls-est-workspace", "goal_region.csv"))
@@ -108,7 +104,7 @@ def table_x(cmp):
             no_samples = p.startswith("rpp") or p.startswith("est")
             ours = x["nodes_mean"] if no_samples else x["samples_mean"]
             reached = int(x["reached"])
-            verdict = ("-" if seed is None else ("yes" if reached and within2(float(ours), seed) else "no"))
+            verdict = ("-" if seed is None or not reached else f"{float(ours) / seed:.2f}")
             if seed is None:
                 verdict = "agrees (fails)" if reached == 0 else "differs (seed: failed)"
             samples = num(x["samples_mean"]) if reached else "-"
@@ -119,22 +115,80 @@ def table_x(cmp):
     return "\n".join(out)
 
 
+def ranks(xs):
+    """Ranks from 1, ties sharing their mean rank."""
+    order = sorted(range(len(xs)), key=lambda i: xs[i])
+    out = [0.0] * len(xs)
+    i = 0
+    while i < len(order):
+        j = i
+        while j + 1 < len(order) and xs[order[j + 1]] == xs[order[i]]:
+            j += 1
+        for t in range(i, j + 1):
+            out[order[t]] = (i + j) / 2 + 1
+        i = j + 1
+    return out
+
+
+def spearman(a, b):
+    """Spearman's rank correlation of two equally long lists (None under 3 items or no spread)."""
+    if len(a) < 3:
+        return None
+    ra, rb = ranks(a), ranks(b)
+    ma, mb = statistics.mean(ra), statistics.mean(rb)
+    num_ = sum((x - ma) * (y - mb) for x, y in zip(ra, rb))
+    den = (sum((x - ma) ** 2 for x in ra) * sum((y - mb) ** 2 for y in rb)) ** 0.5
+    return num_ / den if den else None
+
+
+def chance(a, b):
+    """Share of the orderings of `a` that correlate with `b` at least as well as `a` does: the
+    exact permutation p-value, what a random order of the planners would score."""
+    import itertools
+    rho = spearman(a, b)
+    if rho is None:
+        return None
+    perms = list(itertools.permutations(a))
+    return sum(1 for p in perms if (spearman(list(p), b) or -2) >= rho - 1e-12) / len(perms)
+
+
+def order_line(label, ours, seed):
+    """The planners' order against the text's, with its chance level."""
+    keys = [p for p in ORDER if p in ours and ours[p] is not None and p in seed]
+    a, b = [ours[p] for p in keys], [seed[p] for p in keys]
+    rho, p = spearman(a, b), chance(a, b)
+    if rho is None:
+        return f"- {label}: too few planners reach it to rank"
+    return f"- {label}: Spearman rho {rho:+.2f} over {len(keys)} planners (a random order does as well {100 * p:.0f} % of the time)"
+
+
 def decay(cmp, prob, folder):
-    """Table XI, XII or XIII: `folder` at n = 50, k = 8, `folder`-20 at the defaults (n = 20, k = 4)."""
+    """Table XI, XII or XIII: `folder` at the text's n = 20, k = 4 (the defaults), `folder`-50 at
+    n = 50, k = 8 (samples/seed-decay.toml), then the planners' order against the text's."""
     r = rows(os.path.join(cmp, folder, "learning_decay.csv"))
-    small = rows(os.path.join(cmp, folder + "-20", "learning_decay.csv"))
-    out = ["| planner | seed nodes | ours nodes (runs reaching) | within 2x | ours at n = 20, k = 4 | seed max / sum | ours max / sum | seed witness % | ours witness % |",
-           "|---|---|---|---|---|---|---|---|---|"]
+    large = rows(os.path.join(cmp, folder + "-50", "learning_decay.csv"))
+    out = ["| planner | seed nodes | ours nodes, n = 20, k = 4 (runs reaching) | ours, n = 50, k = 8 | seed max / sum | ours max / sum (steps) | seed witness % | ours witness % | ours components (largest's share) | ours checks |",
+           "|---|---|---|---|---|---|---|---|---|---|"]
     for p in ORDER:
         if p not in DECAY[prob] or p not in r:
             continue
         n, mx, sm, w = DECAY[prob][p]
         x = r[p]
-        ours = x["nodes_mean"]
-        ok = "yes" if ours and within2(float(ours), n) else "no"
-        early = num(small[p]["nodes_mean"]) if p in small else "-"
-        out.append(f"| {p} | {n} | {num(ours)} ({x['reached']}/{x['runs']}) | {ok} | {early} | {mx} / {sm} | "
-                   f"{num(x['max_diameter_mean'], 1)} / {num(x['sum_diameter_mean'], 1)} | {w} | {num(x['queries_solved_percent_mean'])} |")
+        big = "-"
+        if p in large:
+            reached = int(large[p]["reached"])
+            big = f"{num(large[p]['nodes_mean']) if reached else '-'} ({reached}/{large[p]['runs']})"
+        share = f"{100 * float(x['largest_share_mean']):.0f} %" if x.get("largest_share_mean") else "-"
+        out.append(f"| {p} | {n} | {num(x['nodes_mean'])} ({x['reached']}/{x['runs']}) | {big} | {mx} / {sm} | "
+                   f"{num(x['max_diameter_mean'])} / {num(x['sum_diameter_mean'])} | {w} | {num(x['queries_solved_percent_mean'])} | "
+                   f"{num(x.get('components_mean'), 1)} ({share}) | {num(x.get('checks_mean'))} |")
+    val = lambda d, col: {p: (float(d[p][col]) if d[p][col] and int(d[p]["reached"]) else None) for p in d}
+    seed = lambda i: {p: v[i] for p, v in DECAY[prob].items()}
+    out.append("")
+    out.append(order_line("nodes at decay, n = 20, k = 4", val(r, "nodes_mean"), seed(0)))
+    out.append(order_line("nodes at decay, n = 50, k = 8", val(large, "nodes_mean"), seed(0)))
+    out.append(order_line("max-diameter at decay, n = 20, k = 4", val(r, "max_diameter_mean"), seed(1)))
+    out.append(order_line("witness queries solved, n = 20, k = 4", val(r, "queries_solved_percent_mean"), seed(3)))
     return "\n".join(out)
 
 

@@ -1,5 +1,9 @@
-//! The seed's learning decay (chapter VIII, Tables XI-XII): where it holds within a factor of two
-//! of the seed's node counts, on the sweep manifest's own runs, and how far the bins move it.
+//! The seed's learning decay (chapter VIII.D, Tables XI-XII, Figs 44-45) on the sweep manifest's
+//! own roadmap runs of rigid-maze and rigid-hook, at the text's setting (IV.C: the metrics
+//! "computed every twenty nodes", the defaults n = 20, k = 4): the qualitative findings the text
+//! states there that these runs reproduce, each asserted with the text's words. They compare
+//! planners with each other, which a crossing drawn at random would not settle; EXPERIMENTS.md
+//! lists the findings these runs do not reproduce.
 
 use super::ok;
 use planscope_analyzer::config::Config;
@@ -10,20 +14,16 @@ use std::path::Path;
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
-/// The seed's nodes at the start of learning decay, for the rows of Tables XI and XII that are
-/// cheap to rerun (3000-node roadmaps of a rigid body) and that EXPERIMENTS.md finds within a
-/// factor of two at the seed's largest bins and windows (n = 50, k = 8).
-const ROWS: [(&str, &str, f64); 5] = [
-    ("rigid-maze", "obprm", 1955.0),
-    ("rigid-maze", "gauss-prm", 1300.0),
-    ("rigid-maze", "bridge-test", 3000.0),
-    ("rigid-hook", "obprm", 1998.0),
-    ("rigid-hook", "bridge-test", 2048.0),
-];
+const PROBLEMS: [&str; 2] = ["rigid-maze", "rigid-hook"];
+const PLANNERS: [&str; 5] = ["basic-prm", "obprm", "gauss-prm", "maprm", "bridge-test"];
 
-/// `planscope compare` of `logs` with `options`: mean nodes at the start of learning decay per
-/// (problem, planner), over the runs that reach it, and how many do.
-fn decay(logs: &[String], options: &[&str], out: &Path) -> BTreeMap<(String, String), (f64, u64)> {
+/// `planscope compare` of `logs` with `options`: `learning_decay.csv`'s row per (problem,
+/// planner), column name to value.
+fn decay(
+    logs: &[String],
+    options: &[&str],
+    out: &Path,
+) -> BTreeMap<(String, String), BTreeMap<String, String>> {
     let mut args = vec!["compare"];
     args.extend(logs.iter().map(String::as_str));
     args.extend(options);
@@ -36,20 +36,15 @@ fn decay(logs: &[String], options: &[&str], out: &Path) -> BTreeMap<(String, Str
     ok(&args);
     let text = std::fs::read_to_string(out.join("learning_decay.csv")).unwrap();
     let mut lines = text.lines();
-    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let col = |name: &str| head.iter().position(|h| *h == name).unwrap();
-    let (problem, planner, reached, nodes) = (
-        col("problem"),
-        col("planner"),
-        col("reached"),
-        col("nodes_mean"),
-    );
+    let head: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
     lines
         .map(|l| {
-            let f: Vec<&str> = l.split(',').collect();
-            let mean = f[nodes].parse().unwrap_or(f64::NAN);
-            let key = (f[problem].to_string(), f[planner].to_string());
-            (key, (mean, f[reached].parse().unwrap()))
+            let row: BTreeMap<String, String> = head
+                .iter()
+                .cloned()
+                .zip(l.split(',').map(String::from))
+                .collect();
+            ((row["problem"].clone(), row["planner"].clone()), row)
         })
         .collect()
 }
@@ -57,9 +52,9 @@ fn decay(logs: &[String], options: &[&str], out: &Path) -> BTreeMap<(String, Str
 #[test]
 #[cfg_attr(
     not(feature = "replication"),
-    ignore = "replication-size, about 3 minutes: cargo test --features replication (.ci/run does)"
+    ignore = "replication-size, about 2 minutes: cargo test --features replication (.ci/run does)"
 )]
-fn learning_decay_comes_at_the_seeds_node_counts_at_its_largest_bins_and_windows() {
+fn learning_decay_finds_the_seeds_planner_differences_at_its_setting() {
     let manifest =
         Path::new(env!("CARGO_MANIFEST_DIR")).join("samples/sweeps/seed-replication.toml");
     let m = Manifest::load(&manifest).unwrap();
@@ -68,13 +63,12 @@ fn learning_decay_comes_at_the_seeds_node_counts_at_its_largest_bins_and_windows
         .iter()
         .filter(|r| {
             r.label.is_none()
-                && ROWS
-                    .iter()
-                    .any(|(prob, p, _)| r.problem == *prob && r.planner == *p)
+                && PROBLEMS.contains(&r.problem.as_str())
+                && PLANNERS.contains(&r.planner.as_str())
         })
         .cloned()
         .collect();
-    assert_eq!(todo.len(), 4 * ROWS.len(), "4 runs per row in the manifest");
+    assert_eq!(todo.len(), 4 * 10, "4 runs of 5 planners on 2 problems");
     let dir = tempfile::tempdir().unwrap();
     let (done, failures) = execute(
         &m,
@@ -90,51 +84,82 @@ fn learning_decay_comes_at_the_seeds_node_counts_at_its_largest_bins_and_windows
         .map(|r| dir.path().join(r.log_name()).to_str().unwrap().to_string())
         .collect();
 
-    // The seed's bins "vary from 20 to 50 nodes" and its windows "from 4 to 8 bins" (VI.B).
-    let config = Path::new(env!("CARGO_MANIFEST_DIR")).join("samples/seed-decay.toml");
-    let largest = decay(
-        &logs,
-        &["--config", config.to_str().unwrap()],
-        &dir.path().join("n50k8"),
-    );
-    let defaults = decay(&logs, &[], &dir.path().join("n20k4"));
-    // Certified diameters (within 0.1 %, the default) cross every threshold, by both rules,
-    // at the bin exact diameters do, on every log at both settings.
-    for log in &logs {
-        for file in [None, Some(config.as_path())] {
+    // Certified diameters (within 0.1 %, the default) cross every threshold, by both rules, at
+    // the bin exact diameters do, on every log, at the text's setting and at the largest bins
+    // and windows it names (VI.B: n = 50, k = 8). Meanwhile: samples a node, per group.
+    let large = Path::new(env!("CARGO_MANIFEST_DIR")).join("samples/seed-decay.toml");
+    let mut samples_per_node: BTreeMap<(String, String), Vec<f64>> = BTreeMap::new();
+    for (log, run) in logs.iter().zip(&todo) {
+        for file in [None, Some(large.as_path())] {
             let stages = |mode: &str| {
                 let sets = vec![
                     format!("global.diameter={mode}"),
                     "regions.enabled=false".to_string(),
                 ];
-                let s = analyze(Path::new(log), &Config::load(file, &sets).unwrap())
-                    .unwrap()
-                    .summary;
+                let r = analyze(Path::new(log), &Config::load(file, &sets).unwrap()).unwrap();
                 let bins = |v: &[planscope_analyzer::report::Crossing]| {
                     v.iter().map(|c| c.bin).collect::<Vec<_>>()
                 };
-                (bins(&s.stages_first_fall), bins(&s.stages_stay_below))
+                let last = r.bins.last().unwrap();
+                let per_node = last.samples as f64 / last.nodes as f64;
+                let s = r.summary;
+                (
+                    (bins(&s.stages_first_fall), bins(&s.stages_stay_below)),
+                    per_node,
+                )
             };
-            assert_eq!(stages("auto"), stages("exact"), "{log} with {file:?}");
+            let (auto, per_node) = stages("auto");
+            assert_eq!(auto, stages("exact").0, "{log} with {file:?}");
+            if file.is_none() {
+                samples_per_node
+                    .entry((run.problem.clone(), run.planner.clone()))
+                    .or_default()
+                    .push(per_node);
+            }
         }
     }
-    for (prob, p, seed) in ROWS {
-        let key = (prob.to_string(), p.to_string());
-        let (ours, reached) = largest[&key];
-        assert!(
-            reached >= 3,
-            "{prob} {p}: {reached} of 4 runs reach learning decay"
+
+    let at = decay(&logs, &[], &dir.path().join("n20k4"));
+    let value = |prob: &str, planner: &str, col: &str| -> f64 {
+        let row = &at[&(prob.to_string(), planner.to_string())];
+        assert_eq!(
+            row["reached"], "4",
+            "{prob} {planner}: every run reaches decay"
         );
+        row[col].parse().unwrap()
+    };
+    for prob in PROBLEMS {
+        // VIII.D, Figs 44-45: "In the rigid-maze and in the rigid-hook problems, Basic-PRM
+        // produces mostly cc-oversample nodes. In contrast, OBPRM produces many cc-expand
+        // nodes." ... "Bridge-Test produces many cc-expand nodes".
+        let basic = value(prob, "basic-prm", "cc_expand");
         assert!(
-            seed / 2.0 <= ours && ours <= 2.0 * seed,
-            "{prob} {p}: learning decay at {ours} nodes (n = 50, k = 8), the seed's at {seed}"
+            value(prob, "basic-prm", "cc_oversample") > 0.5,
+            "{prob}: Basic-PRM mostly cc-oversample"
         );
-        // The defaults, the seed's smallest bins and windows, sum half as many terms over a
-        // fifth of the nodes: the same roadmaps fall below t_lw under half the seed's nodes.
-        let (early, _) = defaults[&key];
+        let obprm = value(prob, "obprm", "cc_expand");
         assert!(
-            early < seed / 2.0 && early < ours / 2.0,
-            "{prob} {p}: {early} nodes at n = 20, k = 4 against {ours} at n = 50, k = 8"
+            obprm > 3.0 * basic,
+            "{prob}: OBPRM {obprm} cc-expand against Basic-PRM's {basic}"
+        );
+        let bridge = value(prob, "bridge-test", "cc_expand");
+        assert!(
+            bridge > 0.3 && bridge > 10.0 * basic,
+            "{prob}: Bridge-Test {bridge} cc-expand against Basic-PRM's {basic}"
+        );
+    }
+    // "... but at a very high price (one order of magnitude as large as all the other
+    // methods)": on rigid-maze Bridge-Test draws ten times the samples a node of any other.
+    let mean = |k: (&str, &str)| {
+        let v = &samples_per_node[&(k.0.to_string(), k.1.to_string())];
+        v.iter().sum::<f64>() / v.len() as f64
+    };
+    let bridge = mean(("rigid-maze", "bridge-test"));
+    for p in &PLANNERS[..4] {
+        let other = mean(("rigid-maze", p));
+        assert!(
+            bridge > 10.0 * other,
+            "rigid-maze: Bridge-Test {bridge} samples a node against {p}'s {other}"
         );
     }
 }

@@ -389,6 +389,12 @@ pub struct Decay {
     pub queries_solved_percent: Stat,
     /// Node-type shares then (create, merge, expand, oversample).
     pub classes: PerClass<Stat>,
+    /// Connected components then.
+    pub components: Stat,
+    /// The largest component's share of the nodes then.
+    pub largest_share: Stat,
+    /// Collision checks spent by then (the price of the model, VIII.D).
+    pub checks: Stat,
 }
 
 /// Samples to the goal region, over the runs that reach it.
@@ -649,6 +655,9 @@ fn decay(rs: &[&Run]) -> Decay {
                 )
         }),
         classes: PerClass::from_fn(|k| stat(&|_, b| share(b.classified[k], b.nodes))),
+        components: stat(&|_, b| b.components as f64),
+        largest_share: stat(&|_, b| share(b.largest_component, b.nodes)),
+        checks: stat(&|_, b| b.checks as f64),
     }
 }
 

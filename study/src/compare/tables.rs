@@ -96,7 +96,7 @@ impl Tables {
     /// `learning_decay.csv` (Tables XI-XIII).
     pub fn decay_csv(&self) -> String {
         let mut s = String::from(
-            "group,problem,planner,runs,reached,nodes_mean,nodes_std,seconds_mean,seconds_std,max_diameter_mean,sum_diameter_mean,queries_solved_percent_mean,cc_create,cc_merge,cc_expand,cc_oversample\n",
+            "group,problem,planner,runs,reached,nodes_mean,nodes_std,seconds_mean,seconds_std,max_diameter_mean,sum_diameter_mean,queries_solved_percent_mean,cc_create,cc_merge,cc_expand,cc_oversample,components_mean,largest_share_mean,checks_mean\n",
         );
         for g in &self.groups {
             let d = &g.decay;
@@ -106,7 +106,7 @@ impl Tables {
                 .unwrap_or_default();
             let _ = writeln!(
                 s,
-                "{},{},{},{},{},{sm},{ss},{},{},{},{},{},{},{}",
+                "{},{},{},{},{},{sm},{ss},{},{},{},{},{},{},{},{},{},{}",
                 key(g),
                 g.logs.len(),
                 d.reached,
@@ -118,7 +118,10 @@ impl Tables {
                 d.classes[NodeClass::Create].mean,
                 d.classes[NodeClass::Merge].mean,
                 d.classes[NodeClass::Expand].mean,
-                d.classes[NodeClass::Oversample].mean
+                d.classes[NodeClass::Oversample].mean,
+                d.components.mean,
+                d.largest_share.mean,
+                d.checks.mean
             );
         }
         s

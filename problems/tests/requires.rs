@@ -193,6 +193,20 @@ fn rigid_hook_has_no_path_at_any_fixed_orientation() {
         fits(&at(&quarter), high),
         "turned a quarter through the upper slot"
     );
+    // Narrow in orientation too: turned 9 degrees about the vertical the J still fits the lower
+    // slot, turned 10 it does not (EXPERIMENTS.md, Table XII).
+    let about_z = |deg: f64| {
+        let h = deg.to_radians() / 2.0;
+        [0.0, 0.0, h.sin(), h.cos()]
+    };
+    assert!(
+        fits(&at(&about_z(9.0)), low),
+        "9 degrees off the lower slot"
+    );
+    assert!(
+        !fits(&at(&about_z(10.0)), low),
+        "10 degrees off the lower slot"
+    );
     for q in family(&p) {
         let s = at(&q);
         assert!(

@@ -21,7 +21,7 @@ use crate::config::{Every, Feature, Radius, RegionsConfig};
 use crate::growth::Visibility;
 use crate::roadmap::Roadmap;
 use family::Family;
-use grid::Grid;
+use grid::{Grid, RangeIndex};
 use planscope_problems::cspace::CSpace;
 use planscope_problems::nn::NnIndex;
 use planscope_schemas::NodeClass;
@@ -79,8 +79,8 @@ struct Coverage {
     family: Family,
     centres: Vec<u32>,
     centre_configs: Vec<Vec<f64>>,
-    centre_index: NnIndex,
-    node_index: NnIndex,
+    centre_index: RangeIndex,
+    node_index: RangeIndex,
     /// Samples for counts, by translation cell (metrics that bound translation) ...
     sample_grid: Option<Grid>,
     /// ... or in a metric tree (the rest).
@@ -117,13 +117,13 @@ impl Regions {
             };
             Coverage {
                 sample_grid: Grid::new(&cs, radius),
+                centre_index: RangeIndex::new(&cs, radius),
+                node_index: RangeIndex::new(&cs, radius),
                 cs,
                 radius,
                 family: Family::new("coverage"),
                 centres: Vec::new(),
                 centre_configs: Vec::new(),
-                centre_index: NnIndex::new(),
-                node_index: NnIndex::new(),
                 sample_index: NnIndex::new(),
             }
         });

@@ -39,6 +39,11 @@ pub struct Args {
     /// The OMPL peer built by bench/ompl/build.sh.
     #[arg(long, default_value = "target/ompl-peers/plan")]
     peer: PathBuf,
+    /// Times each seed this many times on both sides, alternating, and keeps each side's
+    /// median: runs of a few milliseconds are otherwise timed within the VM's noise. The seed
+    /// fixes the run, so the repeats do the same work.
+    #[arg(long, default_value_t = 1)]
+    repeats: u32,
 }
 
 fn write_problem(p: &Problem, dir: &Path) -> anyhow::Result<()> {
@@ -106,9 +111,6 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let (mut ours, mut theirs) = (Vec::new(), Vec::new());
     for seed in 1..=a.seeds {
         let c = cfg(seed);
-        let (d, r) = time(|| super::record(&p, info, &params, &c, Clock::Wall, None));
-        let (end, _) = r?;
-        ours.push(d.as_secs_f64());
         let peer_planner = if prm { "prm" } else { "rrtconnect" };
         let (sd, n, k) = (seed.to_string(), a.nodes.to_string(), a.k.to_string());
         let args = [
@@ -119,9 +121,20 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             k.as_ref(),
             limit.as_ref(),
         ];
-        let text = peers::run(&a.peer, &args)?;
+        let (mut ds, mut ts) = (Vec::new(), Vec::new());
+        let mut last = None;
+        for _ in 0..a.repeats.max(1) {
+            let (d, r) = time(|| super::record(&p, info, &params, &c, Clock::Wall, None));
+            ds.push(d.as_secs_f64());
+            let text = peers::run(&a.peer, &args)?;
+            let t: f64 = text.split_whitespace().next().unwrap_or("0").parse()?;
+            ts.push(t);
+            last = Some((r?, text));
+        }
+        let ((end, _), text) = last.expect("at least one repeat");
         let f: Vec<&str> = text.split_whitespace().collect();
-        let t: f64 = f.first().unwrap_or(&"0").parse()?;
+        let (d, t) = (median(&mut ds), median(&mut ts));
+        ours.push(d);
         theirs.push(t);
         let solved_ours = prm || end.stop_reason == planscope_schemas::StopReason::Solved;
         let solved_theirs = prm || f.get(1) == Some(&"1");
@@ -129,8 +142,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         unsolved_theirs += usize::from(!solved_theirs);
         let yes = |b: bool| if b { "yes" } else { "no" };
         println!(
-            "| {seed} | {:.3} | {} | {} | {} | {t:.3} | {} | {} | {} |",
-            d.as_secs_f64(),
+            "| {seed} | {d:.4} | {} | {} | {} | {t:.4} | {} | {} | {} |",
             yes(solved_ours),
             end.counts.nodes,
             end.counts.checks,
@@ -141,7 +153,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     }
     let (m, t) = (median(&mut ours), median(&mut theirs));
     println!(
-        "\nmedian: planscope {m:.3} s ({unsolved_ours} unsolved at {limit} s), OMPL {t:.3} s ({unsolved_theirs} unsolved), ratio {:.2}",
+        "\nmedian: planscope {m:.4} s ({unsolved_ours} unsolved at {limit} s), OMPL {t:.4} s ({unsolved_theirs} unsolved), ratio {:.2}",
         m / t,
         limit = a.time_limit
     );

@@ -129,13 +129,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             })
             .collect();
         // Motions between valid configurations a tenth of the bounds' diagonal apart.
-        let diag: f64 = p
-            .cspace
-            .translation
-            .iter()
-            .map(|[lo, hi]| (hi - lo).powi(2))
-            .sum::<f64>()
-            .sqrt();
+        let diag = p.cspace.translation_diagonal();
         let valid: Vec<&Vec<f64>> = qs.iter().filter(|q| p.is_valid(q)).collect();
         let lp = p.local_planner;
         let mut pairs = Vec::new();

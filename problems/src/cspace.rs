@@ -78,6 +78,16 @@ pub struct CSpace {
 }
 
 impl CSpace {
+    /// The diagonal of the translation bounds: the scale of step sizes, resolutions and radii
+    /// given as fractions of the workspace.
+    pub fn translation_diagonal(&self) -> f64 {
+        self.translation
+            .iter()
+            .map(|[lo, hi]| (hi - lo).powi(2))
+            .sum::<f64>()
+            .sqrt()
+    }
+
     /// The C-space a log describes: its coordinate names and bounds (as [`CSpace::coord_names`]
     /// and [`CSpace::coord_bounds`] write them) and its metric. The robot is unknown there, so
     /// `robot_radius` is 0: enough for distances, not for motion extents.

@@ -109,20 +109,57 @@ fn slice_extents(corners: &[[[f64; 3]; 8]], step: f64) -> Vec<[f64; 2]> {
     out
 }
 
+/// The eight corners of a box (half extents `h`, centre `c`).
+fn box_corners(h: &[f64; 3], c: &[f64; 3]) -> [[f64; 3]; 8] {
+    std::array::from_fn(|i| {
+        let s = |b: usize| if i >> b & 1 == 1 { 1.0 } else { -1.0 };
+        [c[0] + s(0) * h[0], c[1] + s(1) * h[1], c[2] + s(2) * h[2]]
+    })
+}
+
 /// The corners of boxes (half extents, centre) turned by `m`.
 fn turned_corners(parts: &[([f64; 3], [f64; 3])], m: &[[f64; 3]; 3]) -> Vec<[[f64; 3]; 8]> {
     parts
         .iter()
-        .map(|(h, c)| {
-            std::array::from_fn(|i| {
-                let s = |b: usize| if i >> b & 1 == 1 { 1.0 } else { -1.0 };
-                rotate(
-                    m,
-                    [c[0] + s(0) * h[0], c[1] + s(1) * h[1], c[2] + s(2) * h[2]],
-                )
+        .map(|(h, c)| box_corners(h, c).map(|p| rotate(m, p)))
+        .collect()
+}
+
+/// Each link's (first) box of a chain problem's file.
+fn link_boxes(t: &toml::Table) -> Vec<([f64; 3], [f64; 3])> {
+    t["robot"]["links"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|l| boxes(&l["shapes"])[0])
+        .collect()
+}
+
+/// The corners of a chain's link boxes placed at configuration `q`, in the world frame.
+fn placed_corners(p: &Problem, links: &[([f64; 3], [f64; 3])], q: &[f64]) -> Vec<[[f64; 3]; 8]> {
+    let mut poses = Vec::new();
+    p.placement(q, &mut poses);
+    poses
+        .iter()
+        .zip(links)
+        .map(|(pose, (h, c))| {
+            box_corners(h, c).map(|l| {
+                let w = pose.rotation * Vector::new(l[0], l[1], l[2]) + pose.translation;
+                [w.x, w.y, w.z]
             })
         })
         .collect()
+}
+
+/// The robot is free at 200 orientations at two points of a maze's free areas, above and below
+/// the block.
+fn free_areas_hold_every_orientation(p: &Problem) {
+    for y in [14.0, -14.0] {
+        for q in orientations(p, 200) {
+            let c = [vec![-0.5, y, 1.0], q].concat();
+            assert!(p.is_valid(&c), "{}: robot at {c:?} in a free area", p.name);
+        }
+    }
 }
 
 /// The opening (x extent, y extent) of a wall written by `generate.py`'s `wall_with_hole`: four
@@ -228,29 +265,14 @@ fn serial_hook_is_a_crook_that_must_unfold_to_pass() {
         10,
         "five links: a free base and four joints"
     );
-    let links: Vec<_> = t["robot"]["links"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|l| boxes(&l["shapes"])[0])
-        .collect();
+    let links = link_boxes(&t);
     let walls = boxes(&t["obstacles"]);
     let hole = opening(&walls[..4]);
+    // The chain placed at `q`, then turned by `m` about the world origin.
     let corners = |q: &[f64], m: &[[f64; 3]; 3]| -> Vec<[[f64; 3]; 8]> {
-        let mut poses = Vec::new();
-        p.placement(q, &mut poses);
-        poses
-            .iter()
-            .zip(&links)
-            .map(|(pose, (h, c))| {
-                std::array::from_fn(|i| {
-                    let s = |b: usize| if i >> b & 1 == 1 { 1.0 } else { -1.0 };
-                    let local =
-                        Vector::new(c[0] + s(0) * h[0], c[1] + s(1) * h[1], c[2] + s(2) * h[2]);
-                    let w = pose.rotation * local + pose.translation;
-                    rotate(m, [w.x, w.y, w.z])
-                })
-            })
+        placed_corners(&p, &links, q)
+            .into_iter()
+            .map(|c| c.map(|w| rotate(m, w)))
             .collect()
     };
     let identity = matrix(&[0.0, 0.0, 0.0, 1.0]);
@@ -373,12 +395,7 @@ fn rigid_maze_resembles_its_workspace() {
         [vec![-8.0, 7.0], vec![-16.5, 16.5], vec![-9.0, 11.0]]
     );
     // Two clear free areas, above and below the block: the robot turns freely in them.
-    for y in [14.0, -14.0] {
-        for q in orientations(&p, 200) {
-            let c = [vec![-0.5, y, 1.0], q].concat();
-            assert!(p.is_valid(&c), "robot at {c:?} in a free area");
-        }
-    }
+    free_areas_hold_every_orientation(&p);
     // On the tunnels' centre lines most orientations are free: the C-space is the tunnels.
     let maze = common::maze_cells();
     assert!(
@@ -496,12 +513,7 @@ fn rigid_maze_rod_has_free_areas_and_a_rod_that_must_align() {
     // The maze this project called rigid-maze until 2026-12-24, kept for what depends on it.
     let p = problem("rigid-maze-rod");
     // Two clear free areas, above and below the block: the rod turns freely in them.
-    for y in [14.0, -14.0] {
-        for q in orientations(&p, 200) {
-            let c = [vec![-0.5, y, 1.0], q].concat();
-            assert!(p.is_valid(&c), "rod at {c:?} in a free area");
-        }
-    }
+    free_areas_hold_every_orientation(&p);
     // Every straight stretch of a tunnel (main or dead end) away from the rooms where it turns:
     // the rod along it is free, across it is not.
     let maze = common::maze_cells_of("rigid-maze-rod");
@@ -557,23 +569,13 @@ fn serial_spring_must_unfold_to_pass_above_the_wall() {
     assert!(gap > 2.0 && gap < 50.0, "gap {gap}");
     // Neither spring fits the gap whichever way it turns: its narrowest width (over 2000
     // directions) is wider than the gap.
-    let links: Vec<_> = t["robot"]["links"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|l| boxes(&l["shapes"])[0])
-        .collect();
-    let mut poses = Vec::new();
+    let links = link_boxes(&t);
     for q in [p.start.clone().unwrap(), p.goal.clone().unwrap()] {
-        p.placement(&q, &mut poses);
-        let mut points = Vec::new();
-        for (pose, (h, c)) in poses.iter().zip(&links) {
-            for i in 0..8 {
-                let s = |b: usize| if i >> b & 1 == 1 { 1.0 } else { -1.0 };
-                let local = Vector::new(c[0] + s(0) * h[0], c[1] + s(1) * h[1], c[2] + s(2) * h[2]);
-                points.push(pose.rotation * local + pose.translation);
-            }
-        }
+        let points: Vec<Vector> = placed_corners(&p, &links, &q)
+            .iter()
+            .flatten()
+            .map(|w| Vector::new(w[0], w[1], w[2]))
+            .collect();
         let dirs = orientations(&p, 2000);
         let narrowest = dirs
             .iter()

@@ -34,12 +34,7 @@ pub fn run_start(
         .map(Vec::as_slice)
         .unwrap_or_default();
     let cs = &problem.cspace;
-    let diag: f64 = cs
-        .translation
-        .iter()
-        .map(|[lo, hi]| (hi - lo).powi(2))
-        .sum::<f64>()
-        .sqrt();
+    let diag = cs.translation_diagonal();
     let expansion_step = match info.step_param {
         Some(p) => Some(params.get(p)? * diag),
         None => None,

@@ -49,6 +49,25 @@ impl RangeIndex {
             RangeIndex::Tree(t) => t.within(cs, configs, q, radius),
         }
     }
+
+    /// Points within `radius` of `q`, and how many of them are `valid`.
+    pub fn count_within(
+        &self,
+        cs: &CSpace,
+        configs: &[Vec<f64>],
+        valid: &[bool],
+        q: &[f64],
+        radius: f64,
+    ) -> (u64, u64) {
+        match self {
+            RangeIndex::Grid(g) => g.count_within(cs, configs, valid, q, radius),
+            RangeIndex::Tree(t) => {
+                let inside = t.within(cs, configs, q, radius);
+                let ok = inside.iter().filter(|&&s| valid[s]).count();
+                (inside.len() as u64, ok as u64)
+            }
+        }
+    }
 }
 
 /// Sample ids by translation cell.
@@ -185,12 +204,7 @@ mod tests {
             let cs = &p.cspace;
             let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
             let configs: Vec<Vec<f64>> = (0..2000).map(|_| cs.sample(&mut rng)).collect();
-            let diag = cs
-                .translation
-                .iter()
-                .map(|[lo, hi]| (hi - lo).powi(2))
-                .sum::<f64>()
-                .sqrt();
+            let diag = cs.translation_diagonal();
             for r in [0.02 * diag, 0.06 * diag, 0.2 * diag] {
                 let mut grid = RangeIndex::new(cs, r);
                 assert!(matches!(grid, RangeIndex::Grid(_)), "{name}");

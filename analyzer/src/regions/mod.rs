@@ -21,9 +21,8 @@ use crate::config::{Every, Feature, Radius, RegionsConfig};
 use crate::growth::Visibility;
 use crate::roadmap::Roadmap;
 use family::Family;
-use grid::{Grid, RangeIndex};
+use grid::RangeIndex;
 use planscope_problems::cspace::CSpace;
-use planscope_problems::nn::NnIndex;
 use planscope_schemas::NodeClass;
 use planscope_schemas::PerClass;
 use stats::{entropy, Scratch};
@@ -81,10 +80,8 @@ struct Coverage {
     centre_configs: Vec<Vec<f64>>,
     centre_index: RangeIndex,
     node_index: RangeIndex,
-    /// Samples for counts, by translation cell (metrics that bound translation) ...
-    sample_grid: Option<Grid>,
-    /// ... or in a metric tree (the rest).
-    sample_index: NnIndex,
+    /// Samples, for the counts of a region when it opens.
+    sample_index: RangeIndex,
 }
 
 impl Regions {
@@ -105,18 +102,13 @@ impl Regions {
             feature.add_region(g.to_string());
         }
         let coverage = cs.map(|cs| {
-            let diag = cs
-                .translation
-                .iter()
-                .map(|[lo, hi]| (hi - lo).powi(2))
-                .sum::<f64>()
-                .sqrt();
+            let diag = cs.translation_diagonal();
             let radius = match cfg.coverage_radius {
                 Radius::Fixed(r) => r,
                 Radius::Auto(_) => 1.15 * step.unwrap_or(0.05 * diag),
             };
             Coverage {
-                sample_grid: Grid::new(&cs, radius),
+                sample_index: RangeIndex::new(&cs, radius),
                 centre_index: RangeIndex::new(&cs, radius),
                 node_index: RangeIndex::new(&cs, radius),
                 cs,
@@ -124,7 +116,6 @@ impl Regions {
                 family: Family::new("coverage"),
                 centres: Vec::new(),
                 centre_configs: Vec::new(),
-                sample_index: NnIndex::new(),
             }
         });
         Regions {
@@ -168,10 +159,7 @@ impl Regions {
         self.sample_configs.push(config.to_vec());
         self.sample_valid.push(valid);
         if let Some(c) = &mut self.coverage {
-            match &mut c.sample_grid {
-                Some(g) => g.insert(config, id as u32),
-                None => c.sample_index.insert(&c.cs, &self.sample_configs, id),
-            }
+            c.sample_index.insert(&c.cs, &self.sample_configs, id);
             for r in c
                 .centre_index
                 .within(&c.cs, &c.centre_configs, config, c.radius)
@@ -218,16 +206,13 @@ impl Regions {
             c.family.join(m as u32, r, &configs[m], classes[m]);
         }
         // Samples drawn before the region existed are counted too, but not as recent.
-        let (samples, valid) = match &c.sample_grid {
-            Some(g) => g.count_within(&c.cs, &self.sample_configs, &self.sample_valid, q, c.radius),
-            None => {
-                let inside = c
-                    .sample_index
-                    .within(&c.cs, &self.sample_configs, q, c.radius);
-                let ok = inside.iter().filter(|&&s| self.sample_valid[s]).count();
-                (inside.len() as u64, ok as u64)
-            }
-        };
+        let (samples, valid) = c.sample_index.count_within(
+            &c.cs,
+            &self.sample_configs,
+            &self.sample_valid,
+            q,
+            c.radius,
+        );
         let reg = &mut c.family.regions[r as usize];
         reg.samples += samples;
         reg.valid += valid;

@@ -425,14 +425,14 @@ fn longest_motion(cs: &CSpace) -> f64 {
         _ => std::f64::consts::PI,
     };
     let joints: f64 = cs.joints.iter().map(|[lo, hi]| hi - lo).sum();
-    translation_diagonal(cs) + cs.robot_radius * (base + joints)
+    cs.translation_diagonal() + cs.robot_radius * (base + joints)
 }
 
 /// Checks that the bounds, the robot's reach and the joint ranges are finite and that
 /// `resolution` is positive, finite and no finer than the longest motion over
 /// [`MAX_STEPS_PER_MOTION`].
 pub(crate) fn check_resolution(path: &Path, cs: &CSpace, resolution: f64) -> Result<()> {
-    let d = translation_diagonal(cs);
+    let d = cs.translation_diagonal();
     if !d.is_finite() {
         return Err(Error::problem(
             path,
@@ -472,16 +472,7 @@ impl Problem {
 
 /// Default local-planner resolution: 0.5 % of the diagonal of the translation bounds.
 pub(crate) fn default_resolution(cs: &CSpace) -> f64 {
-    (translation_diagonal(cs) * 0.005).max(1e-6)
-}
-
-/// The diagonal of the translation bounds.
-pub(crate) fn translation_diagonal(cs: &CSpace) -> f64 {
-    cs.translation
-        .iter()
-        .map(|[lo, hi]| (hi - lo).powi(2))
-        .sum::<f64>()
-        .sqrt()
+    (cs.translation_diagonal() * 0.005).max(1e-6)
 }
 
 #[cfg(test)]

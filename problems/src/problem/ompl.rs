@@ -3,7 +3,7 @@
 //! the mean of its distinct vertices (x and y only for 2D), SE(2) when only `theta` is given,
 //! else SE(3) from `theta` about `axis`.
 
-use super::{translation_diagonal, Problem, ProblemFiles, WitnessQuery};
+use super::{Problem, ProblemFiles, WitnessQuery};
 use crate::collision::{trimesh_shape, Checker, Link, Robot, World, WorldMesh};
 use crate::cspace::{CSpace, Metric, Rotation};
 use crate::error::{Error, Result};
@@ -243,7 +243,7 @@ pub(super) fn parse(
     // OMPL's conventions, so that both do the same work: motions checked every 1 % and trees
     // grown by at most 20 % of the longest extent (OMPL's SE(n) extent adds the rotation's
     // pi/2 to the translation's diagonal, a rounding at OMPL.app's scales).
-    let resolution = (OMPL_RESOLUTION * translation_diagonal(&cspace)).max(1e-6);
+    let resolution = (OMPL_RESOLUTION * cspace.translation_diagonal()).max(1e-6);
     super::check_resolution(path, &cspace, resolution)?;
     let name = get("name").map(|(v, _)| v.clone()).unwrap_or_else(|| {
         path.file_stem()

@@ -9,13 +9,7 @@ use crate::record::Recorder;
 use planscope_schemas::GrowthOutcome;
 
 pub(super) fn diagonal<R: Recorder>(ctx: &Ctx<'_, R>) -> f64 {
-    ctx.problem
-        .cspace
-        .translation
-        .iter()
-        .map(|[lo, hi]| (hi - lo).powi(2))
-        .sum::<f64>()
-        .sqrt()
+    ctx.problem.cspace.translation_diagonal()
 }
 
 pub(super) fn root<R: Recorder>(ctx: &mut Ctx<'_, R>, q: &[f64], tree: u32) -> usize {

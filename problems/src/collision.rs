@@ -15,15 +15,48 @@ use parry3d_f64::shape::{Shape, SharedShape, TriMesh, TriMeshFlags, TypedComposi
 
 use std::sync::Arc;
 
+mod aabb_tree;
 mod contacts;
 mod obb_tree;
 mod tri_tri;
 
+pub use aabb_tree::AabbTree;
 pub use contacts::Contact;
 pub use obb_tree::ObbTree;
 
-/// Triangle pairs (robot mesh x obstacle mesh) from which oriented-box trees are used.
-const OBB_MIN_PAIRS: usize = 500_000;
+/// How much larger the axis-aligned boxes of a mesh's triangles are than their fitted boxes
+/// (summed surface areas) from which a mesh pair is walked on fitted boxes: long thin triangles
+/// at every angle (alpha-1.5's, spiky-forest's: 4.6-14.4) need them, while on meshes built
+/// along their axes (OMPL.app's rooms and polygons, 0.95-1.37) the fifteen-axis tests of fitted
+/// boxes cost more than their fit saves (BENCHMARKS.md).
+const OBB_LOOSENESS: f64 = 1.5;
+
+/// A mesh's box trees for mesh-mesh tests: axis-aligned boxes, and fitted ones where a pair it
+/// is in needs them.
+#[derive(Clone)]
+struct MeshTrees {
+    aabb: Arc<AabbTree>,
+    obb: Option<Arc<ObbTree>>,
+    /// Leaf box area, axis-aligned over fitted (see [`OBB_LOOSENESS`]).
+    looseness: f64,
+}
+
+impl MeshTrees {
+    fn new(mesh: &TriMesh) -> Self {
+        let (aabb, obb) = (AabbTree::new(mesh), ObbTree::new(mesh));
+        let looseness = aabb.leaf_area() / obb.leaf_area().max(f64::MIN_POSITIVE);
+        MeshTrees {
+            aabb: Arc::new(aabb),
+            obb: Some(Arc::new(obb)),
+            looseness,
+        }
+    }
+
+    /// Whether this mesh and `other` are walked on fitted boxes.
+    fn fitted_with(&self, other: &MeshTrees) -> bool {
+        self.looseness.max(other.looseness) >= OBB_LOOSENESS
+    }
+}
 
 /// One rigid link of a robot.
 #[derive(Clone)]
@@ -137,68 +170,6 @@ fn world_hits<W: TypedCompositeShape>(world: &W, pose: &Pose, shape: &dyn Shape)
     .intersecting
 }
 
-/// Whether the mesh `robot` at `pose` touches the mesh `world` (at the origin), by a tandem
-/// walk of the two BVHs, as FCL does: node pairs whose boxes (the robot's moved into the world
-/// frame) overlap are opened, leaf pairs are triangle tests. parry's own mesh-mesh query
-/// instead walks the robot's whole BVH for every world triangle inside the robot's box, which
-/// costs 7-35x FCL's time on OMPL.app's heavy meshes (BENCHMARKS.md).
-fn meshes_touch(world: &TriMesh, robot: &TriMesh, pose: &Pose) -> bool {
-    let frame = BoxFrame::new(pose);
-    world
-        .bvh()
-        .leaf_pairs(robot.bvh(), |w, r| frame.overlap(&w.aabb(), &r.aabb()))
-        .any(|(i, j)| {
-            let (a, b) = (world.triangle(i), robot.triangle(j));
-            tri_tri::intersect(&[a.a, a.b, a.c], &[b.a, b.b, b.c].map(|p| pose * p))
-        })
-}
-
-/// A robot pose for box-overlap tests of world boxes against robot-frame boxes: the separating
-/// axis test on the six face normals (the world's three, the moved box's three), which rejects
-/// far more pairs than the world box of the moved box does, and never rejects an overlap.
-struct BoxFrame {
-    pose: Pose,
-    rot: [[f64; 3]; 3],
-    abs: [[f64; 3]; 3],
-}
-
-impl BoxFrame {
-    fn new(pose: &Pose) -> Self {
-        let m = parry3d_f64::math::Matrix::from_quat(pose.rotation);
-        let cols = [m.x_axis, m.y_axis, m.z_axis];
-        // rot[i][j]: world axis i . robot axis j; a small slack keeps near-parallel axes safe.
-        let rot = [0, 1, 2].map(|i| [0, 1, 2].map(|j| cols[j][i]));
-        let abs = rot.map(|r| r.map(|x| x.abs() + 1e-12));
-        BoxFrame {
-            pose: *pose,
-            rot,
-            abs,
-        }
-    }
-
-    fn overlap(
-        &self,
-        w: &parry3d_f64::bounding_volume::Aabb,
-        r: &parry3d_f64::bounding_volume::Aabb,
-    ) -> bool {
-        let (ca, ha) = (w.center(), w.half_extents());
-        let (cb, hb) = (self.pose * r.center(), r.half_extents());
-        let t = cb - ca;
-        let (t, ha, hb) = ([t.x, t.y, t.z], [ha.x, ha.y, ha.z], [hb.x, hb.y, hb.z]);
-        for i in 0..3 {
-            let rb: f64 = (0..3).map(|j| self.abs[i][j] * hb[j]).sum();
-            if t[i].abs() > ha[i] + rb {
-                return false;
-            }
-        }
-        (0..3).all(|j| {
-            let tj: f64 = (0..3).map(|i| self.rot[i][j] * t[i]).sum();
-            let ra: f64 = (0..3).map(|i| self.abs[i][j] * ha[i]).sum();
-            tj.abs() <= ra + hb[j]
-        })
-    }
-}
-
 /// Whether `shape` at `pose` touches `obstacle` (placed at the origin), asked the generic way.
 fn generic_hit(pose: &Pose, shape: &dyn Shape, obstacle: &SharedShape) -> bool {
     hit(query::intersection_test(
@@ -223,37 +194,37 @@ pub struct Checker {
     pub world: World,
     /// Whether non-adjacent links of a chain are tested against each other.
     pub self_collision: bool,
-    /// Oriented-box trees of the mesh links and of the mesh obstacles (none: not a mesh).
-    link_trees: Vec<Option<Arc<ObbTree>>>,
-    world_trees: Vec<Option<Arc<ObbTree>>>,
+    /// Box trees of the mesh links and of the mesh obstacles (none: not a mesh).
+    link_trees: Vec<Option<MeshTrees>>,
+    world_trees: Vec<Option<MeshTrees>>,
 }
 
 impl Checker {
     /// A checker for `robot` among `world`.
     pub fn new(robot: Robot, world: World) -> Self {
-        let tris = |s: &SharedShape| s.as_trimesh().map_or(0, |t| t.indices().len());
-        let most = |v: &mut dyn Iterator<Item = usize>| v.max().unwrap_or(0);
-        let (link_max, world_max) = (
-            most(&mut robot.links.iter().map(|l| tris(&l.shape))),
-            most(&mut world.meshes.iter().map(|m| tris(&m.shape))),
-        );
-        // Oriented-box trees only where both sides are heavy: on lighter pairs parry's boxes
-        // with the face-axis walk are faster (BENCHMARKS.md).
-        let tree = |s: &SharedShape, other: usize| {
-            let t = s.as_trimesh()?;
-            (t.indices().len() * other >= OBB_MIN_PAIRS).then(|| Arc::new(ObbTree::new(t)))
+        let trees = |s: &SharedShape| s.as_trimesh().map(MeshTrees::new);
+        let mut link_trees: Vec<_> = robot.links.iter().map(|l| trees(&l.shape)).collect();
+        let mut world_trees: Vec<_> = world.meshes.iter().map(|m| trees(&m.shape)).collect();
+        // Fitted boxes are kept only where some pair will walk them.
+        let needs = |t: &MeshTrees, others: &[Option<MeshTrees>]| {
+            others.iter().flatten().any(|o| t.fitted_with(o))
         };
+        let links_need: Vec<bool> = (link_trees.iter())
+            .map(|t| t.as_ref().is_some_and(|t| needs(t, &world_trees)))
+            .collect();
+        for t in world_trees.iter_mut().flatten() {
+            if !needs(t, &link_trees) {
+                t.obb = None;
+            }
+        }
+        for (t, need) in link_trees.iter_mut().zip(links_need) {
+            if let (Some(t), false) = (t, need) {
+                t.obb = None;
+            }
+        }
         Checker {
-            link_trees: robot
-                .links
-                .iter()
-                .map(|l| tree(&l.shape, world_max))
-                .collect(),
-            world_trees: world
-                .meshes
-                .iter()
-                .map(|m| tree(&m.shape, link_max))
-                .collect(),
+            link_trees,
+            world_trees,
             robot,
             world,
             self_collision: true,
@@ -283,10 +254,11 @@ impl Checker {
             c.shapes()
                 .iter()
                 .any(|(at, part)| self.convex_hits(&(*pose * *at), part.as_ref()))
-        } else if let Some(tm) = shape.as_trimesh() {
-            // A mesh link: mesh obstacles by a tandem walk (of box trees for heavy pairs, of
-            // parry's BVHs otherwise), primitives the generic way.
-            let lt = self.link_trees[li].as_deref();
+        } else if shape.as_trimesh().is_some() {
+            // A mesh link: mesh obstacles by a tandem walk of the two box trees (as FCL does;
+            // parry's own mesh-mesh query walks the robot's whole BVH for every world triangle
+            // inside the robot's box), primitives the generic way.
+            let lt = self.link_trees[li].as_ref();
             self.world
                 .primitives
                 .iter()
@@ -296,9 +268,11 @@ impl Checker {
                     .meshes
                     .iter()
                     .zip(&self.world_trees)
-                    .any(|(m, wt)| match (lt, wt, m.shape.as_trimesh()) {
-                        (Some(lt), Some(wt), _) => wt.touches(lt, pose),
-                        (_, _, Some(w)) => meshes_touch(w, tm, pose),
+                    .any(|(m, wt)| match (lt, wt) {
+                        (Some(lt), Some(wt)) => match (&lt.obb, &wt.obb) {
+                            (Some(lo), Some(wo)) if lt.fitted_with(wt) => wo.touches(lo, pose),
+                            _ => wt.aabb.touches(&lt.aabb, pose),
+                        },
                         _ => generic_hit(pose, shape, &m.shape),
                     })
         } else if shape.as_composite_shape().is_some() {

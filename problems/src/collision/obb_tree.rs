@@ -184,6 +184,17 @@ impl ObbTree {
         Self::grow(nodes, tris, child + 1, mid, hi);
     }
 
+    /// The summed surface area (over 8) of the leaves' boxes (see
+    /// [`super::AabbTree::leaf_area`]).
+    pub fn leaf_area(&self) -> f64 {
+        let area = |h: Vector| h.x * h.y + h.y * h.z + h.z * h.x;
+        self.nodes
+            .iter()
+            .filter(|n| n.count > 0)
+            .map(|n| area(n.half))
+            .sum()
+    }
+
     /// Whether `self` (at the origin) and `other` placed at `pose` have a triangle pair that
     /// intersects or touches.
     pub fn touches(&self, other: &ObbTree, pose: &Pose) -> bool {

@@ -12,51 +12,8 @@
 //! `d(v) = min over u of d(u) + w(u, v)`, evaluated with the same left-to-right sums from the
 //! source, whatever order the edges came in.
 
-use radix_heap::RadixHeapMap;
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
-
-/// Dijkstra's queue of (distance key, node). Keys popped never decrease, so a radix heap
-/// (radix-heap: O(1) pushes, pops amortised over the key's bits) serves where only distances
-/// are kept; with paths kept, a binary heap, whose order among equal keys (smallest node
-/// first) fixes which of two equally short paths is kept, as the recorder's witness queries
-/// have always had it.
-#[derive(Debug, Clone)]
-enum Queue {
-    Radix(RadixHeapMap<Reverse<u64>, u32>),
-    Binary(BinaryHeap<Reverse<(u64, u32)>>),
-}
-
-impl Queue {
-    fn new(keep_paths: bool) -> Self {
-        if keep_paths {
-            Queue::Binary(BinaryHeap::new())
-        } else {
-            Queue::Radix(RadixHeapMap::new())
-        }
-    }
-
-    fn clear(&mut self) {
-        match self {
-            Queue::Radix(h) => h.clear(),
-            Queue::Binary(h) => h.clear(),
-        }
-    }
-
-    fn push(&mut self, k: u64, v: u32) {
-        match self {
-            Queue::Radix(h) => h.push(Reverse(k), v),
-            Queue::Binary(h) => h.push(Reverse((k, v))),
-        }
-    }
-
-    fn pop(&mut self) -> Option<(u64, u32)> {
-        match self {
-            Queue::Radix(h) => h.pop().map(|(Reverse(k), v)| (k, v)),
-            Queue::Binary(h) => h.pop().map(|Reverse(kv)| kv),
-        }
-    }
-}
 
 /// Read access to a weighted undirected graph's adjacency lists.
 pub trait Neighbours {
@@ -101,7 +58,7 @@ pub struct GrowingPaths {
     /// Predecessors, when the paths themselves are wanted (empty otherwise).
     pred: Vec<u32>,
     keep_paths: bool,
-    heap: Queue,
+    heap: BinaryHeap<Reverse<(u64, u32)>>,
 }
 
 /// Heap key of a non-negative distance: the bits of a non-negative f64 order as the values.
@@ -118,7 +75,7 @@ impl GrowingPaths {
             dist: Vec::new(),
             pred: Vec::new(),
             keep_paths,
-            heap: Queue::new(keep_paths),
+            heap: BinaryHeap::new(),
         };
         p.fit(g.node_count().max(source + 1));
         p.dist[source] = 0.0;
@@ -223,7 +180,7 @@ impl GrowingPaths {
                     if self.keep_paths {
                         self.pred[y] = x as u32;
                     }
-                    self.heap.push(key(nd), y as u32);
+                    self.heap.push(Reverse((key(nd), y as u32)));
                 }
             }
         }
@@ -239,13 +196,14 @@ impl GrowingPaths {
     ) {
         self.fit(g.node_count());
         self.heap.clear();
-        self.heap.push(key(self.dist[start]), start as u32);
+        self.heap
+            .push(Reverse((key(self.dist[start]), start as u32)));
         self.run(g, changed);
     }
 
     /// Dijkstra from the nodes in the heap, relaxing only improvements.
     fn run<G: Neighbours + ?Sized>(&mut self, g: &G, changed: &mut impl FnMut(usize, f64, f64)) {
-        while let Some((k, u)) = self.heap.pop() {
+        while let Some(Reverse((k, u))) = self.heap.pop() {
             let u = u as usize;
             let du = self.dist[u];
             if k != key(du) {
@@ -261,7 +219,7 @@ impl GrowingPaths {
                     if keep {
                         pred[v] = u as u32;
                     }
-                    heap.push(key(nd), v as u32);
+                    heap.push(Reverse((key(nd), v as u32)));
                 }
             });
         }

@@ -60,7 +60,7 @@ fn bounds(tris: &[[Vector; 3]]) -> (Vector, Vector) {
 }
 
 /// A box's surface area, over 8, from its half extents.
-fn area(h: Vector) -> f64 {
+pub(super) fn area(h: Vector) -> f64 {
     h.x * h.y + h.y * h.z + h.z * h.x
 }
 

@@ -187,12 +187,8 @@ impl ObbTree {
     /// The summed surface area (over 8) of the leaves' boxes (see
     /// [`super::AabbTree::leaf_area`]).
     pub fn leaf_area(&self) -> f64 {
-        let area = |h: Vector| h.x * h.y + h.y * h.z + h.z * h.x;
-        self.nodes
-            .iter()
-            .filter(|n| n.count > 0)
-            .map(|n| area(n.half))
-            .sum()
+        let leaves = self.nodes.iter().filter(|n| n.count > 0);
+        leaves.map(|n| super::aabb_tree::area(n.half)).sum()
     }
 
     /// Whether `self` (at the origin) and `other` placed at `pose` have a triangle pair that

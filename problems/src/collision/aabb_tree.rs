@@ -59,6 +59,10 @@ fn bounds(tris: &[[Vector; 3]]) -> (Vector, Vector) {
     ((lo + hi) * 0.5, (hi - lo) * 0.5)
 }
 
+/// Tree depth from which nodes are split at the median (see [`sah_split`]); the deepest
+/// surface-area tree of OMPL.app's meshes and the heavy two is 26 levels (41,496 triangles).
+const SAH_DEPTH: usize = 48;
+
 /// A box's surface area, over 8, from its half extents.
 pub(super) fn area(h: Vector) -> f64 {
     h.x * h.y + h.y * h.z + h.z * h.x
@@ -68,7 +72,11 @@ pub(super) fn area(h: Vector) -> f64 {
 /// them: the split of least surface-area cost (each side's box area times its triangles), so
 /// that a few large triangles beside many small ones (a house's walls and its furniture) are
 /// not boxed together.
-fn sah_split(tris: &mut [[Vector; 3]]) -> usize {
+///
+/// From depth [`SAH_DEPTH`] on, the split is the median instead: surface-area splits may peel
+/// one large triangle off at a time, and a mesh of many large triangles would otherwise make the
+/// tree (and its recursive build) as deep as the mesh is long.
+fn sah_split(tris: &mut [[Vector; 3]], depth: usize) -> usize {
     let centroid = |t: &[Vector; 3]| t[0] + t[1] + t[2];
     let (mut lo, mut hi) = (Vector::splat(f64::MAX), Vector::splat(f64::MIN));
     for t in tris.iter() {
@@ -83,8 +91,12 @@ fn sah_split(tris: &mut [[Vector; 3]]) -> usize {
     } else {
         2
     };
-    tris.sort_unstable_by(|a, b| centroid(a)[k].total_cmp(&centroid(b)[k]));
     let n = tris.len();
+    if depth >= SAH_DEPTH {
+        tris.select_nth_unstable_by(n / 2, |a, b| centroid(a)[k].total_cmp(&centroid(b)[k]));
+        return n / 2;
+    }
+    tris.sort_unstable_by(|a, b| centroid(a)[k].total_cmp(&centroid(b)[k]));
     let mut right = vec![0.0; n];
     let (mut rlo, mut rhi) = (Vector::splat(f64::MAX), Vector::splat(f64::MIN));
     for i in (1..n).rev() {
@@ -122,12 +134,19 @@ impl AabbTree {
             leaf: true,
         });
         if len > 0 {
-            Self::grow(&mut nodes, &mut tris, 0, 0, len);
+            Self::grow(&mut nodes, &mut tris, 0, 0, len, 0);
         }
         AabbTree { nodes, tris }
     }
 
-    fn grow(nodes: &mut Vec<Node>, tris: &mut [[Vector; 3]], at: usize, lo: usize, hi: usize) {
+    fn grow(
+        nodes: &mut Vec<Node>,
+        tris: &mut [[Vector; 3]],
+        at: usize,
+        lo: usize,
+        hi: usize,
+        depth: usize,
+    ) {
         let (center, half) = bounds(&tris[lo..hi]);
         nodes[at] = Node {
             center,
@@ -138,12 +157,12 @@ impl AabbTree {
         if hi - lo == 1 {
             return;
         }
-        let mid = lo + sah_split(&mut tris[lo..hi]);
+        let mid = lo + sah_split(&mut tris[lo..hi], depth);
         let child = nodes.len();
         nodes.extend([nodes[at]; 2]);
         nodes[at].first = child as u32;
-        Self::grow(nodes, tris, child, lo, mid);
-        Self::grow(nodes, tris, child + 1, mid, hi);
+        Self::grow(nodes, tris, child, lo, mid, depth + 1);
+        Self::grow(nodes, tris, child + 1, mid, hi, depth + 1);
     }
 
     /// The summed surface area of the leaves' boxes: with [`super::ObbTree::leaf_area`], how
@@ -288,5 +307,49 @@ mod tests {
             }
             assert!(hits > 4 && hits < 396, "{na}/{nb}: {hits} hits");
         }
+    }
+
+    /// A mesh that surface-area splits would peel one triangle at a time (triangles of every
+    /// size sharing a vertex, each twice the one before): the tree stays shallow (the
+    /// median takes over from `SAH_DEPTH`), and its walk still finds a touching pair and misses
+    /// a far one.
+    #[test]
+    fn peeling_meshes_build_shallow_trees() {
+        let n = 200u32;
+        let mut v = Vec::new();
+        let mut idx = Vec::new();
+        for i in 0..n {
+            let s = 2f64.powi(i as i32);
+            v.extend([
+                Vector::ZERO,
+                Vector::new(s, 0.1 * s, 0.0),
+                Vector::new(0.0, s, 0.2),
+            ]);
+            idx.push([3 * i, 3 * i + 1, 3 * i + 2]);
+        }
+        let mesh = TriMesh::new(v, idx).unwrap();
+        let tree = AabbTree::new(&mesh);
+        fn depth(t: &AabbTree, at: usize) -> usize {
+            let node = &t.nodes[at];
+            if node.leaf {
+                1
+            } else {
+                let c = node.first as usize;
+                1 + depth(t, c).max(depth(t, c + 1))
+            }
+        }
+        let d = depth(&tree, 0);
+        let bound = SAH_DEPTH + (n as f64).log2().ceil() as usize + 2;
+        assert!(d <= bound, "depth {d} over {bound}");
+        let probe = AabbTree::new(
+            &TriMesh::new(
+                vec![Vector::ZERO, Vector::X * 0.5, Vector::Y * 0.5],
+                vec![[0, 1, 2]],
+            )
+            .unwrap(),
+        );
+        let far = Pose::from_translation(Vector::new(0.0, 0.0, 50.0));
+        assert!(tree.touches(&probe, &Pose::IDENTITY));
+        assert!(!tree.touches(&probe, &far));
     }
 }

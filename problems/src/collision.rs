@@ -42,13 +42,31 @@ struct MeshTrees {
 }
 
 impl MeshTrees {
+    /// The axis-aligned tree and the looseness; the fitted tree is built by
+    /// [`MeshTrees::fit`] where a pair needs it.
     fn new(mesh: &TriMesh) -> Self {
-        let (aabb, obb) = (AabbTree::new(mesh), ObbTree::new(mesh));
-        let looseness = aabb.leaf_area() / obb.leaf_area().max(f64::MIN_POSITIVE);
+        let aabb = AabbTree::new(mesh);
+        let looseness = aabb.leaf_area() / ObbTree::leaf_area_of(mesh).max(f64::MIN_POSITIVE);
         MeshTrees {
             aabb: Arc::new(aabb),
-            obb: Some(Arc::new(obb)),
+            obb: None,
             looseness,
+        }
+    }
+
+    /// Builds the fitted tree of each mesh in `trees` (by `shapes`, in the same order) that is
+    /// walked on fitted boxes with one of `others`.
+    fn fit<'a>(
+        trees: &mut [Option<MeshTrees>],
+        shapes: impl Iterator<Item = &'a SharedShape>,
+        others: &[Option<MeshTrees>],
+    ) {
+        for (t, s) in trees.iter_mut().zip(shapes) {
+            if let (Some(t), Some(mesh)) = (t, s.as_trimesh()) {
+                if others.iter().flatten().any(|o| t.fitted_with(o)) {
+                    t.obb = Some(Arc::new(ObbTree::new(mesh)));
+                }
+            }
         }
     }
 
@@ -205,23 +223,16 @@ impl Checker {
         let trees = |s: &SharedShape| s.as_trimesh().map(MeshTrees::new);
         let mut link_trees: Vec<_> = robot.links.iter().map(|l| trees(&l.shape)).collect();
         let mut world_trees: Vec<_> = world.meshes.iter().map(|m| trees(&m.shape)).collect();
-        // Fitted boxes are kept only where some pair will walk them.
-        let needs = |t: &MeshTrees, others: &[Option<MeshTrees>]| {
-            others.iter().flatten().any(|o| t.fitted_with(o))
-        };
-        let links_need: Vec<bool> = (link_trees.iter())
-            .map(|t| t.as_ref().is_some_and(|t| needs(t, &world_trees)))
-            .collect();
-        for t in world_trees.iter_mut().flatten() {
-            if !needs(t, &link_trees) {
-                t.obb = None;
-            }
-        }
-        for (t, need) in link_trees.iter_mut().zip(links_need) {
-            if let (Some(t), false) = (t, need) {
-                t.obb = None;
-            }
-        }
+        MeshTrees::fit(
+            &mut link_trees,
+            robot.links.iter().map(|l| &l.shape),
+            &world_trees,
+        );
+        MeshTrees::fit(
+            &mut world_trees,
+            world.meshes.iter().map(|m| &m.shape),
+            &link_trees,
+        );
         Checker {
             link_trees,
             world_trees,
@@ -392,6 +403,22 @@ impl Checker {
         }
         depth
     }
+}
+
+/// `n` random long thin triangles about a 4-unit cube, for the box trees' tests.
+#[cfg(test)]
+fn thin_soup(n: usize, rng: &mut rand_chacha::ChaCha8Rng) -> TriMesh {
+    use rand::RngExt;
+    let mut v = Vec::new();
+    let mut idx = Vec::new();
+    for i in 0..n {
+        let c = Vector::new(rng.random(), rng.random(), rng.random()) * 4.0;
+        let d = Vector::new(rng.random(), rng.random(), rng.random()) - 0.5;
+        let e = Vector::new(rng.random(), rng.random(), rng.random()) * 0.1;
+        v.extend([c, c + d * 3.0, c + e]);
+        idx.push([3 * i as u32, 3 * i as u32 + 1, 3 * i as u32 + 2]);
+    }
+    TriMesh::new(v, idx).unwrap()
 }
 
 #[cfg(test)]

@@ -270,18 +270,7 @@ mod tests {
     #[test]
     fn agrees_with_parrys_mesh_query() {
         let mut rng = ChaCha8Rng::seed_from_u64(9);
-        let soup = |n: usize, rng: &mut ChaCha8Rng| {
-            let mut v = Vec::new();
-            let mut idx = Vec::new();
-            for i in 0..n {
-                let c = Vector::new(rng.random(), rng.random(), rng.random()) * 4.0;
-                let d = Vector::new(rng.random(), rng.random(), rng.random()) - 0.5;
-                let e = Vector::new(rng.random(), rng.random(), rng.random()) * 0.1;
-                v.extend([c, c + d * 3.0, c + e]);
-                idx.push([3 * i as u32, 3 * i as u32 + 1, 3 * i as u32 + 2]);
-            }
-            parry3d_f64::shape::TriMesh::new(v, idx).unwrap()
-        };
+        let soup = crate::collision::thin_soup;
         // Placed about the two soups' centres, within `spread`.
         for (na, nb, spread) in [(300, 120, 10.0), (1, 1, 2.0), (2, 57, 4.0), (640, 3, 6.0)] {
             let (a, b) = (soup(na, &mut rng), soup(nb, &mut rng));

@@ -184,11 +184,11 @@ impl ObbTree {
         Self::grow(nodes, tris, child + 1, mid, hi);
     }
 
-    /// The summed surface area (over 8) of the leaves' boxes (see
-    /// [`super::AabbTree::leaf_area`]).
-    pub fn leaf_area(&self) -> f64 {
-        let leaves = self.nodes.iter().filter(|n| n.count > 0);
-        leaves.map(|n| super::aabb_tree::area(n.half)).sum()
+    /// The summed surface area (over 8) of the boxes a tree of `mesh` fits to its leaves, one
+    /// triangle each (see [`super::AabbTree::leaf_area`]), without building the tree.
+    pub fn leaf_area_of(mesh: &TriMesh) -> f64 {
+        let leaves = mesh.triangles().map(|t| fit(&[[t.a, t.b, t.c]]).2);
+        leaves.map(super::aabb_tree::area).sum()
     }
 
     /// Whether `self` (at the origin) and `other` placed at `pose` have a triangle pair that
@@ -322,18 +322,7 @@ mod tests {
     #[test]
     fn agrees_with_parrys_mesh_query() {
         let mut rng = ChaCha8Rng::seed_from_u64(8);
-        let soup = |n: usize, rng: &mut ChaCha8Rng| {
-            let mut v = Vec::new();
-            let mut idx = Vec::new();
-            for i in 0..n {
-                let c = Vector::new(rng.random(), rng.random(), rng.random()) * 4.0;
-                let d = Vector::new(rng.random(), rng.random(), rng.random()) - 0.5;
-                let e = Vector::new(rng.random(), rng.random(), rng.random()) * 0.1;
-                v.extend([c, c + d * 3.0, c + e]);
-                idx.push([3 * i as u32, 3 * i as u32 + 1, 3 * i as u32 + 2]);
-            }
-            parry3d_f64::shape::TriMesh::new(v, idx).unwrap()
-        };
+        let soup = crate::collision::thin_soup;
         let (a, b) = (soup(300, &mut rng), soup(120, &mut rng));
         let (ta, tb) = (ObbTree::new(&a), ObbTree::new(&b));
         let (sa, sb) = (SharedShape::new(a), SharedShape::new(b));

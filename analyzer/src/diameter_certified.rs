@@ -11,15 +11,17 @@
 //!   within r of u are within 2r of each other, so with r = T / 2 for the target
 //!   T = lower x (1 + tolerance) only the *fringe* {v : d(u, v) > r} needs a bound on its
 //!   eccentricity. A fringe node v is *certified* by a source s when d(s, v) + ecc(s) <= T
-//!   (the triangle inequality bounds ecc(v) by it); one that no source certifies becomes a source
-//!   itself (one Dijkstra, then kept up to date). Upper is then
+//!   (the triangle inequality bounds ecc(v) by it), or by all of them at once when
+//!   max over x of min over sources c of d(c, v) + d(c, x) <= T ([`pairs_bound`]); one that
+//!   neither certifies becomes a source itself (one Dijkstra, then kept up to date). Upper is then
 //!   max(2 x the largest centre distance inside r, the certified bounds of the fringe) <= T.
 //!
 //! Certificates stay valid while ecc(s) does not grow and T does not shrink (distances only
-//! shrink), so a bin re-examines only its fringe, each node a comparison. The centre is the node
+//! shrink), so a bin re-examines only its fringe, each node a comparison (a bound through the
+//! sources, also the nodes the component gained since it was made). The centre is the node
 //! halfway between the farthest pair the sources know (as the 4-sweep picks it); when the fringe
-//! has outgrown it, the component is re-centred. With tolerance 0 the same procedure proves the
-//! diameter exact (`global.diameter = "exact"`).
+//! has outgrown it, the component is re-centred (keeping the sources in the new fringe). With
+//! tolerance 0 the same procedure proves the diameter exact (`global.diameter = "exact"`).
 
 use crate::config::DiameterWeight;
 use crate::diameter_search::Traversal;
@@ -135,6 +137,86 @@ fn key(d: f64) -> u64 {
     d.to_bits()
 }
 
+/// How a fringe node's eccentricity is bounded.
+#[derive(Debug, Clone, Copy)]
+enum Cert {
+    /// By one source `s`: ecc(v) <= d + ecc(s), `d` = d(s, v) when certified.
+    Source(u32, f64),
+    /// By every source at once ([`pairs_bound`]) over the component's nodes up to
+    /// `joined[..seen]`: ecc(v) <= `bound` (distances only shrink, so it stays a bound for them).
+    Pairs { bound: f64, seen: usize },
+}
+
+/// A bound on d(v, x) through every source c: min over c of d(c, v) + d(c, x), scanned until
+/// it is at most `enough` (a bound that cannot raise the caller's maximum). `dv` holds
+/// d(c, v) in source order.
+fn through_sources(sources: &[Source], dv: &[f64], x: usize, enough: f64) -> f64 {
+    let mut best = f64::INFINITY;
+    for (s, &d) in sources.iter().zip(dv) {
+        best = best.min(d + s.paths.dist(x));
+        if best <= enough {
+            break;
+        }
+    }
+    best
+}
+
+/// Bounds ecc(v) through every source at once (the sources as hubs: d(v, x) <= d(c, v) +
+/// d(c, x) for each source c), without a traversal from v: nodes x within `target - d(u, v)`
+/// of the centre u are bounded by u alone, the rest one by one. `None` when some node's bound
+/// exceeds `target`. Where no single source certifies a near-peripheral node (with step
+/// weights, a source must lie within `target - ecc(s)` of it), the pairs usually do: the
+/// centre lies on most shortest paths between the far ends, and a source near x on the rest.
+fn pairs_bound(c: &Comp, v: u32, target: f64, dv: &mut Vec<f64>) -> Option<f64> {
+    dv.clear();
+    dv.extend(c.sources.iter().map(|s| s.paths.dist(v as usize)));
+    let du = dv[0];
+    let split = (target - du).max(0.0);
+    let mut bound = c
+        .by_center
+        .range(..=(key(split), u32::MAX))
+        .next_back()
+        .map_or(0.0, |&(k, _)| du + f64::from_bits(k));
+    for &(k, x) in c.by_center.range((key(split) + 1, 0)..).rev() {
+        if du + f64::from_bits(k) <= bound {
+            continue;
+        }
+        let b = through_sources(&c.sources, dv, x as usize, bound);
+        if b > target {
+            return None;
+        }
+        bound = bound.max(b);
+    }
+    // du + (target - du) can round past target.
+    (bound <= target).then_some(bound)
+}
+
+/// Carries a [`Cert::Pairs`] over the nodes joined since it was made: the new bound, or `None`
+/// when one of them (or a smaller target) breaks it.
+fn pairs_extend(
+    c: &Comp,
+    v: u32,
+    bound: f64,
+    seen: usize,
+    target: f64,
+    dv: &mut Vec<f64>,
+) -> Option<f64> {
+    if bound > target {
+        return None;
+    }
+    dv.clear();
+    dv.extend(c.sources.iter().map(|s| s.paths.dist(v as usize)));
+    let mut bound = bound;
+    for &x in &c.joined[seen..] {
+        let b = through_sources(&c.sources, dv, x as usize, bound);
+        if b > target {
+            return None;
+        }
+        bound = bound.max(b);
+    }
+    Some(bound)
+}
+
 /// What a component keeps between bins.
 #[derive(Debug)]
 struct Comp {
@@ -142,8 +224,11 @@ struct Comp {
     sources: Vec<Source>,
     /// Nodes reached from the centre, by distance.
     by_center: BTreeSet<(u64, u32)>,
-    /// Fringe certificates: node -> (source index, distance from it when certified).
-    cert: HashMap<u32, (u32, f64)>,
+    /// Fringe certificates.
+    cert: HashMap<u32, Cert>,
+    /// Nodes the centre reached after the sources were set up, in the order reached (what a
+    /// [`Cert::Pairs`] has not yet accounted for).
+    joined: Vec<u32>,
     /// Component size and fringe size when the centre was chosen.
     centred_at: (u32, usize),
     /// Fringe size at the last certification.
@@ -161,6 +246,8 @@ pub struct Certified {
     pub traversals: u64,
     /// Re-centrings.
     pub recentred: u64,
+    /// Fringe nodes certified through the sources together rather than a source of their own.
+    pub pairs: u64,
 }
 
 /// Components smaller than this are measured exactly by traversals each time they change, by
@@ -177,6 +264,7 @@ impl Certified {
             t: Traversal::default(),
             traversals: 0,
             recentred: 0,
+            pairs: 0,
         }
     }
 
@@ -239,6 +327,8 @@ impl Certified {
                     if i == 0 {
                         if old.is_finite() {
                             c.by_center.remove(&(key(old), v as u32));
+                        } else {
+                            c.joined.push(v as u32);
                         }
                         c.by_center.insert((key(new), v as u32));
                     }
@@ -270,7 +360,19 @@ impl Certified {
         let crowded = c.last_fringe > 4 * c.centred_at.1 + 64 || c.sources.len() > MAX_SOURCES / 2;
         if grown && crowded {
             self.recentred += 1;
-            let c = self.build(g, found.endpoint, size);
+            let old = self.comps.remove(&root).expect("a tracked component");
+            let mut c = self.build(g, found.endpoint, size);
+            // The old sources' distances are still exact: those in the new fringe would each
+            // fail certification and be set up again, so they are kept (the rest are dropped,
+            // each costing a check per new edge).
+            let r = found.lower * (1.0 + self.tolerance) / 2.0;
+            for s in old.sources.into_iter().skip(1) {
+                let node = s.paths.source();
+                let known = c.sources.iter().any(|k| k.paths.source() == node);
+                if !known && c.sources[0].paths.dist(node) > r {
+                    c.sources.push(s);
+                }
+            }
             self.comps.insert(root, c);
             return Some(self.certify(g, root));
         }
@@ -310,6 +412,7 @@ impl Certified {
             sources,
             by_center,
             cert: HashMap::new(),
+            joined: Vec::new(),
             centred_at: (size, 0),
             last_fringe: 0,
         }
@@ -325,6 +428,7 @@ impl Certified {
             comps,
             t,
             traversals,
+            pairs,
             ..
         } = self;
         let c = comps.get_mut(&root).expect("a tracked component");
@@ -349,12 +453,21 @@ impl Certified {
             .map(|&(_, v)| v)
             .collect();
         let mut upper_fringe = 0.0f64;
+        let mut dv = Vec::new();
         for &v in &fringe {
             let tgt = target(lower);
-            let ok = c.cert.get(&v).and_then(|&(s, d)| {
-                let e = c.sources[s as usize].ecc;
-                (d + e <= tgt).then_some(d + e)
-            });
+            let ok = match c.cert.get(&v) {
+                Some(&Cert::Source(s, d)) => {
+                    let e = c.sources[s as usize].ecc;
+                    (d + e <= tgt).then_some(d + e)
+                }
+                Some(&Cert::Pairs { bound, seen }) => pairs_extend(c, v, bound, seen, tgt, &mut dv)
+                    .inspect(|&bound| {
+                        let seen = c.joined.len();
+                        c.cert.insert(v, Cert::Pairs { bound, seen });
+                    }),
+                None => None,
+            };
             if let Some(bound) = ok {
                 upper_fringe = upper_fringe.max(bound);
                 continue;
@@ -367,8 +480,15 @@ impl Certified {
                 .fold((f64::INFINITY, 0), |a, b| if b.0 < a.0 { b } else { a });
             if cand.0 <= tgt {
                 let d = c.sources[cand.1].paths.dist(v as usize);
-                c.cert.insert(v, (cand.1 as u32, d));
+                c.cert.insert(v, Cert::Source(cand.1 as u32, d));
                 upper_fringe = upper_fringe.max(cand.0);
+                continue;
+            }
+            if let Some(bound) = pairs_bound(c, v, tgt, &mut dv) {
+                *pairs += 1;
+                let seen = c.joined.len();
+                c.cert.insert(v, Cert::Pairs { bound, seen });
+                upper_fringe = upper_fringe.max(bound);
                 continue;
             }
             *traversals += 1;
@@ -382,15 +502,18 @@ impl Certified {
                 if e > lower {
                     (lower, endpoint) = (e, s.far);
                 }
-                c.cert.insert(v, (c.sources.len() as u32, 0.0));
+                c.cert.insert(v, Cert::Source(c.sources.len() as u32, 0.0));
                 c.sources.push(s);
                 e
             } else {
-                // Past the source cap: this bin's exact eccentricity, not kept.
+                // Past the source cap: this bin's exact eccentricity, not kept, and with it a
+                // bound for the nodes there are now.
                 let (far, e) = t.run(g, v, weight);
                 if e > lower {
                     (lower, endpoint) = (e, far);
                 }
+                let seen = c.joined.len();
+                c.cert.insert(v, Cert::Pairs { bound: e, seen });
                 e
             };
             upper_fringe = upper_fringe.max(e);
@@ -415,122 +538,4 @@ impl Certified {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::diameter_search::exhaustive;
-    use rand::{RngExt, SeedableRng};
-
-    /// Random geometric roadmaps grown node by node (each new node joined to the nearby nodes
-    /// within a radius, as a PRM connects), so that components form, merge and grow. After
-    /// every few nodes, each changed component's certified interval must hold the exhaustive
-    /// diameter and be within the tolerance.
-    fn grow_and_check(seed: u64, tolerance: f64, weight: DiameterWeight, dim: usize) -> u64 {
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-        let mut g = Roadmap::default();
-        let mut pts: Vec<Vec<f64>> = Vec::new();
-        let mut c = Certified::new(weight, tolerance);
-        let mut t = Traversal::default();
-        let n = rng.random_range(80..260);
-        let radius = rng.random_range(0.12..0.3);
-        let mut checked = 0;
-        for i in 0..n {
-            let p: Vec<f64> = (0..dim).map(|_| rng.random_range(0.0..1.0)).collect();
-            // A corridor-like domain: a band in the first coordinate is blocked but for a gap.
-            if dim == 2 && (0.45..0.55).contains(&p[0]) && p[1] > 0.2 {
-                continue;
-            }
-            let id = g.add_node();
-            for (j, q) in pts.iter().enumerate() {
-                let d = p
-                    .iter()
-                    .zip(q)
-                    .map(|(a, b)| (a - b) * (a - b))
-                    .sum::<f64>()
-                    .sqrt();
-                if d < radius && rng.random_bool(0.8) {
-                    g.add_edge(id, j as u32, d);
-                }
-            }
-            pts.push(p);
-            if i % 7 != 6 && i + 1 != n {
-                continue;
-            }
-            let edges = g.take_new_edges();
-            let (dirty, absorbed) = g.take_dirty();
-            c.merged(&mut g, &absorbed);
-            c.edges_added(&g, &edges);
-            for r in dirty {
-                let size = g.component_size(r);
-                if size < 8 && !c.tracks(r) {
-                    continue;
-                }
-                let iv = c.measure(&g, r, r, size).expect("within budget");
-                let exact = exhaustive(&g, r, weight, &mut t);
-                let eps = 1e-9 * (1.0 + exact);
-                assert!(
-                    iv.lower <= exact + eps,
-                    "seed {seed}: lower {} > {exact}",
-                    iv.lower
-                );
-                assert!(
-                    iv.upper >= exact - eps,
-                    "seed {seed}: upper {} < {exact}",
-                    iv.upper
-                );
-                assert!(
-                    iv.upper <= iv.lower * (1.0 + tolerance) + eps,
-                    "seed {seed}: [{}, {}] wider than {tolerance}",
-                    iv.lower,
-                    iv.upper
-                );
-                checked += 1;
-            }
-        }
-        checked
-    }
-
-    #[test]
-    fn intervals_hold_the_exhaustive_diameter_on_growing_roadmaps() {
-        let mut checked = 0;
-        for seed in 0..60 {
-            for (tol, weight) in [
-                (0.0, DiameterWeight::Length),
-                (0.001, DiameterWeight::Length),
-                (0.05, DiameterWeight::Length),
-                (0.0, DiameterWeight::Hops),
-            ] {
-                checked += grow_and_check(seed, tol, weight, 2 + (seed as usize % 2));
-            }
-        }
-        assert!(checked > 2000, "only {checked} intervals checked");
-    }
-
-    #[test]
-    fn exact_mode_proves_equality_on_trees() {
-        // A random tree (as a tree planner grows one): tolerance 0 must give lower == upper.
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
-        for _ in 0..30 {
-            let mut g = Roadmap::default();
-            g.add_node();
-            let mut c = Certified::new(DiameterWeight::Length, 0.0);
-            let mut t = Traversal::default();
-            for i in 1..rng.random_range(70..300u32) {
-                g.add_node();
-                let parent = rng.random_range(0..i);
-                g.add_edge(i, parent, rng.random_range(0.01..1.0));
-                if i % 10 == 0 {
-                    let edges = g.take_new_edges();
-                    let (_, absorbed) = g.take_dirty();
-                    c.merged(&mut g, &absorbed);
-                    c.edges_added(&g, &edges);
-                    let r = g.find(0);
-                    let size = g.component_size(r);
-                    let iv = c.measure(&g, r, 0, size).expect("within budget");
-                    let exact = exhaustive(&g, 0, DiameterWeight::Length, &mut t);
-                    assert_eq!(iv.lower, iv.upper);
-                    assert!((iv.lower - exact).abs() <= 1e-9 * (1.0 + exact));
-                }
-            }
-        }
-    }
-}
+mod tests;

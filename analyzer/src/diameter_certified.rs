@@ -147,18 +147,36 @@ enum Cert {
     Pairs { bound: f64, seen: usize },
 }
 
-/// A bound on d(v, x) through every source c: min over c of d(c, v) + d(c, x), scanned until
-/// it is at most `enough` (a bound that cannot raise the caller's maximum). `dv` holds
-/// d(c, v) in source order.
-fn through_sources(sources: &[Source], dv: &[f64], x: usize, enough: f64) -> f64 {
-    let mut best = f64::INFINITY;
-    for (s, &d) in sources.iter().zip(dv) {
-        best = best.min(d + s.paths.dist(x));
-        if best <= enough {
-            break;
+/// The distances d(c, v) from every source c, in source order, into `dv`.
+fn from_sources(sources: &[Source], v: u32, dv: &mut Vec<f64>) {
+    dv.clear();
+    dv.extend(sources.iter().map(|s| s.paths.dist(v as usize)));
+}
+
+/// Raises `bound` over the nodes `xs`, each bounded through every source c by min over c of
+/// d(c, v) + d(c, x) (`dv` from [`from_sources`]; sources scanned only until one gives at most
+/// `bound`, which cannot raise it). `None` when some node's bound exceeds `target`.
+fn through_sources(
+    sources: &[Source],
+    dv: &[f64],
+    xs: impl Iterator<Item = u32>,
+    mut bound: f64,
+    target: f64,
+) -> Option<f64> {
+    for x in xs {
+        let mut best = f64::INFINITY;
+        for (s, &d) in sources.iter().zip(dv) {
+            best = best.min(d + s.paths.dist(x as usize));
+            if best <= bound {
+                break;
+            }
         }
+        if best > target {
+            return None;
+        }
+        bound = bound.max(best);
     }
-    best
+    Some(bound)
 }
 
 /// Bounds ecc(v) through every source at once (the sources as hubs: d(v, x) <= d(c, v) +
@@ -168,25 +186,16 @@ fn through_sources(sources: &[Source], dv: &[f64], x: usize, enough: f64) -> f64
 /// weights, a source must lie within `target - ecc(s)` of it), the pairs usually do: the
 /// centre lies on most shortest paths between the far ends, and a source near x on the rest.
 fn pairs_bound(c: &Comp, v: u32, target: f64, dv: &mut Vec<f64>) -> Option<f64> {
-    dv.clear();
-    dv.extend(c.sources.iter().map(|s| s.paths.dist(v as usize)));
+    from_sources(&c.sources, v, dv);
     let du = dv[0];
     let split = (target - du).max(0.0);
-    let mut bound = c
+    let inner = c
         .by_center
         .range(..=(key(split), u32::MAX))
         .next_back()
         .map_or(0.0, |&(k, _)| du + f64::from_bits(k));
-    for &(k, x) in c.by_center.range((key(split) + 1, 0)..).rev() {
-        if du + f64::from_bits(k) <= bound {
-            continue;
-        }
-        let b = through_sources(&c.sources, dv, x as usize, bound);
-        if b > target {
-            return None;
-        }
-        bound = bound.max(b);
-    }
+    let outer = c.by_center.range((key(split) + 1, 0)..).rev();
+    let bound = through_sources(&c.sources, dv, outer.map(|&(_, x)| x), inner, target)?;
     // du + (target - du) can round past target.
     (bound <= target).then_some(bound)
 }
@@ -204,17 +213,19 @@ fn pairs_extend(
     if bound > target {
         return None;
     }
-    dv.clear();
-    dv.extend(c.sources.iter().map(|s| s.paths.dist(v as usize)));
-    let mut bound = bound;
-    for &x in &c.joined[seen..] {
-        let b = through_sources(&c.sources, dv, x as usize, bound);
-        if b > target {
-            return None;
-        }
-        bound = bound.max(b);
-    }
-    Some(bound)
+    from_sources(&c.sources, v, dv);
+    through_sources(
+        &c.sources,
+        dv,
+        c.joined[seen..].iter().copied(),
+        bound,
+        target,
+    )
+}
+
+/// The target T of a lower bound: the upper bound that certifies it within `tolerance`.
+fn target(lower: f64, tolerance: f64) -> f64 {
+    lower * (1.0 + tolerance)
 }
 
 /// What a component keeps between bins.
@@ -365,7 +376,7 @@ impl Certified {
             // The old sources' distances are still exact: those in the new fringe would each
             // fail certification and be set up again, so they are kept (the rest are dropped,
             // each costing a check per new edge).
-            let r = found.lower * (1.0 + self.tolerance) / 2.0;
+            let r = target(found.lower, self.tolerance) / 2.0;
             for s in old.sources.into_iter().skip(1) {
                 let node = s.paths.source();
                 let known = c.sources.iter().any(|k| k.paths.source() == node);
@@ -445,7 +456,7 @@ impl Certified {
                 .fold((0.0, root), |a, b| if b.0 > a.0 { b } else { a })
         };
         let (mut lower, mut endpoint) = best(c);
-        let target = |lower: f64| lower * (1.0 + tolerance);
+        let target = |lower: f64| target(lower, tolerance);
         let fringe: Vec<u32> = c
             .by_center
             .range((key(target(lower) / 2.0) + 1, 0)..)

@@ -65,13 +65,27 @@ fn grow<R: Recorder>(q: f64, ctx: &mut Ctx<'_, R>) -> StopReason {
 /// with an edge) or is trapped.
 fn connect<R: Recorder>(ctx: &mut Ctx<'_, R>, b: u32, n: usize, step: f64) {
     let goal_cfg = ctx.node(n).to_vec();
+    let mut known = None;
     loop {
-        let Some((site, d)) = ctx.nearest_in_tree(&goal_cfg, b) else {
+        let Some((site, d)) = known.take().or_else(|| ctx.nearest_in_tree(&goal_cfg, b)) else {
             return;
         };
         if d > step {
             match extend_from(ctx, site, d, &goal_cfg, step) {
-                (GrowthOutcome::Advanced, Some(_)) => continue,
+                (GrowthOutcome::Advanced, Some(new)) => {
+                    // The new node lies (1 - step / d) of the way along the geodesic from the
+                    // nearest node to the goal, so it is nearer than every node of the tree
+                    // (all at least d away): the next nearest, without a query, whenever the
+                    // rounded distance agrees (else the query decides, as before).
+                    let dn = ctx.problem.cspace.distance(ctx.node(new), &goal_cfg);
+                    known = (dn < d).then_some((new, dn));
+                    // The tests' debug builds check the shortcut against the index's answer.
+                    debug_assert!(
+                        known.is_none() || known == ctx.nearest_in_tree(&goal_cfg, b),
+                        "the connect step's new node is the nearest"
+                    );
+                    continue;
+                }
                 _ => return,
             }
         }

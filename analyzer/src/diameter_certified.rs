@@ -59,14 +59,16 @@ const SOURCE_BYTES: usize = 1 << 30;
 
 /// The roadmap's adjacency as `global.diameter_weight` counts it.
 struct Weighted<'a> {
-    adj: &'a [Vec<(u32, f64)>],
+    nbrs: &'a [Vec<u32>],
+    wts: &'a [Vec<f64>],
     hops: bool,
 }
 
 impl<'a> Weighted<'a> {
     fn new(g: &'a Roadmap, weight: DiameterWeight) -> Self {
         Weighted {
-            adj: &g.adj,
+            nbrs: g.neighbour_lists(),
+            wts: g.weight_lists(),
             hops: weight == DiameterWeight::Hops,
         }
     }
@@ -74,13 +76,15 @@ impl<'a> Weighted<'a> {
 
 impl Neighbours for Weighted<'_> {
     fn node_count(&self) -> usize {
-        self.adj.len()
+        self.nbrs.len()
     }
     fn for_each_neighbour(&self, u: usize, mut f: impl FnMut(usize, f64)) {
         if self.hops {
-            self.adj[u].iter().for_each(|&(v, _)| f(v as usize, 1.0));
+            self.nbrs[u].iter().for_each(|&v| f(v as usize, 1.0));
         } else {
-            self.adj[u].iter().for_each(|&(v, w)| f(v as usize, w));
+            (self.nbrs[u].iter())
+                .zip(&self.wts[u])
+                .for_each(|(&v, &w)| f(v as usize, w));
         }
     }
 }

@@ -72,7 +72,7 @@ impl Traversal {
                     if du > far.1 || (du == far.1 && u < far.0) {
                         far = (u, du);
                     }
-                    for &(v, _) in &g.adj[u as usize] {
+                    for &v in g.neighbours(u) {
                         if self.seen[v as usize] != ep {
                             self.seen[v as usize] = ep;
                             self.dist[v as usize] = du + 1.0;
@@ -94,7 +94,7 @@ impl Traversal {
                     if d > far.1 || (d == far.1 && u < far.0) {
                         far = (u, d);
                     }
-                    for &(v, w) in &g.adj[u as usize] {
+                    for (v, w) in g.edges_of(u) {
                         let nd = d + w;
                         if self.seen[v as usize] != ep || nd < self.dist[v as usize] {
                             self.seen[v as usize] = ep;

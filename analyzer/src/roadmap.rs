@@ -14,8 +14,11 @@ use std::collections::BTreeSet;
 /// The replayed roadmap.
 #[derive(Debug, Default, Clone)]
 pub struct Roadmap {
-    /// Neighbours of every node with the edge weight (motion length), in the order added.
-    pub adj: Vec<Vec<(u32, f64)>>,
+    /// Neighbours of every node, in the order added ([`Roadmap::neighbours`]), and beside
+    /// them the edges' weights (motion lengths): apart, so that the walks that need no
+    /// weights (components, hops, node classes) read 4 bytes a neighbour, not 16.
+    nbrs: Vec<Vec<u32>>,
+    wts: Vec<Vec<f64>>,
     parent: Vec<u32>,
     size: Vec<u32>,
     min_id: Vec<u32>,
@@ -44,12 +47,42 @@ pub struct Roadmap {
 impl Roadmap {
     /// Nodes so far.
     pub fn len(&self) -> usize {
-        self.adj.len()
+        self.nbrs.len()
     }
 
     /// No nodes yet.
     pub fn is_empty(&self) -> bool {
-        self.adj.is_empty()
+        self.nbrs.is_empty()
+    }
+
+    /// The neighbours of `v`, in the order their edges were added (one entry per edge: a
+    /// multi-edge repeats its neighbour, a loop lists `v` twice).
+    pub fn neighbours(&self, v: u32) -> &[u32] {
+        &self.nbrs[v as usize]
+    }
+
+    /// The weights of `v`'s edges, in the order of [`Roadmap::neighbours`].
+    pub fn weights(&self, v: u32) -> &[f64] {
+        &self.wts[v as usize]
+    }
+
+    /// `v`'s edges as (neighbour, weight), in the order added.
+    pub fn edges_of(&self, v: u32) -> impl Iterator<Item = (u32, f64)> + '_ {
+        let v = v as usize;
+        self.nbrs[v]
+            .iter()
+            .copied()
+            .zip(self.wts[v].iter().copied())
+    }
+
+    /// Every node's neighbour list, indexed by node.
+    pub fn neighbour_lists(&self) -> &[Vec<u32>] {
+        &self.nbrs
+    }
+
+    /// Every node's weight list, indexed by node (beside [`Roadmap::neighbour_lists`]).
+    pub fn weight_lists(&self) -> &[Vec<f64>] {
+        &self.wts
     }
 
     /// Connected components.
@@ -64,8 +97,9 @@ impl Roadmap {
 
     /// Adds a node with the next id.
     pub fn add_node(&mut self) -> u32 {
-        let id = self.adj.len() as u32;
-        self.adj.push(Vec::new());
+        let id = self.nbrs.len() as u32;
+        self.nbrs.push(Vec::new());
+        self.wts.push(Vec::new());
         self.parent.push(id);
         self.size.push(1);
         self.min_id.push(id);
@@ -87,25 +121,25 @@ impl Roadmap {
 
     /// Whether an edge joins `a` and `b`.
     pub fn has_edge(&self, a: u32, b: u32) -> bool {
-        self.adj
-            .get(a as usize)
-            .is_some_and(|l| l.iter().any(|&(x, _)| x == b))
+        self.nbrs.get(a as usize).is_some_and(|l| l.contains(&b))
     }
 
     /// Takes one edge between `a` and `b` out (false: there is none).
     pub fn remove_edge(&mut self, a: u32, b: u32) -> bool {
-        let take = |l: &mut Vec<(u32, f64)>, x: u32| match l.iter().position(|&(y, _)| y == x) {
+        let (nbrs, wts) = (&mut self.nbrs, &mut self.wts);
+        let mut take = |at: u32, x: u32| match nbrs[at as usize].iter().position(|&y| y == x) {
             Some(i) => {
-                l.remove(i);
+                nbrs[at as usize].remove(i);
+                wts[at as usize].remove(i);
                 true
             }
             None => false,
         };
-        if !take(&mut self.adj[a as usize], b) {
+        if !take(a, b) {
             return false;
         }
         if a != b {
-            take(&mut self.adj[b as usize], a);
+            take(b, a);
         }
         self.edges -= 1;
         self.rebuild_around(&[a, b], None);
@@ -115,20 +149,20 @@ impl Roadmap {
     /// Takes node `v` out with every edge it has; its id stays, in no component. Returns the
     /// nodes it was joined to.
     pub fn remove_node(&mut self, v: u32) -> Vec<u32> {
-        let list = std::mem::take(&mut self.adj[v as usize]);
-        for &(u, _) in &list {
+        let list = std::mem::take(&mut self.nbrs[v as usize]);
+        self.wts[v as usize] = Vec::new();
+        for &u in &list {
             if u != v {
-                self.adj[u as usize].retain(|&(x, _)| x != v);
+                let (nbrs, wts) = (&mut self.nbrs[u as usize], &mut self.wts[u as usize]);
+                let mut keep = nbrs.iter().map(|&x| x != v);
+                wts.retain(|_| keep.next().unwrap_or(true));
+                nbrs.retain(|&x| x != v);
             }
         }
-        self.edges -= list.iter().filter(|&&(u, _)| u != v).count() as u64
-            + list.iter().filter(|&&(u, _)| u == v).count() as u64 / 2;
+        self.edges -= list.iter().filter(|&&u| u != v).count() as u64
+            + list.iter().filter(|&&u| u == v).count() as u64 / 2;
         self.alive[v as usize] = false;
-        let mut former: Vec<u32> = list
-            .into_iter()
-            .map(|(u, _)| u)
-            .filter(|&u| u != v)
-            .collect();
+        let mut former: Vec<u32> = list.into_iter().filter(|&u| u != v).collect();
         former.sort_unstable();
         former.dedup();
         self.rebuild_around(&former, Some(v));
@@ -158,8 +192,8 @@ impl Roadmap {
         }
         self.components += members.len() as u64;
         for &a in &members {
-            for i in 0..self.adj[a as usize].len() {
-                let b = self.adj[a as usize][i].0;
+            for i in 0..self.nbrs[a as usize].len() {
+                let b = self.nbrs[a as usize][i];
                 if a < b {
                     self.union(a, b);
                 }
@@ -172,8 +206,8 @@ impl Roadmap {
             let r = self.find(v);
             self.dirty.insert(r);
         }
-        if self.in_reset.len() < self.adj.len() {
-            self.in_reset.resize(self.adj.len(), false);
+        if self.in_reset.len() < self.nbrs.len() {
+            self.in_reset.resize(self.nbrs.len(), false);
         }
         for v in members.into_iter().chain(removed) {
             if !std::mem::replace(&mut self.in_reset[v as usize], true) {
@@ -185,8 +219,8 @@ impl Roadmap {
 
     /// The nodes reachable from `seeds` (alive ones: a removed node has no edges left).
     fn reach(&mut self, seeds: &[u32]) -> Vec<u32> {
-        if self.marks.len() < self.adj.len() {
-            self.marks.resize(self.adj.len(), 0);
+        if self.marks.len() < self.nbrs.len() {
+            self.marks.resize(self.nbrs.len(), 0);
         }
         self.stamp = self.stamp.wrapping_add(1);
         if self.stamp == 0 {
@@ -203,7 +237,7 @@ impl Roadmap {
         let mut i = 0;
         while i < out.len() {
             let a = out[i] as usize;
-            for &(b, _) in &self.adj[a] {
+            for &b in &self.nbrs[a] {
                 if self.marks[b as usize] != self.stamp {
                     self.marks[b as usize] = self.stamp;
                     out.push(b);
@@ -218,7 +252,7 @@ impl Roadmap {
     /// keeps it).
     fn scan_largest(&self) -> u32 {
         let mut best: Option<u32> = None;
-        for v in 0..self.adj.len() as u32 {
+        for v in 0..self.nbrs.len() as u32 {
             if !self.alive[v as usize] || self.parent[v as usize] != v {
                 continue;
             }
@@ -247,8 +281,10 @@ impl Roadmap {
 
     /// Adds an undirected edge (both ends must exist).
     pub fn add_edge(&mut self, a: u32, b: u32, w: f64) {
-        self.adj[a as usize].push((b, w));
-        self.adj[b as usize].push((a, w));
+        self.nbrs[a as usize].push(b);
+        self.wts[a as usize].push(w);
+        self.nbrs[b as usize].push(a);
+        self.wts[b as usize].push(w);
         self.edges += 1;
         self.new_edges.push((a, b, w));
         let r = self.union(a, b);
@@ -393,6 +429,34 @@ mod tests {
         reset.sort_unstable();
         assert_eq!(reset, vec![3, 4, 5]);
         assert_eq!(g.components(), 4);
+    }
+
+    #[test]
+    fn removals_keep_each_weight_beside_its_neighbour() {
+        let mut g = Roadmap::default();
+        for _ in 0..4 {
+            g.add_node();
+        }
+        for (a, b, w) in [
+            (0, 1, 1.5),
+            (0, 2, 2.5),
+            (1, 2, 3.5),
+            (0, 3, 4.5),
+            (2, 3, 5.5),
+        ] {
+            g.add_edge(a, b, w);
+        }
+        g.add_edge(0, 2, 6.5);
+        assert!(g.remove_edge(2, 0), "the first of the two 0-2 edges goes");
+        let at = |g: &Roadmap, v: u32| g.edges_of(v).collect::<Vec<_>>();
+        assert_eq!(at(&g, 0), vec![(1, 1.5), (3, 4.5), (2, 6.5)]);
+        assert_eq!(at(&g, 2), vec![(1, 3.5), (3, 5.5), (0, 6.5)]);
+        assert_eq!(g.remove_node(1), vec![0, 2]);
+        assert_eq!(at(&g, 0), vec![(3, 4.5), (2, 6.5)]);
+        assert_eq!(at(&g, 2), vec![(3, 5.5), (0, 6.5)]);
+        assert!(at(&g, 1).is_empty() && g.weights(1).is_empty());
+        assert_eq!(g.neighbours(3), &[0, 2]);
+        assert_eq!(g.weights(3), &[4.5, 5.5]);
     }
 
     #[test]

@@ -420,11 +420,7 @@ impl Replay {
                     for &p in &q.path {
                         let v = known(p, "the query's path")?;
                         if let Some(u) = prev {
-                            if u != v
-                                && !self.model.roadmap.adj[u as usize]
-                                    .iter()
-                                    .any(|&(x, _)| x == v)
-                            {
+                            if u != v && !self.model.roadmap.neighbours(u).contains(&v) {
                                 return Err(invalid(format!(
                                     "query '{}' is solved through nodes {u} and {v}, which no added edge joins",
                                     q.name

@@ -259,10 +259,10 @@ mod tests {
         for _ in 0..g.len() {
             h.add_node();
         }
-        for (a, list) in g.adj.iter().enumerate() {
-            for &(b, w) in list {
-                if (a as u32) < b {
-                    h.add_edge(a as u32, b, w);
+        for a in 0..g.len() as u32 {
+            for (b, w) in g.edges_of(a) {
+                if a < b {
+                    h.add_edge(a, b, w);
                 }
             }
         }
@@ -300,7 +300,7 @@ mod tests {
                         }
                         7 | 8 if n > 0 => {
                             let a = (next() % n) as u32;
-                            if let Some(&(b, _)) = g.adj[a as usize].first() {
+                            if let Some(&b) = g.neighbours(a).first() {
                                 removed += u64::from(g.remove_edge(a, b));
                             }
                         }

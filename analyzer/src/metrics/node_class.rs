@@ -104,7 +104,7 @@ impl Classifier {
             let xi = x as usize;
             if x != w.v && added && self.before_by[xi] != w.v + 1 {
                 self.before_by[xi] = w.v + 1;
-                self.before_len[xi] = g.adj[xi].len() as u32;
+                self.before_len[xi] = g.neighbours(x).len() as u32;
             }
         }
         let other = if a == w.v {
@@ -142,7 +142,7 @@ impl Classifier {
             let n = if self.before_by[vp as usize] == w.v + 1 {
                 self.before_len[vp as usize] as usize
             } else {
-                g.adj[vp as usize].len()
+                g.neighbours(vp).len()
             };
             let (e, t) = self.expansion(g, &w, vp, n, configs);
             expansion = expansion.max(e);
@@ -181,7 +181,7 @@ impl Classifier {
         // Untried neighbours matter only to offline tests (p > 0).
         let collect = self.offline.is_some();
         let mut untried = Vec::new();
-        for &(u, _) in &g.adj[vp as usize][..n] {
+        for &u in &g.neighbours(vp)[..n] {
             let ui = u as usize;
             if u == w.v || self.seen[ui] == self.epoch {
                 continue;

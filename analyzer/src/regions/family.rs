@@ -4,7 +4,6 @@
 //! regions whose members or internal edges changed, on the schedule `regions.subgraph_every`.
 
 use super::stats::{subgraph, Scratch};
-use crate::roadmap::Roadmap;
 use planscope_schemas::NodeClass;
 use planscope_schemas::PerClass;
 use std::collections::BTreeSet;
@@ -164,11 +163,12 @@ impl Family {
         self.of_node.iter_mut().for_each(Vec::clear);
     }
 
-    /// Re-walks the restricted roadmaps of changed regions.
-    pub fn measure(&mut self, g: &Roadmap, scratch: &mut Scratch, bin: u64) {
+    /// Re-walks the restricted roadmaps of changed regions, over the roadmap last
+    /// [`Scratch::pack`]ed.
+    pub fn measure(&mut self, scratch: &mut Scratch, bin: u64) {
         for region in &mut self.regions {
             if region.dirty {
-                region.subgraph = subgraph(region.members.iter().copied(), g, scratch);
+                region.subgraph = subgraph(region.members.iter().copied(), scratch);
                 region.subgraph_bin = Some(bin);
                 region.dirty = false;
             }

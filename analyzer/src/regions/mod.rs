@@ -357,6 +357,7 @@ impl Regions {
         if walk {
             self.walked_at = Some(bin);
             self.apply_touches();
+            self.scratch.pack(g);
         }
         let rows_now = last
             || match self.cfg.rows_every {
@@ -373,7 +374,7 @@ impl Regions {
         let rows = &mut self.rows;
         let mut emit = |fam: &mut Family, spatial: bool| {
             if walk {
-                fam.measure(g, scratch, bin);
+                fam.measure(scratch, bin);
             }
             for region in fam.regions.iter().filter(|_| rows_now) {
                 let dof_std = region.dof_std();

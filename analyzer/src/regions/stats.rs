@@ -26,6 +26,11 @@ pub struct Scratch {
     region: u32,
     sweep: u32,
     queue: Vec<u32>,
+    /// The roadmap's neighbour lists packed end to end (`heads[v]..heads[v + 1]`), without
+    /// the weights: a walk reads 4 bytes a neighbour from one array instead of 16 from one
+    /// allocation per node. Packed once per walk ([`Scratch::pack`]) for every region.
+    heads: Vec<u32>,
+    nbrs: Vec<u32>,
 }
 
 fn bump(counter: &mut u32, arrays: &mut [&mut Vec<u32>]) -> u32 {
@@ -40,6 +45,27 @@ fn bump(counter: &mut u32, arrays: &mut [&mut Vec<u32>]) -> u32 {
 }
 
 impl Scratch {
+    /// Packs the roadmap's neighbour lists, before the walks of one bin.
+    pub fn pack(&mut self, g: &Roadmap) {
+        let total: usize = g.neighbour_lists().iter().map(Vec::len).sum();
+        if self.nbrs.capacity() < total {
+            // The old copy goes before the new one is made, so the two never coexist (a
+            // growing Vec would hold both while it moves); the spare quarter covers the walks
+            // of the next 20 % of growth.
+            self.nbrs = Vec::new();
+            self.nbrs.reserve_exact(total + total / 4);
+            self.heads = Vec::new();
+            self.heads.reserve_exact(g.len() + g.len() / 4 + 1);
+        }
+        self.heads.clear();
+        self.nbrs.clear();
+        self.heads.push(0);
+        for list in g.neighbour_lists() {
+            self.nbrs.extend_from_slice(list);
+            self.heads.push(self.nbrs.len() as u32);
+        }
+    }
+
     fn start_region(&mut self, n: usize) -> u32 {
         if self.member.len() < n {
             self.member.resize(n, 0);
@@ -53,7 +79,7 @@ impl Scratch {
     /// BFS from `src` over the region's members; `sweep` false marks `found` (component
     /// discovery), true marks `swept` with a fresh stamp. Returns (farthest node, its hops,
     /// nodes reached).
-    fn bfs(&mut self, g: &Roadmap, src: u32, sweep: bool) -> (u32, u32, usize) {
+    fn bfs(&mut self, src: u32, sweep: bool) -> (u32, u32, usize) {
         let region = self.region;
         let mark = if sweep {
             bump(&mut self.sweep, &mut [&mut self.swept])
@@ -78,7 +104,8 @@ impl Scratch {
             if du > far.1 || (du == far.1 && u < far.0) {
                 far = (u, du);
             }
-            for &(v, _) in &g.adj[u as usize] {
+            let (from, to) = (self.heads[u as usize], self.heads[u as usize + 1]);
+            for &v in &self.nbrs[from as usize..to as usize] {
                 let vi = v as usize;
                 if self.member[vi] == region && seen[vi] != mark {
                     seen[vi] = mark;
@@ -93,13 +120,12 @@ impl Scratch {
 
 /// Components of the roadmap restricted to `members`, with the diameter (hops) of the largest
 /// and the sum over all: components exact, diameters double-sweep lower bounds (exact on
-/// trees).
+/// trees). The roadmap is the one last [`Scratch::pack`]ed.
 pub fn subgraph(
     members: impl Iterator<Item = u32> + Clone,
-    g: &Roadmap,
     scratch: &mut Scratch,
 ) -> (u64, f64, f64) {
-    let region = scratch.start_region(g.len());
+    let region = scratch.start_region(scratch.heads.len().saturating_sub(1));
     for m in members.clone() {
         scratch.member[m as usize] = region;
     }
@@ -109,9 +135,9 @@ pub fn subgraph(
         if scratch.found[m as usize] == region {
             continue;
         }
-        let (a, _, size) = scratch.bfs(g, m, false);
+        let (a, _, size) = scratch.bfs(m, false);
         components += 1;
-        let (_, ecc, _) = scratch.bfs(g, a, true);
+        let (_, ecc, _) = scratch.bfs(a, true);
         sum += ecc as f64;
         if size > largest.0 {
             largest = (size, ecc);
@@ -137,12 +163,11 @@ mod tests {
         for (a, b) in [(0, 1), (1, 2), (2, 3)] {
             g.add_edge(a, b, 1.0);
         }
-        let (c, max, sum) = subgraph([0u32, 1, 3, 4].into_iter(), &g, &mut Scratch::default());
+        let mut scratch = Scratch::default();
+        scratch.pack(&g);
+        let (c, max, sum) = subgraph([0u32, 1, 3, 4].into_iter(), &mut scratch);
         assert_eq!((c, max, sum), (3, 1.0, 1.0));
         // The whole path: one component of diameter 3.
-        assert_eq!(
-            subgraph(0u32..4, &g, &mut Scratch::default()),
-            (1, 3.0, 3.0)
-        );
+        assert_eq!(subgraph(0u32..4, &mut scratch), (1, 3.0, 3.0));
     }
 }

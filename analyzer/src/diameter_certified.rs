@@ -59,16 +59,14 @@ const SOURCE_BYTES: usize = 1 << 30;
 
 /// The roadmap's adjacency as `global.diameter_weight` counts it.
 struct Weighted<'a> {
-    nbrs: &'a [Vec<u32>],
-    wts: &'a [Vec<f64>],
+    g: &'a Roadmap,
     hops: bool,
 }
 
 impl<'a> Weighted<'a> {
     fn new(g: &'a Roadmap, weight: DiameterWeight) -> Self {
         Weighted {
-            nbrs: g.neighbour_lists(),
-            wts: g.weight_lists(),
+            g,
             hops: weight == DiameterWeight::Hops,
         }
     }
@@ -76,15 +74,13 @@ impl<'a> Weighted<'a> {
 
 impl Neighbours for Weighted<'_> {
     fn node_count(&self) -> usize {
-        self.nbrs.len()
+        self.g.len()
     }
     fn for_each_neighbour(&self, u: usize, mut f: impl FnMut(usize, f64)) {
         if self.hops {
-            self.nbrs[u].iter().for_each(|&v| f(v as usize, 1.0));
+            (self.g.neighbours(u as u32).iter()).for_each(|&v| f(v as usize, 1.0));
         } else {
-            (self.nbrs[u].iter())
-                .zip(&self.wts[u])
-                .for_each(|(&v, &w)| f(v as usize, w));
+            (self.g.edges_of(u as u32)).for_each(|(v, w)| f(v as usize, w));
         }
     }
 }

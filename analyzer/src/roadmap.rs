@@ -80,11 +80,6 @@ impl Roadmap {
         &self.nbrs
     }
 
-    /// Every node's weight list, indexed by node (beside [`Roadmap::neighbour_lists`]).
-    pub fn weight_lists(&self) -> &[Vec<f64>] {
-        &self.wts
-    }
-
     /// Connected components.
     pub fn components(&self) -> u64 {
         self.components

@@ -47,7 +47,8 @@ fn bump(counter: &mut u32, arrays: &mut [&mut Vec<u32>]) -> u32 {
 impl Scratch {
     /// Packs the roadmap's neighbour lists, before the walks of one bin.
     pub fn pack(&mut self, g: &Roadmap) {
-        let total: usize = g.neighbour_lists().iter().map(Vec::len).sum();
+        // Each edge is listed at both ends (a loop twice at its one).
+        let total = 2 * g.edges() as usize;
         if self.nbrs.capacity() < total {
             // The old copy goes before the new one is made, so the two never coexist (a
             // growing Vec would hold both while it moves); the spare quarter covers the walks
@@ -64,6 +65,7 @@ impl Scratch {
             self.nbrs.extend_from_slice(list);
             self.heads.push(self.nbrs.len() as u32);
         }
+        debug_assert_eq!(self.nbrs.len(), total, "two entries an edge");
     }
 
     fn start_region(&mut self, n: usize) -> u32 {

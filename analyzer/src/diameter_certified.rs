@@ -3,8 +3,8 @@
 //! whole component every bin.
 //!
 //! A roadmap only grows, so a component keeps a few *sources* whose shortest-path distances are
-//! updated edge by edge ([`GrowingPaths`]): a check per new edge and source, plus the few nodes
-//! an edge brings closer. From them:
+//! updated edge by edge as [`GrowingPaths`] does, eight sources to a row (`store.rs`): a check
+//! per new edge and row, plus the few nodes an edge brings closer. From them:
 //! - **lower** = the largest eccentricity among the sources (each a true shortest-path
 //!   distance of the current graph);
 //! - **upper**, by the argument of iFUB (Crescenzi et al.) with a centre source u: any two nodes
@@ -28,6 +28,9 @@ use crate::diameter_search::Traversal;
 use crate::roadmap::Roadmap;
 use planscope_problems::growing_paths::{GrowingPaths, Neighbours};
 use std::collections::{BTreeSet, HashMap};
+use store::Store;
+
+mod store;
 
 /// A component's diameter as proven: `lower <= diameter <= upper`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -85,10 +88,22 @@ impl Neighbours for Weighted<'_> {
     }
 }
 
-/// One source: its distances and its eccentricity (the farthest distance reached).
-#[derive(Debug)]
+/// The farthest node of a source's distances (the smallest id on ties; `origin` itself when it
+/// reaches nothing) and its distance.
+fn farthest(origin: u32, dist: impl Iterator<Item = f64>) -> (u32, f64) {
+    let (mut far, mut ecc) = (origin, 0.0);
+    for (v, d) in dist.enumerate() {
+        if d.is_finite() && d > ecc {
+            (far, ecc) = (v as u32, d);
+        }
+    }
+    (far, ecc)
+}
+
+/// One source's eccentricity (the farthest distance reached); its distances are in the
+/// component's [`Store`], at the same index.
+#[derive(Debug, Clone, Copy)]
 struct Source {
-    paths: GrowingPaths,
     ecc: f64,
     far: u32,
     /// The farthest node came closer: `ecc` is an upper bound until rescanned.
@@ -96,27 +111,14 @@ struct Source {
 }
 
 impl Source {
-    fn new(g: &Weighted<'_>, node: u32) -> Source {
-        let paths = GrowingPaths::new(g, node as usize, false);
-        let mut s = Source {
-            paths,
-            ecc: 0.0,
-            far: node,
-            stale: true,
-        };
-        s.rescan();
-        s
-    }
-
-    /// The eccentricity again from the distances (the farthest node, smallest id on ties).
-    fn rescan(&mut self) {
-        let (mut far, mut ecc) = (self.paths.source() as u32, 0.0);
-        for (v, &d) in self.paths.distances().iter().enumerate() {
-            if d.is_finite() && d > ecc {
-                (far, ecc) = (v as u32, d);
-            }
+    /// The eccentricity of the store's source `s` as its distances are now.
+    fn scanned(store: &Store, s: usize) -> Source {
+        let (far, ecc) = farthest(store.origin(s), store.distances(s));
+        Source {
+            ecc,
+            far,
+            stale: false,
         }
-        (self.far, self.ecc, self.stale) = (far, ecc, false);
     }
 
     fn note(&mut self, v: usize, old: f64, new: f64) {
@@ -125,10 +127,6 @@ impl Source {
         } else if v as u32 == self.far && old == self.ecc {
             self.stale = true;
         }
-    }
-
-    fn bytes(&self) -> usize {
-        self.paths.distances().len() * self.paths.bytes_per_node()
     }
 }
 
@@ -148,16 +146,16 @@ enum Cert {
 }
 
 /// The distances d(c, v) from every source c, in source order, into `dv`.
-fn from_sources(sources: &[Source], v: u32, dv: &mut Vec<f64>) {
+fn from_sources(store: &Store, v: u32, dv: &mut Vec<f64>) {
     dv.clear();
-    dv.extend(sources.iter().map(|s| s.paths.dist(v as usize)));
+    dv.extend((0..store.len()).map(|s| store.dist(s, v as usize)));
 }
 
 /// Raises `bound` over the nodes `xs`, each bounded through every source c by min over c of
 /// d(c, v) + d(c, x) (`dv` from [`from_sources`]; sources scanned only until one gives at most
 /// `bound`, which cannot raise it). `None` when some node's bound exceeds `target`.
 fn through_sources(
-    sources: &[Source],
+    store: &Store,
     dv: &[f64],
     xs: impl Iterator<Item = u32>,
     mut bound: f64,
@@ -165,8 +163,8 @@ fn through_sources(
 ) -> Option<f64> {
     for x in xs {
         let mut best = f64::INFINITY;
-        for (s, &d) in sources.iter().zip(dv) {
-            best = best.min(d + s.paths.dist(x as usize));
+        for (s, &d) in dv.iter().enumerate() {
+            best = best.min(d + store.dist(s, x as usize));
             if best <= bound {
                 break;
             }
@@ -186,7 +184,7 @@ fn through_sources(
 /// weights, a source must lie within `target - ecc(s)` of it), the pairs usually do: the
 /// centre lies on most shortest paths between the far ends, and a source near x on the rest.
 fn pairs_bound(c: &Comp, v: u32, target: f64, dv: &mut Vec<f64>) -> Option<f64> {
-    from_sources(&c.sources, v, dv);
+    from_sources(&c.store, v, dv);
     let du = dv[0];
     let split = (target - du).max(0.0);
     let inner = c
@@ -195,7 +193,7 @@ fn pairs_bound(c: &Comp, v: u32, target: f64, dv: &mut Vec<f64>) -> Option<f64> 
         .next_back()
         .map_or(0.0, |&(k, _)| du + f64::from_bits(k));
     let outer = c.by_center.range((key(split) + 1, 0)..).rev();
-    let bound = through_sources(&c.sources, dv, outer.map(|&(_, x)| x), inner, target)?;
+    let bound = through_sources(&c.store, dv, outer.map(|&(_, x)| x), inner, target)?;
     // du + (target - du) can round past target.
     (bound <= target).then_some(bound)
 }
@@ -213,9 +211,9 @@ fn pairs_extend(
     if bound > target {
         return None;
     }
-    from_sources(&c.sources, v, dv);
+    from_sources(&c.store, v, dv);
     through_sources(
-        &c.sources,
+        &c.store,
         dv,
         c.joined[seen..].iter().copied(),
         bound,
@@ -231,7 +229,9 @@ fn target(lower: f64, tolerance: f64) -> f64 {
 /// What a component keeps between bins.
 #[derive(Debug)]
 struct Comp {
-    /// `sources[0]` is the centre.
+    /// The sources' distances; source 0 is the centre.
+    store: Store,
+    /// The sources' eccentricities, by their index in `store`.
     sources: Vec<Source>,
     /// Nodes reached from the centre, by distance.
     by_center: BTreeSet<(u64, u32)>,
@@ -280,11 +280,7 @@ impl Certified {
     }
 
     fn source_bytes(&self) -> usize {
-        self.comps
-            .values()
-            .flat_map(|c| &c.sources)
-            .map(Source::bytes)
-            .sum()
+        self.comps.values().map(|c| c.store.bytes()).sum()
     }
 
     /// Follows merges: `absorbed` roots now belong to other roots; the biggest state of a merged
@@ -315,7 +311,6 @@ impl Certified {
     /// so each component is offered its own edges, in the order added).
     pub fn edges_added(&mut self, g: &Roadmap, edges: &[(u32, u32, f64)]) {
         let graph = Weighted::new(g, self.weight);
-        let mut changes: Vec<(usize, f64, f64)> = Vec::new();
         let mut by_comp: HashMap<u32, Vec<(usize, usize, f64)>> = HashMap::new();
         for &(a, b, w) in edges {
             let r = g.root_of(a);
@@ -328,23 +323,24 @@ impl Certified {
             }
         }
         for (root, edges) in &by_comp {
-            let c = self.comps.get_mut(root).expect("a tracked component");
-            for (i, s) in c.sources.iter_mut().enumerate() {
-                changes.clear();
-                s.paths
-                    .edges_added(&graph, edges, &mut |v, o, nw| changes.push((v, o, nw)));
-                for &(v, old, new) in &changes {
-                    s.note(v, old, new);
-                    if i == 0 {
-                        if old.is_finite() {
-                            c.by_center.remove(&(key(old), v as u32));
-                        } else {
-                            c.joined.push(v as u32);
-                        }
-                        c.by_center.insert((key(new), v as u32));
+            let Comp {
+                store,
+                sources,
+                by_center,
+                joined,
+                ..
+            } = self.comps.get_mut(root).expect("a tracked component");
+            store.edges_added(&graph, edges, &mut |s, v, old, new| {
+                sources[s].note(v, old, new);
+                if s == 0 {
+                    if old.is_finite() {
+                        by_center.remove(&(key(old), v as u32));
+                    } else {
+                        joined.push(v as u32);
                     }
+                    by_center.insert((key(new), v as u32));
                 }
-            }
+            });
         }
     }
 
@@ -377,10 +373,11 @@ impl Certified {
             // fail certification and be set up again, so they are kept (the rest are dropped,
             // each costing a check per new edge).
             let r = target(found.lower, self.tolerance) / 2.0;
-            for s in old.sources.into_iter().skip(1) {
-                let node = s.paths.source();
-                let known = c.sources.iter().any(|k| k.paths.source() == node);
-                if !known && c.sources[0].paths.dist(node) > r {
+            for (i, &s) in old.sources.iter().enumerate().skip(1) {
+                let node = old.store.origin(i);
+                let known = (0..c.store.len()).any(|k| c.store.origin(k) == node);
+                if !known && c.store.dist(0, node as usize) > r {
+                    c.store.push_distances(node, old.store.distances(i));
                     c.sources.push(s);
                 }
             }
@@ -395,10 +392,13 @@ impl Certified {
     fn build(&mut self, g: &Roadmap, start: u32, size: u32) -> Comp {
         self.traversals += 4;
         let graph = Weighted::new(g, self.weight);
-        let probe = Source::new(&graph, start);
-        let a = Source::new(&graph, probe.far);
-        let b = Source::new(&graph, a.far);
-        let (da, db) = (a.paths.distances(), b.paths.distances());
+        let probe = GrowingPaths::new(&graph, start as usize, false);
+        let (a_node, _) = farthest(start, probe.distances().iter().copied());
+        drop(probe);
+        let a = GrowingPaths::new(&graph, a_node as usize, false);
+        let (b_node, _) = farthest(a_node, a.distances().iter().copied());
+        let b = GrowingPaths::new(&graph, b_node as usize, false);
+        let (da, db) = (a.distances(), b.distances());
         let mut centre = (f64::INFINITY, start);
         for (v, (&x, &y)) in da.iter().zip(db).enumerate() {
             let m = x.max(y);
@@ -406,20 +406,23 @@ impl Certified {
                 centre = (m, v as u32);
             }
         }
-        let u = Source::new(&graph, centre.1);
-        let by_center = u
-            .paths
-            .distances()
-            .iter()
+        let mut store = Store::default();
+        store.push(&graph, centre.1);
+        let by_center = store
+            .distances(0)
             .enumerate()
             .filter(|(_, d)| d.is_finite())
-            .map(|(v, &d)| (key(d), v as u32))
+            .map(|(v, d)| (key(d), v as u32))
             .collect();
-        let mut sources = vec![u, a];
-        if b.paths.source() != sources[1].paths.source() {
-            sources.push(b);
+        store.push_distances(a_node, da.iter().copied());
+        if b_node != a_node {
+            store.push_distances(b_node, db.iter().copied());
         }
+        let sources = (0..store.len())
+            .map(|s| Source::scanned(&store, s))
+            .collect();
         Comp {
+            store,
             sources,
             by_center,
             cert: HashMap::new(),
@@ -444,9 +447,9 @@ impl Certified {
         } = self;
         let c = comps.get_mut(&root).expect("a tracked component");
         let graph = Weighted::new(g, weight);
-        for s in &mut c.sources {
+        for (i, s) in c.sources.iter_mut().enumerate() {
             if s.stale {
-                s.rescan();
+                *s = Source::scanned(&c.store, i);
             }
         }
         let best = |c: &Comp| {
@@ -487,10 +490,10 @@ impl Certified {
                 .sources
                 .iter()
                 .enumerate()
-                .map(|(i, s)| (s.paths.dist(v as usize) + s.ecc, i))
+                .map(|(i, s)| (c.store.dist(i, v as usize) + s.ecc, i))
                 .fold((f64::INFINITY, 0), |a, b| if b.0 < a.0 { b } else { a });
             if cand.0 <= tgt {
-                let d = c.sources[cand.1].paths.dist(v as usize);
+                let d = c.store.dist(cand.1, v as usize);
                 c.cert.insert(v, Cert::Source(cand.1 as u32, d));
                 upper_fringe = upper_fringe.max(cand.0);
                 continue;
@@ -507,8 +510,9 @@ impl Certified {
             let keep = c.sources.len() < MAX_SOURCES
                 || (c.sources.len() < MAX_KEPT_SOURCES && spare >= need);
             let e = if keep {
-                let s = Source::new(&graph, v);
-                spare = spare.saturating_sub(s.bytes());
+                let i = c.store.push(&graph, v);
+                let s = Source::scanned(&c.store, i);
+                spare = spare.saturating_sub(c.store.bytes_per_source());
                 let e = s.ecc;
                 if e > lower {
                     (lower, endpoint) = (e, s.far);

@@ -28,24 +28,37 @@ struct Fields<'a> {
 }
 
 impl<'a> Fields<'a> {
+    #[inline]
     fn varint(&mut self) -> Result<u64> {
+        // Field keys, flags and small counts are one byte: the common case, answered first.
+        match self.data.get(self.at) {
+            Some(&b) if b < 0x80 => {
+                self.at += 1;
+                Ok(u64::from(b))
+            }
+            _ => self.long_varint(),
+        }
+    }
+
+    fn long_varint(&mut self) -> Result<u64> {
+        let rest = &self.data[self.at..];
         let mut v = 0u64;
-        for shift in (0..64).step_by(7) {
-            let Some(&b) = self.data.get(self.at) else {
-                return Err("the message ends inside a number".into());
-            };
-            self.at += 1;
+        for (i, &b) in rest.iter().take(10).enumerate() {
+            let shift = 7 * i;
             if shift == 63 && b > 1 {
                 return Err("a number over 64 bits".into());
             }
             v |= u64::from(b & 0x7f) << shift;
             if b < 0x80 {
+                self.at += i + 1;
                 return Ok(v);
             }
         }
-        Err("a number longer than ten bytes".into())
+        // Ten bytes with the continuation bit set end at the check above.
+        Err("the message ends inside a number".into())
     }
 
+    #[inline]
     fn take(&mut self, n: u64) -> Result<&'a [u8]> {
         let rest = self.data.len() - self.at;
         if n > rest as u64 {
@@ -57,6 +70,7 @@ impl<'a> Fields<'a> {
     }
 
     /// The next field's number and value; `None` at the end of the message.
+    #[inline]
     fn next(&mut self) -> Result<Option<(u64, Value<'a>)>> {
         if self.at == self.data.len() {
             return Ok(None);

@@ -257,3 +257,63 @@ fn run_end_must_be_last_and_once() {
     assert_eq!(r.summary.nodes, 1);
     assert!(!r.summary.truncated);
 }
+
+#[test]
+fn counts_add_up_each_topic_over_its_channels() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("channels.mcap");
+    let problem = Problem::open("planar-point").unwrap();
+    let info = planners::planner("basic-prm").unwrap();
+    let params = Params::resolve(info.name, info.params, &problem, &[]).unwrap();
+    let start = session::run_start(&problem, info, &params, 1, Clock::Logical).unwrap();
+    let f = std::io::BufWriter::new(std::fs::File::create(&path).unwrap());
+    let mut w = mcap::WriteOptions::new()
+        .profile("planscope")
+        .create(f)
+        .unwrap();
+    let mut channel = |w: &mut mcap::Writer<_>, topic: &str, tag: &str| {
+        let s = w.add_schema(topic, "jsonschema", b"{}").unwrap();
+        let meta = BTreeMap::from([("tag".to_string(), tag.to_string())]);
+        w.add_channel(s, topic, "json", &meta).unwrap()
+    };
+    let ids = [
+        channel(&mut w, topics::RUN_START, "a"),
+        channel(&mut w, topics::NODES, "a"),
+        // A second channel of the same topic, and one of a topic planscope does not read.
+        channel(&mut w, topics::NODES, "b"),
+        channel(&mut w, "/extra", "a"),
+    ];
+    let node_json = |i: u64| {
+        serde_json::to_string(&match node(i, [0.1 + 0.1 * i as f64, 0.1]) {
+            Event::Node(n) => n,
+            _ => unreachable!(),
+        })
+        .unwrap()
+    };
+    let messages = [
+        (ids[0], serde_json::to_string(&start).unwrap()),
+        (ids[1], node_json(0)),
+        (ids[3], "{}".to_string()),
+        (ids[2], node_json(1)),
+        (ids[1], node_json(2)),
+        (ids[3], "{}".to_string()),
+    ];
+    for (seq, (id, json)) in messages.iter().enumerate() {
+        let header = mcap::records::MessageHeader {
+            channel_id: *id,
+            sequence: seq as u32 + 1,
+            log_time: seq as u64,
+            publish_time: seq as u64,
+        };
+        w.write_to_known_channel(&header, json.as_bytes()).unwrap();
+    }
+    w.finish().unwrap();
+    let mut r = planscope_analyzer::reader::LogReader::open(&path).unwrap();
+    while r.next_item().unwrap().is_some() {}
+    let want = BTreeMap::from([
+        ("/extra".to_string(), 2),
+        (topics::NODES.to_string(), 3),
+        (topics::RUN_START.to_string(), 1),
+    ]);
+    assert_eq!(r.counts(), want);
+}

@@ -106,7 +106,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         }
     }
     outln!("topics:");
-    for (t, n) in &r.counts {
+    for (t, n) in &r.counts() {
         outln!("  {t:<12} {n}");
     }
     outln!("attachments:");

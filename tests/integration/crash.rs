@@ -34,7 +34,7 @@ fn our_messages(path: &Path) -> (u64, u64, bool) {
             last = log_time;
         }
     }
-    (r.counts.values().sum(), last, r.truncated)
+    (r.counts().values().sum(), last, r.truncated)
 }
 
 /// A small logical-clock log of planar-box, its bytes and its message count.
@@ -184,7 +184,7 @@ fn a_chunk_cut_by_the_end_of_the_file_yields_its_whole_records() {
         std::fs::write(&p, &bytes[..cut_at]).unwrap();
         let mut r = LogReader::open(&p).unwrap();
         while r.next_item().unwrap().is_some() {}
-        let ours: u64 = r.counts.values().sum();
+        let ours: u64 = r.counts().values().sum();
         assert!(r.truncated, "{share}");
         assert_eq!(
             ours,

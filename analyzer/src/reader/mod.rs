@@ -24,7 +24,7 @@ pub mod validate;
 /// the planner's parameters take well under a tenth of it.
 pub const MAX_START_BYTES: usize = 4 << 20;
 
-use std::collections::{BTreeMap, HashMap};
+use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::Read;
 use std::path::{Path, PathBuf};
@@ -71,8 +71,9 @@ pub struct LogReader {
     path: PathBuf,
     file: Box<dyn ByteSource>,
     reader: LinearReader,
-    /// Each channel's topic and message encoding.
-    channels: HashMap<u16, Channel>,
+    /// Each channel's topic and message encoding, by channel id (a table, not a map: two
+    /// lookups a message; ids are 16 bits, so it is bounded).
+    channels: Vec<Option<Channel>>,
     /// The last message's bytes (one buffer for the whole read: a message copied out of its
     /// chunk costs no allocation unless its decoding is left to another thread).
     data: Vec<u8>,
@@ -82,8 +83,11 @@ pub struct LogReader {
     pub attachments: Vec<LogAttachment>,
     /// Metadata records by name.
     pub metadata: BTreeMap<String, BTreeMap<String, String>>,
-    /// Messages per topic read so far (`/run/start` included).
-    pub counts: BTreeMap<String, u64>,
+    /// Messages read so far on each channel id ([`LogReader::counts`] adds them up by topic).
+    channel_counts: Vec<u64>,
+    /// Messages counted on channels since registered again under another topic, and on ids
+    /// with no channel (topic `?`).
+    other_counts: BTreeMap<String, u64>,
     last_sequence: u32,
     at_eof: bool,
     finished: bool,
@@ -244,12 +248,13 @@ impl LogReader {
             path: path.into(),
             file,
             reader: LinearReader::new_with_options(opts),
-            channels: HashMap::new(),
+            channels: Vec::new(),
             data: Vec::new(),
             start: placeholder_start(),
             attachments: Vec::new(),
             metadata: BTreeMap::new(),
-            counts: BTreeMap::new(),
+            channel_counts: Vec::new(),
+            other_counts: BTreeMap::new(),
             last_sequence: 0,
             at_eof: false,
             finished: false,
@@ -266,7 +271,7 @@ impl LogReader {
         };
         let first = match r.next_raw() {
             Ok(x) => x,
-            Err(e) if r.counts.is_empty() && r.channels.is_empty() => {
+            Err(e) if r.channels.iter().all(Option::is_none) => {
                 return Err(r.err(format!("not a readable MCAP file ({e})")))
             }
             Err(e) => return Err(e),
@@ -305,7 +310,7 @@ impl LogReader {
                 {
                     validate::problem_attachment(&r.start, &a.data).map_err(|m| r.err(m))?;
                 }
-                *r.counts.entry(topics::RUN_START.into()).or_default() += 1;
+                r.count(channel);
                 Ok(r)
             }
             Raw::Message { channel, .. } => {
@@ -325,11 +330,35 @@ impl LogReader {
         log_error(&self.path, m)
     }
 
+    fn channel(&self, channel: u16) -> Option<&Channel> {
+        self.channels.get(channel as usize)?.as_ref()
+    }
+
     fn topic(&self, channel: u16) -> &str {
-        self.channels
-            .get(&channel)
-            .map(|c| c.topic.as_str())
-            .unwrap_or("?")
+        self.channel(channel).map_or("?", |c| c.topic.as_str())
+    }
+
+    fn count(&mut self, channel: u16) {
+        let id = channel as usize;
+        if self.channel(channel).is_none() {
+            *self.other_counts.entry("?".into()).or_default() += 1;
+            return;
+        }
+        if self.channel_counts.len() <= id {
+            self.channel_counts.resize(id + 1, 0);
+        }
+        self.channel_counts[id] += 1;
+    }
+
+    /// Messages per topic read so far (`/run/start` included).
+    pub fn counts(&self) -> BTreeMap<String, u64> {
+        let mut counts = self.other_counts.clone();
+        for (c, &n) in self.channels.iter().zip(&self.channel_counts) {
+            if let (Some(c), true) = (c, n > 0) {
+                *counts.entry(c.topic.clone()).or_default() += n;
+            }
+        }
+        counts
     }
 
     /// The file path.
@@ -400,14 +429,23 @@ impl LogReader {
                             let encoding = Encoding::parse(&c.message_encoding)
                                 .ok_or_else(|| c.message_encoding.clone());
                             let known = planscope_schemas::schema_for(&c.topic).map(|s| s.topic);
-                            self.channels.insert(
-                                c.id,
-                                Channel {
-                                    topic: c.topic.clone(),
-                                    known,
-                                    encoding,
-                                },
-                            );
+                            let id = c.id as usize;
+                            if self.channels.len() <= id {
+                                self.channels.resize_with(id + 1, || None);
+                            }
+                            // A channel id registered again under another topic: what it
+                            // counted so far stays its old topic's.
+                            if let Some(old) = &self.channels[id] {
+                                let n = self.channel_counts.get_mut(id).map(std::mem::take);
+                                if let Some(n @ 1..) = n {
+                                    *self.other_counts.entry(old.topic.clone()).or_default() += n;
+                                }
+                            }
+                            self.channels[id] = Some(Channel {
+                                topic: c.topic.clone(),
+                                known,
+                                encoding,
+                            });
                         }
                         Record::Attachment { header, data, .. } => {
                             self.attachments.push(LogAttachment {
@@ -515,24 +553,13 @@ impl LogReader {
                 self.topic(channel)
             )));
         }
-        let topic = self
-            .channels
-            .get(&channel)
-            .map(|c| c.topic.as_str())
-            .unwrap_or("?");
-        if topic == topics::RUN_START {
+        if self.topic(channel) == topics::RUN_START {
             return Err(self.err(format!(
                 "message {sequence} is a second /run/start: a log holds one run"
             )));
         }
-        // Counted by the channel's own topic string: no allocation but a topic's first.
-        match self.counts.get_mut(topic) {
-            Some(n) => *n += 1,
-            None => {
-                self.counts.insert(topic.to_string(), 1);
-            }
-        }
-        let Some(chan) = self.channels.get(&channel) else {
+        self.count(channel);
+        let Some(chan) = self.channel(channel) else {
             return Ok(Some(None));
         };
         let Some(topic) = chan.known else {

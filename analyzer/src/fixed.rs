@@ -37,30 +37,15 @@ impl Six {
         }
         // Below 2^40: exact as an integer.
         let n = whole as u64 + u64::from(frac > 0.5);
-        let mut buf = [0u8; 32];
-        let mut i = buf.len();
-        let mut put = |d: u8| {
-            i -= 1;
-            buf[i] = d;
-        };
-        let (mut int, mut dec) = (n / 1_000_000, n % 1_000_000);
-        for _ in 0..6 {
-            put(b'0' + (dec % 10) as u8);
-            dec /= 10;
-        }
-        put(b'.');
-        loop {
-            put(b'0' + (int % 10) as u8);
-            int /= 10;
-            if int == 0 {
-                break;
-            }
-        }
         if x.is_sign_negative() {
-            put(b'-');
+            out.push('-');
         }
-        // Only ASCII digits, '.' and '-' were written.
-        out.push_str(std::str::from_utf8(&buf[i..]).unwrap_or_default());
+        let mut digits = itoa::Buffer::new();
+        out.push_str(digits.format(n / 1_000_000));
+        out.push('.');
+        let dec = digits.format(n % 1_000_000);
+        out.push_str(&"000000"[dec.len()..]);
+        out.push_str(dec);
     }
 }
 

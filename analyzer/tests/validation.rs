@@ -271,7 +271,7 @@ fn counts_add_up_each_topic_over_its_channels() {
         .profile("planscope")
         .create(f)
         .unwrap();
-    let mut channel = |w: &mut mcap::Writer<_>, topic: &str, tag: &str| {
+    let channel = |w: &mut mcap::Writer<_>, topic: &str, tag: &str| {
         let s = w.add_schema(topic, "jsonschema", b"{}").unwrap();
         let meta = BTreeMap::from([("tag".to_string(), tag.to_string())]);
         w.add_channel(s, topic, "json", &meta).unwrap()

@@ -1,13 +1,10 @@
 //! A component's source distances, eight sources to a row: row `v` of a block holds d(s, v) for
-//! the block's sources side by side, so the checks an edge costs (and the relaxations it starts)
-//! read one cache line for eight sources instead of one line a source. Each source is still
-//! updated on its own, in the order [`GrowingPaths`] would (edges in the order added, then a
-//! Dijkstra over what improved), so the distances and the order of the changes reported are
-//! its exactly; only where they live changed.
-//!
-//! [`GrowingPaths`]: planscope_problems::growing_paths::GrowingPaths
+//! the block's sources side by side (one 64-byte cache line), so a new edge's check compares two
+//! rows, and a node that came closer for some of a block's sources relaxes its neighbours for
+//! all of those at once ([`Store::edges_added`]). The distances are [`GrowingPaths`]' for each
+//! source exactly; only the order in which the changes are reported differs.
 
-use planscope_problems::growing_paths::Neighbours;
+use planscope_problems::growing_paths::{GrowingPaths, Neighbours};
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
@@ -117,16 +114,11 @@ impl Store {
     }
 
     /// A new source at `node`, its distances set by one Dijkstra over `g` as it is now; its
-    /// index.
+    /// index. The search runs over a list of its own (8 bytes a node, where a lane is one in
+    /// every 64) and is copied into the lane after.
     pub(super) fn push<G: Neighbours + ?Sized>(&mut self, g: &G, node: u32) -> usize {
-        let s = self.lane();
-        self.fit(g.node_count().max(node as usize + 1));
-        self.origins.push(node);
-        self.blocks[s / LANES][node as usize][s % LANES] = 0.0;
-        self.heap.clear();
-        self.heap.push(Reverse((key(0.0), node)));
-        self.run(g, s, &mut |_, _, _, _| {});
-        s
+        let paths = GrowingPaths::new(g, node as usize, false);
+        self.push_distances(node, paths.distances().iter().copied())
     }
 
     /// A new source holding `dist` (a source's distances computed elsewhere); its index.
@@ -168,7 +160,6 @@ impl Store {
     /// would give; what the caller keeps from them (the largest distance, the set of nodes
     /// reached) does not depend on it.
     ///
-    /// [`GrowingPaths`]: planscope_problems::growing_paths::GrowingPaths
     pub(super) fn edges_added<G: Neighbours + ?Sized>(
         &mut self,
         g: &G,
@@ -213,38 +204,11 @@ impl Store {
             }
         }
     }
-
-    /// Dijkstra for source `s` from the nodes in the heap, relaxing only improvements.
-    fn run<G: Neighbours + ?Sized>(
-        &mut self,
-        g: &G,
-        s: usize,
-        changed: &mut impl FnMut(usize, usize, f64, f64),
-    ) {
-        let (block, lane) = (&mut self.blocks[s / LANES], s % LANES);
-        while let Some(Reverse((k, u))) = self.heap.pop() {
-            let u = u as usize;
-            let du = block[u][lane];
-            if k != key(du) {
-                continue;
-            }
-            let heap = &mut self.heap;
-            g.for_each_neighbour(u, |v, w| {
-                let nd = du + w;
-                if nd < block[v][lane] {
-                    changed(s, v, block[v][lane], nd);
-                    block[v][lane] = nd;
-                    heap.push(Reverse((key(nd), v as u32)));
-                }
-            });
-        }
-    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use planscope_problems::growing_paths::GrowingPaths;
     use rand::{RngExt, SeedableRng};
 
     /// Random graphs grown in batches of edges (some between old nodes, some to new ones),

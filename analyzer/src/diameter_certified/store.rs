@@ -4,6 +4,7 @@
 //! all of those at once ([`Store::edges_added`]). The distances are [`GrowingPaths`]' for each
 //! source exactly; only the order in which the changes are reported differs.
 
+use super::key;
 use planscope_problems::growing_paths::{GrowingPaths, Neighbours};
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
@@ -12,11 +13,6 @@ use std::collections::BinaryHeap;
 const LANES: usize = 8;
 
 type Row = [f64; LANES];
-
-/// Heap key of a non-negative distance (its bits order as the values).
-fn key(d: f64) -> u64 {
-    d.to_bits()
-}
 
 /// Distances from each of a component's sources, kept exact as edges are added.
 #[derive(Debug, Default)]
@@ -159,7 +155,6 @@ impl Store {
     /// [`GrowingPaths`]' exactly. The changes come in another order than one source at a time
     /// would give; what the caller keeps from them (the largest distance, the set of nodes
     /// reached) does not depend on it.
-    ///
     pub(super) fn edges_added<G: Neighbours + ?Sized>(
         &mut self,
         g: &G,

@@ -83,10 +83,8 @@ pub struct LogReader {
     pub attachments: Vec<LogAttachment>,
     /// Metadata records by name.
     pub metadata: BTreeMap<String, BTreeMap<String, String>>,
-    /// Messages read so far on each channel id ([`LogReader::counts`] adds them up by topic).
-    channel_counts: Vec<u64>,
-    /// Messages counted on channels since registered again under another topic, and on ids
-    /// with no channel (topic `?`).
+    /// Messages counted on channels since registered again (under their old topic), and on
+    /// ids with no channel (topic `?`); [`LogReader::counts`] adds the channels' own.
     other_counts: BTreeMap<String, u64>,
     last_sequence: u32,
     at_eof: bool,
@@ -121,6 +119,8 @@ struct Channel {
     known: Option<&'static str>,
     /// The message encoding (its name when planscope does not read it).
     encoding: Result<Encoding, String>,
+    /// Messages read on it so far.
+    count: u64,
 }
 
 /// An error in the log at `path`.
@@ -253,7 +253,6 @@ impl LogReader {
             start: placeholder_start(),
             attachments: Vec::new(),
             metadata: BTreeMap::new(),
-            channel_counts: Vec::new(),
             other_counts: BTreeMap::new(),
             last_sequence: 0,
             at_eof: false,
@@ -339,24 +338,17 @@ impl LogReader {
     }
 
     fn count(&mut self, channel: u16) {
-        let id = channel as usize;
-        if self.channel(channel).is_none() {
-            *self.other_counts.entry("?".into()).or_default() += 1;
-            return;
+        match self.channels.get_mut(channel as usize) {
+            Some(Some(c)) => c.count += 1,
+            _ => *self.other_counts.entry("?".into()).or_default() += 1,
         }
-        if self.channel_counts.len() <= id {
-            self.channel_counts.resize(id + 1, 0);
-        }
-        self.channel_counts[id] += 1;
     }
 
     /// Messages per topic read so far (`/run/start` included).
     pub fn counts(&self) -> BTreeMap<String, u64> {
         let mut counts = self.other_counts.clone();
-        for (c, &n) in self.channels.iter().zip(&self.channel_counts) {
-            if let (Some(c), true) = (c, n > 0) {
-                *counts.entry(c.topic.clone()).or_default() += n;
-            }
+        for c in self.channels.iter().flatten().filter(|c| c.count > 0) {
+            *counts.entry(c.topic.clone()).or_default() += c.count;
         }
         counts
     }
@@ -433,18 +425,16 @@ impl LogReader {
                             if self.channels.len() <= id {
                                 self.channels.resize_with(id + 1, || None);
                             }
-                            // A channel id registered again under another topic: what it
-                            // counted so far stays its old topic's.
-                            if let Some(old) = &self.channels[id] {
-                                let n = self.channel_counts.get_mut(id).map(std::mem::take);
-                                if let Some(n @ 1..) = n {
-                                    *self.other_counts.entry(old.topic.clone()).or_default() += n;
-                                }
+                            // A channel id registered again (perhaps under another topic):
+                            // what it counted so far stays its old topic's.
+                            if let Some(old) = self.channels[id].take().filter(|o| o.count > 0) {
+                                *self.other_counts.entry(old.topic).or_default() += old.count;
                             }
                             self.channels[id] = Some(Channel {
                                 topic: c.topic.clone(),
                                 known,
                                 encoding,
+                                count: 0,
                             });
                         }
                         Record::Attachment { header, data, .. } => {

@@ -19,7 +19,7 @@ pub struct Column<R: 'static> {
     /// What it means.
     pub meaning: &'static str,
     /// Writes the row's cell (without separators).
-    pub cell: fn(&R, &mut String),
+    pub cell: fn(&R, &mut Vec<u8>),
     /// The cell as a number: the value it writes, `None` when it is empty, text or a list of
     /// several (what compare aggregates and plots read, with no second spelling of it).
     pub value: fn(&R) -> Option<f64>,
@@ -354,23 +354,24 @@ pub fn header<R>(columns: &[Column<R>]) -> String {
 }
 
 /// Appends `row` as one CSV line of `columns`.
-pub fn write_row<R>(columns: &[Column<R>], row: &R, out: &mut String) {
+pub fn write_row<R>(columns: &[Column<R>], row: &R, out: &mut Vec<u8>) {
     for (i, c) in columns.iter().enumerate() {
         if i > 0 {
-            out.push(',');
+            out.push(b',');
         }
         (c.cell)(row, out);
     }
-    out.push('\n');
+    out.push(b'\n');
 }
 
 /// The CSV text of `rows`: the header, then a line per row.
 pub fn csv<R>(columns: &[Column<R>], rows: &[R]) -> String {
-    let mut s = header(columns);
+    let mut s = header(columns).into_bytes();
     for r in rows {
         write_row(columns, r, &mut s);
     }
-    s
+    // Cells are written from `&str`s and ASCII digits only.
+    String::from_utf8(s).unwrap_or_else(|e| String::from_utf8_lossy(e.as_bytes()).into_owned())
 }
 
 /// Lines gathered before they are handed to the writer: big enough to amortise the calls,
@@ -383,15 +384,15 @@ pub fn write_csv<R>(
     rows: &[R],
     out: &mut dyn std::io::Write,
 ) -> std::io::Result<()> {
-    let mut s = header(columns);
+    let mut s = header(columns).into_bytes();
     for r in rows {
         write_row(columns, r, &mut s);
         if s.len() >= SPILL {
-            out.write_all(s.as_bytes())?;
+            out.write_all(&s)?;
             s.clear();
         }
     }
-    out.write_all(s.as_bytes())
+    out.write_all(&s)
 }
 
 /// `bins.csv` streamed into `out`: planscope's columns, then those users' folds added
@@ -405,30 +406,30 @@ pub fn write_bins(
     if extra.is_empty() {
         return write_csv(BINS, rows, out);
     }
-    let mut s = header(BINS);
+    let mut s = header(BINS).into_bytes();
     s.pop();
     for c in extra {
-        s.push(',');
+        s.push(b',');
         CsvField(&c.name).put(&mut s);
     }
-    s.push('\n');
+    s.push(b'\n');
     for r in rows {
         write_row(BINS, r, &mut s);
         s.pop();
         for i in 0..extra.len() {
-            s.push(',');
+            s.push(b',');
             match r.extra.get(i) {
                 Some(&x) if x.is_finite() => Num(x).put(&mut s),
                 _ => {}
             }
         }
-        s.push('\n');
+        s.push(b'\n');
         if s.len() >= SPILL {
-            out.write_all(s.as_bytes())?;
+            out.write_all(&s)?;
             s.clear();
         }
     }
-    out.write_all(s.as_bytes())
+    out.write_all(&s)
 }
 
 /// The Markdown table of `columns` as `docs/analysis.md` shows it.
@@ -458,9 +459,9 @@ pub(crate) struct Num(pub(crate) f64);
 
 impl fmt::Display for Num {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let mut s = String::with_capacity(24);
+        let mut s = Vec::with_capacity(24);
         Num(self.0).put(&mut s);
-        f.write_str(&s)
+        f.write_str(&String::from_utf8_lossy(&s))
     }
 }
 
@@ -476,10 +477,10 @@ where
     I: IntoIterator,
     I::Item: Cell,
 {
-    fn put(self, out: &mut String) {
+    fn put(self, out: &mut Vec<u8>) {
         for (i, x) in (self.0)().into_iter().enumerate() {
             if i > 0 {
-                out.push(';');
+                out.push(b';');
             }
             x.put(out);
         }
@@ -494,7 +495,7 @@ where
 /// millions of cells, and its machinery was a fifth of an analysis).
 pub(crate) trait Cell: Sized {
     /// Appends the cell's text to `out`.
-    fn put(self, out: &mut String);
+    fn put(self, out: &mut Vec<u8>);
     /// The cell as a number (`None`: text, empty, or a list of several).
     fn number(self) -> Option<f64> {
         None
@@ -512,8 +513,8 @@ macro_rules! integer_cell {
     ($($t:ty),*) => {$(
         impl Cell for $t {
             #[inline]
-            fn put(self, out: &mut String) {
-                out.push_str(itoa::Buffer::new().format(self));
+            fn put(self, out: &mut Vec<u8>) {
+                out.extend_from_slice(itoa::Buffer::new().format(self).as_bytes());
             }
             fn number(self) -> Option<f64> {
                 Some(self as f64)
@@ -525,21 +526,21 @@ integer_cell!(u8, u16, u32, u64, usize, i32, i64);
 
 impl Cell for &str {
     #[inline]
-    fn put(self, out: &mut String) {
-        out.push_str(self);
+    fn put(self, out: &mut Vec<u8>) {
+        out.extend_from_slice(self.as_bytes());
     }
 }
 
 impl Cell for &String {
     #[inline]
-    fn put(self, out: &mut String) {
-        out.push_str(self);
+    fn put(self, out: &mut Vec<u8>) {
+        out.extend_from_slice(self.as_bytes());
     }
 }
 
 impl Cell for Six {
     #[inline]
-    fn put(self, out: &mut String) {
+    fn put(self, out: &mut Vec<u8>) {
         Six::put(self, out);
     }
     fn number(self) -> Option<f64> {
@@ -553,10 +554,10 @@ where
     I: IntoIterator,
     I::Item: std::borrow::Borrow<f64>,
 {
-    fn put(self, out: &mut String) {
+    fn put(self, out: &mut Vec<u8>) {
         for (i, x) in (self.0)().into_iter().enumerate() {
             if i > 0 {
-                out.push(';');
+                out.push(b';');
             }
             Six(*std::borrow::Borrow::borrow(&x)).put(out);
         }
@@ -567,7 +568,7 @@ where
 }
 
 impl Cell for Num {
-    fn put(self, out: &mut String) {
+    fn put(self, out: &mut Vec<u8>) {
         let x = self.0;
         if x.fract() == 0.0 && x.abs() < 1e15 {
             (x as i64).put(out);
@@ -581,13 +582,14 @@ impl Cell for Num {
 }
 
 impl Cell for CsvField<'_> {
-    fn put(self, out: &mut String) {
-        if self.0.contains([',', '"']) {
-            out.push('"');
-            out.push_str(&self.0.replace('"', "\"\""));
-            out.push('"');
+    fn put(self, out: &mut Vec<u8>) {
+        // Bytes, not chars: both are ASCII, and a char search decodes every character.
+        if self.0.bytes().any(|b| b == b',' || b == b'"') {
+            out.push(b'"');
+            out.extend_from_slice(self.0.replace('"', "\"\"").as_bytes());
+            out.push(b'"');
         } else {
-            out.push_str(self.0);
+            out.extend_from_slice(self.0.as_bytes());
         }
     }
 }

@@ -26,8 +26,9 @@
 use crate::config::DiameterWeight;
 use crate::diameter_search::Traversal;
 use crate::roadmap::Roadmap;
+use crate::FastMap;
 use planscope_problems::growing_paths::{GrowingPaths, Neighbours};
-use std::collections::{BTreeSet, HashMap};
+use std::collections::BTreeSet;
 use store::Store;
 
 mod store;
@@ -236,7 +237,7 @@ struct Comp {
     /// Nodes reached from the centre, by distance.
     by_center: BTreeSet<(u64, u32)>,
     /// Fringe certificates.
-    cert: HashMap<u32, Cert>,
+    cert: FastMap<u32, Cert>,
     /// Nodes the centre reached after the sources were set up, in the order reached (what a
     /// [`Cert::Pairs`] has not yet accounted for).
     joined: Vec<u32>,
@@ -251,7 +252,7 @@ struct Comp {
 pub struct Certified {
     weight: DiameterWeight,
     tolerance: f64,
-    comps: HashMap<u32, Comp>,
+    comps: FastMap<u32, Comp>,
     t: Traversal,
     /// Full traversals spent (source set-ups and one-off eccentricities).
     pub traversals: u64,
@@ -271,7 +272,7 @@ impl Certified {
         Certified {
             weight,
             tolerance,
-            comps: HashMap::new(),
+            comps: FastMap::default(),
             t: Traversal::default(),
             traversals: 0,
             recentred: 0,
@@ -311,7 +312,7 @@ impl Certified {
     /// so each component is offered its own edges, in the order added).
     pub fn edges_added(&mut self, g: &Roadmap, edges: &[(u32, u32, f64)]) {
         let graph = Weighted::new(g, self.weight);
-        let mut by_comp: HashMap<u32, Vec<(usize, usize, f64)>> = HashMap::new();
+        let mut by_comp: FastMap<u32, Vec<(usize, usize, f64)>> = FastMap::default();
         for &(a, b, w) in edges {
             let r = g.root_of(a);
             if self.comps.contains_key(&r) {
@@ -425,7 +426,7 @@ impl Certified {
             store,
             sources,
             by_center,
-            cert: HashMap::new(),
+            cert: FastMap::default(),
             joined: Vec::new(),
             centred_at: (size, 0),
             last_fringe: 0,

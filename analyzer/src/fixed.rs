@@ -4,7 +4,8 @@
 //! only values whose rounding it can decide for certain, the rest go to `{:.6}` itself.
 
 use std::borrow::Borrow;
-use std::fmt::{self, Write as _};
+use std::fmt;
+use std::io::Write as _;
 
 /// `x` as `{:.6}` writes it.
 #[derive(Debug, Clone, Copy)]
@@ -20,7 +21,7 @@ const TIE_MARGIN: f64 = 1e-3;
 
 impl Six {
     /// Appends the text to `out`: the fast path pushes the digits itself, without `core::fmt`.
-    pub(crate) fn put(self, out: &mut String) {
+    pub(crate) fn put(self, out: &mut Vec<u8>) {
         let x = self.0;
         let a = x.abs();
         if a.is_nan() || a >= FAST_BELOW {
@@ -29,31 +30,58 @@ impl Six {
             return;
         }
         let y = a * 1e6;
-        let whole = y.floor();
-        let frac = y - whole;
+        // Truncation is the floor here (0 <= y < 2^40), and `floor` is a library call on the
+        // baseline x86-64 target.
+        let whole = y as i64;
+        let frac = y - whole as f64;
         if (frac - 0.5).abs() <= TIE_MARGIN {
             let _ = write!(out, "{x:.6}");
             return;
         }
         // Below 2^40: exact as an integer.
         let n = whole as u64 + u64::from(frac > 0.5);
-        if x.is_sign_negative() {
-            out.push('-');
+        // Laid out right to left in one buffer and pushed once: a cell is a few pushes of a
+        // few bytes otherwise, each a capacity check and a copy.
+        let mut buf = [0u8; 24];
+        let mut at = buf.len();
+        let mut dec = (n % 1_000_000) as usize;
+        for _ in 0..3 {
+            at -= 2;
+            buf[at..at + 2].copy_from_slice(&PAIRS[2 * (dec % 100)..2 * (dec % 100) + 2]);
+            dec /= 100;
         }
-        let mut digits = itoa::Buffer::new();
-        out.push_str(digits.format(n / 1_000_000));
-        out.push('.');
-        let dec = digits.format(n % 1_000_000);
-        out.push_str(&"000000"[dec.len()..]);
-        out.push_str(dec);
+        at -= 1;
+        buf[at] = b'.';
+        let mut int = n / 1_000_000;
+        loop {
+            at -= 1;
+            buf[at] = b'0' + (int % 10) as u8;
+            int /= 10;
+            if int == 0 {
+                break;
+            }
+        }
+        if x.is_sign_negative() {
+            at -= 1;
+            buf[at] = b'-';
+        }
+        out.extend_from_slice(&buf[at..]);
     }
 }
 
+/// "00" to "99", two bytes each.
+const PAIRS: &[u8; 200] = b"\
+0001020304050607080910111213141516171819\
+2021222324252627282930313233343536373839\
+4041424344454647484950515253545556575859\
+6061626364656667686970717273747576777879\
+8081828384858687888990919293949596979899";
+
 impl fmt::Display for Six {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let mut s = String::with_capacity(24);
+        let mut s = Vec::with_capacity(24);
         self.put(&mut s);
-        f.write_str(&s)
+        f.write_str(&String::from_utf8_lossy(&s))
     }
 }
 
@@ -70,7 +98,7 @@ where
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         for (i, x) in (self.0)().into_iter().enumerate() {
             if i > 0 {
-                f.write_char(';')?;
+                f.write_str(";")?;
             }
             Six(*x.borrow()).fmt(f)?;
         }

@@ -32,3 +32,8 @@ pub mod stream;
 pub mod trace;
 
 pub use error::{Error, Result};
+
+/// A hash map keyed by small integers or cells: foldhash's fixed-seed hasher, a few
+/// instructions a key where the standard SipHash is tens (the coverage grid looks up 27 cells
+/// a query), and the same on every run.
+pub(crate) type FastMap<K, V> = std::collections::HashMap<K, V, foldhash::fast::FixedState>;

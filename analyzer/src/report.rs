@@ -188,7 +188,7 @@ impl Report {
     }
 
     fn write_memberships(&self, out: &mut dyn std::io::Write) -> std::io::Result<()> {
-        let mut s = String::from("node,family,region\n");
+        let mut s = b"node,family,region\n".to_vec();
         for n in &self.nodes {
             for (family, names) in ["feature", "coverage", "gap", "gain"]
                 .iter()
@@ -196,19 +196,19 @@ impl Report {
             {
                 for r in names.split(';').filter(|r| !r.is_empty()) {
                     n.node.put(&mut s);
-                    s.push(',');
-                    s.push_str(family);
-                    s.push(',');
+                    s.push(b',');
+                    s.extend_from_slice(family.as_bytes());
+                    s.push(b',');
                     columns::field(r).put(&mut s);
-                    s.push('\n');
+                    s.push(b'\n');
                 }
             }
             if s.len() >= columns::SPILL {
-                out.write_all(s.as_bytes())?;
+                out.write_all(&s)?;
                 s.clear();
             }
         }
-        out.write_all(s.as_bytes())
+        out.write_all(&s)
     }
 
     /// `region_dofs.csv`: `regions.csv`'s per-coordinate lists as a long table, one row per
@@ -221,32 +221,36 @@ impl Report {
     }
 
     fn write_region_dofs(&self, out: &mut dyn std::io::Write) -> std::io::Result<()> {
-        let mut s = String::from("bin,family,region,coordinate,dof,std,constrained_rank\n");
+        let mut s = b"bin,family,region,coordinate,dof,std,constrained_rank\n".to_vec();
+        // A row's first three cells are its region row's: written once, copied to each dof.
+        let mut prefix = Vec::new();
         for r in &self.regions {
+            prefix.clear();
+            r.bin.put(&mut prefix);
+            prefix.push(b',');
+            prefix.extend_from_slice(r.family.as_bytes());
+            prefix.push(b',');
+            columns::field(&r.region).put(&mut prefix);
+            prefix.push(b',');
             for (rank, &i) in r.constrained.order().iter().enumerate() {
                 let name = r.constrained.get(rank).unwrap_or("");
                 let std = r.dof_std.get(i).copied().unwrap_or(f64::NAN);
-                r.bin.put(&mut s);
-                s.push(',');
-                s.push_str(r.family);
-                s.push(',');
-                columns::field(&r.region).put(&mut s);
-                s.push(',');
+                s.extend_from_slice(&prefix);
                 columns::field(name).put(&mut s);
-                s.push(',');
+                s.push(b',');
                 i.put(&mut s);
-                s.push(',');
+                s.push(b',');
                 Six(std).put(&mut s);
-                s.push(',');
+                s.push(b',');
                 rank.put(&mut s);
-                s.push('\n');
+                s.push(b'\n');
             }
             if s.len() >= columns::SPILL {
-                out.write_all(s.as_bytes())?;
+                out.write_all(&s)?;
                 s.clear();
             }
         }
-        out.write_all(s.as_bytes())
+        out.write_all(&s)
     }
 
     /// `summary.json`.

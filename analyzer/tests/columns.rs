@@ -78,8 +78,9 @@ fn every_numeric_cell_reads_as_its_value() {
         let (mut numbers, mut others) = (0, 0);
         for row in rows {
             for c in cols {
-                let mut text = String::new();
-                (c.cell)(row, &mut text);
+                let mut bytes = Vec::new();
+                (c.cell)(row, &mut bytes);
+                let text = String::from_utf8(bytes).unwrap();
                 match ((c.value)(row), text.parse::<f64>()) {
                     (Some(v), Ok(t)) => {
                         numbers += 1;

@@ -7,9 +7,9 @@
 //! r / sqrt(w_t) of the query's translation can hold such points, and exact distances decide
 //! among those.
 
+use crate::FastMap;
 use planscope_problems::cspace::CSpace;
 use planscope_problems::nn::NnIndex;
-use std::collections::HashMap;
 
 /// Range queries at the coverage radius: the translation grid where the metric bounds
 /// translation, else the metric tree. Both answer with the same ids, ascending.
@@ -70,11 +70,32 @@ impl RangeIndex {
     }
 }
 
+/// Most cells a grid lays out as an array (4 bytes each); a finer grid over wider bounds hashes
+/// its cells instead.
+const DENSE_CELLS: i64 = 1 << 20;
+
 /// Sample ids by translation cell.
 pub struct Grid {
     cell: f64,
     t: usize,
-    cells: HashMap<[i64; 3], Vec<u32>>,
+    cells: Cells,
+}
+
+/// The cells: an array over the translation bounds (a list per cell, linked through the
+/// points: a lookup is an index, where a hashed cell is a hash and a probe, 27 a query), or a
+/// hash map where the bounds would need too many.
+enum Cells {
+    Dense {
+        /// Lowest translation bound on each axis.
+        origin: [f64; 3],
+        /// Cells along each axis (1 past the translation's own).
+        dims: [i64; 3],
+        /// Per cell: its last point's entry (`u32::MAX`: none).
+        head: Vec<u32>,
+        /// Per entry: the point's id and the cell's previous entry.
+        entries: Vec<(u32, u32)>,
+    },
+    Sparse(FastMap<[i64; 3], Vec<u32>>),
 }
 
 impl Grid {
@@ -86,21 +107,50 @@ impl Grid {
         if t == 0 || t > 3 || w <= 0.0 || !(radius.is_finite() && radius > 0.0) {
             return None;
         }
-        Some(Grid {
-            cell: radius / w.sqrt(),
-            t,
-            cells: HashMap::new(),
-        })
+        let cell = radius / w.sqrt();
+        let mut origin = [0.0; 3];
+        let mut dims = [1i64; 3];
+        let mut total = 1i64;
+        for (i, [lo, hi]) in cs.translation.iter().enumerate() {
+            let n = ((hi - lo) / cell).floor() + 1.0;
+            // Also false for NaN: such bounds hash their cells.
+            if !(n >= 1.0 && n <= DENSE_CELLS as f64) {
+                total = i64::MAX;
+                break;
+            }
+            origin[i] = *lo;
+            dims[i] = n as i64;
+            total = total.saturating_mul(dims[i]);
+        }
+        let cells = if total <= DENSE_CELLS {
+            Cells::Dense {
+                origin,
+                dims,
+                head: vec![u32::MAX; total as usize],
+                entries: Vec::new(),
+            }
+        } else {
+            Cells::Sparse(FastMap::default())
+        };
+        Some(Grid { cell, t, cells })
     }
 
-    fn index(&self, x: f64) -> i64 {
-        (x / self.cell).floor() as i64
+    /// The cell index of `x` on axis `i`: relative to the bounds and clamped into them when
+    /// dense (points outside the bounds share the edge cells; clamping keeps every cell a
+    /// query's range covers covered).
+    fn index(&self, i: usize, x: f64) -> i64 {
+        match &self.cells {
+            Cells::Dense { origin, dims, .. } => {
+                (((x - origin[i]) / self.cell).floor() as i64).clamp(0, dims[i] - 1)
+            }
+            Cells::Sparse(_) => (x / self.cell).floor() as i64,
+        }
     }
 
     fn key(&self, q: &[f64]) -> [i64; 3] {
         let mut k = [0; 3];
         for (i, slot) in k.iter_mut().enumerate().take(self.t) {
-            *slot = self.index(q[i]);
+            *slot = self.index(i, q[i]);
         }
         k
     }
@@ -108,7 +158,19 @@ impl Grid {
     /// Adds sample `id` at `q`.
     pub fn insert(&mut self, q: &[f64], id: u32) {
         let k = self.key(q);
-        self.cells.entry(k).or_default().push(id);
+        match &mut self.cells {
+            Cells::Dense {
+                dims,
+                head,
+                entries,
+                ..
+            } => {
+                let c = ((k[0] * dims[1] + k[1]) * dims[2] + k[2]) as usize;
+                entries.push((id, head[c]));
+                head[c] = entries.len() as u32 - 1;
+            }
+            Cells::Sparse(map) => map.entry(k).or_default().push(id),
+        }
     }
 
     /// Samples within `radius` (inclusive; the grid's own radius) of `q`, and how many of them
@@ -141,18 +203,41 @@ impl Grid {
         let mut lo = [0i64; 3];
         let mut hi = [0i64; 3];
         for i in 0..self.t {
-            lo[i] = self.index(q[i] - self.cell);
-            hi[i] = self.index(q[i] + self.cell);
+            lo[i] = self.index(i, q[i] - self.cell);
+            hi[i] = self.index(i, q[i] + self.cell);
         }
-        for x in lo[0]..=hi[0] {
-            for y in lo[1]..=hi[1] {
-                for z in lo[2]..=hi[2] {
-                    let Some(ids) = self.cells.get(&[x, y, z]) else {
-                        continue;
-                    };
-                    for &s in ids {
-                        if cs.within(&configs[s as usize], q, radius) {
-                            f(s);
+        let mut visit = |s: u32| {
+            if cs.within(&configs[s as usize], q, radius) {
+                f(s);
+            }
+        };
+        match &self.cells {
+            Cells::Dense {
+                dims,
+                head,
+                entries,
+                ..
+            } => {
+                for x in lo[0]..=hi[0] {
+                    for y in lo[1]..=hi[1] {
+                        let row = (x * dims[1] + y) * dims[2];
+                        for z in lo[2]..=hi[2] {
+                            let mut e = head[(row + z) as usize];
+                            while let Some(&(s, prev)) = entries.get(e as usize) {
+                                visit(s);
+                                e = prev;
+                            }
+                        }
+                    }
+                }
+            }
+            Cells::Sparse(map) => {
+                for x in lo[0]..=hi[0] {
+                    for y in lo[1]..=hi[1] {
+                        for z in lo[2]..=hi[2] {
+                            for &s in map.get(&[x, y, z]).into_iter().flatten() {
+                                visit(s);
+                            }
                         }
                     }
                 }
@@ -194,6 +279,49 @@ mod tests {
                     assert!(want.0 >= 1);
                 }
             }
+        }
+    }
+
+    /// Dense cells (points outside the bounds included, in the clamped edge cells) and hashed
+    /// ones (bounds too wide for an array) find what a scan finds.
+    #[test]
+    fn dense_clamped_and_hashed_cells_equal_a_scan() {
+        let p = Problem::open("rigid-maze").unwrap();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+        let configs: Vec<Vec<f64>> = (0..3000).map(|_| p.cspace.sample(&mut rng)).collect();
+        let r = 0.05 * p.cspace.translation_diagonal();
+        let mut narrow = p.cspace.clone();
+        for b in &mut narrow.translation {
+            let mid = 0.5 * (b[0] + b[1]);
+            *b = [mid - 0.2 * (b[1] - b[0]), mid + 0.2 * (b[1] - b[0])];
+        }
+        let mut wide = p.cspace.clone();
+        for b in &mut wide.translation {
+            *b = [-1e12, 1e12];
+        }
+        for (cs, dense) in [(&p.cspace, true), (&narrow, true), (&wide, false)] {
+            let mut g = Grid::new(cs, r).unwrap();
+            assert_eq!(matches!(g.cells, Cells::Dense { .. }), dense);
+            for (i, q) in configs.iter().enumerate() {
+                g.insert(q, i as u32);
+            }
+            let mut outside = 0;
+            for q in configs.iter().step_by(20) {
+                let mut got = Vec::new();
+                g.each_within(cs, &configs, q, r, |s| got.push(s as usize));
+                got.sort_unstable();
+                let want: Vec<usize> = (0..configs.len())
+                    .filter(|&i| cs.within(&configs[i], q, r))
+                    .collect();
+                assert_eq!(got, want);
+                outside += cs
+                    .translation
+                    .iter()
+                    .zip(q)
+                    .any(|(b, x)| *x < b[0] || *x > b[1]) as usize;
+            }
+            // The narrowed bounds leave most queries outside them.
+            assert!(outside > 50 || cs.translation == p.cspace.translation || !dense);
         }
     }
 

@@ -68,8 +68,11 @@ pub struct Regions {
     /// Per-region statistics and rows are computed (false: only the coverage counts, for
     /// comparisons that report nothing else of the regions).
     pub with_rows: bool,
-    /// Nodes an edge touched since the last walk ([`Regions::touch`]).
+    /// Nodes an edge touched since the last walk ([`Regions::touch`]), each once.
     touched: Vec<u32>,
+    /// Per node: in `touched` (a mark, not a sort and dedup of a list with an entry per edge
+    /// end).
+    is_touched: Vec<bool>,
 }
 
 struct Coverage {
@@ -140,6 +143,7 @@ impl Regions {
             coverage_per_bin: Vec::new(),
             with_rows: true,
             touched: Vec::new(),
+            is_touched: Vec::new(),
         }
     }
 
@@ -234,15 +238,21 @@ impl Regions {
     /// edge touches both its ends' regions in every family, and walks are bins apart.
     pub fn touch(&mut self, id: u32) {
         if self.with_rows {
-            self.touched.push(id);
+            let i = id as usize;
+            if self.is_touched.len() <= i {
+                self.is_touched.resize(i + 1, false);
+            }
+            if !self.is_touched[i] {
+                self.is_touched[i] = true;
+                self.touched.push(id);
+            }
         }
     }
 
     /// Marks the regions of every node touched since the last walk.
     fn apply_touches(&mut self) {
-        self.touched.sort_unstable();
-        self.touched.dedup();
         for &id in &self.touched {
+            self.is_touched[id as usize] = false;
             self.feature.touch(id);
             for (_, fam, _) in &mut self.axes {
                 fam.touch(id);

@@ -40,34 +40,36 @@ impl Six {
         }
         // Below 2^40: exact as an integer.
         let n = whole as u64 + u64::from(frac > 0.5);
-        // Laid out right to left in one buffer and pushed once: a cell is a few pushes of a
-        // few bytes otherwise, each a capacity check and a copy.
-        let mut buf = [0u8; 24];
-        let mut at = buf.len();
+        // Laid out in one fixed-size buffer, copied whole and cut to length: a cell is then one
+        // 16-byte move, where pushes of a few bytes each are a capacity check and a copy call.
+        let mut int = n / 1_000_000;
         let mut dec = (n % 1_000_000) as usize;
-        for _ in 0..3 {
-            at -= 2;
+        let sign = usize::from(x.is_sign_negative());
+        // Below 2^40 / 10^6: at most 7 integer digits, so sign, digits, point and 6 decimals fit.
+        let mut digits = 1;
+        while digits < 7 && int >= POW10[digits] {
+            digits += 1;
+        }
+        let mut buf = [b'-'; 16];
+        let point = sign + digits;
+        for at in (sign..point).rev() {
+            buf[at] = b'0' + (int % 10) as u8;
+            int /= 10;
+        }
+        buf[point] = b'.';
+        for k in (0..3).rev() {
+            let at = point + 1 + 2 * k;
             buf[at..at + 2].copy_from_slice(&PAIRS[2 * (dec % 100)..2 * (dec % 100) + 2]);
             dec /= 100;
         }
-        at -= 1;
-        buf[at] = b'.';
-        let mut int = n / 1_000_000;
-        loop {
-            at -= 1;
-            buf[at] = b'0' + (int % 10) as u8;
-            int /= 10;
-            if int == 0 {
-                break;
-            }
-        }
-        if x.is_sign_negative() {
-            at -= 1;
-            buf[at] = b'-';
-        }
-        out.extend_from_slice(&buf[at..]);
+        let len = out.len();
+        out.extend_from_slice(&buf);
+        out.truncate(len + point + 7);
     }
 }
+
+/// 10^0 to 10^6.
+const POW10: [u64; 7] = [1, 10, 100, 1_000, 10_000, 100_000, 1_000_000];
 
 /// "00" to "99", two bytes each.
 const PAIRS: &[u8; 200] = b"\

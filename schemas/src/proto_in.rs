@@ -69,8 +69,9 @@ impl<'a> Fields<'a> {
         Ok(s)
     }
 
-    /// The next field's number and value; `None` at the end of the message.
-    #[inline]
+    /// The next field's number and value; `None` at the end of the message. Inlined into each
+    /// message's loop, where its result need not go through memory.
+    #[inline(always)]
     fn next(&mut self) -> Result<Option<(u64, Value<'a>)>> {
         if self.at == self.data.len() {
             return Ok(None);

@@ -31,6 +31,7 @@ use planscope_problems::growing_paths::{GrowingPaths, Neighbours};
 use std::collections::BTreeSet;
 use store::Store;
 
+mod dial;
 mod store;
 
 /// A component's diameter as proven: `lower <= diameter <= upper`.
@@ -72,6 +73,22 @@ impl<'a> Weighted<'a> {
         Weighted {
             g,
             hops: weight == DiameterWeight::Hops,
+        }
+    }
+}
+
+impl Weighted<'_> {
+    /// Distances from `source` over the whole graph: buckets where every weight is a small
+    /// whole number (hops, steps), else the binary heap; the same distances either way.
+    fn search(&self, source: u32) -> Vec<f64> {
+        let bound = if self.hops {
+            Some(1)
+        } else {
+            self.g.whole_weights_up_to(dial::MAX_WEIGHT)
+        };
+        match bound {
+            Some(max_weight) => dial::distances(self, source as usize, max_weight),
+            None => GrowingPaths::new(self, source as usize, false).into_distances(),
         }
     }
 }
@@ -393,22 +410,21 @@ impl Certified {
     fn build(&mut self, g: &Roadmap, start: u32, size: u32) -> Comp {
         self.traversals += 4;
         let graph = Weighted::new(g, self.weight);
-        let probe = GrowingPaths::new(&graph, start as usize, false);
-        let (a_node, _) = farthest(start, probe.distances().iter().copied());
+        let probe = graph.search(start);
+        let (a_node, _) = farthest(start, probe.iter().copied());
         drop(probe);
-        let a = GrowingPaths::new(&graph, a_node as usize, false);
-        let (b_node, _) = farthest(a_node, a.distances().iter().copied());
-        let b = GrowingPaths::new(&graph, b_node as usize, false);
-        let (da, db) = (a.distances(), b.distances());
+        let da = graph.search(a_node);
+        let (b_node, _) = farthest(a_node, da.iter().copied());
+        let db = graph.search(b_node);
         let mut centre = (f64::INFINITY, start);
-        for (v, (&x, &y)) in da.iter().zip(db).enumerate() {
+        for (v, (&x, &y)) in da.iter().zip(&db).enumerate() {
             let m = x.max(y);
             if m < centre.0 {
                 centre = (m, v as u32);
             }
         }
         let mut store = Store::default();
-        store.push(&graph, centre.1);
+        store.push_distances(centre.1, graph.search(centre.1).into_iter());
         let by_center = store
             .distances(0)
             .enumerate()
@@ -511,7 +527,7 @@ impl Certified {
             let keep = c.sources.len() < MAX_SOURCES
                 || (c.sources.len() < MAX_KEPT_SOURCES && spare >= need);
             let e = if keep {
-                let i = c.store.push(&graph, v);
+                let i = c.store.push_distances(v, graph.search(v).into_iter());
                 let s = Source::scanned(&c.store, i);
                 spare = spare.saturating_sub(c.store.bytes_per_source());
                 let e = s.ecc;

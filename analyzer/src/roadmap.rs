@@ -42,6 +42,11 @@ pub struct Roadmap {
     /// Visit marks of [`Roadmap::reach`]: a node is seen when its mark is `stamp`.
     marks: Vec<u32>,
     stamp: u32,
+    /// The largest edge weight added so far, and whether any was not a whole number: with
+    /// whole weights, searches can queue nodes by distance in buckets
+    /// ([`Roadmap::whole_weights_up_to`]).
+    max_weight: f64,
+    fractional: bool,
 }
 
 impl Roadmap {
@@ -274,8 +279,19 @@ impl Roadmap {
         std::mem::take(&mut self.reset)
     }
 
+    /// The largest weight added so far, if every weight so far is a whole number in
+    /// `0..=limit` (edges taken out since count too: a bound, not the current maximum).
+    pub fn whole_weights_up_to(&self, limit: u32) -> Option<u32> {
+        (!self.fractional && self.max_weight <= f64::from(limit)).then_some(self.max_weight as u32)
+    }
+
     /// Adds an undirected edge (both ends must exist).
     pub fn add_edge(&mut self, a: u32, b: u32, w: f64) {
+        // Also true for NaN and the infinities, whose fraction is NaN.
+        if w.fract() != 0.0 || w < 0.0 {
+            self.fractional = true;
+        }
+        self.max_weight = self.max_weight.max(w);
         self.nbrs[a as usize].push(b);
         self.wts[a as usize].push(w);
         self.nbrs[b as usize].push(a);

@@ -99,6 +99,11 @@ impl GrowingPaths {
         &self.dist
     }
 
+    /// The distances by node id, as [`GrowingPaths::distances`], kept without the rest.
+    pub fn into_distances(self) -> Vec<f64> {
+        self.dist
+    }
+
     /// Bytes held per node (for memory budgets).
     pub fn bytes_per_node(&self) -> usize {
         8 + if self.keep_paths { 4 } else { 0 }

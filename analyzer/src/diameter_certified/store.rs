@@ -3,9 +3,11 @@
 //! rows, and a node that came closer for some of a block's sources relaxes its neighbours for
 //! all of those at once ([`Store::edges_added`]). The distances are [`GrowingPaths`]' for each
 //! source exactly; only the order in which the changes are reported differs.
+//!
+//! [`GrowingPaths`]: planscope_problems::growing_paths::GrowingPaths
 
 use super::key;
-use planscope_problems::growing_paths::{GrowingPaths, Neighbours};
+use planscope_problems::growing_paths::Neighbours;
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
@@ -109,15 +111,9 @@ impl Store {
         }
     }
 
-    /// A new source at `node`, its distances set by one Dijkstra over `g` as it is now; its
-    /// index. The search runs over a list of its own (8 bytes a node, where a lane is one in
-    /// every 64) and is copied into the lane after.
-    pub(super) fn push<G: Neighbours + ?Sized>(&mut self, g: &G, node: u32) -> usize {
-        let paths = GrowingPaths::new(g, node as usize, false);
-        self.push_distances(node, paths.distances().iter().copied())
-    }
-
-    /// A new source holding `dist` (a source's distances computed elsewhere); its index.
+    /// A new source at `node` holding `dist`, its distances over the graph as it is now (one
+    /// search over a list of its own, 8 bytes a node where a lane is one in every 64, then
+    /// copied into the lane); its index.
     pub(super) fn push_distances(
         &mut self,
         node: u32,
@@ -152,7 +148,7 @@ impl Store {
     /// only approximately, so a node may be improved twice where Dijkstra improves it once; the
     /// distances are still the least fixed point every relaxation order reaches (each is the
     /// smallest left-to-right sum over the paths from the source), so they are
-    /// [`GrowingPaths`]' exactly. The changes come in another order than one source at a time
+    /// `GrowingPaths`' exactly. The changes come in another order than one source at a time
     /// would give; what the caller keeps from them (the largest distance, the set of nodes
     /// reached) does not depend on it.
     pub(super) fn edges_added<G: Neighbours + ?Sized>(
@@ -204,6 +200,7 @@ impl Store {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use planscope_problems::growing_paths::GrowingPaths;
     use rand::{RngExt, SeedableRng};
 
     /// Random graphs grown in batches of edges (some between old nodes, some to new ones),
@@ -236,7 +233,8 @@ mod tests {
                 }
                 while store.len() < sources && rng.random_bool(0.5) {
                     let node = rng.random_range(0..adj.len()) as u32;
-                    store.push(adj.as_slice(), node);
+                    let dist = GrowingPaths::new(adj.as_slice(), node as usize, false);
+                    store.push_distances(node, dist.into_distances().into_iter());
                 }
                 let before: Vec<Vec<f64>> = (0..store.len())
                     .map(|s| (0..adj.len()).map(|v| store.dist(s, v)).collect())

@@ -2,10 +2,11 @@
 //! radius: samples counted when a region opens, regions located for every sample and node,
 //! nodes gathered into a new region. Samples arrive by the hundred thousand on obstacle-based
 //! planners, and every one asks which regions hold it: a metric tree paid O(log^2 n) distances
-//! per insert and a descent per query, a hash grid pays a hash per insert and a few cells per
-//! query. Since d(a, b)^2 >= w_t |t_a - t_b|^2 in the C-space metric, only the cells within
-//! r / sqrt(w_t) of the query's translation can hold such points, and exact distances decide
-//! among those.
+//! per insert and a descent per query, a grid pays an index per insert and a few cells per
+//! query (an array over the translation bounds; a hash map only where those bounds would need
+//! more than [`DENSE_CELLS`] cells). Since d(a, b)^2 >= w_t |t_a - t_b|^2 in the C-space
+//! metric, only the cells within r / sqrt(w_t) of the query's translation can hold such
+//! points, and exact distances decide among those.
 
 use crate::FastMap;
 use planscope_problems::cspace::CSpace;

@@ -395,10 +395,13 @@ impl Regions {
                     }
                 }
                 let mut order: Vec<usize> = (0..dof_std.len()).collect();
-                let rel = |i: usize| {
-                    dof_std[i] / widths.get(i).copied().filter(|w| *w > 0.0).unwrap_or(1.0)
-                };
-                order.sort_by(|&a, &b| rel(a).total_cmp(&rel(b)).then(a.cmp(&b)));
+                // Each coordinate's spread relative to its bounds, computed once for the sort.
+                let rel: Vec<f64> = (0..dof_std.len())
+                    .map(|i| {
+                        dof_std[i] / widths.get(i).copied().filter(|w| *w > 0.0).unwrap_or(1.0)
+                    })
+                    .collect();
+                order.sort_by(|&a, &b| rel[a].total_cmp(&rel[b]).then(a.cmp(&b)));
                 if dof_std.len() > names.len() {
                     *names = (0..dof_std.len())
                         .map(|i| names.get(i).cloned().unwrap_or_else(|| format!("q{i}")))

@@ -86,6 +86,11 @@ impl Weighted<'_> {
         } else {
             self.g.whole_weights_up_to(dial::MAX_WEIGHT)
         };
+        // The buckets walk every distance up to the farthest, at most (nodes - 1) x the
+        // largest weight: kept within a few times the heap's work, so that long chains of
+        // heavy edges (a log can hold any) cannot make a search walk billions of empty buckets.
+        let (n, m) = (self.g.len() as u64, self.g.edges());
+        let bound = bound.filter(|&w| n * u64::from(w) <= dial::WALK_PER_ENTRY * (n + 2 * m));
         match bound {
             Some(max_weight) => dial::distances(self, source as usize, max_weight),
             None => GrowingPaths::new(self, source as usize, false).into_distances(),

@@ -18,6 +18,11 @@ use planscope_problems::growing_paths::Neighbours;
 /// with larger or fractional weights go to the binary heap.
 pub(super) const MAX_WEIGHT: u32 = 4096;
 
+/// Empty buckets a search may walk per node and adjacency entry of the graph before the heap
+/// is the cheaper search (the caller's choice: a bucket step is a few instructions, a heap
+/// operation a few tens).
+pub(super) const WALK_PER_ENTRY: u64 = 16;
+
 /// Distances from `source` over `g`, every weight of which is a whole number in
 /// `0..=max_weight` (callers pass at most [`MAX_WEIGHT`]: the buckets are as many); infinite
 /// where not reached.

@@ -336,8 +336,20 @@ class Writer:
         time (default: the time since the writer opened, or :attr:`total_ns` if set)."""
         if self._closed:
             return
+        # A signal from here on only marks the run interrupted: the log is being finished.
+        _SIGNALS["writing"] += 1
+        try:
+            self._finish(stop_reason, total_ns)
+        finally:
+            _SIGNALS["writing"] -= 1
+
+    def _finish(self, stop_reason, total_ns):
         self._closed = True
         _restore_handlers(self._previous_handlers)
+        if _SIGNALS["pending"] is not None:
+            # A signal came during the last record: the run was interrupted all the same.
+            _SIGNALS["pending"] = None
+            stop_reason = "interrupted"
         if total_ns is None:
             total_ns = self.total_ns
         error = None
@@ -420,13 +432,24 @@ class Writer:
         # The contract's wall clock: log_time is nanoseconds since the run started.
         if t is None:
             t = max(time.monotonic_ns() - self._t0, self._last_ns)
-        self._last_ns = t
-        self._w.add_message(channel_id=self._channels[topic], log_time=t, publish_time=t,
-                            sequence=self._seq, data=data)
-        self._seq += 1
-        at, seq = self._flushed_at
-        if self._seq - seq >= FLUSH_MESSAGES or time.monotonic() - at >= FLUSH_SECONDS:
-            self._flush()
+        # A record is written in several steps; a signal raised between two of them would
+        # leave half a record in the chunk, and the log corrupt where /run/end follows it. So
+        # SIGTERM/SIGHUP wait here until the record (and a flush) is whole.
+        _SIGNALS["writing"] += 1
+        try:
+            self._last_ns = t
+            self._w.add_message(channel_id=self._channels[topic], log_time=t, publish_time=t,
+                                sequence=self._seq, data=data)
+            self._seq += 1
+            at, seq = self._flushed_at
+            if self._seq - seq >= FLUSH_MESSAGES or time.monotonic() - at >= FLUSH_SECONDS:
+                self._flush()
+        finally:
+            _SIGNALS["writing"] -= 1
+        signum = _SIGNALS["pending"]
+        if signum is not None and not _SIGNALS["writing"] and not self._closed:
+            _SIGNALS["pending"] = None
+            raise Interrupted(f"signal {signum}")
 
     def _flush(self):
         """Writes the chunk in progress to the file (mcap >= 1.2's ``Writer.flush``), so a
@@ -450,7 +473,15 @@ def _check_space(space):
             raise LogError(f"space: weight {w} (need finite and >= 0)")
 
 
+#: Writes in progress (a record is not whole until the count is back to 0), and a signal that
+#: arrived during one, raised once it is.
+_SIGNALS = {"writing": 0, "pending": None}
+
+
 def _raise_interrupted(signum, frame):
+    if _SIGNALS["writing"]:
+        _SIGNALS["pending"] = signum
+        return
     raise Interrupted(f"signal {signum}")
 
 
@@ -459,6 +490,7 @@ def _install_handlers():
     finishes the log; only the main thread may set handlers, elsewhere nothing changes."""
     if threading.current_thread() is not threading.main_thread():
         return {}
+    _SIGNALS["pending"] = None
     old = {}
     for sig in (signal.SIGTERM, signal.SIGHUP):
         old[sig] = signal.signal(sig, _raise_interrupted)

@@ -217,6 +217,38 @@ def killed_planners_leave_readable_logs(planscope, out):
     assert s["nodes"] >= 300
 
 
+def a_signal_inside_a_record_waits_for_it(planscope, out):
+    """SIGTERM delivered while the mcap library is in the middle of a record (its length not
+    yet written: a CI run's terminated planner once left such a record, and the log corrupt
+    where /run/end followed it): the record is finished first, then the run ends as
+    interrupted and the script goes on."""
+    import os
+    from mcap.data_stream import RecordBuilder
+    finish = RecordBuilder.finish_record
+    calls = {"n": 0}
+
+    def signalled(builder):
+        calls["n"] += 1
+        if calls["n"] == 400:
+            os.kill(os.getpid(), signal.SIGTERM)
+        return finish(builder)
+
+    space = Space.from_toml(PROBLEM)
+    log = out / "mid-record.mcap"
+    RecordBuilder.finish_record = signalled
+    try:
+        with Writer(log, PROBLEM, space, "t") as w:
+            for i in range(2000):
+                w.node([1.0 + (i % 7), 1.0])
+        after = True
+    finally:
+        RecordBuilder.finish_record = finish
+    assert after and calls["n"] >= 400, calls
+    s = analyze(planscope, log)
+    assert s["run_end"]["stop_reason"] == "interrupted" and not s["truncated"], s["run_end"]
+    assert 0 < s["nodes"] < 2000, s["nodes"]
+
+
 def compiled_schemas_agree_with_jsonschema():
     """The writer's compiled validators (fastjsonschema, integer formats as bounds) accept and
     refuse what jsonschema's Draft 2020-12 validator with the formats' ranges does, on every
@@ -306,9 +338,10 @@ def main(planscope, out):
     events_carry_the_planners_time(planscope, out)
     lazy_planners_take_edges_and_nodes_out(planscope, out)
     killed_planners_leave_readable_logs(planscope, out)
+    a_signal_inside_a_record_waits_for_it(planscope, out)
     damaged_protobuf_messages_are_one_line(out)
     print("planscope_log: example analyzed, bad messages and values refused, "
-          "killed and terminated planners' logs read")
+          "killed and terminated planners' logs read, a signal mid-record waited for")
 
 
 if __name__ == "__main__":

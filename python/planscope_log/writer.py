@@ -9,6 +9,7 @@ from 0, edges and growth name nodes already added, an added edge succeeded) and 
 """
 
 import datetime
+import functools
 import hashlib
 import json
 import math
@@ -42,6 +43,31 @@ class LogError(ValueError):
 class Interrupted(Exception):
     """Raised in the planner's thread by SIGTERM or SIGHUP while a :class:`Writer` is open; the
     ``with`` block then finishes the log as ``interrupted`` and goes on after it."""
+
+
+#: Event calls in progress (their records and counts are not whole until the count is back to
+#: 0), and a signal that arrived during one, raised once it is.
+_SIGNALS = {"writing": 0, "pending": None}
+
+
+def _whole(method):
+    """An event call that SIGTERM/SIGHUP do not cut: a record is written in several steps,
+    and a signal raised between two of them left half a record in the chunk (the log corrupt
+    where /run/end followed it), or a record without the counts `/run/end` gives. A signal
+    that comes during the call is raised when it returns."""
+    @functools.wraps(method)
+    def call(self, *args, **kwargs):
+        _SIGNALS["writing"] += 1
+        try:
+            result = method(self, *args, **kwargs)
+        finally:
+            _SIGNALS["writing"] -= 1
+        signum = _SIGNALS["pending"]
+        if signum is not None and not _SIGNALS["writing"] and not self._closed:
+            _SIGNALS["pending"] = None
+            raise Interrupted(f"signal {signum}")
+        return result
+    return call
 
 
 #: The most coordinates a configuration may have (planscope's reader refuses more).
@@ -203,6 +229,7 @@ class Writer:
 
     # -- events ---------------------------------------------------------------------------
 
+    @_whole
     def sample(self, config, valid, purpose="node", checks=1, iteration=None, at_ns=None):
         """A configuration the planner drew and checked; returns its sample id.
 
@@ -219,6 +246,7 @@ class Writer:
         self.counts["checks"] += int(checks)
         return sid
 
+    @_whole
     def node(self, config, sample=None, tree=None, parent=None, iteration=None, at_ns=None):
         """A roadmap node (``tree=None``) or a tree node; returns its node id."""
         nid = self.counts["nodes"]
@@ -236,6 +264,7 @@ class Writer:
         self.counts["nodes"] += 1
         return nid
 
+    @_whole
     def edge(self, frm, to=None, success=False, added=False, checks=1, length=None,
              target=None, purpose="connect", iteration=None, at_ns=None, unchecked=False):
         """One local-planner call from node ``frm`` to node ``to`` (or to ``target``).
@@ -270,6 +299,7 @@ class Writer:
         if unchecked:
             self._unchecked.add(frozenset((frm, to)))
 
+    @_whole
     def edge_checked(self, frm, to, valid, checks, purpose="path", iteration=None, at_ns=None):
         """A lazy planner's check of the unchecked edge ``frm``-``to``; an invalid one leaves
         the graph (contract 2.4)."""
@@ -288,6 +318,7 @@ class Writer:
             self._adj.get(to, set()).discard(frm)
             self.counts["edges_added"] -= 1
 
+    @_whole
     def node_removed(self, node, checks=1, purpose="invalid", iteration=None, at_ns=None):
         """Takes ``node`` out of the graph with its edges (contract 2.4); its id stays."""
         node = self._known(node, "removed node")
@@ -301,6 +332,7 @@ class Writer:
             self._unchecked.discard(frozenset((node, u)))
             self.counts["edges_added"] -= 1
 
+    @_whole
     def growth(self, site, target, outcome, step, tree=None, new_node=None, iteration=None,
                at_ns=None):
         """A tree growth attempt from ``site``: outcome ``reached``, ``advanced`` or ``trapped``."""
@@ -313,6 +345,7 @@ class Writer:
                                "iteration": self._it(iteration)}, at_ns)
         self.counts["growth"] += 1
 
+    @_whole
     def query(self, name, start, goal, path, length=None, iteration=None, at_ns=None):
         """A witness-query attempt: ``path`` is the node ids found (empty: not solved)."""
         path = [self._known(n, f"query {name}'s path") for n in path]
@@ -432,24 +465,13 @@ class Writer:
         # The contract's wall clock: log_time is nanoseconds since the run started.
         if t is None:
             t = max(time.monotonic_ns() - self._t0, self._last_ns)
-        # A record is written in several steps; a signal raised between two of them would
-        # leave half a record in the chunk, and the log corrupt where /run/end follows it. So
-        # SIGTERM/SIGHUP wait here until the record (and a flush) is whole.
-        _SIGNALS["writing"] += 1
-        try:
-            self._last_ns = t
-            self._w.add_message(channel_id=self._channels[topic], log_time=t, publish_time=t,
-                                sequence=self._seq, data=data)
-            self._seq += 1
-            at, seq = self._flushed_at
-            if self._seq - seq >= FLUSH_MESSAGES or time.monotonic() - at >= FLUSH_SECONDS:
-                self._flush()
-        finally:
-            _SIGNALS["writing"] -= 1
-        signum = _SIGNALS["pending"]
-        if signum is not None and not _SIGNALS["writing"] and not self._closed:
-            _SIGNALS["pending"] = None
-            raise Interrupted(f"signal {signum}")
+        self._last_ns = t
+        self._w.add_message(channel_id=self._channels[topic], log_time=t, publish_time=t,
+                            sequence=self._seq, data=data)
+        self._seq += 1
+        at, seq = self._flushed_at
+        if self._seq - seq >= FLUSH_MESSAGES or time.monotonic() - at >= FLUSH_SECONDS:
+            self._flush()
 
     def _flush(self):
         """Writes the chunk in progress to the file (mcap >= 1.2's ``Writer.flush``), so a
@@ -471,11 +493,6 @@ def _check_space(space):
     for w in space.weights():
         if not (math.isfinite(w) and w >= 0):
             raise LogError(f"space: weight {w} (need finite and >= 0)")
-
-
-#: Writes in progress (a record is not whole until the count is back to 0), and a signal that
-#: arrived during one, raised once it is.
-_SIGNALS = {"writing": 0, "pending": None}
 
 
 def _raise_interrupted(signum, frame):

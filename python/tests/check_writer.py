@@ -247,6 +247,8 @@ def a_signal_inside_a_record_waits_for_it(planscope, out):
     s = analyze(planscope, log)
     assert s["run_end"]["stop_reason"] == "interrupted" and not s["truncated"], s["run_end"]
     assert 0 < s["nodes"] < 2000, s["nodes"]
+    # The counts /run/end gives are those of the events the log holds.
+    assert s["run_end"]["counts"]["nodes"] == s["nodes"], (s["run_end"], s["nodes"])
 
 
 def compiled_schemas_agree_with_jsonschema():

@@ -166,7 +166,7 @@ impl Grid {
                 entries,
                 ..
             } => {
-                let c = ((k[0] * dims[1] + k[1]) * dims[2] + k[2]) as usize;
+                let c = dense_slot(dims, k);
                 entries.push((id, head[c]));
                 head[c] = entries.len() as u32 - 1;
             }
@@ -212,6 +212,17 @@ impl Grid {
                 f(s);
             }
         };
+        for x in lo[0]..=hi[0] {
+            for y in lo[1]..=hi[1] {
+                for z in lo[2]..=hi[2] {
+                    self.each_in_cell([x, y, z], &mut visit);
+                }
+            }
+        }
+    }
+
+    /// Calls `f` with each point of cell `k` (in range: from [`Grid::index`]).
+    fn each_in_cell(&self, k: [i64; 3], f: &mut impl FnMut(u32)) {
         match &self.cells {
             Cells::Dense {
                 dims,
@@ -219,32 +230,20 @@ impl Grid {
                 entries,
                 ..
             } => {
-                for x in lo[0]..=hi[0] {
-                    for y in lo[1]..=hi[1] {
-                        let row = (x * dims[1] + y) * dims[2];
-                        for z in lo[2]..=hi[2] {
-                            let mut e = head[(row + z) as usize];
-                            while let Some(&(s, prev)) = entries.get(e as usize) {
-                                visit(s);
-                                e = prev;
-                            }
-                        }
-                    }
+                let mut e = head[dense_slot(dims, k)];
+                while let Some(&(s, prev)) = entries.get(e as usize) {
+                    f(s);
+                    e = prev;
                 }
             }
-            Cells::Sparse(map) => {
-                for x in lo[0]..=hi[0] {
-                    for y in lo[1]..=hi[1] {
-                        for z in lo[2]..=hi[2] {
-                            for &s in map.get(&[x, y, z]).into_iter().flatten() {
-                                visit(s);
-                            }
-                        }
-                    }
-                }
-            }
+            Cells::Sparse(map) => map.get(&k).into_iter().flatten().for_each(|&s| f(s)),
         }
     }
+}
+
+/// The array slot of cell `k` of a dense grid of `dims` cells (row-major).
+fn dense_slot(dims: &[i64; 3], k: [i64; 3]) -> usize {
+    ((k[0] * dims[1] + k[1]) * dims[2] + k[2]) as usize
 }
 
 #[cfg(test)]

@@ -9,6 +9,7 @@
 //! the current boxes.
 
 use super::stats::entropy;
+use std::borrow::Cow;
 
 /// How boxes are split.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -84,15 +85,38 @@ impl Samples<'_> {
     }
 }
 
+/// One sample in a coordinate's list: its value along that coordinate beside its index and
+/// validity, so the cut searches and partitions read one array, not each sample's
+/// configuration through a pointer.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Key {
+    v: f64,
+    id: u32,
+    ok: bool,
+}
+
+impl Key {
+    /// The lists' order as one integer: `f64::total_cmp`'s order of `v`, then `id`.
+    fn rank(v: f64, id: u32) -> u128 {
+        let bits = v.to_bits() as i64;
+        // total_cmp's own map to a signed integer, shifted to an unsigned one.
+        let ordered = (bits ^ (((bits >> 63) as u64) >> 1) as i64) as u64 ^ (1 << 63);
+        (u128::from(ordered) << 32) | u128::from(id)
+    }
+}
+
 /// Every coordinate's sample order, shared by both split rules: splitting a box partitions each
 /// list stably, so every box sees its samples in order along every coordinate without sorting
 /// again (the C4.5 presort). Kept across rebuilds: only the samples added since are sorted,
 /// then merged in.
 #[derive(Debug, Clone, Default)]
 pub struct Order {
-    lists: Vec<Vec<u32>>,
+    lists: Vec<Vec<Key>>,
     /// Samples `0..covered` are in the lists.
     covered: usize,
+    /// `k log2 k` for every count `k` up to `covered`: the information-gain search ranks its
+    /// candidates with these, logarithm-free, before the exact comparison of the close ones.
+    xlog: Vec<f64>,
 }
 
 impl Order {
@@ -114,29 +138,42 @@ impl Order {
         self.lists.resize_with(d, Vec::new);
         let from = self.covered as u32;
         for (c, list) in self.lists.iter_mut().enumerate() {
-            // Values copied beside their indices: comparisons stay in one array.
-            let mut fresh: Vec<(f64, u32)> =
-                (from..n as u32).map(|i| (samples.q(i)[c], i)).collect();
-            fresh.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            // Sorted as one integer each: the value's total order above the index.
+            let mut fresh: Vec<u128> = (from..n as u32)
+                .map(|i| Key::rank(samples.q(i)[c], i))
+                .collect();
+            fresh.sort_unstable();
+            let key = |r: u128| {
+                let i = r as u32;
+                Key {
+                    v: samples.q(i)[c],
+                    id: i,
+                    ok: samples.ok(i),
+                }
+            };
             let old = std::mem::take(list);
             let mut merged = Vec::with_capacity(n);
             let mut fresh = fresh.into_iter().peekable();
-            for i in old {
-                let v = samples.q(i)[c];
+            for k in old {
                 // Equal values: the older sample has the smaller index, so it goes first.
-                while let Some(&(fv, fi)) = fresh.peek() {
-                    if fv.total_cmp(&v).then(fi.cmp(&i)).is_lt() {
-                        merged.push(fi);
-                        fresh.next();
-                    } else {
-                        break;
-                    }
+                let at = Key::rank(k.v, k.id);
+                while let Some(f) = fresh.next_if(|&f| f < at) {
+                    merged.push(key(f));
                 }
-                merged.push(i);
+                merged.push(k);
             }
-            merged.extend(fresh.map(|(_, i)| i));
+            merged.extend(fresh.map(key));
             *list = merged;
         }
+        let k0 = self.xlog.len();
+        self.xlog.extend((k0..=n).map(|k| {
+            let k = k as f64;
+            if k == 0.0 {
+                0.0
+            } else {
+                k * k.log2()
+            }
+        }));
         self.covered = n;
     }
 }
@@ -156,12 +193,14 @@ pub struct Rule<'a> {
     pub min_samples: u64,
 }
 
-/// Builds the tree over `samples`, whose per-coordinate order is `order`.
+/// Builds the tree over `samples`, whose per-coordinate order is `order` (extended over
+/// every one of them).
 pub fn build(samples: Samples<'_>, order: &Order, rule: Rule<'_>) -> Tree {
     let mut t = Tree {
         cells: Vec::new(),
         leaves: Vec::new(),
     };
+    debug_assert_eq!(order.covered, samples.configs.len(), "order not extended");
     let mut side = vec![false; samples.configs.len()];
     let min = rule.min_samples.max(1);
     let rule = Rule {
@@ -170,8 +209,8 @@ pub fn build(samples: Samples<'_>, order: &Order, rule: Rule<'_>) -> Tree {
     };
     grow(
         &mut t,
-        samples,
-        order.lists.clone(),
+        &order.xlog,
+        Cow::Borrowed(&order.lists),
         &rule,
         rule.depth,
         String::new(),
@@ -182,8 +221,8 @@ pub fn build(samples: Samples<'_>, order: &Order, rule: Rule<'_>) -> Tree {
 
 fn grow(
     t: &mut Tree,
-    samples: Samples<'_>,
-    sorted: Vec<Vec<u32>>,
+    xlog: &[f64],
+    sorted: Cow<'_, [Vec<Key>]>,
     rule: &Rule<'_>,
     depth: u32,
     name: String,
@@ -196,8 +235,8 @@ fn grow(
         None
     } else {
         match rule.split {
-            Split::Gap => gap_cut(samples, &sorted, rule.widths),
-            Split::Gain => gain_cut(samples, &sorted, rule.min_samples),
+            Split::Gap => gap_cut(&sorted, rule.widths),
+            Split::Gain => gain_cut(&sorted, rule.min_samples, xlog),
         }
     };
     let Some((coord, cut)) = choice else {
@@ -211,13 +250,53 @@ fn grow(
         t.cells[me] = Cell::Leaf(leaf, name);
         return me;
     };
-    for &i in &sorted[0] {
-        side[i as usize] = samples.q(i)[coord] < cut;
+    let mut left_count = 0;
+    for k in &sorted[coord] {
+        side[k.id as usize] = k.v < cut;
+        left_count += (k.v < cut) as usize;
     }
-    let (l, r): (Vec<Vec<u32>>, Vec<Vec<u32>>) = sorted
-        .into_iter()
-        .map(|ids| ids.into_iter().partition(|&i| side[i as usize]))
-        .unzip();
+    // Boxes at the last level need no lists (they are not cut); the others get each list split
+    // stably: in place where the list is this box's own (its left part stays, its right part
+    // moves to a list sized for it), into two new lists from the shared order at the root.
+    let (l, r): (Vec<Vec<Key>>, Vec<Vec<Key>>) = if depth == 1 {
+        (Vec::new(), Vec::new())
+    } else {
+        match sorted {
+            Cow::Borrowed(lists) => lists
+                .iter()
+                .map(|keys| {
+                    let mut left = Vec::with_capacity(left_count);
+                    let mut right = Vec::with_capacity(keys.len() - left_count);
+                    for &k in keys {
+                        if side[k.id as usize] {
+                            left.push(k);
+                        } else {
+                            right.push(k);
+                        }
+                    }
+                    (left, right)
+                })
+                .unzip(),
+            Cow::Owned(lists) => lists
+                .into_iter()
+                .map(|mut keys| {
+                    let mut right = Vec::with_capacity(keys.len() - left_count);
+                    let mut kept = 0;
+                    for i in 0..keys.len() {
+                        let k = keys[i];
+                        if side[k.id as usize] {
+                            keys[kept] = k;
+                            kept += 1;
+                        } else {
+                            right.push(k);
+                        }
+                    }
+                    keys.truncate(kept);
+                    (keys, right)
+                })
+                .unzip(),
+        }
+    };
     let join = |extra: String| {
         if name.is_empty() {
             extra
@@ -232,8 +311,8 @@ fn grow(
         .unwrap_or_else(|| format!("q{coord}"));
     let lname = join(format!("{coord_name}<{cut:.4}"));
     let rname = join(format!("{coord_name}>={cut:.4}"));
-    let left = grow(t, samples, l, rule, depth - 1, lname, side);
-    let right = grow(t, samples, r, rule, depth - 1, rname, side);
+    let left = grow(t, xlog, Cow::Owned(l), rule, depth - 1, lname, side);
+    let right = grow(t, xlog, Cow::Owned(r), rule, depth - 1, rname, side);
     t.cells[me] = Cell::Split {
         coord,
         cut,
@@ -249,13 +328,13 @@ fn coords(samples: Samples<'_>) -> usize {
 
 /// The coordinate with the largest gap between consecutive valid values (relative to the
 /// coordinate's bounds), and the gap's middle.
-fn gap_cut(samples: Samples<'_>, sorted: &[Vec<u32>], widths: &[f64]) -> Option<(usize, f64)> {
+fn gap_cut(sorted: &[Vec<Key>], widths: &[f64]) -> Option<(usize, f64)> {
     let mut best: Option<(f64, usize, f64)> = None;
-    for (c, ids) in sorted.iter().enumerate() {
+    for (c, keys) in sorted.iter().enumerate() {
         let w = widths.get(c).copied().filter(|w| *w > 0.0).unwrap_or(1.0);
         let mut prev: Option<f64> = None;
-        for &i in ids.iter().filter(|&&i| samples.ok(i)) {
-            let v = samples.q(i)[c];
+        for k in keys.iter().filter(|k| k.ok) {
+            let v = k.v;
             if let Some(p) = prev {
                 let gap = (v - p) / w;
                 if gap > 0.0 && best.is_none_or(|b| gap > b.0) {
@@ -268,31 +347,53 @@ fn gap_cut(samples: Samples<'_>, sorted: &[Vec<u32>], widths: &[f64]) -> Option<
     best.map(|(_, c, cut)| (c, cut))
 }
 
+/// A candidate cut of [`gain_cut`]: its coordinate, the samples and valid ones left of it,
+/// the cut value, and its rank (the two sides' entropies weighted by their counts, from
+/// the `k log2 k` table).
+#[derive(Debug, Clone, Copy)]
+struct Candidate {
+    rank: f64,
+    coord: usize,
+    left: u64,
+    left_valid: u64,
+    cut: f64,
+}
+
 /// The cut with the largest information gain, with at least `min` samples on each side.
 /// Candidates are the boundaries between runs of equal values, except where both runs are pure
 /// with the same label (no such cut can be best, Fayyad and Irani); deciding that per run
 /// rather than per neighbouring pair makes the answer independent of the order within a run.
-fn gain_cut(samples: Samples<'_>, sorted: &[Vec<u32>], min: u64) -> Option<(usize, f64)> {
-    let ids = sorted.first()?;
-    let n = ids.len() as u64;
-    let valid = ids.iter().filter(|&&i| samples.ok(i)).count() as u64;
+///
+/// The gain of a cut leaving `l` samples (`a` valid) of `n` on its left is
+/// `H - (l H_l + r H_r) / n`, and `l H_l = l log l - a log a - (l - a) log(l - a)`: the
+/// candidates are ranked by that from `xlog` (no logarithm), and only those within a rounding
+/// margin of the best rank are compared by the gain itself, as every candidate once was, in
+/// the same order; so the cut chosen is the one the gain alone chooses, bit for bit.
+fn gain_cut(sorted: &[Vec<Key>], min: u64, xlog: &[f64]) -> Option<(usize, f64)> {
+    let keys = sorted.first()?;
+    let n = keys.len() as u64;
+    let valid = keys.iter().filter(|k| k.ok).count() as u64;
     let h = entropy(valid, n);
     if h == 0.0 {
         return None;
     }
-    let mut best: Option<(f64, usize, f64)> = None;
+    let weighted = |l: u64, a: u64| xlog[l as usize] - xlog[a as usize] - xlog[(l - a) as usize];
+    // The table's rounding is a few units in the last place of n log2 n; the margin is a
+    // million times that.
+    let margin = 1e-9 * xlog[n as usize] + 1e-9;
+    let mut best_rank = f64::INFINITY;
+    let mut close: Vec<Candidate> = Vec::new();
     // Runs of equal values: (value, samples, valid samples).
     let mut runs: Vec<(f64, u64, u64)> = Vec::new();
-    for (c, ids) in sorted.iter().enumerate() {
+    for (c, keys) in sorted.iter().enumerate() {
         runs.clear();
-        for &i in ids {
-            let (v, ok) = (samples.q(i)[c], samples.ok(i) as u64);
+        for k in keys {
             match runs.last_mut() {
-                Some(run) if run.0 == v => {
+                Some(run) if run.0 == k.v => {
                     run.1 += 1;
-                    run.2 += ok;
+                    run.2 += k.ok as u64;
                 }
-                _ => runs.push((v, 1, ok)),
+                _ => runs.push((k.v, 1, k.ok as u64)),
             }
         }
         let pure = |r: &(f64, u64, u64)| r.2 == 0 || r.2 == r.1;
@@ -304,13 +405,32 @@ fn gain_cut(samples: Samples<'_>, sorted: &[Vec<u32>], min: u64) -> Option<(usiz
             if (pure(&a) && pure(&b) && (a.2 == 0) == (b.2 == 0)) || left < min || n - left < min {
                 continue;
             }
-            let after = (left as f64 * entropy(left_valid, left)
-                + (n - left) as f64 * entropy(valid - left_valid, n - left))
-                / n as f64;
-            let gain = h - after;
-            if gain > 1e-12 && best.is_none_or(|b| gain > b.0) {
-                best = Some((gain, c, 0.5 * (a.0 + b.0)));
+            let rank = weighted(left, left_valid) + weighted(n - left, valid - left_valid);
+            if rank > best_rank + margin {
+                continue;
             }
+            if rank < best_rank {
+                best_rank = rank;
+                close.retain(|x| x.rank <= rank + margin);
+            }
+            close.push(Candidate {
+                rank,
+                coord: c,
+                left,
+                left_valid,
+                cut: 0.5 * (a.0 + b.0),
+            });
+        }
+    }
+    let mut best: Option<(f64, usize, f64)> = None;
+    for x in close.iter().filter(|x| x.rank <= best_rank + margin) {
+        let (left, left_valid) = (x.left, x.left_valid);
+        let after = (left as f64 * entropy(left_valid, left)
+            + (n - left) as f64 * entropy(valid - left_valid, n - left))
+            / n as f64;
+        let gain = h - after;
+        if gain > 1e-12 && best.is_none_or(|b| gain > b.0) {
+            best = Some((gain, x.coord, x.cut));
         }
     }
     best.map(|(_, c, cut)| (c, cut))
@@ -391,17 +511,88 @@ mod tests {
     }
 
     /// Sorts `ids` along every coordinate from scratch: what each box's lists must equal.
-    fn sorted_from_scratch(samples: Samples<'_>, ids: &[u32]) -> Vec<Vec<u32>> {
+    fn sorted_from_scratch(samples: Samples<'_>, ids: &[u32]) -> Vec<Vec<Key>> {
         (0..coords(samples))
             .map(|c| {
                 let mut v = ids.to_vec();
                 v.sort_by(|&i, &j| samples.q(i)[c].total_cmp(&samples.q(j)[c]).then(i.cmp(&j)));
-                v
+                v.into_iter()
+                    .map(|i| Key {
+                        v: samples.q(i)[c],
+                        id: i,
+                        ok: samples.ok(i),
+                    })
+                    .collect()
             })
             .collect()
     }
 
-    /// The cells a tree gets when every box sorts its own samples (no presort).
+    /// The information-gain cut as first written: every candidate's gain from the entropies,
+    /// no ranking table; with the number of candidates whose gain equals the best exactly.
+    fn plain_gain_cut(sorted: &[Vec<Key>], min: u64) -> (Option<(usize, f64)>, usize) {
+        let Some(keys) = sorted.first() else {
+            return (None, 0);
+        };
+        let n = keys.len() as u64;
+        let valid = keys.iter().filter(|k| k.ok).count() as u64;
+        let h = entropy(valid, n);
+        if h == 0.0 {
+            return (None, 0);
+        }
+        let mut best: Option<(f64, usize, f64)> = None;
+        let mut gains = Vec::new();
+        for (c, keys) in sorted.iter().enumerate() {
+            let mut runs: Vec<(f64, u64, u64)> = Vec::new();
+            for k in keys {
+                match runs.last_mut() {
+                    Some(run) if run.0 == k.v => {
+                        run.1 += 1;
+                        run.2 += k.ok as u64;
+                    }
+                    _ => runs.push((k.v, 1, k.ok as u64)),
+                }
+            }
+            let pure = |r: &(f64, u64, u64)| r.2 == 0 || r.2 == r.1;
+            let (mut left, mut lv) = (0u64, 0u64);
+            for k in 0..runs.len().saturating_sub(1) {
+                let (a, b) = (runs[k], runs[k + 1]);
+                left += a.1;
+                lv += a.2;
+                if (pure(&a) && pure(&b) && (a.2 == 0) == (b.2 == 0))
+                    || left < min
+                    || n - left < min
+                {
+                    continue;
+                }
+                let after = (left as f64 * entropy(lv, left)
+                    + (n - left) as f64 * entropy(valid - lv, n - left))
+                    / n as f64;
+                let gain = h - after;
+                gains.push(gain);
+                if gain > 1e-12 && best.is_none_or(|b| gain > b.0) {
+                    best = Some((gain, c, 0.5 * (a.0 + b.0)));
+                }
+            }
+        }
+        let shared = best.map_or(0, |b| gains.iter().filter(|&&g| g == b.0).count());
+        (best.map(|(_, c, cut)| (c, cut)), shared)
+    }
+
+    /// `k log2 k` up to `n`, as [`Order`] keeps it.
+    fn xlog(n: usize) -> Vec<f64> {
+        (0..=n)
+            .map(|k| {
+                if k == 0 {
+                    0.0
+                } else {
+                    k as f64 * (k as f64).log2()
+                }
+            })
+            .collect()
+    }
+
+    /// The cells a tree gets when every box sorts its own samples (no presort) and gain cuts
+    /// are chosen by the gain alone (no ranking).
     fn reference(
         samples: Samples<'_>,
         ids: Vec<u32>,
@@ -414,14 +605,56 @@ mod tests {
             return;
         }
         let cut = match split {
-            Split::Gap => gap_cut(samples, &sorted, &[10.0, 10.0]),
-            Split::Gain => gain_cut(samples, &sorted, 1),
+            Split::Gap => gap_cut(&sorted, &[10.0, 10.0]),
+            Split::Gain => plain_gain_cut(&sorted, 1).0,
         };
         let Some((c, v)) = cut else { return };
         out.push((c, v));
         let (l, r): (Vec<u32>, Vec<u32>) = ids.into_iter().partition(|&i| samples.q(i)[c] < v);
         reference(samples, l, split, depth - 1, out);
         reference(samples, r, split, depth - 1, out);
+    }
+
+    #[test]
+    fn ranked_gain_cuts_equal_the_plain_ones() {
+        // Few distinct values and labels that follow simple rules make exact ties between
+        // candidates on different coordinates and cuts, where the first must win.
+        let mut z = 11u64;
+        let mut next = move |m: u64| {
+            z = z
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (z >> 33) % m
+        };
+        let mut tied = 0;
+        for case in 0..300 {
+            let n = 2 + next(120) as usize;
+            let levels = 2 + next(6);
+            let s: Vec<(Vec<f64>, bool)> = (0..n)
+                .map(|_| {
+                    let q: Vec<f64> = (0..3).map(|_| next(levels) as f64).collect();
+                    let ok = match case % 3 {
+                        0 => q[0] < q[1],
+                        1 => (q[0] + q[2]) as u64 % 2 == 0,
+                        _ => next(2) == 0,
+                    };
+                    (q, ok)
+                })
+                .collect();
+            let (configs, valid) = split(&s);
+            let samples = Samples {
+                configs: &configs,
+                valid: &valid,
+            };
+            let ids: Vec<u32> = (0..n as u32).collect();
+            let sorted = sorted_from_scratch(samples, &ids);
+            let min = 1 + next(4);
+            let (want, shared) = plain_gain_cut(&sorted, min);
+            assert_eq!(gain_cut(&sorted, min, &xlog(n)), want, "case {case}");
+            tied += (shared > 1) as u32;
+        }
+        // The tie rule (the first of equal gains wins) was exercised.
+        assert!(tied > 0);
     }
 
     fn cuts(t: &Tree) -> Vec<(usize, f64)> {
@@ -489,11 +722,14 @@ mod tests {
         }
         assert_eq!(o.lists, want.lists);
         assert_eq!(o.covered, 500);
+        assert_eq!(o.xlog, xlog(500));
         for (c, list) in want.lists.iter().enumerate() {
-            let key = |i: u32| (configs[i as usize][c], i);
+            assert!(list
+                .iter()
+                .all(|k| k.v == configs[k.id as usize][c] && k.ok == valid[k.id as usize]));
             assert!(list.windows(2).all(|w| {
-                let (a, b) = (key(w[0]), key(w[1]));
-                a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).is_lt()
+                let (a, b) = (w[0], w[1]);
+                a.v.total_cmp(&b.v).then(a.id.cmp(&b.id)).is_lt()
             }));
         }
     }

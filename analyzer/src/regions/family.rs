@@ -116,6 +116,32 @@ impl Family {
         }
     }
 
+    /// Puts the nodes `ids` (ascending, none in `r` yet) in the empty region `r`: what a
+    /// [`Family::join`] of each would give, but the member set is built in one pass and the
+    /// nodes are not recent (a rebuilt family's regions start from their rebuild).
+    pub fn fill(
+        &mut self,
+        r: u32,
+        ids: Vec<u32>,
+        configs: &[Vec<f64>],
+        classes: &[Option<NodeClass>],
+    ) {
+        debug_assert!(ids.windows(2).all(|w| w[0] < w[1]), "ascending ids");
+        for &id in &ids {
+            let q = &configs[id as usize];
+            let region = &mut self.regions[r as usize];
+            region.add(q, 1.0);
+            if let Some(c) = classes[id as usize] {
+                region.classes[c] += 1;
+            }
+            self.slot(id).push(r);
+        }
+        let region = &mut self.regions[r as usize];
+        debug_assert!(region.members.is_empty(), "an empty region");
+        region.members = ids.into_iter().collect();
+        region.dirty = true;
+    }
+
     /// Takes `node` out of region `r`.
     pub fn leave(&mut self, node: u32, r: u32, q: &[f64], class: Option<NodeClass>) {
         let region = &mut self.regions[r as usize];

@@ -325,8 +325,12 @@ impl Regions {
                 r.samples += 1;
                 r.valid += *valid as u64;
             }
+            let mut boxes: Vec<Vec<u32>> = vec![Vec::new(); t.leaves.len()];
             for (id, q) in configs.iter().enumerate() {
-                fam.join(id as u32, t.locate(q), q, classes[id]);
+                boxes[t.locate(q) as usize].push(id as u32);
+            }
+            for (r, ids) in boxes.into_iter().enumerate() {
+                fam.fill(r as u32, ids, configs, classes);
             }
             // A rebuild is not news: the bin's recent counts start from it.
             fam.new_bin();

@@ -635,7 +635,7 @@ mod tests {
                     let q: Vec<f64> = (0..3).map(|_| next(levels) as f64).collect();
                     let ok = match case % 3 {
                         0 => q[0] < q[1],
-                        1 => (q[0] + q[2]) as u64 % 2 == 0,
+                        1 => ((q[0] + q[2]) as u64).is_multiple_of(2),
                         _ => next(2) == 0,
                     };
                     (q, ok)

@@ -13,8 +13,56 @@ pub use crate::rows::{
     share, Bin, ClassTotal, Crossing, ExtraColumn, FirstSolution, GoalReached, GoalRegionSummary,
     NodeRow, RegionRow, RegionsSummary, Summary, VisibilityOfNodes, VisibilityTotal, STAGE_NAMES,
 };
+use crate::FastMap;
 use planscope_schemas::RunStart;
 use std::path::Path;
+
+/// A region's `region_dofs.csv` rows after their first three cells, and the spreads (bit for
+/// bit) and order they were written from.
+#[derive(Debug, Default)]
+struct DofBlock {
+    std_bits: Vec<u64>,
+    constrained: Option<crate::rows::Coordinates>,
+    text: Vec<u8>,
+    /// Where each row of `text` ends.
+    ends: Vec<usize>,
+}
+
+impl DofBlock {
+    /// The block is `r`'s rows.
+    fn holds(&self, r: &RegionRow) -> bool {
+        self.constrained.as_ref() == Some(&r.constrained)
+            && self.std_bits.len() == r.dof_std.len()
+            && self
+                .std_bits
+                .iter()
+                .zip(&r.dof_std)
+                .all(|(b, x)| *b == x.to_bits())
+    }
+
+    /// Writes `r`'s rows.
+    fn fill(&mut self, r: &RegionRow) {
+        self.std_bits.clear();
+        self.std_bits.extend(r.dof_std.iter().map(|x| x.to_bits()));
+        self.constrained = Some(r.constrained.clone());
+        self.text.clear();
+        self.ends.clear();
+        let s = &mut self.text;
+        for (rank, &i) in r.constrained.order().iter().enumerate() {
+            let name = r.constrained.get(rank).unwrap_or("");
+            let std = r.dof_std.get(i).copied().unwrap_or(f64::NAN);
+            columns::field(name).put(s);
+            s.push(b',');
+            i.put(s);
+            s.push(b',');
+            Six(std).put(s);
+            s.push(b',');
+            rank.put(s);
+            s.push(b'\n');
+            self.ends.push(s.len());
+        }
+    }
+}
 
 /// The full result of analyzing one log.
 #[derive(Debug, Clone)]
@@ -224,6 +272,9 @@ impl Report {
         let mut s = b"bin,family,region,coordinate,dof,std,constrained_rank\n".to_vec();
         // A row's first three cells are its region row's: written once, copied to each dof.
         let mut prefix = Vec::new();
+        // Each region's last block of rows after those three cells: most region rows repeat
+        // their region's previous spreads and order exactly, and then the same text.
+        let mut last: FastMap<(&str, &str), DofBlock> = FastMap::default();
         for r in &self.regions {
             prefix.clear();
             r.bin.put(&mut prefix);
@@ -232,18 +283,15 @@ impl Report {
             prefix.push(b',');
             columns::field(&r.region).put(&mut prefix);
             prefix.push(b',');
-            for (rank, &i) in r.constrained.order().iter().enumerate() {
-                let name = r.constrained.get(rank).unwrap_or("");
-                let std = r.dof_std.get(i).copied().unwrap_or(f64::NAN);
+            let block = last.entry((r.family, &r.region)).or_default();
+            if !block.holds(r) {
+                block.fill(r);
+            }
+            let mut from = 0;
+            for &end in &block.ends {
                 s.extend_from_slice(&prefix);
-                columns::field(name).put(&mut s);
-                s.push(b',');
-                i.put(&mut s);
-                s.push(b',');
-                Six(std).put(&mut s);
-                s.push(b',');
-                rank.put(&mut s);
-                s.push(b'\n');
+                s.extend_from_slice(&block.text[from..end]);
+                from = end;
             }
             if s.len() >= columns::SPILL {
                 out.write_all(&s)?;

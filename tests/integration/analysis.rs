@@ -220,23 +220,37 @@ fn long_tables_spell_out_every_list_cell() {
     assert_eq!(got, want);
     let (regions, dofs) = (read("regions.csv"), read("region_dofs.csv"));
     let rh: Vec<&str> = regions.lines().next().unwrap().split(',').collect();
-    let std_col = rh.iter().position(|h| *h == "dof_std").unwrap();
-    let listed: usize = regions
+    let at = |name: &str| rh.iter().position(|h| *h == name).unwrap();
+    let (std_col, rank_col) = (at("dof_std"), at("constrained"));
+    // Row for row, in order: each regions.csv row's spreads and constrained order, one item a
+    // line, each under its own row's bin, family and region (most regions keep their spreads
+    // from bin to bin, and their lines are written once and copied: each copy must still be
+    // its own bin's).
+    let got: Vec<Vec<&str>> = dofs
         .lines()
         .skip(1)
-        .map(|r| {
-            r.split(',')
-                .nth(std_col)
-                .unwrap()
-                .split(';')
-                .filter(|x| !x.is_empty())
-                .count()
-        })
-        .sum();
-    assert!(listed > 0);
-    assert_eq!(dofs.lines().count() - 1, listed);
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert!(got.iter().all(|l| l.len() == 7), "{dofs}");
+    let mut lines = got.iter();
+    let mut bins_seen = std::collections::BTreeSet::new();
+    for r in regions.lines().skip(1) {
+        let f: Vec<&str> = r.split(',').collect();
+        let stds: Vec<&str> = f[std_col].split(';').filter(|x| !x.is_empty()).collect();
+        let names: Vec<&str> = f[rank_col].split(';').filter(|x| !x.is_empty()).collect();
+        for (rank, name) in names.iter().enumerate() {
+            let l = lines.next().unwrap();
+            assert_eq!(&l[..3], &f[..3], "{r}");
+            assert_eq!(l[3], *name, "{r}");
+            assert_eq!(l[6], rank.to_string(), "{r}");
+            let dof: usize = l[4].parse().unwrap();
+            assert_eq!(l[5], stds[dof], "{r}");
+            bins_seen.insert(f[0]);
+        }
+    }
     assert!(
-        dofs.lines().skip(1).all(|l| l.split(',').count() == 7),
-        "{dofs}"
+        lines.next().is_none(),
+        "region_dofs.csv has rows no regions.csv row lists"
     );
+    assert!(bins_seen.len() > 2, "{bins_seen:?}");
 }

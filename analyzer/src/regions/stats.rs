@@ -88,35 +88,47 @@ impl Scratch {
         } else {
             region
         };
+        // The arrays as local slices: the loop keeps their addresses and lengths in registers
+        // (through `self`, each was read again after every push onto the queue).
+        let Scratch {
+            member,
+            found,
+            swept,
+            dist,
+            queue,
+            heads,
+            nbrs,
+            ..
+        } = self;
+        let (member, dist, heads, nbrs) = (&member[..], &mut dist[..], &heads[..], &nbrs[..]);
         let seen = if sweep {
-            &mut self.swept
+            &mut swept[..]
         } else {
-            &mut self.found
+            &mut found[..]
         };
-        self.queue.clear();
-        self.queue.push(src);
+        queue.clear();
+        queue.push(src);
         seen[src as usize] = mark;
-        self.dist[src as usize] = 0;
+        dist[src as usize] = 0;
         let mut far = (src, 0);
         let mut head = 0;
-        while head < self.queue.len() {
-            let u = self.queue[head];
+        while let Some(&u) = queue.get(head) {
             head += 1;
-            let du = self.dist[u as usize];
+            let du = dist[u as usize];
             if du > far.1 || (du == far.1 && u < far.0) {
                 far = (u, du);
             }
-            let (from, to) = (self.heads[u as usize], self.heads[u as usize + 1]);
-            for &v in &self.nbrs[from as usize..to as usize] {
+            let (from, to) = (heads[u as usize], heads[u as usize + 1]);
+            for &v in &nbrs[from as usize..to as usize] {
                 let vi = v as usize;
-                if self.member[vi] == region && seen[vi] != mark {
+                if member[vi] == region && seen[vi] != mark {
                     seen[vi] = mark;
-                    self.dist[vi] = du + 1;
-                    self.queue.push(v);
+                    dist[vi] = du + 1;
+                    queue.push(v);
                 }
             }
         }
-        (far.0, far.1, self.queue.len())
+        (far.0, far.1, queue.len())
     }
 }
 

@@ -181,16 +181,20 @@ impl Classifier {
         // Untried neighbours matter only to offline tests (p > 0).
         let collect = self.offline.is_some();
         let mut untried = Vec::new();
+        // Local slices: through `self`, every store to `seen` made the loop load the epoch and
+        // the other arrays' addresses again.
+        let (epoch, seen) = (self.epoch, &mut self.seen[..]);
+        let (tried_by, tried_ok) = (&self.tried_by[..], &self.tried_ok[..]);
         for &u in &g.neighbours(vp)[..n] {
             let ui = u as usize;
-            if u == w.v || self.seen[ui] == self.epoch {
+            if u == w.v || seen[ui] == epoch {
                 continue;
             }
-            self.seen[ui] = self.epoch;
+            seen[ui] = epoch;
             degree += 1;
-            if self.tried_by[ui] == w.v + 1 {
+            if tried_by[ui] == w.v + 1 {
                 counted += 1;
-                ok += self.tried_ok[ui] as u32;
+                ok += tried_ok[ui] as u32;
             } else if collect {
                 untried.push(u);
             }

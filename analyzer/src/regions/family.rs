@@ -209,3 +209,58 @@ impl Family {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Filling a rebuilt family's regions in one pass leaves what joining each node and
+    /// starting a bin leaves: members, classes, spreads (bit for bit), each node's regions.
+    #[test]
+    fn a_fill_equals_joins_then_a_new_bin() {
+        let configs: Vec<Vec<f64>> = (0..40)
+            .map(|i| {
+                vec![
+                    (i * 7 % 11) as f64 * 0.37,
+                    (i % 5) as f64 - 1.5,
+                    i as f64 * 1e-3,
+                ]
+            })
+            .collect();
+        let classes: Vec<Option<NodeClass>> = (0..40)
+            .map(|i| match i % 4 {
+                0 => Some(NodeClass::Create),
+                1 => Some(NodeClass::Expand),
+                2 => Some(NodeClass::Oversample),
+                _ => None,
+            })
+            .collect();
+        let region_of = |id: usize| (id * 13 % 3) as u32;
+        let (mut joined, mut filled) = (Family::new("gap"), Family::new("gap"));
+        for f in [&mut joined, &mut filled] {
+            for name in ["a", "b", "c"] {
+                f.add_region(name.into());
+            }
+        }
+        for (id, q) in configs.iter().enumerate() {
+            joined.join(id as u32, region_of(id), q, classes[id]);
+        }
+        joined.new_bin();
+        for r in 0..3 {
+            let ids = (0..40u32)
+                .filter(|&id| region_of(id as usize) == r)
+                .collect();
+            filled.fill(r, ids, &configs, &classes);
+        }
+        for (a, b) in joined.regions.iter().zip(&filled.regions) {
+            assert_eq!(a.members, b.members);
+            assert!(!a.members.is_empty());
+            assert_eq!(a.classes, b.classes);
+            let bits = |r: &Region| r.dof_std().iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(a), bits(b));
+            assert!(a.recent_nodes.is_empty() && b.recent_nodes.is_empty());
+            assert!(b.dirty);
+        }
+        assert_eq!(joined.of_node, filled.of_node);
+    }
+}

@@ -359,30 +359,15 @@ struct Candidate {
     cut: f64,
 }
 
-/// The cut with the largest information gain, with at least `min` samples on each side.
-/// Candidates are the boundaries between runs of equal values, except where both runs are pure
-/// with the same label (no such cut can be best, Fayyad and Irani); deciding that per run
-/// rather than per neighbouring pair makes the answer independent of the order within a run.
-///
-/// The gain of a cut leaving `l` samples (`a` valid) of `n` on its left is
-/// `H - (l H_l + r H_r) / n`, and `l H_l = l log l - a log a - (l - a) log(l - a)`: the
-/// candidates are ranked by that from `xlog` (no logarithm), and only those within a rounding
-/// margin of the best rank are compared by the gain itself, as every candidate once was, in
-/// the same order; so the cut chosen is the one the gain alone chooses, bit for bit.
-fn gain_cut(sorted: &[Vec<Key>], min: u64, xlog: &[f64]) -> Option<(usize, f64)> {
-    let keys = sorted.first()?;
-    let n = keys.len() as u64;
-    let valid = keys.iter().filter(|k| k.ok).count() as u64;
-    let h = entropy(valid, n);
-    if h == 0.0 {
-        return None;
-    }
-    let weighted = |l: u64, a: u64| xlog[l as usize] - xlog[a as usize] - xlog[(l - a) as usize];
-    // The table's rounding is a few units in the last place of n log2 n; the margin is a
-    // million times that.
-    let margin = 1e-9 * xlog[n as usize] + 1e-9;
-    let mut best_rank = f64::INFINITY;
-    let mut close: Vec<Candidate> = Vec::new();
+/// Calls `f(coordinate, samples left, valid ones left, cut)` for every candidate cut of the
+/// box's `sorted` lists, coordinate by coordinate and along each in order: the boundaries
+/// between runs of equal values with at least `min` samples on each side, except where both
+/// runs are pure with the same label (no such cut can be best, Fayyad and Irani).
+// Inlined into each caller: the callback is the candidate loop's body (called on its own it
+// cost 9 M instructions more at 3,000 nodes).
+#[inline(always)]
+fn each_candidate(sorted: &[Vec<Key>], min: u64, mut f: impl FnMut(usize, u64, u64, f64)) {
+    let n = sorted.first().map_or(0, Vec::len) as u64;
     // Runs of equal values: (value, samples, valid samples).
     let mut runs: Vec<(f64, u64, u64)> = Vec::new();
     for (c, keys) in sorted.iter().enumerate() {
@@ -405,23 +390,51 @@ fn gain_cut(sorted: &[Vec<Key>], min: u64, xlog: &[f64]) -> Option<(usize, f64)>
             if (pure(&a) && pure(&b) && (a.2 == 0) == (b.2 == 0)) || left < min || n - left < min {
                 continue;
             }
-            let rank = weighted(left, left_valid) + weighted(n - left, valid - left_valid);
-            if rank > best_rank + margin {
-                continue;
-            }
-            if rank < best_rank {
-                best_rank = rank;
-                close.retain(|x| x.rank <= rank + margin);
-            }
-            close.push(Candidate {
-                rank,
-                coord: c,
-                left,
-                left_valid,
-                cut: 0.5 * (a.0 + b.0),
-            });
+            f(c, left, left_valid, 0.5 * (a.0 + b.0));
         }
     }
+}
+
+/// The cut with the largest information gain among [`each_candidate`]'s (deciding purity per
+/// run rather than per neighbouring pair makes the answer independent of the order within a
+/// run).
+///
+/// The gain of a cut leaving `l` samples (`a` valid) of `n` on its left is
+/// `H - (l H_l + r H_r) / n`, and `l H_l = l log l - a log a - (l - a) log(l - a)`: the
+/// candidates are ranked by that from `xlog` (no logarithm), and only those within a rounding
+/// margin of the best rank are compared by the gain itself, as every candidate once was, in
+/// the same order; so the cut chosen is the one the gain alone chooses, bit for bit.
+fn gain_cut(sorted: &[Vec<Key>], min: u64, xlog: &[f64]) -> Option<(usize, f64)> {
+    let keys = sorted.first()?;
+    let n = keys.len() as u64;
+    let valid = keys.iter().filter(|k| k.ok).count() as u64;
+    let h = entropy(valid, n);
+    if h == 0.0 {
+        return None;
+    }
+    let weighted = |l: u64, a: u64| xlog[l as usize] - xlog[a as usize] - xlog[(l - a) as usize];
+    // The table's rounding is a few units in the last place of n log2 n; the margin is a
+    // million times that.
+    let margin = 1e-9 * xlog[n as usize] + 1e-9;
+    let mut best_rank = f64::INFINITY;
+    let mut close: Vec<Candidate> = Vec::new();
+    each_candidate(sorted, min, |coord, left, left_valid, cut| {
+        let rank = weighted(left, left_valid) + weighted(n - left, valid - left_valid);
+        if rank > best_rank + margin {
+            return;
+        }
+        if rank < best_rank {
+            best_rank = rank;
+            close.retain(|x| x.rank <= rank + margin);
+        }
+        close.push(Candidate {
+            rank,
+            coord,
+            left,
+            left_valid,
+            cut,
+        });
+    });
     let mut best: Option<(f64, usize, f64)> = None;
     for x in close.iter().filter(|x| x.rank <= best_rank + margin) {
         let (left, left_valid) = (x.left, x.left_valid);

@@ -104,36 +104,16 @@ fn plain_gain_cut(sorted: &[Vec<Key>], min: u64) -> (Option<(usize, f64)>, usize
     }
     let mut best: Option<(f64, usize, f64)> = None;
     let mut gains = Vec::new();
-    for (c, keys) in sorted.iter().enumerate() {
-        let mut runs: Vec<(f64, u64, u64)> = Vec::new();
-        for k in keys {
-            match runs.last_mut() {
-                Some(run) if run.0 == k.v => {
-                    run.1 += 1;
-                    run.2 += k.ok as u64;
-                }
-                _ => runs.push((k.v, 1, k.ok as u64)),
-            }
+    each_candidate(sorted, min, |c, left, lv, cut| {
+        let after = (left as f64 * entropy(lv, left)
+            + (n - left) as f64 * entropy(valid - lv, n - left))
+            / n as f64;
+        let gain = h - after;
+        gains.push(gain);
+        if gain > 1e-12 && best.is_none_or(|b| gain > b.0) {
+            best = Some((gain, c, cut));
         }
-        let pure = |r: &(f64, u64, u64)| r.2 == 0 || r.2 == r.1;
-        let (mut left, mut lv) = (0u64, 0u64);
-        for k in 0..runs.len().saturating_sub(1) {
-            let (a, b) = (runs[k], runs[k + 1]);
-            left += a.1;
-            lv += a.2;
-            if (pure(&a) && pure(&b) && (a.2 == 0) == (b.2 == 0)) || left < min || n - left < min {
-                continue;
-            }
-            let after = (left as f64 * entropy(lv, left)
-                + (n - left) as f64 * entropy(valid - lv, n - left))
-                / n as f64;
-            let gain = h - after;
-            gains.push(gain);
-            if gain > 1e-12 && best.is_none_or(|b| gain > b.0) {
-                best = Some((gain, c, 0.5 * (a.0 + b.0)));
-            }
-        }
-    }
+    });
     let shared = best.map_or(0, |b| gains.iter().filter(|&&g| g == b.0).count());
     (best.map(|(_, c, cut)| (c, cut)), shared)
 }

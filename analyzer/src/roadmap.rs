@@ -9,8 +9,6 @@
 //! bins (the diameters) to start over for them alone; a removed node keeps its id and belongs
 //! to no component.
 
-use std::collections::BTreeSet;
-
 /// The replayed roadmap.
 #[derive(Debug, Default, Clone)]
 pub struct Roadmap {
@@ -24,8 +22,12 @@ pub struct Roadmap {
     min_id: Vec<u32>,
     components: u64,
     largest: u32,
-    /// Component roots whose members or edges changed since [`Roadmap::take_dirty`].
-    dirty: BTreeSet<u32>,
+    /// Component roots whose members or edges changed since [`Roadmap::take_dirty`]: the set
+    /// is the roots `r` with `in_dirty[r]`; `dirty` lists them in the order marked, with the
+    /// entries of roots unmarked since (absorbed by a union), which `take_dirty` skips. Per
+    /// edge, a flag read instead of an ordered set's search.
+    dirty: Vec<u32>,
+    in_dirty: Vec<bool>,
     /// Roots absorbed by a union since [`Roadmap::take_dirty`].
     absorbed: Vec<u32>,
     /// Edges added since [`Roadmap::take_new_edges`].
@@ -104,7 +106,8 @@ impl Roadmap {
         self.size.push(1);
         self.min_id.push(id);
         self.components += 1;
-        self.dirty.insert(id);
+        self.in_dirty.push(false);
+        self.mark_dirty(id);
         self.alive.push(true);
         id
     }
@@ -204,7 +207,7 @@ impl Roadmap {
         }
         for &v in &members {
             let r = self.find(v);
-            self.dirty.insert(r);
+            self.mark_dirty(r);
         }
         if self.in_reset.len() < self.nbrs.len() {
             self.in_reset.resize(self.nbrs.len(), false);
@@ -299,7 +302,23 @@ impl Roadmap {
         self.edges += 1;
         self.new_edges.push((a, b, w));
         let r = self.union(a, b);
-        self.dirty.insert(r);
+        self.mark_dirty(r);
+    }
+
+    /// Puts the root `r` in the dirty set.
+    fn mark_dirty(&mut self, r: u32) {
+        if !std::mem::replace(&mut self.in_dirty[r as usize], true) {
+            self.dirty.push(r);
+            // Entries unmarked since stay listed until taken: compacted when they could
+            // outnumber the nodes (removals re-rooting the same nodes again and again).
+            if self.dirty.len() > 2 * self.in_dirty.len() + 64 {
+                let in_dirty = &self.in_dirty;
+                let mut once = vec![false; in_dirty.len()];
+                self.dirty.retain(|&x| {
+                    in_dirty[x as usize] && !std::mem::replace(&mut once[x as usize], true)
+                });
+            }
+        }
     }
 
     /// The root of `x`'s component.
@@ -334,7 +353,7 @@ impl Roadmap {
         if largest == small || ns > ls || (ns == ls && nm < lm) {
             self.largest = big;
         }
-        self.dirty.remove(&small);
+        self.in_dirty[small as usize] = false;
         self.absorbed.push(small);
         big
     }
@@ -377,17 +396,53 @@ impl Roadmap {
     /// The roots changed since the last call (sorted, current), and the roots that stopped being
     /// roots.
     pub fn take_dirty(&mut self) -> (Vec<u32>, Vec<u32>) {
-        let d: BTreeSet<u32> = std::mem::take(&mut self.dirty)
-            .into_iter()
-            .map(|r| self.find(r))
-            .collect();
-        (d.into_iter().collect(), std::mem::take(&mut self.absorbed))
+        let mut d = Vec::with_capacity(self.dirty.len());
+        for r in std::mem::take(&mut self.dirty) {
+            // A root listed twice (unmarked, then marked again) is taken once.
+            if std::mem::replace(&mut self.in_dirty[r as usize], false) {
+                d.push(self.find(r));
+            }
+        }
+        d.sort_unstable();
+        d.dedup();
+        (d, std::mem::take(&mut self.absorbed))
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Edges taken out and put back again and again with no `take_dirty` between: the dirty
+    /// list stays within a few times the nodes, and what is taken is every current root (each
+    /// once, sorted), as after a single change.
+    #[test]
+    fn dirty_roots_stay_bounded_under_repeated_removals() {
+        let mut g = Roadmap::default();
+        for _ in 0..40 {
+            g.add_node();
+        }
+        for v in 0..39 {
+            g.add_edge(v, v + 1, 1.0);
+        }
+        let _ = g.take_dirty();
+        for round in 0..500u32 {
+            let v = round % 39;
+            assert!(g.remove_edge(v, v + 1));
+            g.add_edge(v, v + 1, 1.0);
+            assert!(g.dirty.len() <= 2 * g.len() + 64 + 1, "{}", g.dirty.len());
+        }
+        let root = g.find(0);
+        let (dirty, _) = g.take_dirty();
+        assert_eq!(dirty, vec![root]);
+        assert!(g.dirty.is_empty() && g.in_dirty.iter().all(|&d| !d));
+        // A root marked, absorbed, then a root again is taken once.
+        let (a, b) = (g.add_node(), g.add_node());
+        g.add_edge(a, b, 1.0);
+        assert!(g.remove_edge(a, b));
+        let (dirty, _) = g.take_dirty();
+        assert_eq!(dirty, vec![a, b]);
+    }
 
     #[test]
     fn removals_leave_the_components_of_what_is_left() {

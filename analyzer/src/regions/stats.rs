@@ -12,8 +12,13 @@ pub fn entropy(valid: u64, total: u64) -> f64 {
     -(p * p.log2() + (1.0 - p) * (1.0 - p).log2())
 }
 
+/// Roadmaps of at least this many nodes are packed in breadth-first order ([`Scratch::pack`]);
+/// smaller ones keep their ids, since their arrays stay in cache in any order.
+const RELABEL_FROM: usize = 1 << 16;
+
 /// Scratch space reused across regions: membership and BFS state as flat stamped arrays over
-/// the whole roadmap, so a region's subgraph is walked in place, never built.
+/// the whole roadmap, so a region's subgraph is walked in place, never built. Every array is
+/// indexed by a node's packed label ([`Scratch::pack`]), not its id.
 #[derive(Debug, Default)]
 pub struct Scratch {
     /// Region stamp per node (member of the current region).
@@ -31,6 +36,12 @@ pub struct Scratch {
     /// allocation per node. Packed once per walk ([`Scratch::pack`]) for every region.
     heads: Vec<u32>,
     nbrs: Vec<u32>,
+    /// Each node's packed label.
+    label: Vec<u32>,
+    /// The node of each label.
+    node: Vec<u32>,
+    /// [`RELABEL_FROM`] unless a test lowers it.
+    relabel_from: Option<usize>,
 }
 
 fn bump(counter: &mut u32, arrays: &mut [&mut Vec<u32>]) -> u32 {
@@ -45,10 +56,14 @@ fn bump(counter: &mut u32, arrays: &mut [&mut Vec<u32>]) -> u32 {
 }
 
 impl Scratch {
-    /// Packs the roadmap's neighbour lists, before the walks of one bin.
+    /// Packs the roadmap's neighbour lists, before the walks of one bin. A big roadmap's nodes
+    /// are labelled in breadth-first order over the whole roadmap, so that the nodes a walk
+    /// meets one after the other, and their neighbours, sit close together in every array it
+    /// reads (in id order, a neighbour is anywhere in arrays far bigger than the caches).
     pub fn pack(&mut self, g: &Roadmap) {
         // Each edge is listed at both ends (a loop twice at its one).
         let total = 2 * g.edges() as usize;
+        let n = g.len();
         if self.nbrs.capacity() < total {
             // The old copy goes before the new one is made, so the two never coexist (a
             // growing Vec would hold both while it moves); the spare quarter covers the walks
@@ -56,16 +71,64 @@ impl Scratch {
             self.nbrs = Vec::new();
             self.nbrs.reserve_exact(total + total / 4);
             self.heads = Vec::new();
-            self.heads.reserve_exact(g.len() + g.len() / 4 + 1);
+            self.heads.reserve_exact(n + n / 4 + 1);
         }
+        self.relabel(g);
         self.heads.clear();
         self.nbrs.clear();
         self.heads.push(0);
-        for list in g.neighbour_lists() {
-            self.nbrs.extend_from_slice(list);
-            self.heads.push(self.nbrs.len() as u32);
+        if n < self.relabel_from() {
+            for list in g.neighbour_lists() {
+                self.nbrs.extend_from_slice(list);
+                self.heads.push(self.nbrs.len() as u32);
+            }
+        } else {
+            let label = &self.label;
+            for &u in &self.node {
+                let list = g.neighbours(u);
+                self.nbrs.extend(list.iter().map(|&v| label[v as usize]));
+                self.heads.push(self.nbrs.len() as u32);
+            }
         }
         debug_assert_eq!(self.nbrs.len(), total, "two entries an edge");
+    }
+
+    /// Labels the nodes: ids below [`RELABEL_FROM`] nodes, else breadth-first order (from the
+    /// smallest id not yet labelled, component after component).
+    fn relabel(&mut self, g: &Roadmap) {
+        let n = g.len();
+        let from = self.relabel_from();
+        let (label, node) = (&mut self.label, &mut self.node);
+        node.clear();
+        label.clear();
+        if n < from {
+            label.extend(0..n as u32);
+            node.extend(0..n as u32);
+            return;
+        }
+        label.resize(n, u32::MAX);
+        node.reserve(n);
+        for s in 0..n as u32 {
+            if label[s as usize] != u32::MAX {
+                continue;
+            }
+            let mut head = node.len();
+            label[s as usize] = head as u32;
+            node.push(s);
+            while let Some(&u) = node.get(head) {
+                head += 1;
+                for &v in g.neighbours(u) {
+                    if label[v as usize] == u32::MAX {
+                        label[v as usize] = node.len() as u32;
+                        node.push(v);
+                    }
+                }
+            }
+        }
+    }
+
+    fn relabel_from(&self) -> usize {
+        self.relabel_from.unwrap_or(RELABEL_FROM)
     }
 
     fn start_region(&mut self, n: usize) -> u32 {
@@ -78,9 +141,9 @@ impl Scratch {
         bump(&mut self.region, &mut [&mut self.member, &mut self.found])
     }
 
-    /// BFS from `src` over the region's members; `sweep` false marks `found` (component
-    /// discovery), true marks `swept` with a fresh stamp. Returns (farthest node, its hops,
-    /// nodes reached).
+    /// BFS from the label `src` over the region's members; `sweep` false marks `found`
+    /// (component discovery), true marks `swept` with a fresh stamp. Returns (the farthest
+    /// node's label, its hops, nodes reached).
     fn bfs(&mut self, src: u32, sweep: bool) -> (u32, u32, usize) {
         let region = self.region;
         let mark = if sweep {
@@ -98,9 +161,11 @@ impl Scratch {
             queue,
             heads,
             nbrs,
+            node,
             ..
         } = self;
         let (member, dist, heads, nbrs) = (&member[..], &mut dist[..], &heads[..], &nbrs[..]);
+        let node = &node[..];
         let seen = if sweep {
             &mut swept[..]
         } else {
@@ -110,14 +175,10 @@ impl Scratch {
         queue.push(src);
         seen[src as usize] = mark;
         dist[src as usize] = 0;
-        let mut far = (src, 0);
         let mut head = 0;
         while let Some(&u) = queue.get(head) {
             head += 1;
             let du = dist[u as usize];
-            if du > far.1 || (du == far.1 && u < far.0) {
-                far = (u, du);
-            }
             let (from, to) = (heads[u as usize], heads[u as usize + 1]);
             for &v in &nbrs[from as usize..to as usize] {
                 let vi = v as usize;
@@ -128,7 +189,16 @@ impl Scratch {
                 }
             }
         }
-        (far.0, far.1, queue.len())
+        // The queue holds the nodes by distance: the farthest are its last level, and of
+        // those the smallest node id is taken, whatever the labels.
+        let hops = dist[queue[queue.len() - 1] as usize];
+        let level = queue.iter().rposition(|&v| dist[v as usize] != hops);
+        let far = queue[level.map_or(0, |i| i + 1)..]
+            .iter()
+            .copied()
+            .min_by_key(|&v| node[v as usize])
+            .unwrap_or(src);
+        (far, hops, queue.len())
     }
 }
 
@@ -141,11 +211,12 @@ pub fn subgraph(
 ) -> (u64, f64, f64) {
     let region = scratch.start_region(scratch.heads.len().saturating_sub(1));
     for m in members.clone() {
-        scratch.member[m as usize] = region;
+        scratch.member[scratch.label[m as usize] as usize] = region;
     }
     let (mut components, mut sum) = (0u64, 0.0);
     let mut largest = (0usize, 0u32);
     for m in members {
+        let m = scratch.label[m as usize];
         if scratch.found[m as usize] == region {
             continue;
         }
@@ -183,5 +254,45 @@ mod tests {
         assert_eq!((c, max, sum), (3, 1.0, 1.0));
         // The whole path: one component of diameter 3.
         assert_eq!(subgraph(0u32..4, &mut scratch), (1, 3.0, 3.0));
+    }
+
+    /// Random roadmaps (several components, cycles, isolated nodes) and regions (members in
+    /// any order): walked over breadth-first labels, every region has the components and
+    /// double-sweep diameters it has over the ids (ties between farthest nodes go to the
+    /// smallest id either way, and the second sweep starts there).
+    #[test]
+    fn breadth_first_labels_change_no_walk() {
+        use rand::seq::SliceRandom;
+        use rand::{RngExt, SeedableRng};
+        let mut relabelled_somewhere = false;
+        for seed in 0..60u64 {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+            let n = rng.random_range(2..200u32);
+            let mut g = Roadmap::default();
+            for _ in 0..n {
+                g.add_node();
+            }
+            for _ in 0..rng.random_range(0..3 * n) {
+                let a = rng.random_range(0..n);
+                // Mostly near neighbours: long paths, so that sweeps have far ends to choose.
+                let b = (a + rng.random_range(1..4)).min(n - 1);
+                g.add_edge(a, b, 1.0);
+            }
+            let (mut ids, mut labels) = (Scratch::default(), Scratch::default());
+            labels.relabel_from = Some(0);
+            ids.pack(&g);
+            labels.pack(&g);
+            relabelled_somewhere |= labels.label.iter().enumerate().any(|(v, &l)| l != v as u32);
+            for _ in 0..20 {
+                let mut members: Vec<u32> = (0..n).filter(|_| rng.random_bool(0.6)).collect();
+                members.shuffle(&mut rng);
+                assert_eq!(
+                    subgraph(members.iter().copied(), &mut labels),
+                    subgraph(members.iter().copied(), &mut ids),
+                    "seed {seed}: {members:?}"
+                );
+            }
+        }
+        assert!(relabelled_somewhere, "no roadmap was relabelled");
     }
 }

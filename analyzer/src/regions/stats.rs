@@ -73,11 +73,11 @@ impl Scratch {
             self.heads = Vec::new();
             self.heads.reserve_exact(n + n / 4 + 1);
         }
-        self.relabel(g);
+        let relabelled = self.relabel(g);
         self.heads.clear();
         self.nbrs.clear();
         self.heads.push(0);
-        if n < self.relabel_from() {
+        if !relabelled {
             for list in g.neighbour_lists() {
                 self.nbrs.extend_from_slice(list);
                 self.heads.push(self.nbrs.len() as u32);
@@ -94,17 +94,17 @@ impl Scratch {
     }
 
     /// Labels the nodes: ids below [`RELABEL_FROM`] nodes, else breadth-first order (from the
-    /// smallest id not yet labelled, component after component).
-    fn relabel(&mut self, g: &Roadmap) {
+    /// smallest id not yet labelled, component after component); whether it is the latter.
+    fn relabel(&mut self, g: &Roadmap) -> bool {
         let n = g.len();
-        let from = self.relabel_from();
+        let from = self.relabel_from.unwrap_or(RELABEL_FROM);
         let (label, node) = (&mut self.label, &mut self.node);
         node.clear();
         label.clear();
         if n < from {
             label.extend(0..n as u32);
             node.extend(0..n as u32);
-            return;
+            return false;
         }
         label.resize(n, u32::MAX);
         node.reserve(n);
@@ -125,10 +125,7 @@ impl Scratch {
                 }
             }
         }
-    }
-
-    fn relabel_from(&self) -> usize {
-        self.relabel_from.unwrap_or(RELABEL_FROM)
+        true
     }
 
     fn start_region(&mut self, n: usize) -> u32 {

@@ -36,18 +36,26 @@ struct Window {
     joined: Vec<u32>,
 }
 
+/// What the classifier knows of one node during the current window (flat, not a map: this
+/// is the analyzer's hottest path).
+#[derive(Debug, Clone, Copy, Default)]
+struct Mark {
+    /// `v + 1` if the current window's v tried it.
+    tried_by: u32,
+    /// The epoch it was last counted as a neighbour in, to skip multi-edges.
+    seen: u32,
+    /// Whether one of v's attempts at it succeeded.
+    tried_ok: bool,
+}
+
 /// The classification fold.
 pub struct Classifier {
     threshold: f64,
     offline: Option<Offline>,
     window: Option<Window>,
-    /// Per node: `v + 1` if the current window's v tried it (flat arrays, not maps: this is the
-    /// analyzer's hottest path).
-    tried_by: Vec<u32>,
-    /// Per node: whether one of those attempts succeeded.
-    tried_ok: Vec<bool>,
-    /// Per node: the epoch it was last counted as a neighbour in, to skip multi-edges.
-    seen: Vec<u32>,
+    /// Per node, what the neighbour scans read about it, side by side: one cache line a
+    /// neighbour, where three arrays were three (on big roadmaps, three misses).
+    marks: Vec<Mark>,
     epoch: u32,
     /// Per node: `v + 1` if it gained an edge during v's window, with its adjacency length
     /// before (its neighbours "before v" are that prefix).
@@ -62,9 +70,7 @@ impl Classifier {
             threshold,
             offline,
             window: None,
-            tried_by: Vec::new(),
-            tried_ok: Vec::new(),
-            seen: Vec::new(),
+            marks: Vec::new(),
             epoch: 0,
             before_by: Vec::new(),
             before_len: Vec::new(),
@@ -80,10 +86,8 @@ impl Classifier {
     pub fn node(&mut self, g: &mut Roadmap, v: u32, configs: &[Vec<f64>]) -> Option<Classified> {
         let done = self.close(g, configs);
         let n = v as usize + 1;
-        if self.tried_by.len() < n {
-            self.tried_by.resize(n, 0);
-            self.tried_ok.resize(n, false);
-            self.seen.resize(n, 0);
+        if self.marks.len() < n {
+            self.marks.resize(n, Mark::default());
             self.before_by.resize(n, 0);
             self.before_len.resize(n, 0);
         }
@@ -117,12 +121,12 @@ impl Classifier {
         if other == w.v {
             return;
         }
-        let o = other as usize;
-        if self.tried_by[o] != w.v + 1 {
-            self.tried_by[o] = w.v + 1;
-            self.tried_ok[o] = false;
+        let m = &mut self.marks[other as usize];
+        if m.tried_by != w.v + 1 {
+            m.tried_by = w.v + 1;
+            m.tried_ok = false;
         }
-        self.tried_ok[o] |= success;
+        m.tried_ok |= success;
         if added && !w.joined.contains(&other) {
             w.joined.push(other);
         }
@@ -181,20 +185,19 @@ impl Classifier {
         // Untried neighbours matter only to offline tests (p > 0).
         let collect = self.offline.is_some();
         let mut untried = Vec::new();
-        // Local slices: through `self`, every store to `seen` made the loop load the epoch and
-        // the other arrays' addresses again.
-        let (epoch, seen) = (self.epoch, &mut self.seen[..]);
-        let (tried_by, tried_ok) = (&self.tried_by[..], &self.tried_ok[..]);
+        // A local slice: through `self`, every store to a mark made the loop load the epoch
+        // and the array's address again.
+        let (epoch, marks) = (self.epoch, &mut self.marks[..]);
         for &u in &g.neighbours(vp)[..n] {
-            let ui = u as usize;
-            if u == w.v || seen[ui] == epoch {
+            let m = &mut marks[u as usize];
+            if u == w.v || m.seen == epoch {
                 continue;
             }
-            seen[ui] = epoch;
+            m.seen = epoch;
             degree += 1;
-            if tried_by[ui] == w.v + 1 {
+            if m.tried_by == w.v + 1 {
                 counted += 1;
-                ok += tried_ok[ui] as u32;
+                ok += m.tried_ok as u32;
             } else if collect {
                 untried.push(u);
             }

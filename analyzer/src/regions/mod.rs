@@ -21,6 +21,7 @@ use crate::config::{Every, Feature, Radius, RegionsConfig};
 use crate::growth::Visibility;
 use crate::roadmap::Roadmap;
 use family::Family;
+use fixedbitset::FixedBitSet;
 use grid::RangeIndex;
 use planscope_problems::cspace::CSpace;
 use planscope_schemas::NodeClass;
@@ -71,8 +72,9 @@ pub struct Regions {
     /// Nodes an edge touched since the last walk ([`Regions::touch`]), each once.
     touched: Vec<u32>,
     /// Per node: in `touched` (a mark, not a sort and dedup of a list with an entry per edge
-    /// end).
-    is_touched: Vec<bool>,
+    /// end). A bit, not a byte: edge ends land on random nodes, and a million nodes' bits fit
+    /// in a core's own cache where their bytes did not.
+    is_touched: FixedBitSet,
 }
 
 struct Coverage {
@@ -143,7 +145,7 @@ impl Regions {
             coverage_per_bin: Vec::new(),
             with_rows: true,
             touched: Vec::new(),
-            is_touched: Vec::new(),
+            is_touched: FixedBitSet::new(),
         }
     }
 
@@ -240,10 +242,10 @@ impl Regions {
         if self.with_rows {
             let i = id as usize;
             if self.is_touched.len() <= i {
-                self.is_touched.resize(i + 1, false);
+                // Doubling: a node at a time, `grow` would copy the set at every new node.
+                self.is_touched.grow((2 * i).max(64));
             }
-            if !self.is_touched[i] {
-                self.is_touched[i] = true;
+            if !self.is_touched.put(i) {
                 self.touched.push(id);
             }
         }
@@ -252,7 +254,7 @@ impl Regions {
     /// Marks the regions of every node touched since the last walk.
     fn apply_touches(&mut self) {
         for &id in &self.touched {
-            self.is_touched[id as usize] = false;
+            self.is_touched.set(id as usize, false);
             self.feature.touch(id);
             for (_, fam, _) in &mut self.axes {
                 fam.touch(id);

@@ -34,6 +34,20 @@ fn every_planner_keeps_the_recorder_invariants() {
                 .count();
             assert_eq!(nodes as u64, end.counts.nodes, "{at}");
             assert!(nodes > 1, "{at}: the run made {nodes} nodes");
+            // A purpose outside the list still reads; it only costs every reader a copy.
+            for e in &rec.events {
+                let p = match e {
+                    Event::Sample(s) => &s.purpose,
+                    Event::Edge(m) => &m.purpose,
+                    Event::EdgeChecked(m) => &m.purpose,
+                    Event::NodeRemoved(m) => &m.purpose,
+                    _ => continue,
+                };
+                assert!(
+                    planscope_schemas::PURPOSES.contains(&p.as_ref()),
+                    "{at}: purpose {p:?} is not in planscope_schemas::PURPOSES"
+                );
+            }
         }
     }
 }

@@ -141,7 +141,7 @@ impl<'a> In<'a> {
     }
 
     /// A string of printable ASCII without escapes (planner-chosen purposes are plain words).
-    fn str(&mut self) -> Option<String> {
+    fn str(&mut self) -> Option<&'a str> {
         self.lit(b"\"")?;
         let start = self.i;
         loop {
@@ -151,7 +151,7 @@ impl<'a> In<'a> {
                 _ => return None,
             }
         }
-        let s = std::str::from_utf8(&self.b[start..self.i]).ok()?.to_owned();
+        let s = std::str::from_utf8(&self.b[start..self.i]).ok()?;
         self.i += 1;
         Some(s)
     }
@@ -168,7 +168,7 @@ pub(crate) fn sample(data: &[u8]) -> Option<Sample> {
     p.lit(b",\"valid\":")?;
     let valid = p.bool()?;
     p.lit(b",\"purpose\":")?;
-    let purpose = p.str()?;
+    let purpose = crate::messages::purpose(p.str()?);
     p.lit(b",\"checks\":")?;
     let checks = p.u64()?;
     p.lit(b"}")?;
@@ -228,7 +228,7 @@ pub(crate) fn edge(data: &[u8]) -> Option<EdgeAttempt> {
     p.lit(b",\"iteration\":")?;
     let iteration = p.u64()?;
     p.lit(b",\"purpose\":")?;
-    let purpose = p.str()?;
+    let purpose = crate::messages::purpose(p.str()?);
     let unchecked = p.lit(b",\"unchecked\":").is_some() && p.bool()?;
     p.lit(b"}")?;
     p.end()?;

@@ -60,7 +60,7 @@ impl Gen {
             iteration: self.next() % 100_000,
             config: self.config(),
             valid: self.next().is_multiple_of(2),
-            purpose: self.text(),
+            purpose: self.text().into(),
             checks: self.next() % 50,
         }
     }
@@ -84,7 +84,7 @@ impl Gen {
             checks: self.next() % 100,
             length: self.f64(),
             iteration: self.next(),
-            purpose: self.text(),
+            purpose: self.text().into(),
             unchecked: self.next().is_multiple_of(4),
         }
     }

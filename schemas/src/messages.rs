@@ -9,6 +9,7 @@
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
+use std::borrow::Cow;
 use std::collections::BTreeMap;
 
 /// First message of every log: what ran, on what, with which settings.
@@ -152,6 +153,46 @@ pub enum Clock {
     Logical,
 }
 
+/// Why a planner drew a sample, tried a motion or took something out: a word of its own
+/// choosing. Borrowed where it is one of [`PURPOSES`] (a planner's literal, or a decoded word
+/// planscope's planners use), so neither a planner nor a reader allocates one per edge.
+pub type Purpose = Cow<'static, str>;
+
+/// The purposes planscope's own planners log, the most frequent first.
+pub const PURPOSES: &[&str] = &[
+    "connect",
+    "node",
+    "extend",
+    "rrt-target",
+    "rrt-expand",
+    "query",
+    "path",
+    "start",
+    "goal",
+    "root",
+    "parent",
+    "connector",
+    "gauss-pair",
+    "bridge-end",
+    "bridge-mid",
+    "obprm-seed",
+    "obprm-push",
+    "maprm-seed",
+    "maprm-retract",
+    "maprm-push",
+    "hard-region",
+    "walk",
+    "visibility",
+];
+
+/// `word` as a [`Purpose`]: borrowed from [`PURPOSES`] when it is one of them, else a copy.
+pub fn purpose(word: &str) -> Purpose {
+    match PURPOSES.iter().find(|p| **p == word) {
+        Some(p) => Cow::Borrowed(p),
+        None => Cow::Owned(word.to_owned()),
+    }
+}
+
 /// A configuration the planner drew or derived, and whether it is valid.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct Sample {
@@ -164,7 +205,7 @@ pub struct Sample {
     /// Collision-free and within bounds.
     pub valid: bool,
     /// What the planner drew it for, e.g. `node`, `obprm-seed`, `gauss-pair`.
-    pub purpose: String,
+    pub purpose: Purpose,
     /// Collision checks spent on it.
     pub checks: u64,
 }
@@ -206,7 +247,7 @@ pub struct EdgeAttempt {
     /// Planner iteration.
     pub iteration: u64,
     /// Why it was tried: `connect`, `extend`, `merge-trees`, `query`, ...
-    pub purpose: String,
+    pub purpose: Purpose,
     /// The edge was placed without checking the motion (a lazy planner's): `success` is then
     /// true and `checks` 0, and an `/edges/checked` message may later check it (and take it
     /// out). Absent (false) before 2.4.
@@ -233,7 +274,7 @@ pub struct EdgeChecked {
     /// Planner iteration.
     pub iteration: u64,
     /// Why it was checked: `path` (it lay on a candidate path), ...
-    pub purpose: String,
+    pub purpose: Purpose,
 }
 
 /// A node taken out of the graph with every edge it still has (a lazy planner's node found
@@ -247,7 +288,7 @@ pub struct NodeRemoved {
     /// Planner iteration.
     pub iteration: u64,
     /// Why: `invalid`, ...
-    pub purpose: String,
+    pub purpose: Purpose,
 }
 
 /// Outcome of a tree growth attempt.

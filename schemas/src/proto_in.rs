@@ -7,7 +7,9 @@
 //! version does not know, a tree id over `u32`, and groups (never in proto3). Every loop
 //! steps forward through the message, whose length the caller has capped.
 
-use crate::messages::{EdgeAttempt, GrowthAttempt, GrowthOutcome, NodeAdded, Sample};
+use crate::messages::{
+    purpose, EdgeAttempt, GrowthAttempt, GrowthOutcome, NodeAdded, Purpose, Sample,
+};
 use crate::proto_out::OUTCOMES;
 
 /// A decoding failure, said as the field and what is wrong with it.
@@ -135,12 +137,13 @@ fn f64_of(v: &Value, name: &str) -> Result<f64> {
     }
 }
 
-fn str_of(v: &Value, name: &str) -> Result<String> {
+/// The `purpose` field, borrowed from the known purposes where it is one.
+fn purpose_of(v: &Value) -> Result<Purpose> {
     match v {
         Value::Len(b) => std::str::from_utf8(b)
-            .map(str::to_owned)
-            .map_err(|_| format!("field `{name}` is not UTF-8")),
-        _ => Err(wrong(name)),
+            .map(purpose)
+            .map_err(|_| "field `purpose` is not UTF-8".to_string()),
+        _ => Err(wrong("purpose")),
     }
 }
 
@@ -174,7 +177,7 @@ pub(crate) fn sample(data: &[u8]) -> Result<Sample> {
         iteration: 0,
         config: Vec::new(),
         valid: false,
-        purpose: String::new(),
+        purpose: Purpose::Borrowed(""),
         checks: 0,
     };
     let mut f = fields(data);
@@ -184,7 +187,7 @@ pub(crate) fn sample(data: &[u8]) -> Result<Sample> {
             2 => m.iteration = u64_of(&v, "iteration")?,
             3 => push_f64s(&mut m.config, &v, "config")?,
             4 => m.valid = bool_of(&v, "valid")?,
-            5 => m.purpose = str_of(&v, "purpose")?,
+            5 => m.purpose = purpose_of(&v)?,
             6 => m.checks = u64_of(&v, "checks")?,
             _ => {}
         }
@@ -226,7 +229,7 @@ pub(crate) fn edge(data: &[u8]) -> Result<EdgeAttempt> {
         checks: 0,
         length: 0.0,
         iteration: 0,
-        purpose: String::new(),
+        purpose: Purpose::Borrowed(""),
         unchecked: false,
     };
     let mut target = Vec::new();
@@ -241,7 +244,7 @@ pub(crate) fn edge(data: &[u8]) -> Result<EdgeAttempt> {
             6 => m.checks = u64_of(&v, "checks")?,
             7 => m.length = f64_of(&v, "length")?,
             8 => m.iteration = u64_of(&v, "iteration")?,
-            9 => m.purpose = str_of(&v, "purpose")?,
+            9 => m.purpose = purpose_of(&v)?,
             10 => m.unchecked = bool_of(&v, "unchecked")?,
             _ => {}
         }

@@ -60,7 +60,7 @@ fn theirs_sample(m: &Sample) -> Vec<u8> {
         .set("iteration", Value::U64(m.iteration))
         .set("config", list(&m.config))
         .set("valid", Value::Bool(m.valid))
-        .set("purpose", Value::String(m.purpose.clone()))
+        .set("purpose", Value::String(m.purpose.to_string()))
         .set("checks", Value::U64(m.checks))
         .bytes()
 }
@@ -86,7 +86,7 @@ fn theirs_edge(m: &EdgeAttempt) -> Vec<u8> {
         .set("checks", Value::U64(m.checks))
         .set("length", Value::F64(m.length))
         .set("iteration", Value::U64(m.iteration))
-        .set("purpose", Value::String(m.purpose.clone()))
+        .set("purpose", Value::String(m.purpose.to_string()))
         .set("unchecked", Value::Bool(m.unchecked))
         .bytes()
 }
@@ -325,7 +325,7 @@ fn known(m: &DynamicMessage) -> Vec<u8> {
                 iteration: u64_of("iteration"),
                 config: list("config"),
                 valid: bool_of("valid"),
-                purpose: str_of("purpose"),
+                purpose: str_of("purpose").into(),
                 checks: u64_of("checks"),
             },
             proto_out::sample,
@@ -353,7 +353,7 @@ fn known(m: &DynamicMessage) -> Vec<u8> {
                     checks: u64_of("checks"),
                     length: f64_of("length"),
                     iteration: u64_of("iteration"),
-                    purpose: str_of("purpose"),
+                    purpose: str_of("purpose").into(),
                     unchecked: bool_of("unchecked"),
                 },
                 proto_out::edge,

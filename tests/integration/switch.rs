@@ -47,8 +47,8 @@ fn phases(log: &Path) -> Vec<(planscope_schemas::PhaseStarted, Vec<String>, u64)
                 let last = out
                     .last_mut()
                     .expect("a phase event before the first sample");
-                if !last.1.contains(&s.purpose) {
-                    last.1.push(s.purpose);
+                if !last.1.iter().any(|p| *p == s.purpose) {
+                    last.1.push(s.purpose.into_owned());
                 }
             }
             Event::Node(_) => out.last_mut().expect("phase before nodes").2 += 1,

@@ -154,8 +154,8 @@ pub enum Clock {
 }
 
 /// Why a planner drew a sample, tried a motion or took something out: a word of its own
-/// choosing. Borrowed where it is one of [`PURPOSES`] (a planner's literal, or a decoded word
-/// planscope's planners use), so neither a planner nor a reader allocates one per edge.
+/// choosing. Borrowed where it can be (a planner's literal; a decoded word that is one of
+/// [`PURPOSES`]), so neither a planner nor a reader allocates one per message.
 pub type Purpose = Cow<'static, str>;
 
 /// The purposes planscope's own planners log, the most frequent first.

@@ -242,8 +242,7 @@ impl Regions {
         if self.with_rows {
             let i = id as usize;
             if self.is_touched.len() <= i {
-                // Doubling: a node at a time, `grow` would copy the set at every new node.
-                self.is_touched.grow((2 * i).max(64));
+                self.is_touched.grow(i + 1);
             }
             if !self.is_touched.put(i) {
                 self.touched.push(id);

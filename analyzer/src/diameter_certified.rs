@@ -29,7 +29,7 @@ use crate::roadmap::Roadmap;
 use crate::FastMap;
 use planscope_problems::growing_paths::{GrowingPaths, Neighbours};
 use std::collections::BTreeSet;
-use store::Store;
+use store::{Row, Store};
 
 mod dial;
 mod store;
@@ -168,30 +168,19 @@ enum Cert {
     Pairs { bound: f64, seen: usize },
 }
 
-/// The distances d(c, v) from every source c, in source order, into `dv`.
-fn from_sources(store: &Store, v: u32, dv: &mut Vec<f64>) {
-    dv.clear();
-    dv.extend((0..store.len()).map(|s| store.dist(s, v as usize)));
-}
-
 /// Raises `bound` over the nodes `xs`, each bounded through every source c by min over c of
-/// d(c, v) + d(c, x) (`dv` from [`from_sources`]; sources scanned only until one gives at most
-/// `bound`, which cannot raise it). `None` when some node's bound exceeds `target`.
+/// d(c, v) + d(c, x) (`dv`: v's rows, [`Store::rows_of`]; the sources taken only until they
+/// give at most `bound`, which cannot raise it). `None` when some node's bound exceeds
+/// `target`.
 fn through_sources(
     store: &Store,
-    dv: &[f64],
+    dv: &[Row],
     xs: impl Iterator<Item = u32>,
     mut bound: f64,
     target: f64,
 ) -> Option<f64> {
     for x in xs {
-        let mut best = f64::INFINITY;
-        for (s, &d) in dv.iter().enumerate() {
-            best = best.min(d + store.dist(s, x as usize));
-            if best <= bound {
-                break;
-            }
-        }
+        let best = store.through(dv, x as usize, bound);
         if best > target {
             return None;
         }
@@ -206,9 +195,9 @@ fn through_sources(
 /// exceeds `target`. Where no single source certifies a near-peripheral node (with step
 /// weights, a source must lie within `target - ecc(s)` of it), the pairs usually do: the
 /// centre lies on most shortest paths between the far ends, and a source near x on the rest.
-fn pairs_bound(c: &Comp, v: u32, target: f64, dv: &mut Vec<f64>) -> Option<f64> {
-    from_sources(&c.store, v, dv);
-    let du = dv[0];
+fn pairs_bound(c: &Comp, v: u32, target: f64, dv: &mut Vec<Row>) -> Option<f64> {
+    c.store.rows_of(v as usize, dv);
+    let du = dv[0][0];
     let split = (target - du).max(0.0);
     let inner = c
         .by_center
@@ -229,12 +218,12 @@ fn pairs_extend(
     bound: f64,
     seen: usize,
     target: f64,
-    dv: &mut Vec<f64>,
+    dv: &mut Vec<Row>,
 ) -> Option<f64> {
     if bound > target {
         return None;
     }
-    from_sources(&c.store, v, dv);
+    c.store.rows_of(v as usize, dv);
     through_sources(
         &c.store,
         dv,

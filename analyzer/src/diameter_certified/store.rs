@@ -14,7 +14,8 @@ use std::collections::BinaryHeap;
 /// Sources a row holds: eight distances are one 64-byte cache line.
 const LANES: usize = 8;
 
-type Row = [f64; LANES];
+/// One node's distances from a block's sources (unused lanes infinite).
+pub(super) type Row = [f64; LANES];
 
 /// Distances from each of a component's sources, kept exact as edges are added.
 #[derive(Debug, Default)]
@@ -83,6 +84,47 @@ impl Store {
         self.blocks[s / LANES]
             .get(v)
             .map_or(f64::INFINITY, |r| r[s % LANES])
+    }
+
+    /// Node `v`'s distances from every source, a row per block (infinite where not reached),
+    /// into `out`.
+    pub(super) fn rows_of(&self, v: usize, out: &mut Vec<Row>) {
+        out.clear();
+        out.extend(
+            self.blocks
+                .iter()
+                .map(|b| b.get(v).copied().unwrap_or([f64::INFINITY; LANES])),
+        );
+    }
+
+    /// min over the sources c of `dv`(c) + d(c, `x`), with `dv` a node's rows
+    /// ([`Store::rows_of`]): a bound on the distance between that node and `x` through the
+    /// sources. Taken a block at a time, eight sums side by side (kept per lane, compared
+    /// without a branch, so the compiler keeps them in vector registers), and ended after the
+    /// first block with a sum at `enough` or below (a caller that needs no less): then the
+    /// result is at most `enough`, and otherwise it is the exact minimum. Distances are never
+    /// NaN, so a comparison picks what `f64::min` would.
+    #[inline]
+    pub(super) fn through(&self, dv: &[Row], x: usize, enough: f64) -> f64 {
+        let mut least = [f64::INFINITY; LANES];
+        for (d, block) in dv.iter().zip(&self.blocks) {
+            let Some(row) = block.get(x) else {
+                // Every block has the same rows: `x` is reached by none.
+                break;
+            };
+            let mut reached = false;
+            for l in 0..LANES {
+                let sum = d[l] + row[l];
+                least[l] = if sum < least[l] { sum } else { least[l] };
+                reached |= sum <= enough;
+            }
+            if reached {
+                break;
+            }
+        }
+        least
+            .iter()
+            .fold(f64::INFINITY, |a, &b| if b < a { b } else { a })
     }
 
     /// Source `s`'s distances by node id (infinite where not reached).
@@ -263,5 +305,51 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// The bound through the sources, a block at a time, against the plain minimum over every
+    /// source: equal to it whenever it ends above `enough`, at most `enough` otherwise, for
+    /// stores with a partly filled last block, unreached nodes and nodes past every row.
+    #[test]
+    fn through_is_the_least_sum_or_at_most_enough() {
+        let mut checked = [0usize; 2];
+        for seed in 0..40u64 {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+            let n = rng.random_range(1..30);
+            let mut store = Store::default();
+            for _ in 0..rng.random_range(1..27) {
+                let node = rng.random_range(0..n) as u32;
+                let dist: Vec<f64> = (0..n)
+                    .map(|_| {
+                        if rng.random_bool(0.1) {
+                            f64::INFINITY
+                        } else {
+                            f64::from(rng.random_range(0..40u8))
+                        }
+                    })
+                    .collect();
+                store.push_distances(node, dist.into_iter());
+            }
+            let mut dv = Vec::new();
+            for _ in 0..50 {
+                let v = rng.random_range(0..n);
+                let x = rng.random_range(0..n + 2);
+                store.rows_of(v, &mut dv);
+                let plain = (0..store.len())
+                    .map(|s| store.dist(s, v) + store.dist(s, x))
+                    .fold(f64::INFINITY, f64::min);
+                let enough = f64::from(rng.random_range(0..80u8));
+                let got = store.through(&dv, x, enough);
+                if plain > enough {
+                    assert_eq!(got.to_bits(), plain.to_bits(), "seed {seed}: {v} to {x}");
+                    checked[0] += 1;
+                } else {
+                    assert!(got <= enough, "seed {seed}: {got} > {enough}");
+                    assert!(got >= plain, "seed {seed}: {got} < {plain}");
+                    checked[1] += 1;
+                }
+            }
+        }
+        assert!(checked.iter().all(|&c| c > 100), "{checked:?}");
     }
 }

@@ -136,6 +136,9 @@ struct Analysis {
     started: Instant,
     nodes: u64,
     state: Snapshot,
+    /// A planner reads the view: its visibility lists are built at every bin (a pass over
+    /// every growth site, so a run that no planner reads skips them).
+    read_live: bool,
 }
 
 impl Analysis {
@@ -189,11 +192,17 @@ impl Analysis {
         } else {
             self.coverage_flat_bins += 1;
         }
+        let vis = &self.replay.model().visibility;
+        let (low, high) = if self.read_live {
+            (vis.low().into(), vis.high().into())
+        } else {
+            (Arc::from([]), Arc::from([]))
+        };
         let view = LiveView {
             bins: self.seen_bins as u64,
             stage: Some(now),
-            low_visibility: self.replay.model().visibility.low().into(),
-            high_visibility: self.replay.model().visibility.high().into(),
+            low_visibility: low,
+            high_visibility: high,
             coverage_regions: self.coverage,
             coverage_flat_bins: self.coverage_flat_bins,
         };
@@ -236,7 +245,8 @@ impl LiveAnalysis {
     /// gives the offline tests for p > 0 ([`Offline::for_run`]). `stop_at`: a [`Stage::ALL`]
     /// index. `read_live`: the planner reads the analysis while it plans (it then waits for
     /// every bin's folds, as `stop_at` and a switching run do); without it the folds leave the
-    /// regions out, since the stage does not depend on them.
+    /// regions out, since the stage does not depend on them, and the view's visibility lists
+    /// stay empty (no planner reads them).
     pub fn new(
         start: &RunStart,
         offline: Option<Offline>,
@@ -290,6 +300,7 @@ impl LiveAnalysis {
                     bin_size: config.bin_size,
                     coverage: None,
                     coverage_flat_bins: 0,
+                    read_live,
                     seen_bins: 0,
                     sequence: 1,
                     started: Instant::now(),

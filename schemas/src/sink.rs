@@ -21,10 +21,11 @@ pub struct LiveView {
     /// The learning stage of the current phase.
     pub stage: Option<Stage>,
     /// Nodes tried as growth sites whose visibility V_g is below 1/3 (the seed's low band,
-    /// Figs 41/43), by id.
+    /// Figs 41/43), by id; empty unless the planner says it reads the analysis
+    /// (`uses_live`), since building it walks every growth site at every bin.
     pub low_visibility: std::sync::Arc<[u64]>,
     /// Nodes tried as growth sites whose visibility V_g is at least 2/3 (the high band), by id
-    /// in increasing order.
+    /// in increasing order; empty unless the planner says it reads the analysis.
     pub high_visibility: std::sync::Arc<[u64]>,
     /// Coverage regions, when the analysis computes them.
     pub coverage_regions: Option<u64>,

@@ -65,8 +65,10 @@ pub struct PlannerInfo {
     /// Plans on what the live analysis finds ([`Ctx::view`], [`Ctx::stage`]): `record` and sweeps
     /// then run it with the analysis live (without it, it never adapts), and the planner's
     /// thread takes the folds' snapshot of the bin before at each bin's end, so what it reads,
-    /// and so the run, is the same in every rerun. A planner that reads the analysis without saying so here reads
-    /// whatever the folds' thread has reached, which depends on the machine's load.
+    /// and so the run, is the same in every rerun. A planner that reads the analysis without
+    /// saying so here reads whatever the folds' thread has reached, which depends on the
+    /// machine's load, and a view without visibility lists or coverage (the folds build those
+    /// only for a planner that says so).
     pub uses_live: bool,
 }
 
